@@ -1,0 +1,139 @@
+cmake_minimum_required(VERSION 3.18)
+project(trans4trans_cpp VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(T4T_WITH_TORCH "Build the torch-based parts: model, checkpoints, training, the t4t tool" ON)
+option(T4T_TESTS "Build the tests" ON)
+option(T4T_BENCH "Build the Google Benchmark programs" ON)
+option(T4T_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+  # precompiled headers and ccache only work together with this sloppiness
+  set(ENV{CCACHE_SLOPPINESS} "pch_defines,time_macros,include_file_mtime,include_file_ctime")
+endif()
+
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio highgui)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(fmt REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+find_package(PNG REQUIRED)
+
+# ---------------------------------------------------------------------------
+# t4t_base: everything that needs no tensor engine (data, metrics, assistance, simulator).
+# It compiles fast, and the assistance system can run on it with any segmenter.
+set(T4T_BASE_DIRS core data eval assist sim)
+# t4t: the torch-based parts (model, checkpoint, kernels, training, runtime).
+set(T4T_TORCH_DIRS model checkpoint kernels train runtime)
+
+set(T4T_BASE_SOURCES)
+foreach(d ${T4T_BASE_DIRS})
+  file(GLOB_RECURSE _s CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/${d}/*.cpp)
+  list(APPEND T4T_BASE_SOURCES ${_s})
+endforeach()
+
+add_library(t4t_base STATIC ${T4T_BASE_SOURCES})
+target_include_directories(t4t_base PUBLIC ${CMAKE_SOURCE_DIR}/include PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_link_libraries(t4t_base PUBLIC ${OpenCV_LIBS} yaml-cpp nlohmann_json::nlohmann_json
+                      fmt::fmt spdlog::spdlog Threads::Threads PNG::PNG)
+target_compile_definitions(t4t_base PUBLIC T4T_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                           T4T_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared")
+target_compile_options(t4t_base PRIVATE -Wall -Wextra -Wno-unused-parameter)
+
+# espeak-ng for speech (library); optional at build time, the command-line program is the fallback
+find_library(ESPEAK_NG_LIB espeak-ng)
+find_path(ESPEAK_NG_INCLUDE espeak-ng/speak_lib.h)
+if(ESPEAK_NG_LIB AND ESPEAK_NG_INCLUDE)
+  target_compile_definitions(t4t_base PUBLIC T4T_HAVE_ESPEAK_NG=1)
+  target_include_directories(t4t_base PRIVATE ${ESPEAK_NG_INCLUDE})
+  target_link_libraries(t4t_base PUBLIC ${ESPEAK_NG_LIB})
+endif()
+
+# librealsense2 is optional: a RealSense source is built only when it is found
+find_package(realsense2 QUIET)
+if(realsense2_FOUND)
+  target_compile_definitions(t4t_base PUBLIC T4T_HAVE_REALSENSE=1)
+  target_link_libraries(t4t_base PUBLIC realsense2::realsense2)
+endif()
+
+if(T4T_WITH_TORCH)
+  find_package(Torch REQUIRED)
+  find_package(Gloo QUIET)
+  set(T4T_TORCH_SOURCES)
+  foreach(d ${T4T_TORCH_DIRS})
+    file(GLOB_RECURSE _s CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/${d}/*.cpp)
+    list(APPEND T4T_TORCH_SOURCES ${_s})
+  endforeach()
+  add_library(t4t STATIC ${T4T_TORCH_SOURCES})
+  target_include_directories(t4t PUBLIC ${CMAKE_SOURCE_DIR}/include PRIVATE ${CMAKE_SOURCE_DIR}/src)
+  target_link_libraries(t4t PUBLIC t4t_base ${TORCH_LIBRARIES})
+  target_compile_options(t4t PRIVATE -Wall -Wno-unused-parameter)
+  target_precompile_headers(t4t PRIVATE <torch/torch.h>)
+
+  # the command-line tool: one executable, one file per subcommand
+  file(GLOB T4T_TOOL_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tools/t4t/*.cpp)
+  add_executable(t4t_cli ${T4T_TOOL_SOURCES})
+  set_target_properties(t4t_cli PROPERTIES OUTPUT_NAME t4t)
+  target_link_libraries(t4t_cli PRIVATE t4t CLI11::CLI11)
+  target_precompile_headers(t4t_cli REUSE_FROM t4t)
+endif()
+
+if(T4T_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  set(T4T_BASE_TEST_SOURCES)
+  foreach(d ${T4T_BASE_DIRS})
+    file(GLOB_RECURSE _s CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/${d}/*.cpp)
+    list(APPEND T4T_BASE_TEST_SOURCES ${_s})
+  endforeach()
+  add_executable(t4t_base_tests ${T4T_BASE_TEST_SOURCES} ${CMAKE_SOURCE_DIR}/tests/test_main.cpp)
+  target_include_directories(t4t_base_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests ${CMAKE_SOURCE_DIR}/src)
+  target_link_libraries(t4t_base_tests PRIVATE t4t_base GTest::gtest GTest::gmock)
+  gtest_discover_tests(t4t_base_tests DISCOVERY_TIMEOUT 60
+                       PROPERTIES ENVIRONMENT "T4T_BUILD_DIR=${CMAKE_BINARY_DIR}")
+
+  if(T4T_WITH_TORCH)
+    set(T4T_TORCH_TEST_SOURCES)
+    foreach(d ${T4T_TORCH_DIRS} cli)
+      file(GLOB_RECURSE _s CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/${d}/*.cpp)
+      list(APPEND T4T_TORCH_TEST_SOURCES ${_s})
+    endforeach()
+    add_executable(t4t_tests ${T4T_TORCH_TEST_SOURCES} ${CMAKE_SOURCE_DIR}/tests/test_main.cpp)
+    target_include_directories(t4t_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests ${CMAKE_SOURCE_DIR}/src)
+    target_link_libraries(t4t_tests PRIVATE t4t GTest::gtest GTest::gmock)
+    target_precompile_headers(t4t_tests REUSE_FROM t4t)
+    add_dependencies(t4t_tests t4t_cli)
+    gtest_discover_tests(t4t_tests DISCOVERY_TIMEOUT 120
+                         PROPERTIES ENVIRONMENT "T4T_BUILD_DIR=${CMAKE_BINARY_DIR};OMP_NUM_THREADS=1")
+  endif()
+endif()
+
+if(T4T_BENCH AND T4T_WITH_TORCH)
+  find_package(benchmark QUIET)
+  if(benchmark_FOUND)
+    file(GLOB T4T_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*.cpp)
+    if(T4T_BENCH_SOURCES)
+      add_executable(t4t_bench ${T4T_BENCH_SOURCES})
+      target_link_libraries(t4t_bench PRIVATE t4t benchmark::benchmark)
+      target_precompile_headers(t4t_bench REUSE_FROM t4t)
+    endif()
+  endif()
+endif()
+
+if(T4T_FUZZ)
+  add_executable(checkpoint_fuzz ${CMAKE_SOURCE_DIR}/fuzz/checkpoint_fuzz.cpp)
+  target_compile_options(checkpoint_fuzz PRIVATE -fsanitize=fuzzer,address)
+  target_link_options(checkpoint_fuzz PRIVATE -fsanitize=fuzzer,address)
+  target_link_libraries(checkpoint_fuzz PRIVATE t4t)
+endif()

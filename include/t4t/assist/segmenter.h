@@ -1,0 +1,22 @@
+#pragma once
+// What the assistance system needs from a segmentation model: a colour frame in, one class-id map
+// per head out. The torch model implements it (t4t/runtime/segmenter.h); tests and the replay
+// source drive the engine without any network.
+#include <opencv2/core.hpp>
+#include <vector>
+
+namespace t4t {
+
+struct FrameSegmentation {
+  cv::Mat transparency;  // CV_8UC1, Trans10K-v2 ids (0..11), frame size
+  cv::Mat general;       // CV_8UC1, Stanford2D3D ids (0..12), frame size
+};
+
+class FrameSegmenter {
+ public:
+  virtual ~FrameSegmenter() = default;
+  // `bgr`: CV_8UC3 colour frame as OpenCV reads it.
+  virtual FrameSegmentation segment(const cv::Mat& bgr) = 0;
+};
+
+}  // namespace t4t
