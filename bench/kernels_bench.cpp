@@ -1,0 +1,61 @@
+// Attention: the reference (matmul + softmax) against the fused kernels, on the shapes of
+// pvt_tiny dual-head at 512x512. Threads: T4T_BENCH_THREADS (default 2).
+//   t4t_bench --benchmark_filter=Attention
+// "GFLOP/s" counts 4*B*N*M*C flops per call (the two matrix products).
+#include <benchmark/benchmark.h>
+#include <torch/torch.h>
+
+#include <cstdlib>
+#include <string>
+
+#include "t4t/kernels/attention.h"
+
+namespace {
+
+using t4t::kernels::AttentionKernel;
+
+int bench_threads() {
+  const char* env = std::getenv("T4T_BENCH_THREADS");
+  return env && *env ? std::atoi(env) : 2;
+}
+
+// args: N, M, C, heads, kernel
+void BM_Attention(benchmark::State& state) {
+  const int64_t n = state.range(0), m = state.range(1), c = state.range(2), heads = state.range(3);
+  const auto kernel = static_cast<AttentionKernel>(state.range(4));
+  if (!t4t::kernels::attention_kernel_available(kernel)) {
+    state.SkipWithError("kernel not available on this CPU");
+    return;
+  }
+  at::set_num_threads(bench_threads());
+  torch::NoGradGuard no_grad;
+  torch::manual_seed(0);
+  const at::Tensor q = torch::randn({1, n, c});
+  const at::Tensor kv = torch::randn({1, m, 2 * c});
+  const double scale = 1.0 / std::sqrt(static_cast<double>(c / heads));
+  for (auto _ : state) {
+    at::Tensor out = t4t::kernels::attention_with(kernel, q, kv, heads, scale);
+    benchmark::DoNotOptimize(out.data_ptr<float>());
+  }
+  state.counters["GFLOP/s"] = benchmark::Counter(4.0 * n * m * c * 1e-9,
+                                                 benchmark::Counter::kIsIterationInvariantRate);
+  state.SetLabel(t4t::kernels::name(kernel));
+}
+
+void attention_args(benchmark::internal::Benchmark* b) {
+  // encoder stages 1-4, then the decoder's four blocks (E = 64, 2 heads)
+  const int64_t shapes[][4] = {{16384, 256, 64, 1}, {4096, 256, 128, 2}, {1024, 256, 320, 5},
+                               {256, 256, 512, 8},  {16384, 1024, 64, 2}, {4096, 256, 64, 2},
+                               {1024, 64, 64, 2},   {256, 256, 64, 2}};
+  for (const auto& s : shapes)
+    for (AttentionKernel k : {AttentionKernel::Reference, AttentionKernel::Avx512,
+                              AttentionKernel::Avx2, AttentionKernel::Scalar})
+      b->Args({s[0], s[1], s[2], s[3], static_cast<int64_t>(k)});
+  b->ArgNames({"N", "M", "C", "heads", "kernel"});
+  b->Unit(benchmark::kMillisecond);
+  b->UseRealTime();
+}
+
+BENCHMARK(BM_Attention)->Apply(attention_args);
+
+}  // namespace

@@ -1,0 +1,63 @@
+# Navigation-assistance settings (t4t assist --config configs/assist.yaml).
+# Defaults are the paper's (Trans4Trans, Algorithm 1) plus what its user study asked for.
+# Every key is optional; a key that is not listed here is an error naming it.
+
+cycles:                 # seconds per decision cycle, per function (paper: n = 2 s)
+  obstacle: 1.0         # the user study asked for faster obstacle feedback
+  transparency: 2.0
+  walkable: 2.0
+  object: 2.0           # search and count answers follow this cycle
+
+thresholds:             # strict comparisons, as in Algorithm 1
+  obstacle_m: 1.0       # vibration when mean valid depth < 1.0 m
+  transparency: 0.5     # "glass door" etc. when its share of the image > 0.5
+  walkable: 0.4         # "left" / "forward" / "right" when the best third's path share > 0.4
+
+functions:              # each function on or off
+  obstacle: true
+  transparency: true
+  walkable: true
+  object: true
+mute: false             # silence everything at once (cycles keep running)
+
+channels:               # vibration | speech | tone
+  obstacle: vibration
+  transparency: speech
+  walkable: speech
+  object: speech
+  search: speech
+  count: speech
+
+depth:
+  scale: 0              # raw 16-bit units per metre; 0 = the source's own (TUM 5000, others 1000 = mm)
+
+obstacle:
+  exclude_path: false   # true: leave floor pixels out of the mean depth (paper: all valid depth)
+  early_warning_frames: 3  # warn at once after this many consecutive close frames; 0 = only at cycle end
+
+walkable:
+  block_transparent: 0.2   # safety: never offer a direction whose third is more than 20% glass
+
+object:
+  min_area: 0.005       # a class in a third smaller than this share of the image is noise
+  direction: true       # "chair, left, ..."
+  distance: true        # "..., 1.5 metres"
+  ignore: []            # class names never announced, e.g. [ceiling, wall]
+
+search:
+  target: ""            # a class name, e.g. chair; "" = off
+
+speech:
+  voice: en
+  rate_wpm: 175
+
+tone:
+  frequency_hz: 880     # one fixed pitch; volume and rhythm carry the meaning
+  volume: 0.8
+
+audio:
+  sample_rate: 22050
+
+source:
+  fps: 10               # frame spacing for sources without timestamps
+  tum_max_difference_s: 0.02  # TUM colour/depth association (associate.py's default)

@@ -1,0 +1,95 @@
+#pragma once
+// The assistance loop, top to bottom for every frame:
+//   source -> (segmenter) -> per-frame measures -> cycle aggregation and decision -> feedback, view
+// with the time of each stage (acquisition, segmentation, decision, feedback) measured per frame,
+// written to the event log and summarised at the end beside the paper's numbers.
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "t4t/assist/decision.h"
+#include "t4t/assist/feedback.h"
+#include "t4t/assist/segmenter.h"
+#include "t4t/assist/settings.h"
+#include "t4t/assist/source.h"
+#include "t4t/assist/view.h"
+
+namespace t4t {
+
+// A user request at a source time: "mute", "unmute", "on FUNCTION", "off FUNCTION",
+// "search CLASS", "search off", "count [CLASS]".
+struct UserCommand {
+  double t = 0;
+  std::string command;
+};
+// Reads "SECONDS COMMAND" lines (# comments); throws t4t::Error naming the file and line.
+std::vector<UserCommand> load_user_commands(const std::filesystem::path& path);
+void apply_user_command(DecisionEngine& engine, const std::string& command);  // throws on a bad one
+
+struct AssistOptions {
+  std::string source;            // camera:0 | tum:DIR | pairs:DIR | video:FILE | replay:DIR
+  AssistSettings settings;
+  std::string events_path;       // JSON-lines event log; "" = none
+  std::string view = "off";      // window | DIR | FILE.mp4 | FILE.avi | off
+  std::string speech = "off";    // audio | wav:DIR | off
+  std::string tones = "auto";    // audio | wav:DIR | off | auto (= where speech goes)
+  std::string haptic = "log";    // evdev:/dev/input/eventN | log | off
+  std::vector<UserCommand> commands;
+  int max_frames = 0;            // 0 = the whole stream
+  bool log_frames = true;        // one event-log line per frame (timing, measures, errors)
+};
+
+struct StageTiming {
+  std::string stage;             // acquisition | segmentation | decision | feedback | view
+  double mean_ms = 0, median_ms = 0, p95_ms = 0, max_ms = 0;
+  double paper_ms = -1;          // the paper's laptop (-1: not reported)
+};
+
+struct AssistSummary {
+  int frames = 0, frames_ok = 0, frames_failed = 0;
+  std::vector<std::string> errors;          // one per failed frame
+  std::vector<Message> messages;            // every message given, in order
+  std::map<std::string, int> messages_per_function;
+  int muted = 0;
+  std::vector<StageTiming> timing;
+  double total_mean_ms = 0;
+  nlohmann::json to_json() const;
+  // A Markdown table of the stage timings beside the paper's 0.14 / 101.5 / 74.47 ms.
+  std::string timing_table() const;
+};
+
+class AssistPipeline {
+ public:
+  // `segmenter` may be null only for a source that brings its own masks (replay). The pipeline
+  // does not own it.
+  AssistPipeline(const AssistOptions& options, FrameSegmenter* segmenter);
+  // For tests and embedding: replace a sink made from the options (null = that channel off).
+  void set_haptic(std::unique_ptr<HapticSink> haptic);
+  AssistSummary run();
+
+ private:
+  void process(Frame& frame, AssistSummary& summary);
+
+  AssistOptions options_;
+  FrameSegmenter* segmenter_;
+  std::unique_ptr<FrameSource> source_;
+  std::unique_ptr<DecisionEngine> engine_;
+  std::unique_ptr<Feedback> feedback_;
+  std::unique_ptr<EventLog> log_;
+  std::unique_ptr<ViewSink> view_;
+  std::unique_ptr<HapticSink> haptic_override_;
+  bool haptic_overridden_ = false;
+  std::vector<std::vector<double>> stage_ms_;  // per stage, per good frame
+  double last_t_ = 0;
+  bool have_last_t_ = false;
+  size_t next_command_ = 0;
+  std::string last_text_;
+};
+
+// Opens the source and sinks, runs the whole stream, returns counts and the timing summary.
+AssistSummary run_assist(const AssistOptions& options, FrameSegmenter* segmenter);
+
+}  // namespace t4t

@@ -1,0 +1,100 @@
+#pragma once
+// Every setting of the navigation-assistance system, with the paper's defaults (Trans4Trans,
+// Algorithm 1: theta_obstacle 1.0 m, theta_trans 0.5, theta_walkable 0.4, a 2 s cycle) plus the
+// features the paper's user study asked for (a faster 1 s obstacle cycle, switches, channels,
+// search and count). configs/assist.yaml holds the same values; a key that is not listed here is
+// an error naming the key, so a typo never silently falls back to a default.
+#include <array>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace t4t {
+
+// The assistance functions, in priority order (obstacle first). Search and count answer user
+// requests; they rank between the safety functions (obstacle, transparency) and walkable.
+enum class AssistFunction { obstacle = 0, transparency = 1, count = 2, search = 3, walkable = 4, object = 5 };
+constexpr int kNumAssistFunctions = 6;
+// How a message reaches the walker.
+enum class FeedbackChannel { vibration, speech, tone };
+
+const char* function_name(AssistFunction f);  // "obstacle", "transparency", ...
+const char* channel_name(FeedbackChannel c);  // "vibration", "speech", "tone"
+// Throw t4t::Error listing the valid names.
+AssistFunction parse_function(const std::string& name);
+FeedbackChannel parse_channel(const std::string& name);
+
+struct AssistSettings {
+  // Seconds per decision cycle, per function (the paper: n = 2 s for everything; the user study
+  // asked for a faster obstacle warning). Search and count follow cycle_object.
+  double cycle_obstacle_s = 1.0, cycle_transparency_s = 2.0, cycle_walkable_s = 2.0, cycle_object_s = 2.0;
+
+  // Algorithm 1's thresholds. The comparisons are strict, as in the paper:
+  // obstacle if mean depth < obstacle_m; transparency if ratio > transparency; walkable if R > walkable.
+  double obstacle_m = 1.0, transparency = 0.5, walkable = 0.4;
+
+  // Functions on/off (search and count are on whenever a request is active) and mute-all.
+  bool obstacle_on = true, transparency_on = true, walkable_on = true, object_on = true;
+  bool mute = false;
+
+  // The channel of each function (the paper: vibration for obstacles, speech for the rest).
+  std::array<FeedbackChannel, kNumAssistFunctions> channels = {
+      FeedbackChannel::vibration, FeedbackChannel::speech, FeedbackChannel::speech,
+      FeedbackChannel::speech,    FeedbackChannel::speech, FeedbackChannel::speech};
+
+  // Depth: raw 16-bit units per metre. 0 = the source's own convention (TUM RGB-D 5000, every other
+  // source 1000 = millimetres, the RealSense convention). Depth 0 is "no measurement", never "close".
+  double depth_scale = 0;
+
+  // Obstacle: leave floor (path) pixels out of the mean depth (the floor ahead is not an obstacle);
+  // the paper averages all valid depth, so this is off by default.
+  bool obstacle_exclude_path = false;
+  // Early warning, so that aggregation never makes a warning late: when this many consecutive frames
+  // each have mean depth < obstacle_m, the warning is given at once instead of at the cycle's end
+  // (the obstacle cycle then restarts). 0 = off (the paper's behaviour: only at the cycle's end).
+  int obstacle_early_frames = 3;
+
+  // Safety: a walking direction is never offered while transparent stuff (window, glass door,
+  // glass wall) covers more than this fraction of that third; the walker hears the glass instead
+  // ("glass door, ahead"). This is what keeps a wrong "forward" away from a closed glass door that
+  // covers less than `transparency` of the whole image.
+  double walkable_block_transparent = 0.2;
+
+  // Objects: a class in a third is noise below this average fraction of the image.
+  double object_min_area = 0.005;
+  bool object_direction = true, object_distance = true;
+  // Class names never announced as objects (e.g. [ceiling, wall]); the spec's default is none.
+  std::vector<std::string> object_ignore;
+
+  // Search mode: a class name (e.g. "chair") or "" for off. While on, only that class is announced
+  // as an object (with direction and distance), and it ranks above walkable.
+  std::string search_target;
+
+  // Speech and tones.
+  std::string speech_voice = "en";
+  int speech_rate_wpm = 175;
+  double tone_frequency_hz = 880;  // one fixed pitch: volume and rhythm carry the meaning
+  double tone_volume = 0.8;
+  int audio_sample_rate = 22050;
+
+  // Sources without timestamps (a folder of pairs without frames.txt, a camera without a clock):
+  // frames are spaced 1/fps apart.
+  double source_fps = 10;
+  // TUM RGB-D association: the largest colour/depth timestamp difference accepted (associate.py).
+  double tum_max_difference_s = 0.02;
+
+  double cycle_s(AssistFunction f) const;
+  bool enabled(AssistFunction f) const;  // for search/count: true (they follow the request)
+  FeedbackChannel channel(AssistFunction f) const { return channels[static_cast<int>(f)]; }
+  // Throws t4t::Error naming the first setting out of range.
+  void validate() const;
+};
+
+// Reads a YAML settings file (missing keys keep their defaults). Throws t4t::Error naming the file
+// and the key on an unknown key, a wrong type or a value out of range.
+AssistSettings load_assist_settings(const std::filesystem::path& path);
+AssistSettings parse_assist_settings(const std::string& yaml_text, const std::string& origin = "settings");
+// The settings as YAML text in the layout of configs/assist.yaml.
+std::string assist_settings_to_yaml(const AssistSettings& s);
+
+}  // namespace t4t

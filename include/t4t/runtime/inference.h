@@ -1,0 +1,40 @@
+#pragma once
+// Running a model: build it from the zoo and a checkpoint, turn images into input tensors and
+// logits into class maps.
+#include <torch/torch.h>
+
+#include <opencv2/core.hpp>
+#include <string>
+
+#include "t4t/checkpoint/checkpoint.h"
+#include "t4t/model/trans4trans.h"
+
+namespace t4t {
+
+// Builds the model; loads `checkpoint` when given (strict: every key must match; the report is
+// filled either way), else leaves random reference initialisation (seeded, deterministic).
+// The model is moved to `device` and put in eval mode.
+Trans4Trans build_model(const ModelConfig& config, const std::string& checkpoint, const torch::Device& device,
+                        bool strict = true, LoadReport* report = nullptr);
+
+// Loads an ImageNet-pretrained PVT checkpoint into the encoder. Those name the encoder's parameters
+// without the "encoder." prefix and carry cls_token, norm.* and head.* (the classifier), which the
+// segmentation model does not use: what matches is loaded, the rest is reported.
+LoadReport load_pretrained_encoder(Trans4Trans& model, const std::string& checkpoint);
+
+// BGR 8-bit image -> [1, 3, H, W] float32, resized bilinearly, RGB, ImageNet-normalised.
+torch::Tensor image_to_input(const cv::Mat& bgr, int64_t height, int64_t width);
+
+// [1, C, h, w] logits -> CV_8UC1 class ids at `size` (logits upsampled bilinearly with
+// align_corners, as the model's own output upsampling, then arg-max).
+cv::Mat logits_to_ids(const torch::Tensor& logits, const cv::Size& size);
+
+// Colour overlay of a class map on the image (alpha blend with the palette).
+cv::Mat overlay_ids(const cv::Mat& bgr, const cv::Mat& ids, const std::vector<cv::Vec3b>& palette_rgb, double alpha = 0.5);
+
+// Parses "float32" / "bfloat16" (or "fp32"/"bf16"); throws t4t::Error otherwise.
+torch::ScalarType parse_dtype(const std::string& name);
+// Parses "cpu", "cuda", "cuda:1"; throws t4t::Error when unknown or not available in this build.
+torch::Device parse_device(const std::string& name);
+
+}  // namespace t4t

@@ -1,0 +1,260 @@
+// PCM and WAV files, espeak-ng speech synthesis, and where the sound goes (device or WAV files).
+#include <condition_variable>
+#include <cstring>
+#include <deque>
+#include <mutex>
+#include <thread>
+
+#include <spdlog/spdlog.h>
+
+#include "assist/feedback/process.h"
+#include "t4t/assist/feedback.h"
+#include "t4t/core/error.h"
+#include "t4t/core/fs.h"
+
+#ifdef T4T_HAVE_ESPEAK_NG
+#include <espeak-ng/speak_lib.h>
+#endif
+
+namespace t4t {
+
+double Pcm::duration_s() const {
+  if (sample_rate <= 0 || channels <= 0) return 0;
+  return static_cast<double>(samples.size()) / channels / sample_rate;
+}
+
+namespace {
+void put_u32(std::string& s, uint32_t v) {
+  for (int i = 0; i < 4; ++i) s += static_cast<char>((v >> (8 * i)) & 0xff);
+}
+void put_u16(std::string& s, uint16_t v) {
+  s += static_cast<char>(v & 0xff);
+  s += static_cast<char>(v >> 8);
+}
+uint32_t get_u32(const std::string& s, size_t at) {
+  uint32_t v = 0;
+  for (int i = 3; i >= 0; --i) v = (v << 8) | static_cast<uint8_t>(s[at + i]);
+  return v;
+}
+uint16_t get_u16(const std::string& s, size_t at) {
+  return static_cast<uint16_t>(static_cast<uint8_t>(s[at]) | (static_cast<uint8_t>(s[at + 1]) << 8));
+}
+
+std::string wav_bytes(const Pcm& pcm) {
+  const uint32_t data_bytes = static_cast<uint32_t>(pcm.samples.size() * 2);
+  std::string s;
+  s.reserve(44 + data_bytes);
+  s += "RIFF";
+  put_u32(s, 36 + data_bytes);
+  s += "WAVEfmt ";
+  put_u32(s, 16);
+  put_u16(s, 1);  // PCM
+  put_u16(s, static_cast<uint16_t>(pcm.channels));
+  put_u32(s, static_cast<uint32_t>(pcm.sample_rate));
+  put_u32(s, static_cast<uint32_t>(pcm.sample_rate * pcm.channels * 2));
+  put_u16(s, static_cast<uint16_t>(pcm.channels * 2));
+  put_u16(s, 16);
+  s += "data";
+  put_u32(s, data_bytes);
+  for (int16_t v : pcm.samples) put_u16(s, static_cast<uint16_t>(v));
+  return s;
+}
+
+// Lenient about the data size: espeak-ng --stdout streams with a placeholder size.
+Pcm parse_wav(const std::string& s, const std::string& origin) {
+  if (s.size() < 12 || s.compare(0, 4, "RIFF") != 0 || s.compare(8, 4, "WAVE") != 0)
+    throw Error(origin + ": not a WAV file");
+  Pcm pcm;
+  bool have_fmt = false;
+  size_t at = 12;
+  while (at + 8 <= s.size()) {
+    const std::string id = s.substr(at, 4);
+    const uint32_t size = get_u32(s, at + 4);
+    const size_t body = at + 8;
+    if (id == "fmt ") {
+      if (body + 16 > s.size()) break;
+      const uint16_t format = get_u16(s, body), bits = get_u16(s, body + 14);
+      if (format != 1 || bits != 16) throw Error(origin + ": only 16-bit PCM WAV is supported");
+      pcm.channels = get_u16(s, body + 2);
+      pcm.sample_rate = static_cast<int>(get_u32(s, body + 4));
+      have_fmt = true;
+    } else if (id == "data") {
+      if (!have_fmt) break;
+      const size_t n = std::min<size_t>(size, s.size() - body) / 2;
+      pcm.samples.resize(n);
+      std::memcpy(pcm.samples.data(), s.data() + body, n * 2);  // little-endian host (x86, arm)
+      return pcm;
+    }
+    at = body + size + (size & 1);
+  }
+  throw Error(origin + ": WAV file without a 16-bit PCM 'fmt ' and 'data' chunk");
+}
+
+// ---------------------------------------------------------------------------------------------
+#ifdef T4T_HAVE_ESPEAK_NG
+// libespeak-ng is one global synthesiser: initialise once, synthesise under a lock.
+std::mutex& espeak_mutex() {
+  static std::mutex m;
+  return m;
+}
+int espeak_callback(short* wav, int numsamples, espeak_EVENT* events) {
+  auto* buffer = static_cast<std::vector<int16_t>*>(events ? events->user_data : nullptr);
+  if (buffer && wav && numsamples > 0) buffer->insert(buffer->end(), wav, wav + numsamples);
+  return 0;  // continue
+}
+int espeak_sample_rate() {
+  static int rate = [] {
+    const int r = espeak_Initialize(AUDIO_OUTPUT_SYNCHRONOUS, 0, nullptr, espeakINITIALIZE_DONT_EXIT);
+    if (r > 0) espeak_SetSynthCallback(espeak_callback);
+    return r;
+  }();
+  return rate;
+}
+#endif
+}  // namespace
+
+void write_wav(const std::filesystem::path& path, const Pcm& pcm) { write_file_atomically(path, wav_bytes(pcm)); }
+
+Pcm read_wav(const std::filesystem::path& path) { return parse_wav(read_file(path), "'" + path.string() + "'"); }
+
+SpeechSynth::SpeechSynth(std::string voice, int rate_wpm) : voice_(std::move(voice)), rate_wpm_(rate_wpm) {
+#ifdef T4T_HAVE_ESPEAK_NG
+  std::lock_guard<std::mutex> lock(espeak_mutex());
+  if (espeak_sample_rate() > 0) {
+    if (espeak_SetVoiceByName(voice_.c_str()) != EE_OK)
+      throw Error("espeak-ng has no voice '" + voice_ + "' (see `espeak-ng --voices`)");
+    return;
+  }
+#endif
+  if (!detail::program_on_path("espeak-ng"))
+    throw Error("speech needs espeak-ng: neither its library nor the espeak-ng program works here "
+                "(install espeak-ng, or use --speech off)");
+}
+
+std::string SpeechSynth::backend() {
+#ifdef T4T_HAVE_ESPEAK_NG
+  std::lock_guard<std::mutex> lock(espeak_mutex());
+  if (espeak_sample_rate() > 0) return "libespeak-ng";
+#endif
+  return "espeak-ng program";
+}
+
+Pcm SpeechSynth::synthesize(const std::string& text) {
+#ifdef T4T_HAVE_ESPEAK_NG
+  {
+    std::lock_guard<std::mutex> lock(espeak_mutex());
+    const int rate = espeak_sample_rate();
+    if (rate > 0) {
+      Pcm pcm;
+      pcm.sample_rate = rate;
+      pcm.channels = 1;
+      espeak_SetVoiceByName(voice_.c_str());
+      espeak_SetParameter(espeakRATE, rate_wpm_, 0);
+      const espeak_ERROR err = espeak_Synth(text.c_str(), text.size() + 1, 0, POS_CHARACTER, 0, espeakCHARS_UTF8,
+                                            nullptr, &pcm.samples);
+      espeak_Synchronize();
+      if (err != EE_OK) throw Error("espeak-ng could not speak '" + text + "' (error " + std::to_string(err) + ")");
+      return pcm;
+    }
+  }
+#endif
+  const std::string wav = detail::run_capture_stdout(
+      {"espeak-ng", "-v", voice_, "-s", std::to_string(rate_wpm_), "--stdout", "--", text});
+  return parse_wav(wav, "espeak-ng output");
+}
+
+// ---------------------------------------------------------------------------------------------
+namespace {
+
+class WavDirOut : public AudioOut {
+ public:
+  explicit WavDirOut(fs::path dir) : dir_(std::move(dir)) { ensure_directory(dir_); }
+  std::string play(const Pcm& pcm, const std::string& name) override {
+    const fs::path p = dir_ / (name + ".wav");
+    write_wav(p, pcm);
+    return p.string();
+  }
+  std::string describe() const override { return "WAV files in '" + dir_.string() + "'"; }
+
+ private:
+  fs::path dir_;
+};
+
+bool audio_device_present() {
+  std::error_code ec;
+  if (std::getenv("PULSE_SERVER")) return true;
+  if (const char* xdg = std::getenv("XDG_RUNTIME_DIR"))
+    if (fs::exists(fs::path(xdg) / "pulse" / "native", ec) || fs::exists(fs::path(xdg) / "pipewire-0", ec)) return true;
+  return fs::is_directory("/dev/snd", ec) && !fs::is_empty("/dev/snd", ec);
+}
+
+// Plays through a player program (PulseAudio/PipeWire paplay, ALSA aplay or sox's play), one sound
+// after the other on a worker thread, so the assistance loop never waits for a sound to end.
+class DeviceOut : public AudioOut {
+ public:
+  DeviceOut() {
+    if (!audio_device_present())
+      throw Error("no audio device found (no /dev/snd, no PulseAudio/PipeWire); use wav:DIR to write WAV files, or off");
+    for (const char* p : {"paplay", "aplay", "play"})
+      if (detail::program_on_path(p)) { player_ = p; break; }
+    if (player_.empty())
+      throw Error("no audio player program found (paplay, aplay or sox's play); use wav:DIR or off");
+    worker_ = std::thread([this] { loop(); });
+  }
+  ~DeviceOut() override {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      stop_ = true;
+    }
+    cv_.notify_all();
+    worker_.join();
+  }
+  std::string play(const Pcm& pcm, const std::string&) override {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (queue_.size() > 4) queue_.pop_front();  // drop stale sounds rather than fall behind
+      queue_.push_back(pcm);
+    }
+    cv_.notify_one();
+    return "";
+  }
+  std::string describe() const override { return "audio device (" + player_ + ")"; }
+
+ private:
+  void loop() {
+    for (;;) {
+      Pcm pcm;
+      {
+        std::unique_lock<std::mutex> lock(mu_);
+        cv_.wait(lock, [this] { return stop_ || !queue_.empty(); });
+        if (queue_.empty()) return;  // stop requested and nothing left
+        pcm = std::move(queue_.front());
+        queue_.pop_front();
+      }
+      const std::string rate = std::to_string(pcm.sample_rate), ch = std::to_string(pcm.channels);
+      std::vector<std::string> argv;
+      if (player_ == "paplay") argv = {"paplay", "--raw", "--format=s16le", "--rate=" + rate, "--channels=" + ch};
+      else if (player_ == "aplay") argv = {"aplay", "-q", "-t", "raw", "-f", "S16_LE", "-r", rate, "-c", ch};
+      else argv = {"play", "-q", "-t", "raw", "-r", rate, "-e", "signed", "-b", "16", "-c", ch, "-"};
+      const std::string bytes(reinterpret_cast<const char*>(pcm.samples.data()), pcm.samples.size() * 2);
+      if (detail::run_with_stdin(argv, bytes) != 0) spdlog::warn("audio: '{}' could not play a sound", player_);
+    }
+  }
+  std::string player_;
+  std::thread worker_;
+  std::mutex mu_;
+  std::condition_variable cv_;
+  std::deque<Pcm> queue_;
+  bool stop_ = false;
+};
+
+}  // namespace
+
+std::unique_ptr<AudioOut> make_audio_out(const std::string& spec) {
+  if (spec.empty() || spec == "off") return nullptr;
+  if (spec == "audio") return std::make_unique<DeviceOut>();
+  if (spec.rfind("wav:", 0) == 0 && spec.size() > 4) return std::make_unique<WavDirOut>(spec.substr(4));
+  throw Error("audio output '" + spec + "' is not one of: audio, wav:DIR, off");
+}
+
+}  // namespace t4t

@@ -1,0 +1,297 @@
+#include "t4t/assist/settings.h"
+
+#include <functional>
+#include <map>
+#include <sstream>
+
+#include <yaml-cpp/yaml.h>
+
+#include "t4t/core/error.h"
+#include "t4t/core/fs.h"
+
+namespace t4t {
+
+namespace {
+constexpr const char* kFunctionNames[kNumAssistFunctions] = {"obstacle", "transparency", "count",
+                                                             "search",   "walkable",     "object"};
+constexpr const char* kChannelNames[3] = {"vibration", "speech", "tone"};
+
+std::string join_keys(const std::vector<std::string>& keys) {
+  std::string s;
+  for (const auto& k : keys) s += (s.empty() ? "" : ", ") + k;
+  return s;
+}
+
+// Reads one YAML mapping, section by section. Every key must be claimed by a handler; the first one
+// that is not is an error naming it (with its section) and listing the keys that are known.
+class SettingsReader {
+ public:
+  explicit SettingsReader(std::string origin) : origin_(std::move(origin)) {}
+
+  using Handler = std::function<void(const YAML::Node&, const std::string& key)>;
+  void section(const YAML::Node& node, const std::string& prefix,
+               const std::vector<std::pair<std::string, Handler>>& handlers) {
+    if (!node.IsMap()) fail(prefix.empty() ? "the file" : prefix, "expected a mapping of settings");
+    std::vector<std::string> known;
+    for (const auto& h : handlers) known.push_back(h.first);
+    for (const auto& item : node) {
+      const std::string key = item.first.as<std::string>();
+      const std::string full = prefix.empty() ? key : prefix + "." + key;
+      bool claimed = false;
+      for (const auto& h : handlers) {
+        if (h.first != key) continue;
+        claimed = true;
+        try {
+          h.second(item.second, full);
+        } catch (const YAML::Exception&) {
+          fail(full, "value '" + scalar_text(item.second) + "' has the wrong type");
+        }
+      }
+      if (!claimed) throw Error(origin_ + ": unknown key '" + full + "' (known keys" +
+                                (prefix.empty() ? "" : " in '" + prefix + "'") + ": " + join_keys(known) + ")");
+    }
+  }
+
+  double number(const YAML::Node& n, const std::string& key) {
+    if (!n.IsScalar()) fail(key, "expected a number");
+    try {
+      return n.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(key, "expected a number, got '" + n.Scalar() + "'");
+    }
+    return 0;
+  }
+  int integer(const YAML::Node& n, const std::string& key) {
+    if (!n.IsScalar()) fail(key, "expected an integer");
+    try {
+      return n.as<int>();
+    } catch (const YAML::Exception&) {
+      fail(key, "expected an integer, got '" + n.Scalar() + "'");
+    }
+    return 0;
+  }
+  bool boolean(const YAML::Node& n, const std::string& key) {
+    if (!n.IsScalar()) fail(key, "expected true or false");
+    try {
+      return n.as<bool>();
+    } catch (const YAML::Exception&) {
+      fail(key, "expected true or false, got '" + n.Scalar() + "'");
+    }
+    return false;
+  }
+  std::string text(const YAML::Node& n, const std::string& key) {
+    if (n.IsNull()) return "";
+    if (!n.IsScalar()) fail(key, "expected a text value");
+    return n.Scalar();
+  }
+  std::vector<std::string> texts(const YAML::Node& n, const std::string& key) {
+    if (n.IsNull()) return {};
+    if (!n.IsSequence()) fail(key, "expected a list, e.g. [ceiling, wall]");
+    std::vector<std::string> out;
+    for (const auto& e : n) out.push_back(text(e, key));
+    return out;
+  }
+  FeedbackChannel channel(const YAML::Node& n, const std::string& key) {
+    try {
+      return parse_channel(text(n, key));
+    } catch (const Error& e) {
+      fail(key, e.what());
+    }
+    return FeedbackChannel::speech;
+  }
+  [[noreturn]] void fail(const std::string& key, const std::string& what) {
+    throw Error(origin_ + ": setting '" + key + "': " + what);
+  }
+
+ private:
+  static std::string scalar_text(const YAML::Node& n) { return n.IsScalar() ? n.Scalar() : "(not a single value)"; }
+  std::string origin_;
+};
+}  // namespace
+
+const char* function_name(AssistFunction f) { return kFunctionNames[static_cast<int>(f)]; }
+const char* channel_name(FeedbackChannel c) { return kChannelNames[static_cast<int>(c)]; }
+
+AssistFunction parse_function(const std::string& name) {
+  for (int i = 0; i < kNumAssistFunctions; ++i)
+    if (name == kFunctionNames[i]) return static_cast<AssistFunction>(i);
+  throw Error("unknown assistance function '" + name +
+              "'; expected obstacle, transparency, walkable, object, search or count");
+}
+
+FeedbackChannel parse_channel(const std::string& name) {
+  for (int i = 0; i < 3; ++i)
+    if (name == kChannelNames[i]) return static_cast<FeedbackChannel>(i);
+  throw Error("unknown feedback channel '" + name + "'; expected vibration, speech or tone");
+}
+
+double AssistSettings::cycle_s(AssistFunction f) const {
+  switch (f) {
+    case AssistFunction::obstacle: return cycle_obstacle_s;
+    case AssistFunction::transparency: return cycle_transparency_s;
+    case AssistFunction::walkable: return cycle_walkable_s;
+    default: return cycle_object_s;  // object, search, count
+  }
+}
+
+bool AssistSettings::enabled(AssistFunction f) const {
+  switch (f) {
+    case AssistFunction::obstacle: return obstacle_on;
+    case AssistFunction::transparency: return transparency_on;
+    case AssistFunction::walkable: return walkable_on;
+    case AssistFunction::object: return object_on;
+    default: return true;
+  }
+}
+
+void AssistSettings::validate() const {
+  auto need = [](bool ok, const std::string& key, const std::string& what) {
+    if (!ok) throw Error("assist setting '" + key + "': " + what);
+  };
+  need(cycle_obstacle_s > 0, "cycles.obstacle", "must be > 0 seconds");
+  need(cycle_transparency_s > 0, "cycles.transparency", "must be > 0 seconds");
+  need(cycle_walkable_s > 0, "cycles.walkable", "must be > 0 seconds");
+  need(cycle_object_s > 0, "cycles.object", "must be > 0 seconds");
+  need(obstacle_m > 0, "thresholds.obstacle_m", "must be > 0 metres");
+  need(transparency >= 0 && transparency <= 1, "thresholds.transparency", "must be in 0..1");
+  need(walkable >= 0 && walkable <= 1, "thresholds.walkable", "must be in 0..1");
+  need(depth_scale >= 0, "depth.scale", "must be >= 0 (0 = the source's own scale)");
+  need(obstacle_early_frames >= 0, "obstacle.early_warning_frames", "must be >= 0 (0 = off)");
+  need(walkable_block_transparent >= 0 && walkable_block_transparent <= 1, "walkable.block_transparent",
+       "must be in 0..1");
+  need(object_min_area >= 0 && object_min_area <= 1, "object.min_area", "must be in 0..1");
+  need(speech_rate_wpm >= 80 && speech_rate_wpm <= 450, "speech.rate_wpm", "must be in 80..450");
+  need(tone_frequency_hz >= 100 && tone_frequency_hz <= 8000, "tone.frequency_hz", "must be in 100..8000");
+  need(tone_volume > 0 && tone_volume <= 1, "tone.volume", "must be in (0, 1]");
+  need(audio_sample_rate >= 8000 && audio_sample_rate <= 96000, "audio.sample_rate", "must be in 8000..96000");
+  need(source_fps > 0, "source.fps", "must be > 0");
+  need(tum_max_difference_s > 0, "source.tum_max_difference_s", "must be > 0");
+}
+
+AssistSettings parse_assist_settings(const std::string& yaml_text, const std::string& origin) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    throw Error(origin + ": not valid YAML: " + e.what());
+  }
+  AssistSettings s;
+  if (root.IsNull()) return s;  // an empty file: all defaults
+  SettingsReader r(origin);
+  auto num = [&r](double& v) { return [&r, &v](const YAML::Node& n, const std::string& k) { v = r.number(n, k); }; };
+  auto integer = [&r](int& v) { return [&r, &v](const YAML::Node& n, const std::string& k) { v = r.integer(n, k); }; };
+  auto flag = [&r](bool& v) { return [&r, &v](const YAML::Node& n, const std::string& k) { v = r.boolean(n, k); }; };
+  auto text = [&r](std::string& v) { return [&r, &v](const YAML::Node& n, const std::string& k) { v = r.text(n, k); }; };
+  auto chan = [&r, &s](AssistFunction f) {
+    return [&r, &s, f](const YAML::Node& n, const std::string& k) { s.channels[static_cast<int>(f)] = r.channel(n, k); };
+  };
+  using H = SettingsReader::Handler;
+  auto sub = [&r](const std::string& name, std::vector<std::pair<std::string, H>> handlers) {
+    return std::pair<std::string, H>(name, [&r, handlers](const YAML::Node& n, const std::string& k) {
+      r.section(n, k, handlers);
+    });
+  };
+  r.section(root, "",
+            {sub("cycles", {{"obstacle", num(s.cycle_obstacle_s)},
+                            {"transparency", num(s.cycle_transparency_s)},
+                            {"walkable", num(s.cycle_walkable_s)},
+                            {"object", num(s.cycle_object_s)}}),
+             sub("thresholds", {{"obstacle_m", num(s.obstacle_m)},
+                                {"transparency", num(s.transparency)},
+                                {"walkable", num(s.walkable)}}),
+             sub("functions", {{"obstacle", flag(s.obstacle_on)},
+                               {"transparency", flag(s.transparency_on)},
+                               {"walkable", flag(s.walkable_on)},
+                               {"object", flag(s.object_on)}}),
+             {"mute", flag(s.mute)},
+             sub("channels", {{"obstacle", chan(AssistFunction::obstacle)},
+                              {"transparency", chan(AssistFunction::transparency)},
+                              {"walkable", chan(AssistFunction::walkable)},
+                              {"object", chan(AssistFunction::object)},
+                              {"search", chan(AssistFunction::search)},
+                              {"count", chan(AssistFunction::count)}}),
+             sub("depth", {{"scale", num(s.depth_scale)}}),
+             sub("obstacle", {{"exclude_path", flag(s.obstacle_exclude_path)},
+                              {"early_warning_frames", integer(s.obstacle_early_frames)}}),
+             sub("walkable", {{"block_transparent", num(s.walkable_block_transparent)}}),
+             sub("object", {{"min_area", num(s.object_min_area)},
+                            {"direction", flag(s.object_direction)},
+                            {"distance", flag(s.object_distance)},
+                            {"ignore", [&r, &s](const YAML::Node& n, const std::string& k) {
+                               s.object_ignore = r.texts(n, k);
+                             }}}),
+             sub("search", {{"target", text(s.search_target)}}),
+             sub("speech", {{"voice", text(s.speech_voice)}, {"rate_wpm", integer(s.speech_rate_wpm)}}),
+             sub("tone", {{"frequency_hz", num(s.tone_frequency_hz)}, {"volume", num(s.tone_volume)}}),
+             sub("audio", {{"sample_rate", integer(s.audio_sample_rate)}}),
+             sub("source", {{"fps", num(s.source_fps)}, {"tum_max_difference_s", num(s.tum_max_difference_s)}})});
+  try {
+    s.validate();
+  } catch (const Error& e) {
+    throw Error(origin + ": " + e.what());
+  }
+  return s;
+}
+
+AssistSettings load_assist_settings(const std::filesystem::path& path) {
+  return parse_assist_settings(read_file(path), "assist settings '" + path.string() + "'");
+}
+
+std::string assist_settings_to_yaml(const AssistSettings& s) {
+  YAML::Emitter e;
+  e << YAML::BeginMap;
+  auto map = [&e](const char* name, const std::function<void()>& body) {
+    e << YAML::Key << name << YAML::Value << YAML::BeginMap;
+    body();
+    e << YAML::EndMap;
+  };
+  map("cycles", [&] {
+    e << YAML::Key << "obstacle" << YAML::Value << s.cycle_obstacle_s << YAML::Key << "transparency" << YAML::Value
+      << s.cycle_transparency_s << YAML::Key << "walkable" << YAML::Value << s.cycle_walkable_s << YAML::Key
+      << "object" << YAML::Value << s.cycle_object_s;
+  });
+  map("thresholds", [&] {
+    e << YAML::Key << "obstacle_m" << YAML::Value << s.obstacle_m << YAML::Key << "transparency" << YAML::Value
+      << s.transparency << YAML::Key << "walkable" << YAML::Value << s.walkable;
+  });
+  map("functions", [&] {
+    e << YAML::Key << "obstacle" << YAML::Value << s.obstacle_on << YAML::Key << "transparency" << YAML::Value
+      << s.transparency_on << YAML::Key << "walkable" << YAML::Value << s.walkable_on << YAML::Key << "object"
+      << YAML::Value << s.object_on;
+  });
+  e << YAML::Key << "mute" << YAML::Value << s.mute;
+  map("channels", [&] {
+    for (AssistFunction f : {AssistFunction::obstacle, AssistFunction::transparency, AssistFunction::walkable,
+                             AssistFunction::object, AssistFunction::search, AssistFunction::count})
+      e << YAML::Key << function_name(f) << YAML::Value << channel_name(s.channel(f));
+  });
+  map("depth", [&] { e << YAML::Key << "scale" << YAML::Value << s.depth_scale; });
+  map("obstacle", [&] {
+    e << YAML::Key << "exclude_path" << YAML::Value << s.obstacle_exclude_path << YAML::Key
+      << "early_warning_frames" << YAML::Value << s.obstacle_early_frames;
+  });
+  map("walkable", [&] { e << YAML::Key << "block_transparent" << YAML::Value << s.walkable_block_transparent; });
+  map("object", [&] {
+    e << YAML::Key << "min_area" << YAML::Value << s.object_min_area << YAML::Key << "direction" << YAML::Value
+      << s.object_direction << YAML::Key << "distance" << YAML::Value << s.object_distance << YAML::Key << "ignore"
+      << YAML::Value << YAML::Flow << s.object_ignore;
+  });
+  map("search", [&] { e << YAML::Key << "target" << YAML::Value << s.search_target; });
+  map("speech", [&] {
+    e << YAML::Key << "voice" << YAML::Value << s.speech_voice << YAML::Key << "rate_wpm" << YAML::Value
+      << s.speech_rate_wpm;
+  });
+  map("tone", [&] {
+    e << YAML::Key << "frequency_hz" << YAML::Value << s.tone_frequency_hz << YAML::Key << "volume" << YAML::Value
+      << s.tone_volume;
+  });
+  map("audio", [&] { e << YAML::Key << "sample_rate" << YAML::Value << s.audio_sample_rate; });
+  map("source", [&] {
+    e << YAML::Key << "fps" << YAML::Value << s.source_fps << YAML::Key << "tum_max_difference_s" << YAML::Value
+      << s.tum_max_difference_s;
+  });
+  e << YAML::EndMap;
+  return std::string(e.c_str()) + "\n";
+}
+
+}  // namespace t4t

@@ -1,0 +1,98 @@
+// Attention, MLP, transformer block and patch embedding: the pieces shared by encoder and decoder.
+#include <torch/torch.h>
+
+#include "t4t/kernels/attention.h"
+#include "t4t/model/trans4trans.h"
+
+namespace t4t {
+
+namespace F = torch::nn::functional;
+
+AttentionImpl::AttentionImpl(int64_t dim, int64_t heads_, int64_t sr_ratio_, bool qkv_bias)
+    : heads(heads_), sr_ratio(sr_ratio_), scale(std::pow(static_cast<double>(dim / heads_), -0.5)) {
+  q = register_module("q", torch::nn::Linear(torch::nn::LinearOptions(dim, dim).bias(qkv_bias)));
+  kv = register_module("kv", torch::nn::Linear(torch::nn::LinearOptions(dim, 2 * dim).bias(qkv_bias)));
+  proj = register_module("proj", torch::nn::Linear(dim, dim));
+  if (sr_ratio > 1) {
+    sr = register_module("sr", torch::nn::Conv2d(torch::nn::Conv2dOptions(dim, dim, sr_ratio).stride(sr_ratio)));
+    norm = register_module("norm", torch::nn::LayerNorm(torch::nn::LayerNormOptions({dim}).eps(1e-5)));
+  }
+}
+
+torch::Tensor AttentionImpl::forward(const torch::Tensor& x, int64_t H, int64_t W) {
+  const int64_t B = x.size(0), N = x.size(1), C = x.size(2);
+  const torch::Tensor queries = q(x);  // [B, N, C], heads interleaved in C
+  torch::Tensor keys_values;           // [B, M, 2C]
+  if (sr_ratio > 1) {
+    torch::Tensor grid = x.transpose(1, 2).reshape({B, C, H, W});
+    torch::Tensor reduced = sr(grid).flatten(2).transpose(1, 2);
+    keys_values = kv(norm(reduced));
+  } else {
+    keys_values = kv(x);
+  }
+  (void)N;
+  return proj(kernels::attention(queries, keys_values, heads, scale));
+}
+
+MlpImpl::MlpImpl(int64_t dim, int64_t hidden, bool depthwise, Activation act_) : act(act_) {
+  fc1 = register_module("fc1", torch::nn::Linear(dim, hidden));
+  if (depthwise) {
+    // the reference wraps the conv in a DWConv module: key "dwconv.dwconv"
+    auto wrapper = std::make_shared<torch::nn::Module>();
+    dwconv = wrapper->register_module(
+        "dwconv", torch::nn::Conv2d(torch::nn::Conv2dOptions(hidden, hidden, 3).padding(1).groups(hidden)));
+    register_module("dwconv", wrapper);
+  }
+  fc2 = register_module("fc2", torch::nn::Linear(hidden, dim));
+}
+
+torch::Tensor MlpImpl::forward(const torch::Tensor& x, int64_t H, int64_t W) {
+  torch::Tensor h = fc1(x);
+  if (dwconv) {
+    const int64_t B = h.size(0), C = h.size(2);
+    h = dwconv(h.transpose(1, 2).reshape({B, C, H, W})).flatten(2).transpose(1, 2);
+  }
+  h = act == Activation::Gelu ? torch::gelu(h) : torch::hardswish(h);
+  return fc2(h);
+}
+
+BlockImpl::BlockImpl(int64_t dim, int64_t heads, int64_t mlp_hidden, int64_t sr_ratio, bool qkv_bias, bool depthwise,
+                     Activation act, double drop_path_)
+    : drop_path(drop_path_) {
+  norm1 = register_module("norm1", torch::nn::LayerNorm(torch::nn::LayerNormOptions({dim}).eps(1e-6)));
+  attn = register_module("attn", Attention(dim, heads, sr_ratio, qkv_bias));
+  norm2 = register_module("norm2", torch::nn::LayerNorm(torch::nn::LayerNormOptions({dim}).eps(1e-6)));
+  mlp = register_module("mlp", Mlp(dim, mlp_hidden, depthwise, act));
+}
+
+namespace {
+// Stochastic depth: drops the whole residual branch per sample while training.
+torch::Tensor drop_residual(const torch::Tensor& branch, double rate, bool training) {
+  if (!training || rate <= 0.0) return branch;
+  const double keep = 1.0 - rate;
+  std::vector<int64_t> shape(branch.dim(), 1);
+  shape[0] = branch.size(0);
+  torch::Tensor mask = torch::empty(shape, branch.options()).bernoulli_(keep);
+  return branch * mask / keep;
+}
+}  // namespace
+
+torch::Tensor BlockImpl::forward(torch::Tensor x, int64_t H, int64_t W) {
+  x = x + drop_residual(attn(norm1(x), H, W), drop_path, is_training());
+  x = x + drop_residual(mlp(norm2(x), H, W), drop_path, is_training());
+  return x;
+}
+
+PatchEmbedImpl::PatchEmbedImpl(int64_t in, int64_t out, int64_t kernel, int64_t stride, int64_t padding) {
+  proj = register_module("proj", torch::nn::Conv2d(torch::nn::Conv2dOptions(in, out, kernel).stride(stride).padding(padding)));
+  norm = register_module("norm", torch::nn::LayerNorm(torch::nn::LayerNormOptions({out}).eps(1e-5)));
+}
+
+torch::Tensor PatchEmbedImpl::forward(const torch::Tensor& x, int64_t& H, int64_t& W) {
+  torch::Tensor y = proj(x);
+  H = y.size(2);
+  W = y.size(3);
+  return norm(y.flatten(2).transpose(1, 2));
+}
+
+}  // namespace t4t

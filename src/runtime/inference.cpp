@@ -1,0 +1,105 @@
+#include "t4t/runtime/inference.h"
+
+#include <opencv2/imgproc.hpp>
+
+#include "t4t/core/error.h"
+
+namespace t4t {
+
+namespace F = torch::nn::functional;
+
+Trans4Trans build_model(const ModelConfig& config, const std::string& checkpoint, const torch::Device& device,
+                        bool strict, LoadReport* report) {
+  Trans4Trans model(config);
+  initialize_weights(model, /*seed=*/0);
+  if (!checkpoint.empty()) {
+    LoadReport r = load_into(*model, load_state_dict(checkpoint), strict, checkpoint);
+    if (report) *report = r;
+  }
+  model->to(device);
+  model->eval();
+  return model;
+}
+
+LoadReport load_pretrained_encoder(Trans4Trans& model, const std::string& checkpoint) {
+  const StateDict file = load_state_dict(checkpoint);
+  StateDict prefixed;
+  for (const auto& [k, t] : file.entries)
+    prefixed.insert(k.rfind("encoder.", 0) == 0 ? k : "encoder." + k, t);
+  LoadReport report = load_into(*model->encoder, [&] {
+    StateDict enc;
+    for (const auto& [k, t] : prefixed.entries) enc.insert(k.substr(8), t);
+    return enc;
+  }(), /*strict=*/false, checkpoint);
+  // only encoder keys can be missing here; the decoders are trained from scratch
+  for (auto& k : report.missing) k = "encoder." + k;
+  if (report.loaded == 0)
+    throw Error("'" + checkpoint + "' matches none of the " + model->config.encoder +
+                " encoder's parameters: is it a PVT checkpoint of this size?");
+  return report;
+}
+
+torch::Tensor image_to_input(const cv::Mat& bgr, int64_t height, int64_t width) {
+  check(!bgr.empty() && bgr.type() == CV_8UC3, "expected an 8-bit colour image");
+  cv::Mat resized, rgb;
+  if (bgr.rows != height || bgr.cols != width)
+    cv::resize(bgr, resized, cv::Size(static_cast<int>(width), static_cast<int>(height)), 0, 0, cv::INTER_LINEAR);
+  else
+    resized = bgr;
+  cv::cvtColor(resized, rgb, cv::COLOR_BGR2RGB);
+  torch::Tensor t = torch::from_blob(rgb.data, {height, width, 3}, torch::kUInt8)
+                        .permute({2, 0, 1})
+                        .to(torch::kFloat32)
+                        .div_(255.0);
+  const auto mean = torch::tensor({kImageMean[0], kImageMean[1], kImageMean[2]}).view({3, 1, 1});
+  const auto std = torch::tensor({kImageStd[0], kImageStd[1], kImageStd[2]}).view({3, 1, 1});
+  return ((t - mean) / std).unsqueeze(0).contiguous();
+}
+
+cv::Mat logits_to_ids(const torch::Tensor& logits, const cv::Size& size) {
+  torch::Tensor l = logits.detach().to(torch::kCPU, torch::kFloat32);
+  if (l.dim() == 3) l = l.unsqueeze(0);
+  if (l.size(2) != size.height || l.size(3) != size.width)
+    l = F::interpolate(l, F::InterpolateFuncOptions()
+                              .size(std::vector<int64_t>{size.height, size.width})
+                              .mode(torch::kBilinear)
+                              .align_corners(true));
+  torch::Tensor ids = l.argmax(1).squeeze(0).to(torch::kUInt8).contiguous();
+  cv::Mat out(size, CV_8UC1);
+  std::memcpy(out.data, ids.data_ptr<uint8_t>(), static_cast<size_t>(size.area()));
+  return out;
+}
+
+cv::Mat overlay_ids(const cv::Mat& bgr, const cv::Mat& ids, const std::vector<cv::Vec3b>& palette_rgb, double alpha) {
+  cv::Mat colour(ids.size(), CV_8UC3);
+  for (int y = 0; y < ids.rows; ++y)
+    for (int x = 0; x < ids.cols; ++x) {
+      const int id = ids.at<uint8_t>(y, x);
+      const cv::Vec3b rgb = id < static_cast<int>(palette_rgb.size()) ? palette_rgb[id] : cv::Vec3b(255, 255, 255);
+      colour.at<cv::Vec3b>(y, x) = cv::Vec3b(rgb[2], rgb[1], rgb[0]);
+    }
+  cv::Mat base = bgr;
+  if (base.size() != ids.size()) cv::resize(bgr, base, ids.size());
+  cv::Mat out;
+  cv::addWeighted(base, 1.0 - alpha, colour, alpha, 0.0, out);
+  return out;
+}
+
+torch::ScalarType parse_dtype(const std::string& name) {
+  if (name == "float32" || name == "fp32" || name == "float") return torch::kFloat32;
+  if (name == "bfloat16" || name == "bf16") return torch::kBFloat16;
+  throw Error("--dtype: '" + name + "' is not supported; expected float32 or bfloat16");
+}
+
+torch::Device parse_device(const std::string& name) {
+  try {
+    torch::Device d(name);
+    if (d.is_cuda() && !torch::cuda::is_available())
+      throw Error("--device " + name + ": this build of libtorch has no CUDA, or no GPU is present; use cpu");
+    return d;
+  } catch (const c10::Error&) {
+    throw Error("--device: '" + name + "' is not a device (expected cpu, cuda or cuda:N)");
+  }
+}
+
+}  // namespace t4t

@@ -1,0 +1,68 @@
+#include "t4t/runtime/segmenter.h"
+
+#include <spdlog/spdlog.h>
+
+#include "t4t/core/error.h"
+#include "t4t/runtime/inference.h"
+
+namespace t4t {
+
+struct ModelSegmenter::Impl {
+  SegmenterOptions options;
+  torch::Device device{torch::kCPU};
+  torch::ScalarType dtype = torch::kFloat32;
+  Trans4Trans model{nullptr};
+};
+
+ModelSegmenter::ModelSegmenter(const SegmenterOptions& options) : impl_(std::make_unique<Impl>()) {
+  impl_->options = options;
+  check_input_size(options.height, options.width);
+  if (options.threads > 0) torch::set_num_threads(options.threads);
+  impl_->device = parse_device(options.device);
+  impl_->dtype = parse_dtype(options.dtype);
+  ModelConfig config;
+  config.encoder = options.model;
+  config.classes = options.classes;
+  config.emb = options.emb;
+  if (options.checkpoint.empty())
+    spdlog::warn("no checkpoint given: {} runs with RANDOM weights, its masks mean nothing", config.describe());
+  impl_->model = build_model(config, options.checkpoint, impl_->device);
+  if (impl_->dtype != torch::kFloat32) impl_->model->to(impl_->dtype);
+}
+
+ModelSegmenter::~ModelSegmenter() = default;
+
+const SegmenterOptions& ModelSegmenter::options() const { return impl_->options; }
+
+std::vector<cv::Mat> ModelSegmenter::segment_heads(const cv::Mat& bgr) {
+  torch::InferenceMode guard;
+  torch::Tensor input = image_to_input(bgr, impl_->options.height, impl_->options.width)
+                            .to(impl_->device, impl_->dtype);
+  ModelOutput out = impl_->model->forward(input);
+  std::vector<cv::Mat> ids;
+  for (const auto& l : out.logits) ids.push_back(logits_to_ids(l, bgr.size()));
+  return ids;
+}
+
+namespace {
+class DualHeadFrameSegmenter : public FrameSegmenter {
+ public:
+  explicit DualHeadFrameSegmenter(const SegmenterOptions& o) : seg_(o) {
+    check(o.classes.size() == 2, "the assistance system needs a dual-head model (transparency, general), e.g. "
+                                 "--classes 12,13; got " + std::to_string(o.classes.size()) + " head(s)");
+  }
+  FrameSegmentation segment(const cv::Mat& bgr) override {
+    auto ids = seg_.segment_heads(bgr);
+    return {ids[0], ids[1]};
+  }
+
+ private:
+  ModelSegmenter seg_;
+};
+}  // namespace
+
+std::unique_ptr<FrameSegmenter> make_model_frame_segmenter(const SegmenterOptions& options) {
+  return std::make_unique<DualHeadFrameSegmenter>(options);
+}
+
+}  // namespace t4t

@@ -1,0 +1,324 @@
+// The fused attention kernels against the plain matmul + softmax formula.
+#include "t4t/kernels/attention.h"
+
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "t4t/core/error.h"
+
+namespace t4t::kernels {
+namespace {
+
+struct Shape {
+  int64_t batch, queries, keys, channels, heads;
+};
+
+std::string describe(const Shape& s) {
+  return "B=" + std::to_string(s.batch) + " N=" + std::to_string(s.queries) +
+         " M=" + std::to_string(s.keys) + " C=" + std::to_string(s.channels) +
+         " heads=" + std::to_string(s.heads);
+}
+
+// The model's shapes (N reduced) and odd ones: N, M not multiples of the tile or vector width,
+// head dims 20, 24, 32, 64, 80, 128, 256, M above the key block (online softmax over blocks).
+const std::vector<Shape>& shapes() {
+  static const std::vector<Shape> all = {
+      {1, 200, 256, 64, 1},   // encoder stage 1: d = 64
+      {2, 100, 256, 128, 2},  // encoder stage 2
+      {1, 77, 256, 320, 5},   // encoder stage 3
+      {1, 64, 256, 512, 8},   // encoder stage 4
+      {1, 150, 1024, 64, 2},  // decoder head1: d = 32, four key blocks
+      {1, 130, 64, 64, 2},    // decoder head3
+      {1, 1, 1, 64, 2},       // one query, one key
+      {1, 37, 19, 80, 1},     // d = 80
+      {2, 49, 33, 64, 2},
+      {1, 5, 300, 256, 2},    // d = 128, a partial key block
+      {1, 13, 70, 256, 1},    // d = 256
+      {1, 61, 517, 40, 2},    // d = 20: padded head dim, odd key blocks
+      {3, 50, 45, 72, 3},     // d = 24
+  };
+  return all;
+}
+
+// the float32 kernels (avx512_bf16 is tested on its own, at its own tolerance)
+std::vector<AttentionKernel> fused_kernels() {
+  std::vector<AttentionKernel> out;
+  for (AttentionKernel k : {AttentionKernel::Scalar, AttentionKernel::Avx2, AttentionKernel::Avx512})
+    if (attention_kernel_available(k)) out.push_back(k);
+  return out;
+}
+
+double max_abs_diff(const at::Tensor& a, const at::Tensor& b) {
+  return (a.to(at::kFloat) - b.to(at::kFloat)).abs().max().item<double>();
+}
+
+// Sets an environment variable for the lifetime of the object.
+class ScopedEnv {
+ public:
+  ScopedEnv(const char* key, const char* value) : key_(key) {
+    if (const char* old = std::getenv(key)) old_ = old;
+    ::setenv(key, value, 1);
+  }
+  ~ScopedEnv() {
+    if (old_) ::setenv(key_.c_str(), old_->c_str(), 1);
+    else ::unsetenv(key_.c_str());
+  }
+
+ private:
+  std::string key_;
+  std::optional<std::string> old_;
+};
+
+TEST(Attention, EveryFusedKernelMatchesTheReference) {
+  torch::manual_seed(5);
+  for (const Shape& s : shapes()) {
+    const at::Tensor q = torch::randn({s.batch, s.queries, s.channels});
+    const at::Tensor kv = torch::randn({s.batch, s.keys, 2 * s.channels});
+    const double scale = 1.0 / std::sqrt(static_cast<double>(s.channels / s.heads));
+    const at::Tensor expected = attention_reference(q, kv, s.heads, scale);
+    ASSERT_EQ(expected.sizes(), q.sizes());
+    for (AttentionKernel k : fused_kernels()) {
+      const at::Tensor got = attention_with(k, q, kv, s.heads, scale);
+      ASSERT_EQ(got.sizes(), q.sizes()) << name(k) << " " << describe(s);
+      EXPECT_LT(max_abs_diff(got, expected), 1e-5) << name(k) << " " << describe(s);
+    }
+  }
+}
+
+TEST(Attention, PeakedScoresStayAccurate) {
+  // large scores: the running max must keep the exponentials in range
+  torch::manual_seed(6);
+  // (scores up to ~30: here float32 rounding alone moves the float32 reference by ~1e-5, so the
+  // kernels are held to the float64 result)
+  const at::Tensor q = torch::randn({1, 70, 64}) * 6.0;
+  const at::Tensor kv = torch::randn({1, 600, 128});
+  const at::Tensor expected =
+      attention_reference(q.to(at::kDouble), kv.to(at::kDouble), 2, 0.25);
+  for (AttentionKernel k : fused_kernels())
+    EXPECT_LT(max_abs_diff(attention_with(k, q, kv, 2, 0.25), expected), 1e-5) << name(k);
+}
+
+TEST(Attention, NonContiguousInputs) {
+  torch::manual_seed(7);
+  const int64_t b = 2, n = 53, m = 70, c = 64, heads = 2;
+  // q with a row stride of 3C (a slice of a fused projection), kv a channel slice
+  const at::Tensor q_wide = torch::randn({b, n, 3 * c});
+  const at::Tensor q_slice = q_wide.slice(2, c, 2 * c);
+  const at::Tensor kv_wide = torch::randn({b, m, 3 * c});
+  const at::Tensor kv_slice = kv_wide.slice(2, c / 2, c / 2 + 2 * c);
+  // transposed storage (channel stride != 1) and a batch stride with a step
+  const at::Tensor q_t = torch::randn({b, c, n}).transpose(1, 2);
+  const at::Tensor kv_step = torch::randn({2 * b, m, 2 * c}).slice(0, 0, 2 * b, 2);
+  ASSERT_FALSE(q_slice.is_contiguous());
+  ASSERT_FALSE(kv_slice.is_contiguous());
+  ASSERT_NE(q_t.stride(2), 1);
+  ASSERT_FALSE(kv_step.is_contiguous());
+  const std::vector<std::pair<at::Tensor, at::Tensor>> cases = {
+      {q_slice, kv_slice}, {q_t, kv_step}, {q_slice, kv_step}, {q_t, kv_slice}};
+  for (const auto& [q, kv] : cases) {
+    const at::Tensor expected =
+        attention_reference(q.contiguous(), kv.contiguous(), heads, 0.17);
+    EXPECT_LT(max_abs_diff(attention_reference(q, kv, heads, 0.17), expected), 1e-6);
+    for (AttentionKernel k : fused_kernels())
+      EXPECT_LT(max_abs_diff(attention_with(k, q, kv, heads, 0.17), expected), 1e-5) << name(k);
+  }
+}
+
+TEST(Attention, ThreadCountDoesNotChangeTheResult) {
+  torch::manual_seed(8);
+  const at::Tensor q = torch::randn({1, 301, 64});
+  const at::Tensor kv = torch::randn({1, 300, 128});
+  const int threads = at::get_num_threads();
+  at::set_num_threads(1);
+  const at::Tensor one = attention(q, kv, 2, 0.2);
+  at::set_num_threads(2);
+  const at::Tensor two = attention(q, kv, 2, 0.2);
+  at::set_num_threads(threads);
+  EXPECT_TRUE(at::equal(one, two));
+}
+
+TEST(Attention, DefaultPicksTheBestKernelOfThisCpu) {
+  ScopedEnv env("T4T_ATTENTION_KERNEL", "");
+  EXPECT_EQ(selected_attention_kernel(), best_attention_kernel());
+  if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
+      __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl"))
+    EXPECT_EQ(best_attention_kernel(), AttentionKernel::Avx512);
+  else if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma"))
+    EXPECT_EQ(best_attention_kernel(), AttentionKernel::Avx2);
+  torch::manual_seed(9);
+  const at::Tensor q = torch::randn({1, 40, 64});
+  const at::Tensor kv = torch::randn({1, 30, 128});
+  torch::NoGradGuard no_grad;
+  EXPECT_LT(max_abs_diff(attention(q, kv, 2, 0.2), attention_reference(q, kv, 2, 0.2)), 1e-5);
+}
+
+TEST(Attention, EnvVarForcesThePath) {
+  torch::manual_seed(10);
+  const at::Tensor q = torch::randn({1, 50, 64});
+  const at::Tensor kv = torch::randn({1, 40, 128});
+  const at::Tensor expected = attention_reference(q, kv, 2, 0.2);
+  for (AttentionKernel k : {AttentionKernel::Reference, AttentionKernel::Scalar,
+                            AttentionKernel::Avx2, AttentionKernel::Avx512,
+                            AttentionKernel::Avx512Bf16}) {
+    ScopedEnv env("T4T_ATTENTION_KERNEL", name(k));
+    if (!attention_kernel_available(k)) {
+      // forcing a kernel this CPU lacks is a clear error, not a crash
+      EXPECT_THROW(selected_attention_kernel(), Error);
+      EXPECT_THROW(attention(q, kv, 2, 0.2), Error);
+      EXPECT_THROW(attention_with(k, q, kv, 2, 0.2), Error);
+      continue;
+    }
+    EXPECT_EQ(selected_attention_kernel(), k);
+    EXPECT_EQ(selected_attention_kernel(at::kBFloat16), k);
+    const double tolerance = k == AttentionKernel::Avx512Bf16 ? 3e-2 : 1e-5;
+    EXPECT_LT(max_abs_diff(attention(q, kv, 2, 0.2), expected), tolerance) << name(k);
+  }
+  {
+    ScopedEnv env("T4T_ATTENTION_KERNEL", "fastest");
+    try {
+      selected_attention_kernel();
+      ADD_FAILURE() << "expected t4t::Error";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("fastest"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("avx512"), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(Attention, ParseAndName) {
+  for (AttentionKernel k : {AttentionKernel::Reference, AttentionKernel::Scalar,
+                            AttentionKernel::Avx2, AttentionKernel::Avx512,
+                            AttentionKernel::Avx512Bf16})
+    EXPECT_EQ(parse_attention_kernel(name(k)), k);
+  EXPECT_THROW(parse_attention_kernel("AVX512"), Error);
+  EXPECT_TRUE(attention_kernel_available(AttentionKernel::Reference));
+  EXPECT_TRUE(attention_kernel_available(AttentionKernel::Scalar));
+}
+
+TEST(Attention, GradModeUsesTheReferencePathAndGradientsFlow) {
+  ScopedEnv env("T4T_ATTENTION_KERNEL", "");
+  torch::manual_seed(11);
+  const at::Tensor q0 = torch::randn({2, 30, 64});
+  const at::Tensor kv0 = torch::randn({2, 20, 128});
+  const at::Tensor weight = torch::randn({2, 30, 64});
+
+  const at::Tensor q = q0.clone().requires_grad_(true);
+  const at::Tensor kv = kv0.clone().requires_grad_(true);
+  const at::Tensor out = attention(q, kv, 2, 0.3);
+  ASSERT_TRUE(out.requires_grad());
+  (out * weight).sum().backward();
+  ASSERT_TRUE(q.grad().defined());
+  ASSERT_TRUE(kv.grad().defined());
+
+  const at::Tensor q_ref = q0.clone().requires_grad_(true);
+  const at::Tensor kv_ref = kv0.clone().requires_grad_(true);
+  (attention_reference(q_ref, kv_ref, 2, 0.3) * weight).sum().backward();
+  EXPECT_LT(max_abs_diff(q.grad(), q_ref.grad()), 1e-6);
+  EXPECT_LT(max_abs_diff(kv.grad(), kv_ref.grad()), 1e-6);
+  EXPECT_GT(kv.grad().abs().sum().item<double>(), 0.0);
+
+  // the same inputs under NoGradGuard take the fused kernel (no graph)
+  torch::NoGradGuard no_grad;
+  const at::Tensor fused = attention(q, kv, 2, 0.3);
+  EXPECT_FALSE(fused.requires_grad());
+  EXPECT_LT(max_abs_diff(fused, out.detach()), 1e-5);
+}
+
+TEST(Attention, BFloat16KernelIsCloseToFloat32) {
+  if (!attention_kernel_available(AttentionKernel::Avx512Bf16)) GTEST_SKIP() << "no AVX512-BF16";
+  torch::manual_seed(14);
+  for (const Shape& s : shapes()) {
+    const at::Tensor q = torch::randn({s.batch, s.queries, s.channels});
+    const at::Tensor kv = torch::randn({s.batch, s.keys, 2 * s.channels});
+    const double scale = 1.0 / std::sqrt(static_cast<double>(s.channels / s.heads));
+    const at::Tensor expected = attention_reference(q, kv, s.heads, scale);
+    const at::Tensor got = attention_with(AttentionKernel::Avx512Bf16, q, kv, s.heads, scale);
+    ASSERT_EQ(got.scalar_type(), at::kFloat);
+    // bfloat16 has 8 bits of mantissa: outputs (weighted means of N(0,1) values) move by ~1e-2
+    EXPECT_LT(max_abs_diff(got, expected), 5e-2) << describe(s);
+    EXPECT_LT((got - expected).abs().mean().item<double>(), 5e-3) << describe(s);
+    // and it is much closer to float32 on bf16-exact inputs, where only p is rounded
+    const at::Tensor qb = q.to(at::kBFloat16).to(at::kFloat) ;
+    const at::Tensor kvb = kv.to(at::kBFloat16).to(at::kFloat);
+    // scale*log2(e) multiplies q before rounding, so even here q is rounded once more
+    EXPECT_LT(max_abs_diff(attention_with(AttentionKernel::Avx512Bf16, qb, kvb, s.heads, scale),
+                           attention_reference(qb, kvb, s.heads, scale)),
+              5e-2)
+        << describe(s);
+  }
+  // bfloat16 tensors pick this kernel by default
+  ScopedEnv env("T4T_ATTENTION_KERNEL", "");
+  EXPECT_EQ(selected_attention_kernel(at::kBFloat16), AttentionKernel::Avx512Bf16);
+  EXPECT_EQ(selected_attention_kernel(at::kFloat), best_attention_kernel());
+}
+
+TEST(Attention, BFloat16TensorsGiveBFloat16) {
+  torch::manual_seed(12);
+  const at::Tensor q = torch::randn({1, 90, 64}).to(at::kBFloat16);
+  const at::Tensor kv = torch::randn({1, 70, 128}).to(at::kBFloat16);
+  const at::Tensor expected = attention_reference(q.to(at::kFloat), kv.to(at::kFloat), 2, 0.2);
+  torch::NoGradGuard no_grad;
+  const at::Tensor got = attention(q, kv, 2, 0.2);
+  EXPECT_EQ(got.scalar_type(), at::kBFloat16);
+  EXPECT_LT(max_abs_diff(got, expected), 3e-2);
+  // the float32 kernels compute in float32 and round once: 2^-8 relative
+  for (AttentionKernel k : fused_kernels()) {
+    const at::Tensor out = attention_with(k, q, kv, 2, 0.2);
+    EXPECT_EQ(out.scalar_type(), at::kBFloat16);
+    EXPECT_LT(max_abs_diff(out, expected), 1e-2) << name(k);
+  }
+}
+
+TEST(Attention, OtherDtypesUseTheReference) {
+  torch::manual_seed(13);
+  const at::Tensor q = torch::randn({1, 20, 32}, at::kDouble);
+  const at::Tensor kv = torch::randn({1, 10, 64}, at::kDouble);
+  torch::NoGradGuard no_grad;
+  const at::Tensor got = attention(q, kv, 2, 0.2);
+  EXPECT_EQ(got.scalar_type(), at::kDouble);
+  EXPECT_LT(max_abs_diff(got, attention_reference(q, kv, 2, 0.2)), 1e-12);
+  EXPECT_THROW(attention_with(AttentionKernel::Scalar, q, kv, 2, 0.2), Error);
+}
+
+TEST(Attention, EmptyQueries) {
+  const at::Tensor q = torch::zeros({1, 0, 64});
+  const at::Tensor kv = torch::randn({1, 10, 128});
+  for (AttentionKernel k : fused_kernels())
+    EXPECT_EQ(attention_with(k, q, kv, 2, 0.2).sizes(), q.sizes());
+}
+
+TEST(Attention, BadShapesAreClearErrors) {
+  const at::Tensor q = torch::randn({1, 20, 64});
+  const at::Tensor kv = torch::randn({1, 10, 128});
+  auto expect_error = [](const std::function<void()>& call, const std::string& needle) {
+    try {
+      call();
+      ADD_FAILURE() << "expected t4t::Error mentioning '" << needle << "'";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  for (AttentionKernel k : {AttentionKernel::Reference, AttentionKernel::Scalar}) {
+    expect_error([&] { attention_with(k, q[0], kv, 2, 0.2); }, "q must be [B, N, C]");
+    expect_error([&] { attention_with(k, q, kv[0], 2, 0.2); }, "kv must be [B, M, 2C]");
+    expect_error([&] { attention_with(k, q, kv, 3, 0.2); }, "multiple of heads");
+    expect_error([&] { attention_with(k, q, kv, 0, 0.2); }, "heads must be positive");
+    expect_error([&] { attention_with(k, q, torch::randn({1, 10, 64}), 2, 0.2); }, "2C = 128");
+    expect_error([&] { attention_with(k, q, torch::randn({2, 10, 128}), 2, 0.2); },
+                 "same batch size");
+    expect_error([&] { attention_with(k, q, torch::randn({1, 0, 128}), 2, 0.2); }, "no tokens");
+    expect_error([&] { attention_with(k, q, kv.to(at::kDouble), 2, 0.2); }, "same dtype");
+    expect_error([&] { attention_with(k, q.to(at::kInt), kv.to(at::kInt), 2, 0.2); },
+                 "floating point");
+  }
+  expect_error([&] { attention(q, kv, 3, 0.2); }, "multiple of heads");
+}
+
+}  // namespace
+}  // namespace t4t::kernels

@@ -1,0 +1,122 @@
+// The model reproduces the PyTorch reference: both fixture checkpoints, every stored tensor.
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include "t4t/core/error.h"
+#include "t4t/runtime/inference.h"
+#include "test_util.h"
+
+using namespace t4t;
+
+namespace {
+struct ReferenceCase {
+  std::string encoder;
+  std::vector<int> classes;
+  std::string checkpoint, io;
+};
+
+void expect_reproduces(const ReferenceCase& rc) {
+  ModelConfig config;
+  config.encoder = rc.encoder;
+  config.classes = rc.classes;
+  LoadReport report;
+  Trans4Trans model = build_model(config, (reference_dir() / rc.checkpoint).string(), torch::kCPU, true, &report);
+  EXPECT_TRUE(report.ok()) << report.summary();
+  const StateDict io = load_state_dict((reference_dir() / rc.io).string());
+  torch::InferenceMode guard;
+  ModelOutput out = model->forward(*io.find("input"), /*return_features=*/true);
+  ASSERT_EQ(out.features.size(), 4u);
+  ASSERT_EQ(out.logits.size(), rc.classes.size());
+  for (size_t k = 0; k < 4; ++k) {
+    const at::Tensor* ref = io.find("c" + std::to_string(k + 1));
+    ASSERT_NE(ref, nullptr);
+    ASSERT_EQ(ref->sizes(), out.features[k].sizes());
+    EXPECT_LE((out.features[k] - *ref).abs().max().item<double>(), 1e-4) << "c" << k + 1;
+  }
+  for (size_t k = 0; k < rc.classes.size(); ++k) {
+    const at::Tensor* ref = io.find("out" + std::to_string(k + 1));
+    ASSERT_NE(ref, nullptr);
+    ASSERT_EQ(ref->sizes(), out.logits[k].sizes());
+    EXPECT_LE((out.logits[k] - *ref).abs().max().item<double>(), 1e-4) << "out" << k + 1;
+    // a misplaced layer would still give small numbers: the logits must also carry signal
+    EXPECT_GT(ref->abs().max().item<double>(), 1e-2);
+  }
+}
+}  // namespace
+
+TEST(Reference, PvtTinyDualHeadMatchesPyTorch) {
+  expect_reproduces({"pvt_tiny", {12, 13}, "pvt_tiny_dual_e64_c12_c13.pth", "pvt_tiny_dual_io_224x224.pth"});
+}
+
+TEST(Reference, PvtV2B1SingleHeadMatchesPyTorch) {
+  expect_reproduces({"pvtv2_b1", {19}, "pvtv2_b1_single_e64_c19.pth", "pvtv2_b1_single_io_256x256.pth"});
+}
+
+TEST(Reference, StateDictKeysAndShapesMatchReferenceListsForEveryVariant) {
+  for (const auto& entry : fs::directory_iterator(reference_dir() / "keys")) {
+    const std::string name = entry.path().stem().string();  // e.g. pvt_tiny_dual_e64_c12_c13
+    const auto pos = name.find(name.find("_dual_") != std::string::npos ? "_dual_" : "_single_");
+    ModelConfig config;
+    config.encoder = name.substr(0, pos);
+    config.classes = name.find("_dual_") != std::string::npos ? std::vector<int>{12, 13} : std::vector<int>{12};
+    Trans4Trans model(config);
+    const StateDict sd = module_state_dict(*model);
+    std::ifstream in(entry.path());
+    std::string key, shape;
+    size_t i = 0;
+    while (in >> key && std::getline(in, shape)) {
+      ASSERT_LT(i, sd.size()) << name;
+      EXPECT_EQ(sd.entries[i].first, key) << name << " entry " << i;
+      shape.erase(0, shape.find_first_not_of(' '));
+      EXPECT_EQ(c10::str(sd.entries[i].second.sizes()), shape) << name << " " << key;
+      ++i;
+    }
+    EXPECT_EQ(i, sd.size()) << name;
+  }
+}
+
+TEST(Model, NonSquareInputsAndPositionEmbeddingResize) {
+  ModelConfig config;
+  config.encoder = "pvt_tiny";
+  config.classes = {3};
+  Trans4Trans model(config);
+  initialize_weights(model, 1);
+  model->eval();
+  torch::InferenceMode guard;
+  auto out = model->forward(torch::randn({2, 3, 96, 160}), true);
+  EXPECT_EQ(out.logits[0].sizes(), (c10::IntArrayRef{2, 3, 96, 160}));
+  EXPECT_EQ(out.features[3].sizes(), (c10::IntArrayRef{2, 512, 3, 5}));
+  // the stored 56x56 grid is used as is at 224x224 and resized otherwise
+  EXPECT_TRUE(model->encoder->position_embedding(0, 56, 56).equal(model->encoder->pos_embed[0]));
+  EXPECT_EQ(model->encoder->position_embedding(3, 3, 5).sizes(), (c10::IntArrayRef{1, 15, 512}));
+}
+
+TEST(Model, RejectsSizesThatAreNotMultiplesOf32) {
+  ModelConfig config;
+  config.encoder = "pvtv2_b1";
+  config.classes = {2};
+  Trans4Trans model(config);
+  torch::InferenceMode guard;
+  try {
+    model->forward(torch::zeros({1, 3, 100, 128}));
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("100x128"), std::string::npos);
+  }
+  EXPECT_THROW(model->forward(torch::zeros({1, 1, 64, 64})), Error);
+  EXPECT_THROW(encoder_spec("pvt_huge"), Error);
+}
+
+TEST(Model, DecoderWidthIsASetting) {
+  for (int emb : {128, 256}) {
+    ModelConfig config;
+    config.encoder = "pvtv2_b1";
+    config.classes = {19};
+    config.emb = emb;
+    Trans4Trans model(config);
+    model->eval();
+    torch::InferenceMode guard;
+    EXPECT_EQ(model->forward(torch::randn({1, 3, 64, 64})).logits[0].sizes(), (c10::IntArrayRef{1, 19, 64, 64}));
+    EXPECT_EQ(model->heads[0]->pred->weight.size(1), emb);
+  }
+}

@@ -1,0 +1,67 @@
+// t4t convert: read a checkpoint and write it again in the zip format PyTorch's torch.load reads,
+// optionally validated against a model, reduced to the state dict, or stored in float16.
+#include <iostream>
+
+#include <torch/torch.h>
+
+#include "command.h"
+#include "model_args.h"
+#include "t4t/core/error.h"
+#include "t4t/runtime/inference.h"
+
+namespace t4t::cli {
+namespace {
+struct ConvertArgs {
+  ModelArgs model;
+  std::string checkpoint, out, dtype = "keep";
+  bool validate = false, state_dict_only = false;
+};
+
+int run_convert(const ConvertArgs& a, bool model_given) {
+  pickle::ValuePtr root = read_torch_file(a.checkpoint);
+  StateDict sd = state_dict_from(root, a.checkpoint);
+  if (model_given || a.validate) {
+    Trans4Trans model(a.model.config());
+    const LoadReport report = load_into(*model, sd, /*strict=*/true, a.checkpoint);
+    std::cout << "validated against " << model->config.describe() << ": " << report.summary();
+  }
+  if (a.dtype != "keep") {
+    torch::ScalarType target;
+    if (a.dtype == "float16" || a.dtype == "fp16" || a.dtype == "half") target = torch::kFloat16;
+    else if (a.dtype == "float32" || a.dtype == "fp32") target = torch::kFloat32;
+    else if (a.dtype == "bfloat16" || a.dtype == "bf16") target = torch::kBFloat16;
+    else throw Error("--dtype: '" + a.dtype + "' is not one of keep, float32, float16, bfloat16");
+    for (auto& [k, t] : sd.entries)
+      if (t.is_floating_point()) t = t.to(target).contiguous();
+  }
+  auto sd_value = pickle::Value::dictionary(true);
+  for (const auto& [k, t] : sd.entries) sd_value->dict.emplace_back(pickle::Value::string(k), pickle::Value::from_tensor(t));
+  sd_value->attributes = sd.metadata;
+  // Keep everything else the file held (epoch, optimiser state...) unless asked for the bare state dict:
+  // replace the state dict where it was found.
+  const std::string holder = state_dict_location(root, a.checkpoint);
+  if (a.state_dict_only || holder.empty()) {
+    write_torch_file(a.out, *sd_value);
+  } else {
+    root->set(holder, sd_value);
+    write_torch_file(a.out, *root);
+  }
+  std::cout << "wrote " << sd.size() << " tensors to '" << a.out << "'\n";
+  return 0;
+}
+}  // namespace
+
+T4T_COMMAND(convert) {
+  static ConvertArgs args;
+  CLI::App* cmd = app.add_subcommand("convert", "read a checkpoint and write it again so that PyTorch loads it");
+  CLI::Option* model_opt = cmd->add_option("--model", args.model.model, "validate against this encoder (see t4t info)");
+  cmd->add_option("--classes", args.model.classes, "classes per head for validation")->capture_default_str();
+  cmd->add_option("--emb", args.model.emb, "decoder embedding width for validation")->capture_default_str();
+  cmd->add_option("--checkpoint", args.checkpoint, "input checkpoint (.pth, torch.save zip format)")->required();
+  cmd->add_option("--out", args.out, "output checkpoint (.pth)")->required();
+  cmd->add_option("--dtype", args.dtype, "floating tensors as: keep, float32, float16, bfloat16")->capture_default_str();
+  cmd->add_flag("--state-dict-only", args.state_dict_only, "write only the bare state dict");
+  cmd->callback([model_opt] { exit_code() = run_convert(args, model_opt->count() > 0); });
+}
+
+}  // namespace t4t::cli

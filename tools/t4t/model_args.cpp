@@ -1,0 +1,29 @@
+#include "model_args.h"
+
+#include "command.h"
+#include "t4t/core/error.h"
+
+namespace t4t::cli {
+
+void add_model_options(CLI::App* cmd, ModelArgs& args) {
+  cmd->add_option("--model", args.model,
+                  "encoder: pvt_tiny, pvt_small, pvt_medium, pvt_large, pvtv2_b1, pvtv2_b2, pvtv2_b3")
+      ->capture_default_str();
+  cmd->add_option("--classes", args.classes, "classes per head, comma-separated (12,13 = Trans10K-v2 + Stanford2D3D)")
+      ->capture_default_str();
+  cmd->add_option("--emb", args.emb, "decoder embedding width")->capture_default_str();
+}
+
+ModelConfig ModelArgs::config() const {
+  ModelConfig c;
+  encoder_spec(model);  // validates the name
+  c.encoder = model;
+  c.classes = parse_int_list(classes, "--classes");
+  for (int n : c.classes)
+    if (n <= 0 || n > 1024) throw Error("--classes: " + std::to_string(n) + " is not a valid class count (1..1024)");
+  if (emb <= 0 || emb % 2 != 0) throw Error("--emb: " + std::to_string(emb) + " must be a positive even number (e.g. 64)");
+  c.emb = emb;
+  return c;
+}
+
+}  // namespace t4t::cli

@@ -1,0 +1,20 @@
+#pragma once
+// The model options shared by commands: --model, --classes, --emb.
+#include <CLI/CLI.hpp>
+
+#include <string>
+
+#include "t4t/model/config.h"
+
+namespace t4t::cli {
+
+struct ModelArgs {
+  std::string model = "pvt_tiny";
+  std::string classes = "12,13";
+  int emb = 64;
+  ModelConfig config() const;  // validates (throws t4t::Error)
+};
+
+void add_model_options(CLI::App* cmd, ModelArgs& args);
+
+}  // namespace t4t::cli
