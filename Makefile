@@ -26,12 +26,15 @@ demo: build
 bench: build
 	$(BUILD)/t4t bench --model pvt_tiny --classes 12,13 --size 512x512 --runs 20 --warmup 3
 
-# libFuzzer target for the checkpoint reader (needs clang): make fuzz FUZZ_SECONDS=300
+# libFuzzer target for the checkpoint reader (clang + ASan/UBSan): make fuzz FUZZ_SECONDS=300
 FUZZ_SECONDS ?= 60
 fuzz: deps
-	cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ -DT4T_FUZZ=ON
-	cmake --build build-fuzz -j$(JOBS) --target checkpoint_fuzz
-	mkdir -p build-fuzz/corpus && build-fuzz/checkpoint_fuzz -max_total_time=$(FUZZ_SECONDS) -rss_limit_mb=4096 build-fuzz/corpus fuzz/seeds
+	@command -v clang++ >/dev/null || apt-get install -y -qq clang libclang-rt-14-dev
+	cmake -S fuzz -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ > build-fuzz.configure.log
+	cmake --build build-fuzz -j$(JOBS)
+	mkdir -p build-fuzz/corpus build-fuzz/seeds && build-fuzz/make_seeds build-fuzz/seeds
+	ASAN_OPTIONS=detect_leaks=0:allocator_may_return_null=1 build-fuzz/checkpoint_fuzz -max_total_time=$(FUZZ_SECONDS) \
+	  -rss_limit_mb=4096 -max_len=65536 -print_final_stats=1 build-fuzz/corpus build-fuzz/seeds
 
 clean:
 	rm -rf $(BUILD)

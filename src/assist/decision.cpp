@@ -307,7 +307,8 @@ void DecisionEngine::close_due(double t, bool force, std::vector<Message>& out,
     const AssistFunction f = kPriorityOrder[p];
     Cycle& c = cycles_[static_cast<int>(f)];
     if (!c.open || c.sum.frames == 0) continue;
-    if (!force && t < c.start_t + settings_.cycle_s(f)) continue;
+    // 1 us of slack: timestamps come from text files, and 0.7 + 1.0 must close at a frame stamped 1.7
+    if (!force && t + 1e-6 < c.start_t + settings_.cycle_s(f)) continue;
     const CycleAggregate a = average(c, t);
     c.open = false;
     const bool pending_count_muted = f == AssistFunction::count && settings_.mute;
@@ -320,9 +321,8 @@ void DecisionEngine::close_due(double t, bool force, std::vector<Message>& out,
     bool suppressed = false;
     for (int q = 0; q < p && !suppressed; ++q) {
       const AssistFunction g = kPriorityOrder[q];
-      if (!active(g)) continue;
-      if (fired[static_cast<int>(g)]) suppressed = true;
-      else if (g != AssistFunction::count && evaluate(g, a)) suppressed = true;
+      if (fired[static_cast<int>(g)]) suppressed = true;  // (a count answer is no longer active once given)
+      else if (active(g) && g != AssistFunction::count && evaluate(g, a)) suppressed = true;
     }
     if (suppressed) continue;  // (a suppressed count request stays pending)
     if (f == AssistFunction::count) count_pending_ = false;

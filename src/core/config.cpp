@@ -5,6 +5,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <functional>
 #include <sstream>
 
@@ -163,10 +164,18 @@ YAML::Node size_node(const ImageSize& s) {
   return n;
 }
 
+// Numbers as short text: 0.485f as 0.485 (not 0.485000014), 0.9 as 0.9.
+YAML::Node number_node(double v, int digits = 15) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+  return YAML::Node(std::string(buf));
+}
+YAML::Node number_node(float v) { return number_node(static_cast<double>(v), 7); }
+
 template <typename T>
 YAML::Node list_node(const T& values) {
   YAML::Node n(YAML::NodeType::Sequence);
-  for (const auto& v : values) n.push_back(v);
+  for (const auto& v : values) n.push_back(number_node(v));
   n.SetStyle(YAML::EmitterStyle::Flow);
   return n;
 }
@@ -203,7 +212,7 @@ const std::vector<std::string>& ignored_sections() {
 #define T4T_DOUBLE(KEY, FIELD)                                                                         \
   Binding {                                                                                            \
     KEY, true, [](Config& c, const YAML::Node& n, const Origin& o) { c.FIELD = parse_double(n, o); },  \
-        [](const Config& c) { return YAML::Node(c.FIELD); }                                            \
+        [](const Config& c) { return number_node(c.FIELD); }                                           \
   }
 #define T4T_BOOL(KEY, FIELD)                                                                           \
   Binding {                                                                                            \
@@ -508,7 +517,7 @@ Config load_config(const std::filesystem::path& file, const std::vector<std::str
 }
 
 std::string config_to_yaml(const Config& config) {
-  YAML::Node root;
+  YAML::Node root(YAML::NodeType::Map);  // a typed root: copies of it share the node
   for (const auto& b : bindings()) {
     if (!b.get) continue;
     if (b.key.rfind("DATASET2.", 0) == 0 && config.dataset2.empty()) continue;

@@ -179,9 +179,12 @@ at::Tensor run_fused(AttentionKernel kernel, const at::Tensor& q, const at::Tens
   check(fused_dtype(q), std::string("attention kernel '") + name(kernel) +
                             "' takes float32 or bfloat16, got " + c10::toString(q.scalar_type()));
   at::NoGradGuard no_grad;
+  // bfloat16 tensors: the bf16 kernel reads and writes them as they are; the float32 kernels
+  // get float32 copies, rounded back once at the end
   const bool bf16 = q.scalar_type() == at::kBFloat16;
-  at::Tensor qf = bf16 ? q.to(at::kFloat) : q;
-  at::Tensor kvf = bf16 ? kv.to(at::kFloat) : kv;
+  const bool native_bf16 = bf16 && kernel == AttentionKernel::Avx512Bf16;
+  at::Tensor qf = bf16 && !native_bf16 ? q.to(at::kFloat) : q;
+  at::Tensor kvf = bf16 && !native_bf16 ? kv.to(at::kFloat) : kv;
   // the kernels walk rows by stride but need the channels contiguous
   if (qf.stride(2) != 1) qf = qf.contiguous();
   if (kvf.stride(2) != 1) kvf = kvf.contiguous();
@@ -189,13 +192,19 @@ at::Tensor run_fused(AttentionKernel kernel, const at::Tensor& q, const at::Tens
   at::Tensor out = at::empty({b, n, c}, qf.options());
 
   detail::AttentionProblem p;
-  p.q = qf.data_ptr<float>();
+  if (native_bf16) {
+    p.q_bf16 = reinterpret_cast<const uint16_t*>(qf.data_ptr<at::BFloat16>());
+    p.kv_bf16 = reinterpret_cast<const uint16_t*>(kvf.data_ptr<at::BFloat16>());
+    p.out_bf16 = reinterpret_cast<uint16_t*>(out.data_ptr<at::BFloat16>());
+  } else {
+    p.q = qf.data_ptr<float>();
+    p.kv = kvf.data_ptr<float>();
+    p.out = out.data_ptr<float>();
+  }
   p.q_batch_stride = qf.stride(0);
   p.q_row_stride = qf.stride(1);
-  p.kv = kvf.data_ptr<float>();
   p.kv_batch_stride = kvf.stride(0);
   p.kv_row_stride = kvf.stride(1);
-  p.out = out.data_ptr<float>();
   p.out_batch_stride = out.stride(0);
   p.out_row_stride = out.stride(1);
   p.batch = b;
@@ -211,7 +220,7 @@ at::Tensor run_fused(AttentionKernel kernel, const at::Tensor& q, const at::Tens
     case AttentionKernel::Avx512Bf16: detail::attention_avx512_bf16(p); break;
     case AttentionKernel::Reference: break;  // handled by the caller
   }
-  return bf16 ? out.to(at::kBFloat16) : out;
+  return bf16 && !native_bf16 ? out.to(at::kBFloat16) : out;
 }
 
 }  // namespace

@@ -51,6 +51,16 @@ inline uint16_t to_bf16(float x) {
   return static_cast<uint16_t>(bits >> 16);
 }
 
+inline float to_float(float x) { return x; }
+inline float to_float(uint16_t x) {
+  const uint32_t bits = static_cast<uint32_t>(x) << 16;
+  float f;
+  std::memcpy(&f, &bits, 4);
+  return f;
+}
+inline void store_as(float* p, float x) { *p = x; }
+inline void store_as(uint16_t* p, float x) { *p = to_bf16(x); }
+
 inline __m512 exp2_ps(__m512 x) {  // as in attention_avx512.cpp
   x = _mm512_max_ps(_mm512_set1_ps(-125.0f), x);
   const __m512 n = _mm512_roundscale_ps(x, _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
@@ -134,27 +144,30 @@ inline void value_tile(const uint16_t* p, int64_t p_stride, const uint16_t* v, i
     for (int c = 0; c < NV; ++c) _mm512_storeu_ps(o + r * o_stride + 16 * c, acc[r][c]);
 }
 
-void pack_head(const AttentionProblem& pr, int64_t b, int64_t h, int64_t dp, int64_t mpad,
-               uint16_t* kt, uint16_t* vp) {
+template <class T>
+void pack_head(const AttentionProblem& pr, const T* kv, int64_t b, int64_t h, int64_t dp,
+               int64_t mpad, uint16_t* kt, uint16_t* vp) {
   const int64_t d = pr.head_dim, m = pr.keys, c = pr.heads * d;
-  const float* base = pr.kv + b * pr.kv_batch_stride + h * d;
+  const T* base = kv + b * pr.kv_batch_stride + h * d;
   for (int64_t j0 = 0; j0 < mpad; j0 += kPanel) {
     uint16_t* panel = kt + (j0 / kPanel) * dp * kPanel;
     for (int64_t jj = 0; jj < kPanel; ++jj) {
       const int64_t j = j0 + jj;
-      const float* row = base + j * pr.kv_row_stride;
+      const T* row = base + j * pr.kv_row_stride;
       for (int64_t k = 0; k < dp; ++k)
-        panel[(k / 2) * 2 * kPanel + jj * 2 + (k & 1)] = (j < m && k < d) ? to_bf16(row[k]) : 0;
+        panel[(k / 2) * 2 * kPanel + jj * 2 + (k & 1)] =
+            (j < m && k < d) ? to_bf16(to_float(row[k])) : 0;
     }
   }
   for (int64_t j = 0; j < mpad; ++j) {
-    const float* row = base + j * pr.kv_row_stride + c;
+    const T* row = base + j * pr.kv_row_stride + c;
     uint16_t* dst = vp + (j / 2) * 2 * dp + (j & 1);
-    for (int64_t k = 0; k < dp; ++k) dst[2 * k] = (j < m && k < d) ? to_bf16(row[k]) : 0;
+    for (int64_t k = 0; k < dp; ++k) dst[2 * k] = (j < m && k < d) ? to_bf16(to_float(row[k])) : 0;
   }
 }
 
-void run_attention(const AttentionProblem& pr) {
+template <class T>
+void run_attention(const AttentionProblem& pr, const T* q, const T* kv, T* out) {
   const int64_t d = pr.head_dim, n = pr.queries, m = pr.keys, heads = pr.heads;
   if (pr.batch == 0 || n == 0) return;
   const int64_t dp = round_up(d, 16);
@@ -167,7 +180,7 @@ void run_attention(const AttentionProblem& pr) {
   parallel_tasks(pairs_bh, [&](int64_t begin, int64_t end) {
     for (int64_t bh = begin; bh < end; ++bh) {
       uint16_t* kt = packed_ptr + bh * head_elems;
-      pack_head(pr, bh / heads, bh % heads, dp, mpad, kt, kt + mpad * dp);
+      pack_head(pr, kv, bh / heads, bh % heads, dp, mpad, kt, kt + mpad * dp);
     }
   });
 
@@ -194,8 +207,9 @@ void run_attention(const AttentionProblem& pr) {
 
       for (int64_t r = 0; r < rows_c; ++r) {
         uint16_t* dst = qs + r * dp;
-        const float* src = pr.q + b * pr.q_batch_stride + (n0 + r) * pr.q_row_stride + h * d;
-        for (int64_t k = 0; k < dp; ++k) dst[k] = (r < rows && k < d) ? to_bf16(src[k] * q_scale) : 0;
+        const T* src = q + b * pr.q_batch_stride + (n0 + r) * pr.q_row_stride + h * d;
+        for (int64_t k = 0; k < dp; ++k)
+          dst[k] = (r < rows && k < d) ? to_bf16(to_float(src[k]) * q_scale) : 0;
         row_max[r] = -std::numeric_limits<float>::infinity();
         row_sum[r] = 0.0f;
       }
@@ -248,9 +262,9 @@ void run_attention(const AttentionProblem& pr) {
 
       for (int64_t r = 0; r < rows; ++r) {
         const float inv = 1.0f / row_sum[r];
-        float* dst = pr.out + b * pr.out_batch_stride + (n0 + r) * pr.out_row_stride + h * d;
+        T* dst = out + b * pr.out_batch_stride + (n0 + r) * pr.out_row_stride + h * d;
         const float* src = o + r * dp;
-        for (int64_t k = 0; k < d; ++k) dst[k] = src[k] * inv;
+        for (int64_t k = 0; k < d; ++k) store_as(dst + k, src[k] * inv);
       }
     }
   });
@@ -260,6 +274,11 @@ void run_attention(const AttentionProblem& pr) {
 
 }  // namespace
 
-void attention_avx512_bf16(const AttentionProblem& problem) { run_attention(problem); }
+void attention_avx512_bf16(const AttentionProblem& problem) {
+  if (problem.q_bf16)
+    run_attention(problem, problem.q_bf16, problem.kv_bf16, problem.out_bf16);
+  else
+    run_attention(problem, problem.q, problem.kv, problem.out);
+}
 
 }  // namespace t4t::kernels::detail

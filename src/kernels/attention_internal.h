@@ -15,6 +15,10 @@ struct AttentionProblem {
   int64_t kv_batch_stride = 0, kv_row_stride = 0;
   float* out = nullptr;  // [B, N, C]
   int64_t out_batch_stride = 0, out_row_stride = 0;
+  // attention_avx512_bf16 only: bfloat16 tensors instead of q, kv, out (same strides)
+  const uint16_t* q_bf16 = nullptr;
+  const uint16_t* kv_bf16 = nullptr;
+  uint16_t* out_bf16 = nullptr;
   int64_t batch = 0, queries = 0, keys = 0, heads = 0, head_dim = 0;
   float scale = 1.0f;
 };
@@ -25,7 +29,7 @@ void parallel_tasks(int64_t n, const std::function<void(int64_t begin, int64_t e
 void attention_scalar_f32(const AttentionProblem& problem);
 void attention_avx2_f32(const AttentionProblem& problem);
 void attention_avx512_f32(const AttentionProblem& problem);
-// float32 in and out, bfloat16 products
+// float32 (or, with the *_bf16 pointers set, bfloat16) in and out, bfloat16 products
 void attention_avx512_bf16(const AttentionProblem& problem);
 
 }  // namespace t4t::kernels::detail

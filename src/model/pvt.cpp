@@ -79,18 +79,21 @@ torch::Tensor PvtEncoderImpl::position_embedding(int stage, int64_t H, int64_t W
   return grid.reshape({1, C, H * W}).permute({0, 2, 1});
 }
 
+torch::Tensor PvtEncoderImpl::forward_stage(int k, const torch::Tensor& x) {
+  int64_t H = 0, W = 0;
+  torch::Tensor tokens = patch_embed[k]->forward(x, H, W);
+  if (spec.version == 1) tokens = tokens + position_embedding(k, H, W);
+  for (const auto& blk : *block[k]) tokens = blk->as<BlockImpl>()->forward(tokens, H, W);
+  if (spec.version == 2) tokens = norm[k](tokens);
+  return tokens.reshape({x.size(0), H, W, -1}).permute({0, 3, 1, 2}).contiguous();
+}
+
 std::vector<torch::Tensor> PvtEncoderImpl::forward(const torch::Tensor& image) {
   check_input_size(image.size(2), image.size(3));
   std::vector<torch::Tensor> features;
   torch::Tensor x = image;
-  const int64_t B = image.size(0);
   for (int k = 0; k < 4; ++k) {
-    int64_t H = 0, W = 0;
-    torch::Tensor tokens = patch_embed[k]->forward(x, H, W);
-    if (spec.version == 1) tokens = tokens + position_embedding(k, H, W);
-    for (const auto& blk : *block[k]) tokens = blk->as<BlockImpl>()->forward(tokens, H, W);
-    if (spec.version == 2) tokens = norm[k](tokens);
-    x = tokens.reshape({B, H, W, -1}).permute({0, 3, 1, 2}).contiguous();
+    x = forward_stage(k, x);
     features.push_back(x);
   }
   return features;

@@ -68,6 +68,8 @@ int SceneBuilder::box(int obj, int mat, const Vec3& center, const Vec3& half, do
   p.center = center;
   p.half = half;
   p.yaw = yaw;
+  p.cos_yaw = std::cos(yaw);
+  p.sin_yaw = std::sin(yaw);
   p.material = mat;
   p.object = obj;
   scene_.primitives.push_back(p);
@@ -307,22 +309,19 @@ void SceneBuilder::room(RoomSpec& r) {
   }
 }
 
-void SceneBuilder::outdoors(const Vec3& c) {
+void SceneBuilder::outdoors(const Vec3& c, double clear_radius) {
+  // rays that leave the world see the sky (the renderer's background); the ground and a few
+  // buildings stay small enough for the bounding-volume hierarchy to stay tight
   const int sky_obj = object(trans_id::background, kIgnoreLabel, "outdoors");
-  Material sky;
-  sky.pattern = Pattern::sky;
-  sky.albedo = Vec3{0.75, 0.8, 0.88};
-  sky.albedo2 = Vec3{0.3, 0.45, 0.8};
-  box(sky_obj, material(sky), {c.x, 20, c.z}, {200, 60, 200});
   Material ground;
   ground.pattern = Pattern::noise;
   ground.albedo = random_color(0.15, 0.35, 0.2, 0.6, 0.25, 0.55);
   ground.albedo2 = ground.albedo * 0.7;
   ground.scale = 2;
-  box(sky_obj, material(ground), {c.x, -1.5, c.z}, {199, 1.0, 199});
+  box(sky_obj, material(ground), {c.x, -1.5, c.z}, {clear_radius + 50, 1.0, clear_radius + 50});
   const int n = rng_.integer(4, 9);
   for (int i = 0; i < n; ++i) {
-    const double a = rng_.uniform(0, 2 * kPi), d = rng_.uniform(18, 60);
+    const double a = rng_.uniform(0, 2 * kPi), d = clear_radius + rng_.uniform(8, 35);
     Material facade;
     facade.pattern = Pattern::tiles;
     facade.albedo = random_color(0, 1, 0, 0.3, 0.35, 0.8);
@@ -371,7 +370,7 @@ int SceneBuilder::glass_door(const Placement& f, double w, double h, double dept
       box_at(obj, frame_mat, f, {cx - 0.5 * lw + 0.5 * st, 0.5 * (g0 + g1), 0}, {0.5 * st, 0.5 * (g1 - g0), 0.02});
       box_at(obj, frame_mat, f, {cx + 0.5 * lw - 0.5 * st, 0.5 * (g0 + g1), 0}, {0.5 * st, 0.5 * (g1 - g0), 0.02});
     }
-    box_at(obj, glass, f, {cx, 0.5 * (g0 + g1), 0}, {0.5 * lw - 0.004, 0.5 * (g1 - g0), 0.006});
+    box_at(obj, glass, f, {cx, 0.5 * (g0 + g1), 0}, {0.5 * lw + 0.001, 0.5 * (g1 - g0), 0.006});
     if (band) box_at(obj, band_mat, f, {cx, band_y, 0.0075}, {0.5 * lw - 0.03, band_h, 0.0015});
     // handle bars on both faces near the closing edge
     const double edge = leaves == 2 ? (i == 0 ? 1.0 : -1.0) : (rng_.chance(0.5) ? 1.0 : -1.0);
@@ -398,7 +397,7 @@ int SceneBuilder::wooden_door(const Placement& f, double w, double h, double dep
   const double lw = (w - 2 * ft) / leaves;
   for (int i = 0; i < leaves; ++i) {
     const double cx = -0.5 * w + ft + lw * (i + 0.5);
-    box_at(obj, panel_mat, f, {cx, 0.5 * (h - ft), 0}, {0.5 * lw - 0.003, 0.5 * (h - ft), 0.02});
+    box_at(obj, panel_mat, f, {cx, 0.5 * (h - ft), 0}, {0.5 * lw + 0.001, 0.5 * (h - ft), 0.02});  // no gap: nothing may show through a closed door
     const double edge = leaves == 2 ? (i == 0 ? 1.0 : -1.0) : 1.0;
     for (double side : {-1.0, 1.0})
       box_at(obj, handle_mat, f, {cx + edge * (0.5 * lw - 0.08), 1.0, side * 0.04}, {0.06, 0.01, 0.02});

@@ -16,6 +16,21 @@ bool is_table_thing(int t) {
 }
 }  // namespace
 
+RoomSpec neighbour_of(const RoomSpec& r, int side, double depth) {
+  RoomSpec n;
+  n.height = r.height;
+  n.wall_thickness = r.wall_thickness;
+  const double T = r.wall_thickness;
+  n.x0 = r.x0; n.x1 = r.x1; n.z0 = r.z0; n.z1 = r.z1;
+  switch (side) {
+    case 0: n.z1 = r.z0 - T; n.z0 = n.z1 - depth; n.skip_wall[1] = true; break;
+    case 1: n.z0 = r.z1 + T; n.z1 = n.z0 + depth; n.skip_wall[0] = true; break;
+    case 2: n.x1 = r.x0 - T; n.x0 = n.x1 - depth; n.skip_wall[3] = true; break;
+    default: n.x0 = r.x1 + T; n.x1 = n.x0 + depth; n.skip_wall[2] = true; break;
+  }
+  return n;
+}
+
 void light_room(SceneBuilder& b, const RoomSpec& r, Scene& scene) {
   Rng& rng = b.rng();
   const double W = r.x1 - r.x0, D = r.z1 - r.z0;
@@ -62,7 +77,7 @@ void furnish_room(SceneBuilder& b, const RoomSpec& r, const FurnishOptions& opt)
   const double W = r.x1 - r.x0, D = r.z1 - r.z0, H = r.height, area = W * D;
   const double cx = 0.5 * (r.x0 + r.x1);
   auto inside = [&](const Footprint& f) {
-    return f.x0 >= r.x0 + 0.02 && f.x1 <= r.x1 - 0.02 && f.z0 >= r.z0 + 0.02 && f.z1 <= r.z1 - 0.02;
+    return f.x0 >= r.x0 + 0.005 && f.x1 <= r.x1 - 0.005 && f.z0 >= r.z0 + 0.005 && f.z1 <= r.z1 - 0.005;
   };
   auto lane_ok = [&](const Footprint& f) {
     return !opt.keep_center_free || f.x1 < cx - opt.lane_half_width || f.x0 > cx + opt.lane_half_width;

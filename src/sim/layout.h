@@ -26,6 +26,9 @@ struct FurnishOptions {
   double lane_half_width = 0.6;
 };
 
+// A room behind wall `side` of `r` (same extent along that wall), sharing the wall (`r` builds it).
+RoomSpec neighbour_of(const RoomSpec& r, int side, double depth);
+
 // Ceiling lights in a grid and the ambient term.
 void light_room(SceneBuilder& b, const RoomSpec& room, Scene& scene);
 

@@ -90,6 +90,20 @@ struct Tracer {
     const Vec3 albedo = albedo_at(m, p, n);
     Vec3 light = scene.ambient * (0.8 + 0.2 * n.y);
     Vec3 spec{0, 0, 0};
+    // one shadow ray, towards the light that contributes most here, on upward-facing surfaces
+    // (floors, table tops, seats: where shadows of ceiling lights show)
+    int strongest = -1;
+    double best = 0;
+    if (shadows && primary && n.y > 0.5) {
+      for (size_t li = 0; li < scene.lights.size(); ++li) {
+        const Light& L = scene.lights[li];
+        const Vec3 to = L.position - p;
+        const double d2 = dot(to, to), ndl = dot(n, to);
+        if (ndl <= 0) continue;
+        const double w = ndl / std::sqrt(d2) / (1.0 + d2 / (L.range * L.range)) * (L.color.x + L.color.y + L.color.z);
+        if (w > best) { best = w; strongest = static_cast<int>(li); }
+      }
+    }
     for (size_t li = 0; li < scene.lights.size(); ++li) {
       const Light& L = scene.lights[li];
       Vec3 to = L.position - p;
@@ -100,14 +114,15 @@ struct Tracer {
       if (ndl <= 0) continue;
       const double atten = 1.0 / (1.0 + (dist / L.range) * (dist / L.range));
       double visible = 1.0;
-      if (shadows && primary && li < 2) {
+      if (static_cast<int>(li) == strongest) {
         Hit h;
-        if (scene.intersect(Ray{p + n * 1e-3, to}, 1e-4, dist - 0.05, &h, -1, true)) visible = 0.25;
+        if (scene.intersect(Ray{p + n * 1e-3, to}, 1e-4, dist - 0.05, &h, -1, true)) visible = 0.3;
       }
       light += L.color * (ndl * atten * visible);
       if (m.specular > 0) {
         const Vec3 hv = normalize(to - view_dir);
-        spec += L.color * (m.specular * std::pow(std::max(0.0, dot(n, hv)), m.shininess) * atten * visible);
+        const double c = std::max(0.0, dot(n, hv));
+        if (c > 0.5) spec += L.color * (m.specular * std::pow(c, m.shininess) * atten * visible);
       }
     }
     return mul(albedo, light) + spec + m.emission;
@@ -118,6 +133,10 @@ struct Tracer {
   Vec3 trace(const Ray& ray, int level, int skip, bool opaque_only, Vec3* behind, bool* has_behind) const {
     Hit hit;
     if (!scene.intersect(ray, 1e-5, 1e4, &hit, skip, opaque_only)) return sky(normalize(ray.direction));
+    return shade_hit(ray, hit, level, behind, has_behind);
+  }
+
+  Vec3 shade_hit(const Ray& ray, const Hit& hit, int level, Vec3* behind, bool* has_behind) const {
     const Material& m = scene.material_of(hit.primitive);
     const Vec3 p = ray.origin + ray.direction * hit.t;
     const Vec3 d = normalize(ray.direction);
@@ -137,8 +156,8 @@ struct Tracer {
     if (m.milky > 0) {
       Vec3 lit = scene.ambient;
       for (const Light& L : scene.lights) {
-        const double dist = length(L.position - p);
-        lit += L.color * (0.5 / (1.0 + (dist / L.range) * (dist / L.range)));
+        const Vec3 to = L.position - p;
+        lit += L.color * (0.5 / (1.0 + dot(to, to) / (L.range * L.range)));
       }
       through = lerp(through, mul(Vec3{0.92, 0.93, 0.95}, lit), m.milky);
     }
@@ -149,10 +168,11 @@ struct Tracer {
     }
     Vec3 spec{0, 0, 0};
     for (const Light& L : scene.lights) {
-      const Vec3 to = normalize(L.position - p);
-      const Vec3 hv = normalize(to - d);
-      const double dist = length(L.position - p);
-      spec += L.color * (2.5 * std::pow(std::max(0.0, dot(n, hv)), 180.0) / (1.0 + dist * dist / (L.range * L.range)));
+      const Vec3 to = L.position - p;
+      const double dist2 = dot(to, to);
+      const Vec3 hv = normalize(to / std::sqrt(dist2) - d);
+      const double c = std::max(0.0, dot(n, hv));
+      if (c > 0.9) spec += L.color * (2.5 * std::pow(c, 180.0) / (1.0 + dist2 / (L.range * L.range)));
     }
     return through * (1 - fresnel) + reflected * fresnel + spec;
   }
@@ -178,7 +198,8 @@ RenderedFrame render(const Scene& scene, const Camera& camera, const RenderOptio
   cv::Mat behind_depth(H, W, CV_32FC1);
 
   Tracer tracer{scene, camera};
-  const Vec3 fwd = camera.forward();
+  const Vec3 fwd = camera.forward(), right = camera.right(), up = camera.up();
+  const double fx = camera.fx(), fy = camera.fy(), cx = camera.cx(), cy = camera.cy();
   auto render_rows = [&](int first_row, int step) {
     for (int y = first_row; y < H; y += step) {
       auto* rad = radiance.ptr<cv::Vec3f>(y);
@@ -188,7 +209,8 @@ RenderedFrame render(const Scene& scene, const Camera& camera, const RenderOptio
       auto* oid = out.object_ids.ptr<int32_t>(y);
       auto* beh = behind_depth.ptr<float>(y);
       for (int x = 0; x < W; ++x) {
-        const Ray ray = camera.pixel_ray(x + 0.5, y + 0.5);
+        // camera.pixel_ray without the per-pixel trigonometry
+        const Ray ray{camera.position, right * ((x + 0.5 - cx) / fx) + up * (-(y + 0.5 - cy) / fy) + fwd};
         Hit hit;
         Vec3 color;
         if (scene.intersect(ray, 1e-4, 1e4, &hit)) {
@@ -199,7 +221,7 @@ RenderedFrame render(const Scene& scene, const Camera& camera, const RenderOptio
           oid[x] = scene.primitives[hit.primitive].object;
           Vec3 behind;
           bool has_behind = false;
-          color = tracer.trace(ray, 0, -1, false, &behind, &has_behind);
+          color = tracer.shade_hit(ray, hit, 0, &behind, &has_behind);
           beh[x] = has_behind ? static_cast<float>(dot(behind - camera.position, fwd)) : 0.f;
         } else {
           tid[x] = kIgnoreLabel;
@@ -223,10 +245,16 @@ RenderedFrame render(const Scene& scene, const Camera& camera, const RenderOptio
     for (auto& th : pool) th.join();
   }
 
-  // ---- camera: exposure + gamma, blur, noise
-  cv::Mat img = radiance * options.exposure;
+  // ---- camera: auto exposure (mean luminance to mid grey), highlight roll-off, gamma, blur, noise
+  const cv::Scalar mean = cv::mean(radiance);
+  const double luminance = 0.114 * mean[0] + 0.587 * mean[1] + 0.299 * mean[2];
+  const double auto_gain = std::clamp(0.24 / std::max(luminance, 1e-4), 0.4, 4.0);
+  cv::Mat img = radiance * (auto_gain * options.exposure);
+  // extended Reinhard: x (1 + x / w^2) / (1 + x), white point w = 2.5
+  cv::Mat denom = img + cv::Scalar::all(1.0);
+  cv::Mat num = img.mul(img * (1.0 / 6.25) + cv::Scalar::all(1.0));
+  cv::divide(num, denom, img);
   cv::min(img, 1.0, img);
-  cv::max(img, 0.0, img);
   cv::pow(img, 1.0 / 2.2, img);
   img *= 255.0;
   if (options.blur_sigma > 0.05) cv::GaussianBlur(img, img, cv::Size(0, 0), options.blur_sigma);

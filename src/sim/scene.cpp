@@ -38,20 +38,26 @@ static inline double safe_inverse(double d) {
 static bool intersect_box(const Primitive& p, const Ray& ray, double t_min, double t_max, double* t_out,
                           Vec3* normal) {
   // into the box frame: local x = (cos, 0, sin), local z = (-sin, 0, cos)
-  const double c = std::cos(p.yaw), s = std::sin(p.yaw);
-  const Vec3 o = ray.origin - p.center;
-  const Vec3 lo{c * o.x + s * o.z, o.y, -s * o.x + c * o.z};
-  const Vec3 ld{c * ray.direction.x + s * ray.direction.z, ray.direction.y,
-                -s * ray.direction.x + c * ray.direction.z};
-  double t_enter = -std::numeric_limits<double>::infinity(), t_exit = std::numeric_limits<double>::infinity();
-  int axis_enter = 0, axis_exit = 0;
-  for (int a = 0; a < 3; ++a) {
-    const double inv = safe_inverse(ld[a]);
-    double t0 = (-p.half[a] - lo[a]) * inv, t1 = (p.half[a] - lo[a]) * inv;
-    if (t0 > t1) std::swap(t0, t1);
-    if (t0 > t_enter) { t_enter = t0; axis_enter = a; }
-    if (t1 < t_exit) { t_exit = t1; axis_exit = a; }
-  }
+  const double c = p.cos_yaw, s = p.sin_yaw;
+  const double ox = ray.origin.x - p.center.x, oy = ray.origin.y - p.center.y, oz = ray.origin.z - p.center.z;
+  const double lox = c * ox + s * oz, loz = -s * ox + c * oz;
+  const double ldx = c * ray.direction.x + s * ray.direction.z, ldy = ray.direction.y,
+               ldz = -s * ray.direction.x + c * ray.direction.z;
+  const double ix = safe_inverse(ldx), iy = safe_inverse(ldy), iz = safe_inverse(ldz);
+  double x0 = (-p.half.x - lox) * ix, x1 = (p.half.x - lox) * ix;
+  double y0 = (-p.half.y - oy) * iy, y1 = (p.half.y - oy) * iy;
+  double z0 = (-p.half.z - loz) * iz, z1 = (p.half.z - loz) * iz;
+  if (x0 > x1) std::swap(x0, x1);
+  if (y0 > y1) std::swap(y0, y1);
+  if (z0 > z1) std::swap(z0, z1);
+  double t_enter = x0;
+  int axis_enter = 0;
+  if (y0 > t_enter) { t_enter = y0; axis_enter = 1; }
+  if (z0 > t_enter) { t_enter = z0; axis_enter = 2; }
+  double t_exit = x1;
+  int axis_exit = 0;
+  if (y1 < t_exit) { t_exit = y1; axis_exit = 1; }
+  if (z1 < t_exit) { t_exit = z1; axis_exit = 2; }
   if (t_exit < t_enter) return false;
   double t;
   int axis;
@@ -59,7 +65,8 @@ static bool intersect_box(const Primitive& p, const Ray& ray, double t_min, doub
   else if (t_exit > t_min && t_exit < t_max && t_enter <= t_min) { t = t_exit; axis = axis_exit; }
   else return false;
   Vec3 ln{0, 0, 0};
-  const double sign = ld[axis] > 0 ? -1.0 : 1.0;  // against the ray
+  const double ld = axis == 0 ? ldx : (axis == 1 ? ldy : ldz);
+  const double sign = ld > 0 ? -1.0 : 1.0;  // against the ray
   if (axis == 0) ln.x = sign; else if (axis == 1) ln.y = sign; else ln.z = sign;
   *normal = Vec3{c * ln.x - s * ln.z, ln.y, s * ln.x + c * ln.z};
   *t_out = t;
@@ -124,32 +131,63 @@ bool intersect_primitive(const Primitive& p, const Ray& ray, double t_min, doubl
 int Scene::build_node(int first, int count, std::vector<Vec3>& lo, std::vector<Vec3>& hi,
                       std::vector<Vec3>& centroid) {
   Node node;
-  node.lo = Vec3{1e30, 1e30, 1e30};
-  node.hi = Vec3{-1e30, -1e30, -1e30};
-  Vec3 clo{1e30, 1e30, 1e30}, chi{-1e30, -1e30, -1e30};
+  Vec3 nlo{1e30, 1e30, 1e30}, nhi{-1e30, -1e30, -1e30};
   for (int i = first; i < first + count; ++i) {
     const int p = order_[i];
-    node.lo = Vec3{std::min(node.lo.x, lo[p].x), std::min(node.lo.y, lo[p].y), std::min(node.lo.z, lo[p].z)};
-    node.hi = Vec3{std::max(node.hi.x, hi[p].x), std::max(node.hi.y, hi[p].y), std::max(node.hi.z, hi[p].z)};
-    clo = Vec3{std::min(clo.x, centroid[p].x), std::min(clo.y, centroid[p].y), std::min(clo.z, centroid[p].z)};
-    chi = Vec3{std::max(chi.x, centroid[p].x), std::max(chi.y, centroid[p].y), std::max(chi.z, centroid[p].z)};
+    nlo = Vec3{std::min(nlo.x, lo[p].x), std::min(nlo.y, lo[p].y), std::min(nlo.z, lo[p].z)};
+    nhi = Vec3{std::max(nhi.x, hi[p].x), std::max(nhi.y, hi[p].y), std::max(nhi.z, hi[p].z)};
+  }
+  for (int a = 0; a < 3; ++a) {
+    const double pad = 1e-4 + 1e-6 * std::max(std::abs(nlo[a]), std::abs(nhi[a]));
+    node.lo[a] = static_cast<float>(nlo[a] - pad);
+    node.hi[a] = static_cast<float>(nhi[a] + pad);
   }
   const int index = static_cast<int>(nodes_.size());
   nodes_.push_back(node);
-  if (count <= 3) {
+  auto area = [](const Vec3& a, const Vec3& b) {
+    const Vec3 e = b - a;
+    return e.x * e.y + e.y * e.z + e.z * e.x;
+  };
+  // surface-area heuristic over the three axes (primitives sorted by centroid)
+  int best_axis = -1, best_split = 0;
+  double best_cost = 1e300;
+  if (count > 2) {
+    std::vector<double> left_area(count);
+    std::vector<int> sorted(order_.begin() + first, order_.begin() + first + count);
+    for (int axis = 0; axis < 3; ++axis) {
+      std::sort(sorted.begin(), sorted.end(), [&](int a, int b) {
+        const double ca = centroid[a][axis], cb = centroid[b][axis];
+        return ca < cb || (ca == cb && a < b);
+      });
+      Vec3 blo{1e30, 1e30, 1e30}, bhi{-1e30, -1e30, -1e30};
+      for (int i = 0; i < count; ++i) {
+        const int p = sorted[i];
+        blo = Vec3{std::min(blo.x, lo[p].x), std::min(blo.y, lo[p].y), std::min(blo.z, lo[p].z)};
+        bhi = Vec3{std::max(bhi.x, hi[p].x), std::max(bhi.y, hi[p].y), std::max(bhi.z, hi[p].z)};
+        left_area[i] = area(blo, bhi);
+      }
+      blo = Vec3{1e30, 1e30, 1e30};
+      bhi = Vec3{-1e30, -1e30, -1e30};
+      for (int i = count - 1; i > 0; --i) {
+        const int p = sorted[i];
+        blo = Vec3{std::min(blo.x, lo[p].x), std::min(blo.y, lo[p].y), std::min(blo.z, lo[p].z)};
+        bhi = Vec3{std::max(bhi.x, hi[p].x), std::max(bhi.y, hi[p].y), std::max(bhi.z, hi[p].z)};
+        const double cost = left_area[i - 1] * i + area(blo, bhi) * (count - i);
+        if (cost < best_cost) { best_cost = cost; best_axis = axis; best_split = i; }
+      }
+    }
+  }
+  const double leaf_cost = area(nlo, nhi) * count;
+  if (count <= 2 || best_axis < 0 || (count <= 4 && best_cost + area(nlo, nhi) * 0.5 >= leaf_cost)) {
     nodes_[index].first = first;
     nodes_[index].count = count;
     return index;
   }
-  const Vec3 ext = chi - clo;
-  const int axis = ext.x >= ext.y && ext.x >= ext.z ? 0 : (ext.y >= ext.z ? 1 : 2);
-  const int mid = first + count / 2;
-  // stable ordering keeps the tree (and ties between coincident surfaces) deterministic
-  std::nth_element(order_.begin() + first, order_.begin() + mid, order_.begin() + first + count,
-                   [&](int a, int b) {
-                     const double ca = centroid[a][axis], cb = centroid[b][axis];
-                     return ca < cb || (ca == cb && a < b);
-                   });
+  std::sort(order_.begin() + first, order_.begin() + first + count, [&](int a, int b) {
+    const double ca = centroid[a][best_axis], cb = centroid[b][best_axis];
+    return ca < cb || (ca == cb && a < b);
+  });
+  const int mid = first + best_split;
   const int left = build_node(first, mid - first, lo, hi, centroid);
   const int right = build_node(mid, first + count - mid, lo, hi, centroid);
   nodes_[index].left = left;
@@ -162,6 +200,8 @@ void Scene::build() {
   order_.resize(primitives.size());
   std::vector<Vec3> lo(primitives.size()), hi(primitives.size()), centroid(primitives.size());
   for (size_t i = 0; i < primitives.size(); ++i) {
+    primitives[i].cos_yaw = std::cos(primitives[i].yaw);
+    primitives[i].sin_yaw = std::sin(primitives[i].yaw);
     order_[i] = static_cast<int>(i);
     primitive_bounds(primitives[i], &lo[i], &hi[i]);
     centroid[i] = (lo[i] + hi[i]) * 0.5;
@@ -185,33 +225,53 @@ void Scene::build() {
   build_node(0, static_cast<int>(primitives.size()), lo, hi, centroid);
 }
 
-static inline bool ray_box(const Vec3& lo, const Vec3& hi, const Vec3& o, const Vec3& inv, double t_min,
-                           double t_max, double* t_near) {
-  double t0 = t_min, t1 = t_max;
-  for (int a = 0; a < 3; ++a) {
-    double ta = (lo[a] - o[a]) * inv[a], tb = (hi[a] - o[a]) * inv[a];
-    if (ta > tb) std::swap(ta, tb);
-    t0 = ta > t0 ? ta : t0;
-    t1 = tb < t1 ? tb : t1;
-    if (t0 > t1) return false;
-  }
+struct FloatRay {
+  float o[3], inv[3];
+};
+
+static inline bool ray_box(const float* lo, const float* hi, const FloatRay& r, float t_min, float t_max,
+                           float* t_near) {
+  float ta = (lo[0] - r.o[0]) * r.inv[0], tb = (hi[0] - r.o[0]) * r.inv[0];
+  float t0 = std::max(t_min, std::min(ta, tb)), t1 = std::min(t_max, std::max(ta, tb));
+  ta = (lo[1] - r.o[1]) * r.inv[1];
+  tb = (hi[1] - r.o[1]) * r.inv[1];
+  t0 = std::max(t0, std::min(ta, tb));
+  t1 = std::min(t1, std::max(ta, tb));
+  ta = (lo[2] - r.o[2]) * r.inv[2];
+  tb = (hi[2] - r.o[2]) * r.inv[2];
+  t0 = std::max(t0, std::min(ta, tb));
+  t1 = std::min(t1, std::max(ta, tb));
   *t_near = t0;
-  return true;
+  return t0 <= t1;
 }
 
 bool Scene::intersect(const Ray& ray, double t_min, double t_max, Hit* hit, int skip_primitive,
                       bool opaque_only) const {
   if (nodes_.empty() || primitives.empty()) return false;
-  const Vec3 inv{safe_inverse(ray.direction.x), safe_inverse(ray.direction.y), safe_inverse(ray.direction.z)};
-  int stack[64];
+  FloatRay fr;
+  for (int a = 0; a < 3; ++a) {
+    fr.o[a] = static_cast<float>(ray.origin[a]);
+    double inv = safe_inverse(ray.direction[a]);
+    inv = std::clamp(inv, -1e30, 1e30);
+    fr.inv[a] = static_cast<float>(inv);
+  }
+  // node tests in float, widened a little so that they never cut off a double-precision hit
+  const float slack = 1e-3f;
+  struct Entry {
+    int node;
+    float t_near;
+  };
+  Entry stack[64];
   int top = 0;
-  stack[top++] = 0;
+  float tn0;
+  if (!ray_box(nodes_[0].lo, nodes_[0].hi, fr, static_cast<float>(t_min) - slack, static_cast<float>(std::min(t_max, 1e30)) + slack, &tn0)) return false;
+  stack[top++] = {0, tn0};
   bool found = false;
   double best = t_max;
   while (top > 0) {
-    const Node& node = nodes_[stack[--top]];
-    double tn;
-    if (!ray_box(node.lo, node.hi, ray.origin, inv, t_min, best, &tn)) continue;
+    const Entry e = stack[--top];
+    if (e.t_near > best + slack) continue;  // a nearer hit was found after this node was queued
+    const Node& node = nodes_[e.node];
     if (node.left < 0) {
       for (int i = node.first; i < node.first + node.count; ++i) {
         const int pi = order_[i];
@@ -220,9 +280,9 @@ bool Scene::intersect(const Ray& ray, double t_min, double t_max, Hit* hit, int 
         if (opaque_only && materials[p.material].glass) continue;
         double t;
         Vec3 n;
-        if (intersect_primitive(p, ray, t_min, best, &t, &n)) {
+        if (intersect_primitive(p, ray, t_min, best + 1e-12, &t, &n)) {
           // ties (coincident faces) go to the lower primitive index: deterministic labels
-          if (t < best || (found && t == best && pi < hit->primitive)) {
+          if (t < best || (found && t == best && pi < hit->primitive) || !found) {
             best = t;
             hit->t = t;
             hit->primitive = pi;
@@ -232,15 +292,16 @@ bool Scene::intersect(const Ray& ray, double t_min, double t_max, Hit* hit, int 
         }
       }
     } else if (top < 62) {
-      // visit the nearer child first
-      double tl = 1e30, tr = 1e30;
-      const bool hl = ray_box(nodes_[node.left].lo, nodes_[node.left].hi, ray.origin, inv, t_min, best, &tl);
-      const bool hr = ray_box(nodes_[node.right].lo, nodes_[node.right].hi, ray.origin, inv, t_min, best, &tr);
+      // push the farther child first so the nearer one is visited first
+      float tl = 0, tr = 0;
+      const float fmin = static_cast<float>(t_min) - slack, fmax = static_cast<float>(std::min(best, 1e30)) + slack;
+      const bool hl = ray_box(nodes_[node.left].lo, nodes_[node.left].hi, fr, fmin, fmax, &tl);
+      const bool hr = ray_box(nodes_[node.right].lo, nodes_[node.right].hi, fr, fmin, fmax, &tr);
       if (hl && hr) {
-        if (tl < tr) { stack[top++] = node.right; stack[top++] = node.left; }
-        else { stack[top++] = node.left; stack[top++] = node.right; }
-      } else if (hl) stack[top++] = node.left;
-      else if (hr) stack[top++] = node.right;
+        if (tl < tr) { stack[top++] = {node.right, tr}; stack[top++] = {node.left, tl}; }
+        else { stack[top++] = {node.left, tl}; stack[top++] = {node.right, tr}; }
+      } else if (hl) stack[top++] = {node.left, tl};
+      else if (hr) stack[top++] = {node.right, tr};
     }
   }
   return found;
@@ -250,7 +311,7 @@ bool Scene::inside_solid(const Vec3& p, double margin) const {
   for (const Primitive& q : primitives) {
     if (objects[q.object].general == kIgnoreLabel) continue;  // the sky and the outdoors enclose everything
     if (q.shape == Shape::box) {
-      const double c = std::cos(q.yaw), s = std::sin(q.yaw);
+      const double c = q.cos_yaw, s = q.sin_yaw;
       const Vec3 o = p - q.center;
       const double lx = c * o.x + s * o.z, lz = -s * o.x + c * o.z;
       if (std::abs(lx) <= q.half.x + margin && std::abs(o.y) <= q.half.y + margin &&

@@ -22,22 +22,6 @@ struct RoomPlan {
   bool windows = false;
 };
 
-// A room behind wall `side` of `r`, sharing that wall.
-RoomSpec neighbour_of(const RoomSpec& r, int side, double depth) {
-  RoomSpec n;
-  n.height = r.height;
-  n.wall_thickness = r.wall_thickness;
-  const double T = r.wall_thickness;
-  n.x0 = r.x0; n.x1 = r.x1; n.z0 = r.z0; n.z1 = r.z1;
-  switch (side) {
-    case 0: n.z1 = r.z0 - T; n.z0 = n.z1 - depth; n.skip_wall[1] = true; break;
-    case 1: n.z0 = r.z1 + T; n.z1 = n.z0 + depth; n.skip_wall[0] = true; break;
-    case 2: n.x1 = r.x0 - T; n.x0 = n.x1 - depth; n.skip_wall[3] = true; break;
-    default: n.x0 = r.x1 + T; n.x1 = n.x0 + depth; n.skip_wall[2] = true; break;
-  }
-  return n;
-}
-
 RoomPlan plan_room(Rng& rng, int focus_trans, int focus_general) {
   RoomPlan plan;
   RoomSpec& r = plan.main;
@@ -246,7 +230,7 @@ SimView generate_view(uint64_t seed, uint64_t index, ViewStyle style, int height
     for (auto& n : plan.neighbours) light_room(b, n, b.scene());
     const double amb = rng.uniform(0.12, 0.3);
     b.scene().ambient = Vec3{amb, amb * rng.uniform(0.95, 1.05), amb * rng.uniform(0.95, 1.08)};
-    if (plan.windows) b.outdoors(Vec3{0.5 * (plan.main.x0 + plan.main.x1), 0, 0.5 * (plan.main.z0 + plan.main.z1)});
+    if (plan.windows) b.outdoors(Vec3{0.5 * (plan.main.x0 + plan.main.x1), 0, 0.5 * (plan.main.z0 + plan.main.z1)}, 16.0);
     const std::vector<Footprint> fps = b.footprints();
     view.scene = b.finish();
     const Targets targets = collect_targets(view.scene, plan.main, 0.2);

@@ -198,3 +198,28 @@ TEST(ConfigTest, YamlRoundTrip) {
 
 }  // namespace
 }  // namespace t4t
+
+#include "t4t/data/from_config.h"
+
+namespace t4t {
+namespace {
+
+TEST(ConfigTest, DrivesTheDataPipeline) {
+  Config c = load_config(source_dir() / "configs" / "cityscapes" / "pvt_v2_mit_tiny_FPT.yaml",
+                         {"TRAIN.CROP_SIZE=(96, 128)", "DATASET.WORKERS=1"});
+  const TrainTransformOptions t = train_transform_options(c);
+  EXPECT_EQ(t.size, cv::Size(128, 96));  // (H, W) in the file, width x height in OpenCV
+  EXPECT_TRUE(t.scale_crop);
+  EXPECT_TRUE(t.flip);
+  const LoaderOptions l = train_loader_options(c, 1, 2);
+  EXPECT_EQ(l.batch_size, 4);
+  EXPECT_EQ(l.num_workers, 1);
+  EXPECT_EQ(l.rank, 1);
+  EXPECT_FLOAT_EQ(l.normalization.mean[0], 0.485f);
+  EXPECT_THAT(error_of([&] { make_dataset(c.dataset, "train"); }), HasSubstr("DATASET.ROOT"));
+  c.dataset.root = "/nonexistent/cityscapes";
+  EXPECT_THAT(error_of([&] { make_dataset(c.dataset, "train"); }), HasSubstr("/nonexistent/cityscapes"));
+}
+
+}  // namespace
+}  // namespace t4t

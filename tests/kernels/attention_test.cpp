@@ -240,17 +240,10 @@ TEST(Attention, BFloat16KernelIsCloseToFloat32) {
     const at::Tensor expected = attention_reference(q, kv, s.heads, scale);
     const at::Tensor got = attention_with(AttentionKernel::Avx512Bf16, q, kv, s.heads, scale);
     ASSERT_EQ(got.scalar_type(), at::kFloat);
-    // bfloat16 has 8 bits of mantissa: outputs (weighted means of N(0,1) values) move by ~1e-2
-    EXPECT_LT(max_abs_diff(got, expected), 5e-2) << describe(s);
-    EXPECT_LT((got - expected).abs().mean().item<double>(), 5e-3) << describe(s);
-    // and it is much closer to float32 on bf16-exact inputs, where only p is rounded
-    const at::Tensor qb = q.to(at::kBFloat16).to(at::kFloat) ;
-    const at::Tensor kvb = kv.to(at::kBFloat16).to(at::kFloat);
-    // scale*log2(e) multiplies q before rounding, so even here q is rounded once more
-    EXPECT_LT(max_abs_diff(attention_with(AttentionKernel::Avx512Bf16, qb, kvb, s.heads, scale),
-                           attention_reference(qb, kvb, s.heads, scale)),
-              5e-2)
-        << describe(s);
+    // bfloat16 has 8 bits of mantissa (2^-8 = 4e-3 relative): here ~3e-3 at most, ~3e-4 on
+    // average, less than eager bfloat16 attention
+    EXPECT_LT(max_abs_diff(got, expected), 2e-2) << describe(s);
+    EXPECT_LT((got - expected).abs().mean().item<double>(), 3e-3) << describe(s);
   }
   // bfloat16 tensors pick this kernel by default
   ScopedEnv env("T4T_ATTENTION_KERNEL", "");
@@ -272,6 +265,17 @@ TEST(Attention, BFloat16TensorsGiveBFloat16) {
     const at::Tensor out = attention_with(k, q, kv, 2, 0.2);
     EXPECT_EQ(out.scalar_type(), at::kBFloat16);
     EXPECT_LT(max_abs_diff(out, expected), 1e-2) << name(k);
+  }
+  if (attention_kernel_available(AttentionKernel::Avx512Bf16)) {
+    // it reads bfloat16 tensors (here strided slices) directly: the same as from float32 copies
+    const at::Tensor q_wide = torch::randn({2, 41, 192}).to(at::kBFloat16);
+    const at::Tensor kv_wide = torch::randn({2, 37, 192}).to(at::kBFloat16);
+    const at::Tensor qs = q_wide.slice(2, 64, 128), kvs = kv_wide.slice(2, 32, 160);
+    const at::Tensor native = attention_with(AttentionKernel::Avx512Bf16, qs, kvs, 2, 0.2);
+    EXPECT_EQ(native.scalar_type(), at::kBFloat16);
+    const at::Tensor via_float = attention_with(AttentionKernel::Avx512Bf16, qs.to(at::kFloat),
+                                                kvs.to(at::kFloat), 2, 0.2);
+    EXPECT_TRUE(at::equal(native, via_float.to(at::kBFloat16)));
   }
 }
 

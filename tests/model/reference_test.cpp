@@ -2,11 +2,15 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include <filesystem>
+#include <fstream>
+
 #include "t4t/core/error.h"
 #include "t4t/runtime/inference.h"
 #include "test_util.h"
 
 using namespace t4t;
+namespace fs = std::filesystem;
 
 namespace {
 struct ReferenceCase {

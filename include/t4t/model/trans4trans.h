@@ -77,6 +77,8 @@ class PvtEncoderImpl : public torch::nn::Module {
  public:
   explicit PvtEncoderImpl(const EncoderSpec& spec, double drop_path = 0.1);
   std::vector<torch::Tensor> forward(const torch::Tensor& image);
+  // Stage k (0-based) alone: the previous stage's output (or the image) -> ck (for per-stage timing).
+  torch::Tensor forward_stage(int k, const torch::Tensor& x);
   // The v1 position embedding of stage k (0-based) for an H x W grid (resized bilinearly).
   torch::Tensor position_embedding(int stage, int64_t H, int64_t W) const;
   EncoderSpec spec;

@@ -108,8 +108,9 @@ class SceneBuilder {
   // ---- structure
   // Floor, ceiling and walls (with openings and what fills them) of an axis-aligned room.
   void room(RoomSpec& spec);
-  // Outdoor backdrop (sky, ground, buildings) seen through windows.
-  void outdoors(const Vec3& center);
+  // Outdoor backdrop (ground and buildings; rays that leave the world see the sky) seen through
+  // windows; nothing is placed within `clear_radius` of `center`.
+  void outdoors(const Vec3& center, double clear_radius);
   void ceiling_light(double x, double z, double ceiling_height, const Vec3& color, double range);
   // Fillers of an opening; `f` sits at the opening's bottom centre in the wall's middle plane, local
   // +z pointing into the room that owns the wall.

@@ -68,6 +68,7 @@ struct Primitive {
   double y0 = 0, y1 = 1, radius0 = 0.5, radius1 = 0.5;  // frustum only
   int material = 0;
   int object = 0;
+  double cos_yaw = 1, sin_yaw = 0;  // cached by Scene::build
 };
 
 struct SceneObject {
@@ -114,7 +115,7 @@ class Scene {
 
  private:
   struct Node {
-    Vec3 lo, hi;
+    float lo[3], hi[3];  // float boxes (padded when built): half the memory traffic of doubles
     int left = -1, right = -1;  // children (inner node) or -1
     int first = 0, count = 0;   // primitive range in order_ (leaf)
   };

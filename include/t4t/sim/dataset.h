@@ -1,0 +1,61 @@
+#pragma once
+// Writers of generated datasets in the real on-disk layouts, so the ordinary readers load them:
+//
+//  Trans10K-v2:  ROOT/{train,validation,test}/images/NAME.jpg
+//                ROOT/{train,validation,test}/masks_12/NAME_mask.png   (palette PNG, values = ids 0..11)
+//                close-up views (ViewStyle::closeup) cycling through the 11 transparent classes.
+//  Stanford2D3D: ROOT/area_N/data/rgb/NAME_rgb.png
+//                ROOT/area_N/data/semantic/NAME_semantic.png  (R = 0, G*256 + B = an index into
+//                semantic_labels.json whose class maps to the pixel's class through name2label.json)
+//                room views (ViewStyle::room); train scenes spread over areas 1, 2, 3, 4, 6, validation
+//                in area_5a, test in area_5b.
+//
+// Splits come from disjoint ranges of scene indices (train [0, 1e6), validation [1e6, 2e6), test
+// [2e6, 3e6)), so no validation or test world is ever a training world of the same seed.
+#include <cstdint>
+#include <functional>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "t4t/core/fs.h"
+
+namespace t4t::sim {
+
+enum class SimSplit { train = 0, validation = 1, test = 2 };
+constexpr uint64_t kSplitIndexStride = 1000000;  // scene index = split * stride + i
+constexpr uint64_t kWalkIndexBase = 3 * kSplitIndexStride;  // walks use indices from here on
+
+struct DatasetOptions {
+  std::string format = "trans10k";  // "trans10k" or "stanford2d3d"
+  fs::path out;
+  int train = 0, val = 0, test = 0;
+  int height = 256, width = 256;
+  uint64_t seed = 0;
+  int threads = 0;  // rendering threads per image (0 = all cores)
+  // folder with semantic_labels.json and name2label.json; empty = shared_dir()/data/stanford2d3d
+  fs::path stanford_label_maps_dir;
+  // called after each written image with (done, total)
+  std::function<void(int, int)> progress;
+};
+
+// Writes the dataset; throws t4t::Error naming the format or folder on bad options.
+void write_dataset(const DatasetOptions& options);
+
+// Stanford2D3D colour encoding of class ids. For each of the 13 classes, one index of
+// semantic_labels.json whose name maps to that class (the first such entry).
+class StanfordEncoder {
+ public:
+  explicit StanfordEncoder(const fs::path& label_maps_dir);
+  int index_of_class(int class_id) const { return index_of_class_.at(static_cast<size_t>(class_id)); }
+  // CV_8UC3 BGR semantic image of a CV_8UC1 map of class ids (255 / unknown -> index 0, <UNK>).
+  cv::Mat encode(const cv::Mat& general_ids) const;
+
+ private:
+  std::vector<int> index_of_class_;
+};
+
+// The file stem a generated image gets: "sim_S_NNNNNNN" (seed S, scene index).
+std::string sim_image_name(uint64_t seed, uint64_t index);
+
+}  // namespace t4t::sim

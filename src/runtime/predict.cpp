@@ -1,0 +1,61 @@
+#include "t4t/runtime/predict.h"
+
+#include <cmath>
+
+#include "t4t/core/error.h"
+#include "t4t/runtime/inference.h"
+
+namespace t4t {
+
+namespace F = torch::nn::functional;
+
+namespace {
+torch::Tensor resize(const torch::Tensor& x, int64_t H, int64_t W, bool align_corners) {
+  if (x.size(2) == H && x.size(3) == W) return x;
+  return F::interpolate(x, F::InterpolateFuncOptions()
+                               .size(std::vector<int64_t>{H, W})
+                               .mode(torch::kBilinear)
+                               .align_corners(align_corners));
+}
+}  // namespace
+
+torch::Tensor predict_logits(Trans4Trans& model, size_t head, const torch::Tensor& input, const PredictOptions& options) {
+  check(head < model->heads.size(), "head " + std::to_string(head + 1) + " does not exist; the model has " +
+                                        std::to_string(model->heads.size()));
+  check(!options.scales.empty(), "at least one test scale is needed");
+  const int64_t H = input.size(2), W = input.size(3);
+  torch::Tensor sum;
+  int count = 0;
+  for (double s : options.scales) {
+    check(s > 0 && s <= 8, "test scale " + std::to_string(s) + " is out of range (0, 8]");
+    const int64_t h = std::max<int64_t>(32, std::llround(H * s / 32.0) * 32);
+    const int64_t w = std::max<int64_t>(32, std::llround(W * s / 32.0) * 32);
+    const torch::Tensor scaled = resize(input, h, w, /*align_corners=*/false);
+    for (int f = 0; f < (options.flip ? 2 : 1); ++f) {
+      torch::Tensor x = f ? scaled.flip({3}) : scaled;
+      const std::vector<torch::Tensor> features = model->encoder->forward(x);
+      torch::Tensor logits = model->decode(head, features, h, w);
+      if (f) logits = logits.flip({3});
+      logits = resize(logits, H, W, /*align_corners=*/true);
+      sum = sum.defined() ? sum + logits : logits;
+      ++count;
+    }
+  }
+  return sum / count;
+}
+
+BatchPredictor make_batch_predictor(Trans4Trans model, size_t head, PredictOptions options, torch::Device device) {
+  return [model, head, options, device](const Batch& batch, const std::vector<cv::Size>& sizes) mutable {
+    check(!batch.pixels.empty(), "the evaluator needs batches of equal-sized images");
+    torch::InferenceMode guard;
+    const torch::Tensor input =
+        torch::from_blob(const_cast<float*>(batch.pixels.data()), {batch.size(), 3, batch.height, batch.width}, torch::kFloat32)
+            .to(device);
+    const torch::Tensor logits = predict_logits(model, head, input, options);
+    std::vector<cv::Mat> out;
+    for (int i = 0; i < batch.size(); ++i) out.push_back(logits_to_ids(logits[i], sizes[i]));
+    return out;
+  };
+}
+
+}  // namespace t4t

@@ -1,0 +1,119 @@
+// Generated datasets in the Trans10K-v2 and Stanford2D3D layouts.
+#include "t4t/sim/dataset.h"
+
+#include <nlohmann/json.hpp>
+
+#include "t4t/core/error.h"
+#include "t4t/core/image_io.h"
+#include "t4t/core/paths.h"
+#include "t4t/data/classes.h"
+#include "t4t/sim/world.h"
+
+namespace t4t::sim {
+
+std::string sim_image_name(uint64_t seed, uint64_t index) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "sim_%llu_%07llu", static_cast<unsigned long long>(seed),
+                static_cast<unsigned long long>(index));
+  return buf;
+}
+
+StanfordEncoder::StanfordEncoder(const fs::path& dir) {
+  const fs::path labels_path = dir / "semantic_labels.json", names_path = dir / "name2label.json";
+  nlohmann::json labels, names;
+  try {
+    labels = nlohmann::json::parse(read_file(labels_path));
+    names = nlohmann::json::parse(read_file(names_path));
+  } catch (const nlohmann::json::exception& e) {
+    throw Error("cannot parse the Stanford2D3D label maps in '" + dir.string() + "': " + e.what());
+  }
+  check(labels.is_array(), "'" + labels_path.string() + "' is not a JSON list of label names");
+  check(names.is_object(), "'" + names_path.string() + "' is not a JSON object of class names");
+  index_of_class_.assign(13, -1);
+  for (size_t i = 0; i < labels.size(); ++i) {
+    if (!labels[i].is_string()) continue;
+    const std::string entry = labels[i].get<std::string>();
+    const std::string cls = entry.substr(0, entry.find('_'));
+    if (!names.contains(cls) || !names[cls].is_number_integer()) continue;
+    const int id = names[cls].get<int>() - 1;  // 0 = <UNK>
+    if (id >= 0 && id < 13 && index_of_class_[id] < 0 && i < 65536) index_of_class_[id] = static_cast<int>(i);
+  }
+  for (int c = 0; c < 13; ++c)
+    check(index_of_class_[c] >= 0, "the Stanford2D3D label maps in '" + dir.string() + "' have no entry for class '" +
+                                       class_set("stanford2d3d").class_names[c] + "'");
+}
+
+cv::Mat StanfordEncoder::encode(const cv::Mat& ids) const {
+  cv::Mat out(ids.size(), CV_8UC3);
+  for (int y = 0; y < ids.rows; ++y) {
+    const uint8_t* in = ids.ptr<uint8_t>(y);
+    cv::Vec3b* o = out.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < ids.cols; ++x) {
+      const int index = in[x] < 13 ? index_of_class_[in[x]] : 0;
+      o[x] = cv::Vec3b(static_cast<uint8_t>(index & 255), static_cast<uint8_t>(index >> 8), 0);  // B, G, R
+    }
+  }
+  return out;
+}
+
+void write_dataset(const DatasetOptions& o) {
+  const bool trans10k = o.format == "trans10k";
+  check(trans10k || o.format == "stanford2d3d",
+        "--format: '" + o.format + "' is not a generated dataset format; expected trans10k or stanford2d3d");
+  check(!o.out.empty(), "--out: an output folder is needed");
+  check(o.train >= 0 && o.val >= 0 && o.test >= 0, "split sizes must be >= 0");
+  check(o.train < static_cast<int>(kSplitIndexStride) && o.val < static_cast<int>(kSplitIndexStride) &&
+            o.test < static_cast<int>(kSplitIndexStride),
+        "split sizes must be below 1000000");
+  check(o.height >= 8 && o.width >= 8 && o.height <= 4096 && o.width <= 4096,
+        "--size: " + std::to_string(o.height) + "x" + std::to_string(o.width) + " is outside 8..4096");
+  std::unique_ptr<StanfordEncoder> encoder;
+  if (!trans10k)
+    encoder = std::make_unique<StanfordEncoder>(o.stanford_label_maps_dir.empty() ? shared_dir() / "data" / "stanford2d3d"
+                                                                                 : o.stanford_label_maps_dir);
+  const std::vector<cv::Vec3b>& palette = class_set("trans10k").palette_rgb;
+  const int counts[3] = {o.train, o.val, o.test};
+  const char* trans_split_dirs[3] = {"train", "validation", "test"};
+  const char* train_areas[5] = {"area_1", "area_2", "area_3", "area_4", "area_6"};
+  const int total = o.train + o.val + o.test;
+  ensure_directory(o.out);
+  int done = 0;
+  for (int split = 0; split < 3; ++split) {
+    for (int i = 0; i < counts[split]; ++i) {
+      const uint64_t index = static_cast<uint64_t>(split) * kSplitIndexStride + static_cast<uint64_t>(i);
+      const SimView view = generate_view(o.seed, index, trans10k ? ViewStyle::closeup : ViewStyle::room, o.height, o.width);
+      const RenderedFrame frame = render_view(view, o.threads);
+      const std::string name = sim_image_name(o.seed, index);
+      if (trans10k) {
+        const fs::path dir = o.out / trans_split_dirs[split];
+        ensure_directory(dir / "images");
+        ensure_directory(dir / "masks_12");
+        write_image(dir / "images" / (name + ".jpg"), frame.bgr);
+        write_palette_png(dir / "masks_12" / (name + "_mask.png"), frame.trans_ids, palette);
+      } else {
+        const std::string area = split == 0 ? train_areas[i % 5] : (split == 1 ? "area_5a" : "area_5b");
+        const fs::path dir = o.out / area / "data";
+        ensure_directory(dir / "rgb");
+        ensure_directory(dir / "semantic");
+        write_image(dir / "rgb" / (name + "_rgb.png"), frame.bgr);
+        write_image(dir / "semantic" / (name + "_semantic.png"), encoder->encode(frame.general_ids));
+      }
+      ++done;
+      if (o.progress) o.progress(done, total);
+    }
+  }
+  nlohmann::json info = {
+      {"generator", "t4t sim dataset"},
+      {"format", o.format},
+      {"seed", o.seed},
+      {"size", {o.height, o.width}},
+      {"splits", {{"train", o.train}, {"validation", o.val}, {"test", o.test}}},
+      {"scene_index_ranges", "train [0, 1e6), validation [1e6, 2e6), test [2e6, 3e6): never the same world"},
+      {"labels", trans10k ? "masks_12: Trans10K-v2 ids 0..11 (255 = ignore)"
+                          : "semantic: G*256+B = index into semantic_labels.json; class via name2label.json"},
+      {"general_label_of_glass", "glass door -> door, window -> window, glass wall -> wall, shelf -> bookcase, "
+                                 "jar/tank, freezer, eyeglass, cup, bowl, bottle, storage box -> clutter"}};
+  write_file_atomically(o.out / (trans10k ? "sim_trans10k.json" : "sim_stanford2d3d.json"), info.dump(2) + "\n");
+}
+
+}  // namespace t4t::sim

@@ -1,0 +1,94 @@
+#include "t4t/train/distributed.h"
+
+#include <torch/csrc/distributed/c10d/ProcessGroupGloo.hpp>
+#include <torch/csrc/distributed/c10d/TCPStore.hpp>
+
+#include <chrono>
+
+#include "t4t/core/error.h"
+
+namespace t4t {
+
+struct DistributedContext::Impl {
+  c10::intrusive_ptr<c10d::Store> store;
+  c10::intrusive_ptr<c10d::ProcessGroupGloo> group;
+};
+
+DistributedContext::DistributedContext(const DistributedOptions& options) : options_(options) {
+  check(options.world_size >= 1, "--world-size must be at least 1, got " + std::to_string(options.world_size));
+  check(options.rank >= 0 && options.rank < options.world_size,
+        "--rank " + std::to_string(options.rank) + " is outside 0.." + std::to_string(options.world_size - 1));
+  if (options.world_size == 1) return;
+  const auto colon = options.master.rfind(':');
+  int port = -1;
+  try {
+    if (colon != std::string::npos) port = std::stoi(options.master.substr(colon + 1));
+  } catch (const std::exception&) {
+  }
+  if (colon == std::string::npos || colon == 0 || port <= 0 || port > 65535)
+    throw Error("--master: '" + options.master + "' is not ADDRESS:PORT (e.g. 10.0.0.1:29500)");
+  const std::string host = options.master.substr(0, colon);
+  impl_ = std::make_unique<Impl>();
+  try {
+    c10d::TCPStoreOptions store_options;
+    store_options.port = static_cast<uint16_t>(port);
+    store_options.isServer = options.rank == 0;
+    store_options.numWorkers = options.world_size;
+    store_options.waitWorkers = true;
+    store_options.timeout = std::chrono::seconds(options.timeout_seconds);
+    impl_->store = c10::make_intrusive<c10d::TCPStore>(host, store_options);
+    auto gloo_options = c10d::ProcessGroupGloo::Options::create(std::chrono::seconds(options.timeout_seconds));
+    // the interface that reaches the master: a loopback master gives the loopback device
+    gloo_options->devices.push_back(c10d::ProcessGroupGloo::createDeviceForHostname(host));
+    impl_->group = c10::make_intrusive<c10d::ProcessGroupGloo>(impl_->store, options.rank, options.world_size, gloo_options);
+  } catch (const std::exception& e) {
+    std::string msg = e.what();
+    msg = msg.substr(0, msg.find('\n'));
+    throw Error("cannot join the training group at " + options.master + " as rank " + std::to_string(options.rank) +
+                " of " + std::to_string(options.world_size) + ": " + msg);
+  }
+}
+
+DistributedContext::~DistributedContext() = default;
+
+void DistributedContext::all_reduce_sum(std::vector<torch::Tensor>& tensors) {
+  if (!active() || tensors.empty()) return;
+  // one flat buffer: a single collective instead of one per parameter
+  std::vector<torch::Tensor> flat_parts;
+  for (const auto& t : tensors) flat_parts.push_back(t.detach().reshape({-1}).to(torch::kFloat32));
+  std::vector<torch::Tensor> flat{torch::cat(flat_parts)};
+  impl_->group->allreduce(flat)->wait();
+  int64_t offset = 0;
+  for (auto& t : tensors) {
+    const int64_t n = t.numel();
+    t.detach().copy_(flat[0].slice(0, offset, offset + n).view(t.sizes()));
+    offset += n;
+  }
+}
+
+void DistributedContext::all_reduce_sum(torch::Tensor& tensor) {
+  std::vector<torch::Tensor> v{tensor};
+  all_reduce_sum(v);
+}
+
+void DistributedContext::broadcast(std::vector<torch::Tensor>& tensors) {
+  if (!active() || tensors.empty()) return;
+  std::vector<torch::Tensor> flat_parts;
+  for (const auto& t : tensors) flat_parts.push_back(t.detach().reshape({-1}).to(torch::kFloat32));
+  std::vector<torch::Tensor> flat{torch::cat(flat_parts)};
+  c10d::BroadcastOptions opts;
+  opts.rootRank = 0;
+  impl_->group->broadcast(flat, opts)->wait();
+  int64_t offset = 0;
+  for (auto& t : tensors) {
+    const int64_t n = t.numel();
+    t.detach().copy_(flat[0].slice(0, offset, offset + n).view(t.sizes()));
+    offset += n;
+  }
+}
+
+void DistributedContext::barrier() {
+  if (active()) impl_->group->barrier()->wait();
+}
+
+}  // namespace t4t

@@ -1,0 +1,184 @@
+// Feedback: speech really produced by espeak-ng, tones whose meaning is not in the pitch, vibration
+// patterns, haptic sinks and their errors.
+#include <cmath>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "t4t/assist/feedback.h"
+#include "t4t/core/error.h"
+#include "test_util.h"
+
+namespace t4t {
+namespace {
+
+using ::testing::HasSubstr;
+
+Message message(AssistFunction f, nlohmann::json detail, std::string text = "x") {
+  Message m;
+  m.function = f;
+  m.text = std::move(text);
+  m.detail = std::move(detail);
+  return m;
+}
+
+double fraction_loud(const Pcm& p, int level = 500) {
+  if (p.samples.empty()) return 0;
+  size_t n = 0;
+  for (int16_t v : p.samples) n += std::abs(v) > level;
+  return static_cast<double>(n) / p.samples.size();
+}
+
+TEST(AssistSpeech, EspeakRendersAudibleSpeechToWav) {
+  TempDir dir;
+  SpeechSynth synth("en", 175);
+  const Pcm pcm = synth.synthesize("glass door");
+  EXPECT_GT(pcm.sample_rate, 8000);
+  EXPECT_GT(pcm.duration_s(), 0.3) << SpeechSynth::backend();
+  EXPECT_LT(pcm.duration_s(), 5.0);
+  EXPECT_GT(fraction_loud(pcm), 0.1);  // sound, not silence
+  // A longer message takes longer to say.
+  EXPECT_GT(synth.synthesize("chair, left, 1.5 metres").duration_s(), pcm.duration_s());
+
+  auto out = make_audio_out("wav:" + (dir.path() / "speech").string());
+  ASSERT_TRUE(out);
+  const std::string path = out->play(pcm, "000000_transparency");
+  ASSERT_TRUE(std::filesystem::exists(path));
+  const Pcm back = read_wav(path);
+  EXPECT_EQ(back.sample_rate, pcm.sample_rate);
+  EXPECT_EQ(back.samples, pcm.samples);
+}
+
+TEST(AssistSpeech, FeedbackWritesOneWavPerSpokenMessage) {
+  TempDir dir;
+  AssistSettings s;
+  Feedback fb(s, make_audio_out("wav:" + dir.path().string()), nullptr, nullptr);
+  Message m = message(AssistFunction::walkable, {{"direction", "left"}}, "left");
+  m.channel = FeedbackChannel::speech;
+  const auto done = fb.deliver(m);
+  ASSERT_TRUE(done.contains("audio")) << done.dump();
+  const Pcm pcm = read_wav(done["audio"].get<std::string>());
+  EXPECT_GT(pcm.duration_s(), 0.2);
+  EXPECT_GT(fraction_loud(pcm), 0.05);
+  // speech off: nothing happens, nothing fails
+  Feedback silent(s, nullptr, nullptr, nullptr);
+  EXPECT_TRUE(silent.deliver(m).empty());
+}
+
+// Onsets of beeps in one channel (sample index where the signal starts after silence).
+std::vector<size_t> onsets(const Pcm& p, int channel) {
+  std::vector<size_t> out;
+  bool on = false;
+  size_t quiet = 0;
+  for (size_t i = channel; i < p.samples.size(); i += p.channels) {
+    const bool loud = std::abs(p.samples[i]) > 200;
+    if (loud) {
+      if (!on) out.push_back(i / p.channels);
+      on = true;
+      quiet = 0;
+    } else if (++quiet > 40) {
+      on = false;
+    }
+  }
+  return out;
+}
+
+// Zero crossings per second of the first beep: the pitch.
+double pitch_hz(const Pcm& p, int channel) {
+  const auto o = onsets(p, channel);
+  if (o.empty()) return 0;
+  const size_t start = o[0] + 200, len = static_cast<size_t>(0.05 * p.sample_rate);
+  int crossings = 0;
+  for (size_t i = start + 1; i < start + len; ++i) {
+    const int16_t a = p.samples[(i - 1) * p.channels + channel], b = p.samples[i * p.channels + channel];
+    crossings += (a < 0) != (b < 0);
+  }
+  return crossings / 2.0 / (static_cast<double>(len) / p.sample_rate);
+}
+
+double energy(const Pcm& p, int channel) {
+  double e = 0;
+  for (size_t i = channel; i < p.samples.size(); i += p.channels) e += double(p.samples[i]) * p.samples[i];
+  return e;
+}
+
+TEST(AssistTones, RhythmAndVolumeCarryTheMeaningNotPitch) {
+  AssistSettings s;
+  const Pcm near = render_tone(message(AssistFunction::obstacle, {{"distance_m", 0.3}}), s);
+  const Pcm far = render_tone(message(AssistFunction::obstacle, {{"distance_m", 0.95}}), s);
+  const auto on_near = onsets(near, 0), on_far = onsets(far, 0);
+  ASSERT_EQ(on_near.size(), 4u);
+  ASSERT_EQ(on_far.size(), 4u);
+  EXPECT_LT(on_near[1] - on_near[0], on_far[1] - on_far[0]);  // closer = faster
+  EXPECT_NEAR(pitch_hz(near, 0), s.tone_frequency_hz, 30);
+  EXPECT_NEAR(pitch_hz(far, 0), s.tone_frequency_hz, 30);    // same pitch
+
+  const Pcm left = render_tone(message(AssistFunction::walkable, {{"direction", "left"}}), s);
+  const Pcm right = render_tone(message(AssistFunction::walkable, {{"direction", "right"}}), s);
+  EXPECT_GT(energy(left, 0), 4 * energy(left, 1));  // left ear louder
+  EXPECT_GT(energy(right, 1), 4 * energy(right, 0));
+  EXPECT_NEAR(pitch_hz(left, 0), pitch_hz(right, 1), 1e-9);
+
+  const Pcm little = render_tone(message(AssistFunction::transparency, {{"ratio", 0.1}}), s);
+  const Pcm lots = render_tone(message(AssistFunction::transparency, {{"ratio", 0.9}}), s);
+  EXPECT_GT(energy(lots, 0), 2 * energy(little, 0));  // more glass = louder
+
+  const Pcm three = render_tone(message(AssistFunction::count, {{"counts", {{"chair", 3}}}}), s);
+  EXPECT_EQ(onsets(three, 0).size(), 3u);
+}
+
+TEST(AssistHaptics, PatternsAndLogSink) {
+  AssistSettings s;
+  const auto near = vibration_pattern(message(AssistFunction::obstacle, {{"distance_m", 0.3}}), s);
+  const auto far = vibration_pattern(message(AssistFunction::obstacle, {{"distance_m", 0.9}}), s);
+  ASSERT_FALSE(near.empty());
+  EXPECT_LT(near[0].off_ms, far[0].off_ms);
+  EXPECT_EQ(vibration_pattern(message(AssistFunction::walkable, {{"direction", "left"}}), s).size(), 1u);
+  EXPECT_EQ(vibration_pattern(message(AssistFunction::walkable, {{"direction", "forward"}}), s).size(), 2u);
+  EXPECT_EQ(vibration_pattern(message(AssistFunction::walkable, {{"direction", "right"}}), s).size(), 3u);
+
+  auto sink = std::make_unique<LogHapticSink>();
+  LogHapticSink* log = sink.get();
+  Feedback fb(s, nullptr, nullptr, std::move(sink));
+  Message m = message(AssistFunction::obstacle, {{"distance_m", 0.5}}, "obstacle, 0.5 metres");
+  m.channel = FeedbackChannel::vibration;
+  const auto done = fb.deliver(m);
+  ASSERT_EQ(log->patterns().size(), 1u);
+  EXPECT_EQ(done["pattern"].size(), log->patterns()[0].size());
+}
+
+TEST(AssistHaptics, EvdevErrorsAreClear) {
+  try {
+    EvdevRumbleSink sink("/dev/input/event-does-not-exist");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("/dev/input/event-does-not-exist"));
+  }
+  try {
+    EvdevRumbleSink sink("/dev/null");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("not an input event device"));
+  }
+  EXPECT_THROW(make_haptic_sink("buzz"), Error);
+  EXPECT_EQ(make_haptic_sink("off"), nullptr);
+  EXPECT_THROW(make_audio_out("speakers"), Error);
+}
+
+TEST(AssistAudio, WavReaderRejectsOtherFiles) {
+  TempDir dir;
+  std::ofstream(dir.path() / "x.wav") << "not a wav";
+  EXPECT_THROW(read_wav(dir.path() / "x.wav"), Error);
+  Pcm p;
+  p.channels = 2;
+  p.sample_rate = 8000;
+  p.samples = {1, -1, 300, -300};
+  write_wav(dir.path() / "y.wav", p);
+  const Pcm q = read_wav(dir.path() / "y.wav");
+  EXPECT_EQ(q.samples, p.samples);
+  EXPECT_EQ(q.channels, 2);
+  EXPECT_NEAR(q.duration_s(), 2.0 / 8000, 1e-12);
+}
+
+}  // namespace
+}  // namespace t4t

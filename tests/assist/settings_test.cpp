@@ -1,0 +1,75 @@
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "t4t/assist/settings.h"
+#include "t4t/core/error.h"
+#include "t4t/core/paths.h"
+
+namespace t4t {
+namespace {
+
+using ::testing::HasSubstr;
+
+std::string error_of(const std::string& yaml) {
+  try {
+    parse_assist_settings(yaml, "test.yaml");
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(AssistSettings, ShippedConfigHoldsThePaperDefaults) {
+  const AssistSettings shipped = load_assist_settings(source_dir() / "configs" / "assist.yaml");
+  EXPECT_EQ(assist_settings_to_yaml(shipped), assist_settings_to_yaml(AssistSettings{}));
+  EXPECT_DOUBLE_EQ(shipped.obstacle_m, 1.0);
+  EXPECT_DOUBLE_EQ(shipped.transparency, 0.5);
+  EXPECT_DOUBLE_EQ(shipped.walkable, 0.4);
+  EXPECT_DOUBLE_EQ(shipped.cycle_obstacle_s, 1.0);
+  EXPECT_DOUBLE_EQ(shipped.cycle_object_s, 2.0);
+  EXPECT_EQ(shipped.channel(AssistFunction::obstacle), FeedbackChannel::vibration);
+  EXPECT_EQ(shipped.channel(AssistFunction::walkable), FeedbackChannel::speech);
+}
+
+TEST(AssistSettings, RoundTripsThroughYaml) {
+  AssistSettings s;
+  s.obstacle_m = 0.8;
+  s.cycle_transparency_s = 1.5;
+  s.walkable_on = false;
+  s.channels[static_cast<int>(AssistFunction::object)] = FeedbackChannel::tone;
+  s.object_ignore = {"ceiling", "wall"};
+  s.search_target = "chair";
+  const AssistSettings back = parse_assist_settings(assist_settings_to_yaml(s));
+  EXPECT_EQ(assist_settings_to_yaml(back), assist_settings_to_yaml(s));
+  EXPECT_EQ(back.object_ignore.size(), 2u);
+  EXPECT_EQ(back.channel(AssistFunction::object), FeedbackChannel::tone);
+}
+
+TEST(AssistSettings, PartialFileKeepsDefaults) {
+  const AssistSettings s = parse_assist_settings("thresholds:\n  obstacle_m: 1.5\n");
+  EXPECT_DOUBLE_EQ(s.obstacle_m, 1.5);
+  EXPECT_DOUBLE_EQ(s.walkable, 0.4);
+  EXPECT_NO_THROW(parse_assist_settings(""));
+}
+
+TEST(AssistSettings, UnknownKeysNameTheKey) {
+  EXPECT_THAT(error_of("treshold: 1\n"), HasSubstr("unknown key 'treshold'"));
+  const std::string nested = error_of("thresholds:\n  obstacle: 1.0\n");
+  EXPECT_THAT(nested, HasSubstr("unknown key 'thresholds.obstacle'"));
+  EXPECT_THAT(nested, HasSubstr("obstacle_m"));  // the known keys are listed
+  EXPECT_THAT(nested, HasSubstr("test.yaml"));
+}
+
+TEST(AssistSettings, WrongTypesAndRangesAreClear) {
+  EXPECT_THAT(error_of("thresholds:\n  walkable: lots\n"), HasSubstr("thresholds.walkable"));
+  EXPECT_THAT(error_of("mute: perhaps\n"), HasSubstr("'mute'"));
+  EXPECT_THAT(error_of("channels:\n  obstacle: smell\n"), HasSubstr("vibration, speech or tone"));
+  EXPECT_THAT(error_of("cycles:\n  obstacle: 0\n"), HasSubstr("cycles.obstacle"));
+  EXPECT_THAT(error_of("thresholds:\n  transparency: 1.5\n"), HasSubstr("0..1"));
+  EXPECT_THAT(error_of("cycles: 2\n"), HasSubstr("expected a mapping"));
+  EXPECT_THAT(error_of("object:\n  ignore: wall\n"), HasSubstr("expected a list"));
+  EXPECT_THAT(error_of("a: [\n"), HasSubstr("not valid YAML"));
+}
+
+}  // namespace
+}  // namespace t4t

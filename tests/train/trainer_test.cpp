@@ -1,0 +1,186 @@
+// Training: it learns, dual-head joint training improves both heads, resuming equals an
+// uninterrupted run, two processes on loopback equal one process with the same global batch.
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <random>
+
+#include "t4t/checkpoint/checkpoint.h"
+#include "t4t/core/error.h"
+#include "t4t/train/trainer.h"
+#include "test_util.h"
+
+using namespace t4t;
+
+namespace {
+// A "folder" dataset: root/{train,val}/images/NAME.png and masks/NAME.png. Class k > 0 is a
+// rectangle of colour k on a noisy background (class 0): easy to learn, not trivial.
+void make_shapes_dataset(const fs::path& root, int num_classes, int train_n, int val_n, int size, uint32_t seed) {
+  std::mt19937 rng(seed);
+  const cv::Scalar colours[] = {{40, 40, 40}, {30, 30, 220}, {40, 200, 40}, {220, 60, 30}};
+  for (auto [split, n] : {std::pair<const char*, int>{"train", train_n}, {"val", val_n}}) {
+    fs::create_directories(root / split / "images");
+    fs::create_directories(root / split / "masks");
+    for (int i = 0; i < n; ++i) {
+      cv::Mat img(size, size, CV_8UC3), mask(size, size, CV_8UC1, cv::Scalar(0));
+      cv::randu(img, cv::Scalar(0, 0, 0), cv::Scalar(60, 60, 60));
+      for (int k = 1; k < num_classes; ++k) {
+        const int w = size / 4 + static_cast<int>(rng() % (size / 4)), h = size / 4 + static_cast<int>(rng() % (size / 4));
+        const int x = static_cast<int>(rng() % (size - w)), y = static_cast<int>(rng() % (size - h));
+        cv::rectangle(img, cv::Rect(x, y, w, h), colours[k], cv::FILLED);
+        cv::rectangle(mask, cv::Rect(x, y, w, h), cv::Scalar(k), cv::FILLED);
+      }
+      const std::string name = "s" + std::to_string(i) + ".png";
+      cv::imwrite((root / split / "images" / name).string(), img);
+      cv::imwrite((root / split / "masks" / name).string(), mask);
+    }
+  }
+}
+
+TrainOptions small_options(const fs::path& data, int num_classes, const fs::path& out) {
+  TrainOptions o;
+  o.config.dataset.name = "folder";
+  o.config.dataset.root = data.string();
+  o.config.dataset.num_classes = num_classes;
+  o.config.dataset.workers = 1;
+  o.config.train.crop_size = {64, 64};
+  o.config.train.base_size = 64;
+  o.config.train.batch_size = 4;
+  o.config.train.epochs = 2;
+  o.config.train.log_iter = 1;
+  o.config.solver.lr = 1e-4;
+  o.model.encoder = "pvt_tiny";
+  o.model.drop_path = 0.0;
+  o.out_dir = out.string();
+  o.loader_workers = 1;
+  o.progress = false;
+  return o;
+}
+
+double max_weight_difference(const std::string& a, const std::string& b) {
+  const StateDict x = load_state_dict(a), y = load_state_dict(b);
+  EXPECT_EQ(x.size(), y.size());
+  double diff = 0;
+  for (size_t i = 0; i < x.size() && i < y.size(); ++i) {
+    EXPECT_EQ(x.entries[i].first, y.entries[i].first);
+    diff = std::max(diff, (x.entries[i].second - y.entries[i].second).abs().max().item<double>());
+  }
+  return diff;
+}
+
+int free_port() {
+  std::random_device rd;
+  return 20000 + static_cast<int>(rd() % 20000);
+}
+}  // namespace
+
+TEST(Schedule, PolyLearningRate) {
+  EXPECT_DOUBLE_EQ(poly_learning_rate(1e-4, 0, 100, 0.9), 1e-4);
+  EXPECT_NEAR(poly_learning_rate(1e-4, 50, 100, 0.9), 1e-4 * std::pow(0.5, 0.9), 1e-15);
+  EXPECT_DOUBLE_EQ(poly_learning_rate(1e-4, 100, 100, 0.9), 0.0);
+}
+
+TEST(Trainer, OverfitsASmallDataset) {
+  TempDir dir;
+  make_shapes_dataset(dir.path() / "data", 2, 8, 0, 64, 1);
+  fs::copy(dir.path() / "data" / "train", dir.path() / "data" / "val", fs::copy_options::recursive);
+  TrainOptions o = small_options(dir.path() / "data", 2, dir.path() / "run");
+  o.config.train.epochs = 30;
+  o.config.solver.lr = 4e-4;
+  o.config.aug.mirror = false;
+  const TrainResult r = train(o);
+  EXPECT_TRUE(r.finished);
+  EXPECT_EQ(r.iterations, 60);
+  ASSERT_EQ(r.history.size(), 30u);
+  EXPECT_GT(r.best_miou, 0.9) << "a small model must overfit 8 images";
+  EXPECT_LT(r.history.back().loss, r.history.front().loss);
+  for (const char* f : {"best.pth", "final.pth", "snapshot_last.pth", "train.log", "training.png", "config.yaml"})
+    EXPECT_TRUE(fs::exists(dir.path() / "run" / f)) << f;
+}
+
+TEST(Trainer, DualHeadJointTrainingImprovesBothHeads) {
+  TempDir dir;
+  make_shapes_dataset(dir.path() / "a", 2, 8, 4, 64, 2);
+  make_shapes_dataset(dir.path() / "b", 3, 8, 4, 64, 3);
+  TrainOptions o = small_options(dir.path() / "a", 2, dir.path() / "run");
+  o.config.dataset2 = o.config.dataset;
+  o.config.dataset2.root = (dir.path() / "b").string();
+  o.config.dataset2.num_classes = 3;
+  o.config.train.epochs = 12;
+  o.config.solver.lr = 4e-4;
+  const TrainResult r = train(o);
+  ASSERT_EQ(r.history.size(), 12u);
+  ASSERT_EQ(r.history.front().miou.size(), 2u);
+  for (int head = 0; head < 2; ++head) {
+    EXPECT_GT(r.history.back().miou[head], r.history.front().miou[head] + 0.05) << "head " << head + 1;
+    EXPECT_GT(r.history.back().miou[head], 0.6) << "head " << head + 1;
+  }
+  const StateDict sd = load_state_dict((dir.path() / "run" / "final.pth").string());
+  EXPECT_EQ(sd.find("fpt_head_2.pred.weight")->size(0), 3);
+}
+
+TEST(Trainer, ResumingGivesTheWeightsOfAnUninterruptedRun) {
+  TempDir dir;
+  make_shapes_dataset(dir.path() / "data", 3, 12, 4, 64, 4);
+  TrainOptions full = small_options(dir.path() / "data", 3, dir.path() / "full");
+  full.model.drop_path = 0.1;  // stochastic depth on: the RNG state must be part of the snapshot
+  const TrainResult a = train(full);
+  EXPECT_EQ(a.iterations, 6);
+  TrainOptions part = full;
+  part.out_dir = (dir.path() / "part").string();
+  part.stop_after_iterations = 4;  // in the middle of the second epoch
+  const TrainResult b1 = train(part);
+  EXPECT_FALSE(b1.finished);
+  EXPECT_EQ(b1.iterations, 4);
+  part.stop_after_iterations = -1;
+  part.resume = b1.last_snapshot;
+  const TrainResult b2 = train(part);
+  EXPECT_TRUE(b2.finished);
+  EXPECT_EQ(b2.iterations, 6);
+  EXPECT_LE(max_weight_difference(a.final_weights, b2.final_weights), 1e-6);
+}
+
+TEST(Trainer, TwoProcessesOnLoopbackEqualOneProcessWithTheSameGlobalBatch) {
+  TempDir dir;
+  make_shapes_dataset(dir.path() / "data", 2, 8, 2, 64, 5);
+  const std::string bin = (build_dir() / "t4t").string();
+  const std::string common = " train --dataset folder --data-root " + (dir.path() / "data").string() +
+                             " --set DATASET.NUM_CLASSES=2 --model pvt_tiny --size 64x64 --epochs 2 --drop-path 0"
+                             " --workers 1 --threads 1 --no-validate";
+  std::string out;
+  ASSERT_EQ(run_command(bin + common + " --batch 4 --out " + (dir.path() / "one").string(), &out), 0) << out;
+  const std::string master = "127.0.0.1:" + std::to_string(free_port());
+  const std::string two = " --batch 2 --world-size 2 --master " + master + " --save-every-rank --out " + (dir.path() / "two").string();
+  const std::string cmd = "(" + bin + common + two + " --rank 1 > " + (dir.path() / "rank1.log").string() + " 2>&1 &) ; " +
+                          bin + common + two + " --rank 0; s=$?; sleep 1; cat " + (dir.path() / "rank1.log").string() + "; exit $s";
+  ASSERT_EQ(run_command(cmd, &out), 0) << out;
+  for (int i = 0; i < 100 && !fs::exists(dir.path() / "two" / "final_rank1.pth"); ++i) usleep(100000);
+  const std::string r0 = (dir.path() / "two" / "final.pth").string(), r1 = (dir.path() / "two" / "final_rank1.pth").string();
+  ASSERT_TRUE(fs::exists(r0) && fs::exists(r1)) << out;
+  EXPECT_EQ(max_weight_difference(r0, r1), 0.0) << "both ranks end with identical weights";
+  EXPECT_LE(max_weight_difference(r0, (dir.path() / "one" / "final.pth").string()), 2e-5)
+      << "two processes with batch 2 equal one process with batch 4";
+  EXPECT_FALSE(fs::exists(dir.path() / "two" / "snapshot_last.pth.tmp")) << "only rank 0 writes checkpoints";
+}
+
+TEST(Trainer, BadInputIsAClearError) {
+  TempDir dir;
+  TrainOptions o = small_options(dir.path() / "missing", 2, dir.path() / "run");
+  try {
+    train(o);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("missing"), std::string::npos) << e.what();
+  }
+  make_shapes_dataset(dir.path() / "data", 2, 2, 0, 64, 6);
+  o = small_options(dir.path() / "data", 2, dir.path() / "run");
+  o.config.train.crop_size = {60, 64};
+  EXPECT_THROW(train(o), Error);
+  o = small_options(dir.path() / "data", 2, dir.path() / "run");
+  o.validate = false;
+  o.config.train.batch_size = 8;  // more than the 2 samples
+  EXPECT_THROW(train(o), Error);
+}

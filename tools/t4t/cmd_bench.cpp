@@ -1,0 +1,201 @@
+// t4t bench: latency of a model per frame as the paper measures it (batch 1, 300 samples), the
+// achieved arithmetic rate on the full multiply-accumulate count, the machine's own matrix-product
+// rate for comparison, and optionally the same for the eager reference path side by side.
+#include <torch/torch.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <iostream>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "command.h"
+#include "model_args.h"
+#include "t4t/core/error.h"
+#include "t4t/core/progress.h"
+#include "t4t/kernels/attention.h"
+#include "t4t/model/complexity.h"
+#include "t4t/runtime/inference.h"
+
+namespace t4t::cli {
+namespace {
+struct BenchArgs {
+  ModelArgs model;
+  std::string size = "512x512", dtype = "float32", checkpoint;
+  int runs = 300, warmup = 10, threads = 0;
+  bool json = false, stages = false, baseline = false;
+};
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+struct LatencyStats {
+  double median = 0, min = 0, max = 0, mean = 0;
+};
+LatencyStats stats_of(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  LatencyStats s;
+  s.min = v.front();
+  s.max = v.back();
+  s.median = v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+  for (double x : v) s.mean += x / v.size();
+  return s;
+}
+
+// The machine's float32 matrix-product rate: a 2048-square product, best of a few.
+double measure_matmul_gflops() {
+  torch::InferenceMode guard;
+  const int64_t n = 2048;
+  auto a = torch::randn({n, n}), b = torch::randn({n, n});
+  auto c = torch::mm(a, b);
+  double best = 1e30;
+  for (int i = 0; i < 5; ++i) {
+    const auto t0 = Clock::now();
+    c = torch::mm(a, b);
+    best = std::min(best, ms_since(t0));
+  }
+  return 2.0 * n * n * n / (best * 1e-3) / 1e9;
+}
+
+struct RunResult {
+  LatencyStats latency;
+  std::vector<std::pair<std::string, double>> stages;  // median ms per stage
+};
+
+RunResult run_model(Trans4Trans& model, const torch::Tensor& input, const BenchArgs& a, const std::string& label) {
+  torch::InferenceMode guard;
+  for (int i = 0; i < a.warmup; ++i) model->forward(input);
+  std::vector<double> times;
+  std::vector<std::vector<double>> stage_times(4 + model->heads.size());
+  ProgressBar bar("bench " + label, a.runs, "frame");
+  for (int i = 0; i < a.runs; ++i) {
+    const auto t0 = Clock::now();
+    if (a.stages) {
+      std::vector<torch::Tensor> features;
+      torch::Tensor x = input;
+      for (int k = 0; k < 4; ++k) {
+        const auto ts = Clock::now();
+        x = model->encoder->forward_stage(k, x);
+        features.push_back(x);
+        stage_times[k].push_back(ms_since(ts));
+      }
+      for (size_t h = 0; h < model->heads.size(); ++h) {
+        const auto ts = Clock::now();
+        model->decode(h, features, input.size(2), input.size(3));
+        stage_times[4 + h].push_back(ms_since(ts));
+      }
+    } else {
+      model->forward(input);
+    }
+    times.push_back(ms_since(t0));
+    bar.advance(1, fmt::format("last {:.1f} ms", times.back()));
+  }
+  bar.finish();
+  RunResult r;
+  r.latency = stats_of(times);
+  if (a.stages) {
+    for (int k = 0; k < 4; ++k) r.stages.emplace_back("encoder.stage" + std::to_string(k + 1), stats_of(stage_times[k]).median);
+    for (size_t h = 0; h < model->heads.size(); ++h)
+      r.stages.emplace_back(model->head_name(h), stats_of(stage_times[4 + h]).median);
+  }
+  return r;
+}
+
+int run_bench(const BenchArgs& a) {
+  const ModelConfig config = a.model.config();
+  const auto [h, w] = parse_size(a.size);
+  check_input_size(h, w);
+  if (a.runs < 1) throw Error("--runs must be at least 1");
+  if (a.threads < 0) throw Error("--threads must be 0 (library default) or more");
+  if (a.threads > 0) torch::set_num_threads(a.threads);
+  const torch::ScalarType dtype = parse_dtype(a.dtype);
+  Trans4Trans model = build_model(config, a.checkpoint, torch::kCPU);
+  if (dtype != torch::kFloat32) model->to(dtype);
+  torch::manual_seed(0);
+  const torch::Tensor input = torch::randn({1, 3, h, w}).to(dtype);
+  const Complexity cx = count_complexity(config, h, w);
+  const double full_gflop = 2.0 * cx.full_macs() / 1e9;
+  const double mm_rate = measure_matmul_gflops();
+  const std::string kernel = kernels::name(kernels::selected_attention_kernel());
+
+  RunResult ours = run_model(model, input, a, "t4t");
+  RunResult eager;
+  if (a.baseline) {
+    // The eager reference: the same model op by op in ATen with the plain attention formula,
+    // which is what PyTorch 1.13's eager mode runs on this libtorch.
+    setenv("T4T_ATTENTION_KERNEL", "reference", 1);
+    eager = run_model(model, input, a, "eager");
+    unsetenv("T4T_ATTENTION_KERNEL");
+  }
+  const double rate = full_gflop / (ours.latency.median * 1e-3);
+  if (a.json) {
+    nlohmann::json j;
+    j["model"] = config.encoder;
+    j["classes"] = config.classes;
+    j["size"] = {h, w};
+    j["dtype"] = a.dtype;
+    j["threads"] = torch::get_num_threads();
+    j["runs"] = a.runs;
+    j["attention_kernel"] = kernel;
+    j["latency_ms"] = {{"median", ours.latency.median}, {"min", ours.latency.min}, {"max", ours.latency.max},
+                       {"mean", ours.latency.mean}};
+    j["fps"] = 1000.0 / ours.latency.median;
+    j["full_gmacs"] = cx.full_macs() / 1e9;
+    j["achieved_gflops"] = rate;
+    j["matmul_gflops"] = mm_rate;
+    j["fraction_of_matmul"] = rate / mm_rate;
+    for (const auto& [n, t] : ours.stages) j["stages_ms"][n] = t;
+    if (a.baseline) {
+      j["eager_latency_ms"] = {{"median", eager.latency.median}, {"min", eager.latency.min}, {"max", eager.latency.max}};
+      j["speedup_vs_eager"] = eager.latency.median / ours.latency.median;
+      for (const auto& [n, t] : eager.stages) j["eager_stages_ms"][n] = t;
+    }
+    std::cout << j.dump(2) << "\n";
+    return 0;
+  }
+  std::cout << fmt::format("{} at {}x{}, {}, batch 1, {} threads, {} runs, attention kernel {}\n\n", config.describe(), h, w,
+                           a.dtype, torch::get_num_threads(), a.runs, kernel);
+  std::cout << "| path | median ms | min ms | max ms | frames/s | GFLOP/s (full count) | of matmul rate |\n";
+  std::cout << "|---|---|---|---|---|---|---|\n";
+  auto row = [&](const char* name, const LatencyStats& s) {
+    const double r = full_gflop / (s.median * 1e-3);
+    std::cout << fmt::format("| {} | {:.1f} | {:.1f} | {:.1f} | {:.2f} | {:.1f} | {:.0f}% |\n", name, s.median, s.min, s.max,
+                             1000.0 / s.median, r, 100.0 * r / mm_rate);
+  };
+  row("t4t", ours.latency);
+  if (a.baseline) row("eager reference", eager.latency);
+  std::cout << fmt::format("\nfull count {:.2f} GMACs = {:.2f} GFLOP per frame; 2048^2 float32 matmul here: {:.1f} GFLOP/s\n",
+                           cx.full_macs() / 1e9, full_gflop, mm_rate);
+  if (a.baseline) std::cout << fmt::format("speed-up over the eager reference: {:.2f}x\n", eager.latency.median / ours.latency.median);
+  if (a.stages) {
+    std::cout << "\n| stage | t4t median ms |" << (a.baseline ? " eager median ms |" : "") << "\n|---|---|"
+              << (a.baseline ? "---|" : "") << "\n";
+    for (size_t i = 0; i < ours.stages.size(); ++i) {
+      std::cout << fmt::format("| {} | {:.1f} |", ours.stages[i].first, ours.stages[i].second);
+      if (a.baseline) std::cout << fmt::format(" {:.1f} |", eager.stages[i].second);
+      std::cout << "\n";
+    }
+  }
+  return 0;
+}
+}  // namespace
+
+T4T_COMMAND(bench) {
+  static BenchArgs args;
+  CLI::App* cmd = app.add_subcommand("bench", "latency per frame (batch 1, as the paper), frames/s and achieved GFLOP/s");
+  add_model_options(cmd, args.model);
+  cmd->add_option("--size", args.size, "input size HEIGHTxWIDTH")->capture_default_str();
+  cmd->add_option("--runs", args.runs, "timed frames")->capture_default_str();
+  cmd->add_option("--warmup", args.warmup, "untimed frames first")->capture_default_str();
+  cmd->add_option("--threads", args.threads, "intra-op threads (0: library default)")->capture_default_str();
+  cmd->add_option("--dtype", args.dtype, "float32 or bfloat16")->capture_default_str();
+  cmd->add_option("--checkpoint", args.checkpoint, "weights (random when absent: speed does not depend on them)");
+  cmd->add_flag("--stages", args.stages, "time each encoder stage and each decoder");
+  cmd->add_flag("--baseline", args.baseline, "also time the eager reference path (plain ATen ops) side by side");
+  cmd->add_flag("--json", args.json, "print JSON");
+  cmd->callback([] { exit_code() = run_bench(args); });
+}
+
+}  // namespace t4t::cli

@@ -1,0 +1,143 @@
+// t4t sim: the synthetic indoor world with glass.
+//   t4t sim dataset --format trans10k|stanford2d3d --out DIR --train N --val N --test N --size HxW --seed S
+//   t4t sim walk --out DIR --walks N --frames F --fps 10 --seed S --size HxW
+//   t4t sim preview --seed S --out PNG [--size HxW]
+#include <cstdint>
+#include <iostream>
+#include <string>
+
+#include <fmt/format.h>
+
+#include "command.h"
+#include "t4t/core/error.h"
+#include "t4t/core/image_io.h"
+#include "t4t/core/progress.h"
+#include "t4t/sim/dataset.h"
+#include "t4t/sim/walk.h"
+#include "t4t/sim/world.h"
+
+namespace t4t::cli {
+namespace {
+
+struct SimDatasetArgs {
+  std::string format = "trans10k", out, size = "256x256", label_maps;
+  int train = 100, val = 20, test = 20, threads = 0;
+  uint64_t seed = 0;
+};
+
+struct SimWalkArgs {
+  std::string out, size = "240x320";
+  int walks = 1, frames = 100, threads = 0;
+  double fps = 10;
+  uint64_t seed = 0, first = 0;
+};
+
+struct SimPreviewArgs {
+  std::string out = "sim_preview.png", size = "240x320";
+  uint64_t seed = 0;
+  int threads = 0;
+};
+
+int run_sim_dataset(const SimDatasetArgs& a) {
+  const auto [h, w] = parse_size(a.size);
+  sim::DatasetOptions o;
+  o.format = a.format;
+  o.out = a.out;
+  o.train = a.train;
+  o.val = a.val;
+  o.test = a.test;
+  o.height = h;
+  o.width = w;
+  o.seed = a.seed;
+  o.threads = a.threads;
+  o.stanford_label_maps_dir = a.label_maps;
+  check(a.format == "trans10k" || a.format == "stanford2d3d",
+        "--format: '" + a.format + "' is not a generated dataset format; expected trans10k or stanford2d3d");
+  check(a.train >= 0 && a.val >= 0 && a.test >= 0, "--train/--val/--test must be >= 0");
+  check(a.train + a.val + a.test > 0, "nothing to generate: --train, --val and --test are all 0");
+  ProgressBar bar("sim dataset " + a.format, a.train + a.val + a.test, "img");
+  o.progress = [&bar](int, int) { bar.advance(1); };
+  sim::write_dataset(o);
+  bar.finish();
+  std::cout << fmt::format("wrote {} {} images ({} train, {} val, {} test, {}x{}) to {}\n", a.train + a.val + a.test,
+                           a.format, a.train, a.val, a.test, h, w, a.out);
+  return 0;
+}
+
+int run_sim_walk(const SimWalkArgs& a) {
+  const auto [h, w] = parse_size(a.size);
+  sim::WalkOptions o;
+  o.out = a.out;
+  o.walks = a.walks;
+  o.frames = a.frames;
+  o.fps = a.fps;
+  o.seed = a.seed;
+  o.height = h;
+  o.width = w;
+  o.threads = a.threads;
+  o.first_walk = a.first;
+  check(a.walks >= 1, "--walks must be >= 1");
+  check(a.frames >= 1, "--frames must be >= 1");
+  check(a.fps > 0, "--fps must be > 0");
+  ProgressBar bar("sim walk", static_cast<int64_t>(a.walks) * a.frames, "frame");
+  o.progress = [&bar](int, int) { bar.advance(1); };
+  sim::write_walks(o);
+  bar.finish();
+  std::cout << fmt::format("wrote {} walk(s) of {} frames at {} fps ({}x{}) to {} (depth PNGs in millimetres)\n", a.walks,
+                           a.frames, a.fps, h, w, a.out);
+  return 0;
+}
+
+int run_sim_preview(const SimPreviewArgs& a) {
+  const auto [h, w] = parse_size(a.size);
+  const cv::Mat image = sim::preview_image(a.seed, h, w, a.threads);
+  write_image(a.out, image);
+  std::cout << fmt::format("wrote {} (rows: room view, close-up view; columns: colour | sensor depth | "
+                           "transparency mask | general mask)\n",
+                           a.out);
+  return 0;
+}
+
+}  // namespace
+
+T4T_COMMAND(sim) {
+  static SimDatasetArgs dataset_args;
+  static SimWalkArgs walk_args;
+  static SimPreviewArgs preview_args;
+  CLI::App* sim = app.add_subcommand("sim", "synthetic indoor RGB-D world with glass: datasets, walks, previews");
+  sim->require_subcommand(1);
+
+  CLI::App* ds = sim->add_subcommand("dataset", "write a generated dataset in the Trans10K-v2 or Stanford2D3D layout");
+  ds->add_option("--format", dataset_args.format, "trans10k (close-ups of glass) or stanford2d3d (room views)")
+      ->capture_default_str();
+  ds->add_option("--out", dataset_args.out, "output root folder")->required();
+  ds->add_option("--train", dataset_args.train, "training images")->capture_default_str();
+  ds->add_option("--val", dataset_args.val, "validation images")->capture_default_str();
+  ds->add_option("--test", dataset_args.test, "test images")->capture_default_str();
+  ds->add_option("--size", dataset_args.size, "image size HEIGHTxWIDTH")->capture_default_str();
+  ds->add_option("--seed", dataset_args.seed, "world seed")->capture_default_str();
+  ds->add_option("--threads", dataset_args.threads, "rendering threads (0 = all cores)")->capture_default_str();
+  ds->add_option("--label-maps", dataset_args.label_maps,
+                 "folder with semantic_labels.json and name2label.json (default: shared/data/stanford2d3d)");
+  ds->callback([] { exit_code() = run_sim_dataset(dataset_args); });
+
+  CLI::App* wk = sim->add_subcommand("walk", "write walks as TUM RGB-D sequences with ground-truth masks, depth and poses");
+  wk->add_option("--out", walk_args.out, "output folder (walk_NNN/ inside)")->required();
+  wk->add_option("--walks", walk_args.walks, "number of walks")->capture_default_str();
+  wk->add_option("--frames", walk_args.frames, "frames per walk")->capture_default_str();
+  wk->add_option("--fps", walk_args.fps, "frames per second")->capture_default_str();
+  wk->add_option("--seed", walk_args.seed, "world seed")->capture_default_str();
+  wk->add_option("--first", walk_args.first, "index of the first walk (walk_NNN numbering)")->capture_default_str();
+  wk->add_option("--size", walk_args.size, "frame size HEIGHTxWIDTH")->capture_default_str();
+  wk->add_option("--threads", walk_args.threads, "rendering threads (0 = all cores)")->capture_default_str();
+  wk->callback([] { exit_code() = run_sim_walk(walk_args); });
+
+  CLI::App* pv = sim->add_subcommand("preview", "write colour | depth | masks side by side for one seed");
+  pv->add_option("--seed", preview_args.seed, "world seed")->capture_default_str();
+  pv->add_option("--out", preview_args.out, "output PNG")->capture_default_str();
+  pv->add_option("--size", preview_args.size, "view size HEIGHTxWIDTH")->capture_default_str();
+  pv->add_option("--threads", preview_args.threads, "rendering threads (0 = all cores)")->capture_default_str();
+  pv->callback([] { exit_code() = run_sim_preview(preview_args); });
+}
+
+}  // namespace t4t::cli
