@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstring>
 
 #include <opencv2/imgproc.hpp>
 
@@ -68,6 +69,36 @@ double FrameMeasures::stuff_in_third(int third) const {
   return a / third_share;
 }
 
+namespace {
+// Sum and count of the valid (> 0) depth values of a run. Eight independent float lanes let the
+// compiler vectorise it (a single accumulator is one long dependency chain); a run is at most a
+// third of a row, so float sums lose nothing that matters.
+inline void sum_valid_depth(const float* d, int n, double& sum, int64_t& valid) {
+  float acc[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+  int cnt[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+  int i = 0;
+  for (; i + 8 <= n; i += 8)
+    for (int k = 0; k < 8; ++k) {
+      const float v = d[i + k];
+      const bool ok = v > 0.f;  // 0 (and NaN) = no measurement
+      acc[k] += ok ? v : 0.f;
+      cnt[k] += ok;
+    }
+  float tail = 0;
+  int tail_n = 0;
+  for (; i < n; ++i) {
+    const bool ok = d[i] > 0.f;
+    tail += ok ? d[i] : 0.f;
+    tail_n += ok;
+  }
+  double s = tail;
+  int64_t c = tail_n;
+  for (int k = 0; k < 8; ++k) s += acc[k], c += cnt[k];
+  sum = s;
+  valid = c;
+}
+}  // namespace
+
 FrameMeasures measure_frame(const FrameSegmentation& masks, const cv::Mat& depth_m, bool exclude_path,
                             const std::vector<int>& count_keys, double count_min_area) {
   const cv::Mat& T = masks.transparency;
@@ -98,37 +129,71 @@ FrameMeasures measure_frame(const FrameSegmentation& masks, const cv::Mat& depth
   for (auto& a : tbins) a.fill(Bin{});
   for (auto& a : gbins) a.fill(Bin{});
 
+  std::array<int, kNumThirds> runs_last_row{};
   for (int y = 0; y < H; ++y) {
     const uint8_t* trow = T.ptr<uint8_t>(y);
     const uint8_t* grow = G.ptr<uint8_t>(y);
     const float* drow = has_depth ? depth_m.ptr<float>(y) : nullptr;
     for (int third = 0; third < kNumThirds; ++third) {
       const int x0 = third * W / 3, x1 = (third + 1) * W / 3;
-      if (x0 >= x1) continue;
-      int ct = trow[x0], cg = grow[x0];
-      int64_t n = 0, valid = 0;
-      double dsum = 0;
-      auto flush = [&] {
-        Bin& bt = tbins[ct][third];
-        bt.count += n, bt.valid += valid, bt.depth_sum += dsum;
-        Bin& bg = gbins[cg][third];
-        bg.count += n, bg.valid += valid, bg.depth_sum += dsum;
-      };
-      for (int x = x0; x < x1; ++x) {
-        const int t = trow[x], g = grow[x];
-        if (t != ct || g != cg) {
-          flush();
-          ct = t, cg = g, n = 0, valid = 0, dsum = 0;
+      if (runs_last_row[third] * 4 > x1 - x0) {
+        // Fragmented row (noise, fine texture): runs would mispredict at every pixel, so add each
+        // pixel straight into its bins, without branches, and count the runs for the next row.
+        int runs = 0, pt = -1, pg = -1;
+        for (int x = x0; x < x1; ++x) {
+          const int t = trow[x], g = grow[x];
+          runs += (t != pt) | (g != pg);
+          pt = t, pg = g;
+          const float d = drow ? drow[x] : 0.f;
+          const bool ok = d > 0.f;
+          const float dv = ok ? d : 0.f;
+          Bin& bt = tbins[t][third];
+          Bin& bg = gbins[g][third];
+          ++bt.count, bt.valid += ok, bt.depth_sum += dv;
+          ++bg.count, bg.valid += ok, bg.depth_sum += dv;
         }
-        ++n;
-        if (drow) {
-          const float d = drow[x];
-          const bool ok = d > 0.f;  // 0 (and NaN) = no measurement
-          valid += ok;
-          dsum += ok ? d : 0.f;
-        }
+        runs_last_row[third] = runs;
+        continue;
       }
-      flush();
+      int runs = 0;
+      int start = x0;
+      while (start < x1) {
+        ++runs;
+        const uint8_t t = trow[start], g = grow[start];
+        int end = start + 1;
+        // runs are long in real masks: compare 8 pixels of both maps at a time
+        const uint64_t tt = 0x0101010101010101ULL * t, gg = 0x0101010101010101ULL * g;
+        while (end + 8 <= x1) {
+          uint64_t a, b;
+          std::memcpy(&a, trow + end, 8);
+          std::memcpy(&b, grow + end, 8);
+          if (a != tt || b != gg) break;
+          end += 8;
+        }
+        while (end < x1 && trow[end] == t && grow[end] == g) ++end;
+        double dsum = 0;
+        int64_t valid = 0;
+        if (drow) {
+          if (end - start >= 8) {
+            sum_valid_depth(drow + start, end - start, dsum, valid);
+          } else {  // short runs (edges, noisy masks): no setup cost
+            float s = 0;
+            int c = 0;
+            for (int x = start; x < end; ++x) {
+              const bool ok = drow[x] > 0.f;
+              s += ok ? drow[x] : 0.f;
+              c += ok;
+            }
+            dsum = s, valid = c;
+          }
+        }
+        Bin& bt = tbins[t][third];
+        bt.count += end - start, bt.valid += valid, bt.depth_sum += dsum;
+        Bin& bg = gbins[g][third];
+        bg.count += end - start, bg.valid += valid, bg.depth_sum += dsum;
+        start = end;
+      }
+      runs_last_row[third] = runs;
     }
   }
 
@@ -164,11 +229,17 @@ FrameMeasures measure_frame(const FrameSegmentation& masks, const cv::Mat& depth
   for (int key : count_keys) {
     if (!is_object_key(key)) continue;
     cv::Mat binary = key < kTransClasses ? (T == key) : (G == (key - kTransClasses));
+    // Instances are counted at no more than 320 columns (nearest-neighbour): objects above the
+    // minimum area survive, and a 512x512 frame costs a quarter.
+    int factor = 1;
+    while (W / (factor * 2) >= 320 / 2 && W / factor > 320) factor *= 2;
+    if (factor > 1) cv::resize(binary, binary, cv::Size(W / factor, H / factor), 0, 0, cv::INTER_NEAREST);
     cv::Mat labels, stats, centroids;
     const int n = cv::connectedComponentsWithStats(binary, labels, stats, centroids, 8, CV_32S);
+    const int min_small = std::max(1, min_pixels / (factor * factor));
     int count = 0;
     for (int i = 1; i < n; ++i)
-      if (stats.at<int>(i, cv::CC_STAT_AREA) >= min_pixels) ++count;
+      if (stats.at<int>(i, cv::CC_STAT_AREA) >= min_small) ++count;
     m.instance_counts[key] = count;
   }
   return m;

@@ -46,6 +46,8 @@ void ProgressBar::advance(int64_t n, const std::string& postfix) {
 void ProgressBar::finish() {
   if (finished_) return;
   finished_ = true;
+  // on a log (no terminal) the line for the last unit was already printed by advance()
+  if (!tty_ && done_ == total_ && total_ > 0) return;
   draw(true);
 }
 

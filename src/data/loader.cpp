@@ -140,7 +140,7 @@ void DataLoader::worker_loop() {
     {
       std::lock_guard<std::mutex> lock(mutex_);
       if (error)
-        errors_[b] = error;
+        errors_[b] = std::move(error);  // the worker keeps no reference to the exception
       else
         ready_[b] = std::move(*batch);
     }

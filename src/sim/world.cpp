@@ -88,15 +88,18 @@ struct CameraPick {
 };
 
 bool target_visible(const Scene& scene, const Vec3& eye, int target) {
-  const SceneObject& o = scene.objects[target];
-  int hits = 0;
-  for (int i = -1; i <= 1; ++i)
-    for (int k = -1; k <= 1; ++k) {
-      const Vec3 p = o.center + Vec3{0.25 * i * o.size.x, 0.25 * k * o.size.y, 0.25 * i * o.size.z};
-      Hit h;
-      if (scene.intersect(Ray{eye, p - eye}, 1e-4, 1.0 + 1e-3, &h) && scene.primitives[h.primitive].object == target) ++hits;
-    }
-  return hits >= 2;
+  // aim at the object's own parts (the centre of a glass shelf or of eyeglasses is empty space)
+  std::vector<Vec3> points;
+  for (const Primitive& p : scene.primitives)
+    if (p.object == target) points.push_back(p.center);
+  const size_t step = std::max<size_t>(1, points.size() / 9);
+  int hits = 0, tried = 0;
+  for (size_t i = 0; i < points.size(); i += step) {
+    ++tried;
+    Hit h;
+    if (scene.intersect(Ray{eye, points[i] - eye}, 1e-4, 1.0 + 1e-3, &h) && scene.primitives[h.primitive].object == target) ++hits;
+  }
+  return hits >= std::min(2, tried) && hits * 3 >= tried;
 }
 
 void aim(Camera* cam, const Vec3& at, Rng& rng, double jitter) {
@@ -151,9 +154,11 @@ CameraPick closeup_camera(const Scene& scene, const RoomSpec& r, const std::vect
   cam.height = height;
   const SceneObject& o = scene.objects[target];
   const bool stuff = is_transparent_stuff(o.trans);
-  // the inward normal of the wall a window / door / glass wall sits in
+  // seen from the front: windows, doors and glass walls sit in a wall, freezers stand against one
+  const bool wall_facing = stuff || o.trans == trans_id::freezer;
+  // the inward normal of the nearest wall
   Vec3 normal{0, 0, 1};
-  if (stuff) {
+  if (wall_facing) {
     const double d[4] = {std::abs(o.center.z - r.z0), std::abs(o.center.z - r.z1), std::abs(o.center.x - r.x0), std::abs(o.center.x - r.x1)};
     const int s = static_cast<int>(std::min_element(d, d + 4) - d);
     normal = s == 0 ? Vec3{0, 0, 1} : s == 1 ? Vec3{0, 0, -1} : s == 2 ? Vec3{1, 0, 0} : Vec3{-1, 0, 0};
@@ -165,7 +170,7 @@ CameraPick closeup_camera(const Scene& scene, const RoomSpec& r, const std::vect
     const double fill = rng.uniform(0.35, 0.85);
     double dist = std::clamp(extent / (2 * std::tan(0.5 * cam.hfov) * fill), 0.3, 5.0);
     if (attempt > 40) dist *= rng.uniform(1.0, 1.8);
-    if (stuff) {
+    if (wall_facing) {
       const double a = rng.uniform(-0.7, 0.7);
       const Vec3 dir{normal.x * std::cos(a) - normal.z * std::sin(a), 0, normal.x * std::sin(a) + normal.z * std::cos(a)};
       cam.position = Vec3{o.center.x, 0, o.center.z} + dir * dist;

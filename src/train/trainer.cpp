@@ -227,7 +227,10 @@ void load_snapshot(const std::string& path, Trans4Trans& model, torch::optim::Ad
   p.batch_in_epoch = int_of("batch_in_epoch");
   if (const ValuePtr b = root->get("best_miou"); b && b->kind == pickle::Kind::Float) p.best_miou = b->f;
   if (const ValuePtr r = root->get("rng_state"); r && r->kind == pickle::Kind::Tensor)
-    at::detail::getDefaultCPUGenerator().set_state(r->tensor);
+  {
+    at::Generator generator = at::detail::getDefaultCPUGenerator();  // a handle: shares the default generator
+    generator.set_state(r->tensor);
+  }
   if (const ValuePtr h = root->get("history"); h && h->kind == pickle::Kind::List)
     for (const auto& e : h->items) {
       EpochRecord rec;

@@ -152,7 +152,7 @@ TEST(AssistPipeline, ViewGoesToAVideoFile) {
   while (cap.read(f)) ++n;
   EXPECT_EQ(n, 6);
   EXPECT_THROW(make_view_sink("view.gif", 10), Error);
-  EXPECT_THROW(make_view_sink("window", 10).reset(), Error) << "no display in the tests";
+  if (!display_available()) EXPECT_THROW(make_view_sink("window", 10), Error);
 }
 
 TEST(AssistPipeline, BadFramesAreReportedSkippedAndNeverAnnounced) {
@@ -241,6 +241,26 @@ TEST(AssistPipeline, SpeechToWavThroughThePipeline) {
   const Pcm pcm = read_wav(wav);
   EXPECT_GT(pcm.duration_s(), 0.2);
   EXPECT_LT(pcm.duration_s(), 5.0);
+}
+
+TEST(AssistPipeline, ToneChannelWritesStereoWavs) {
+  TempDir dir;
+  ReplayWriter w(dir.path() / "seq");
+  w.add_many(Scene().floor_in_third(kLeft, 60), 20);
+  AssistOptions o;
+  o.source = "replay:" + (dir.path() / "seq").string();
+  o.settings = testing::cycle_settings();
+  o.settings.channels[static_cast<int>(AssistFunction::walkable)] = FeedbackChannel::tone;
+  o.speech = "off";
+  o.tones = "wav:" + (dir.path() / "tones").string();
+  const auto s = run_assist(o, nullptr);
+  ASSERT_EQ(s.messages.size(), 1u);
+  EXPECT_EQ(s.messages[0].channel, FeedbackChannel::tone);
+  const Pcm pcm = read_wav(s.messages[0].detail["output"]["audio"].get<std::string>());
+  EXPECT_EQ(pcm.channels, 2);
+  double left = 0, right = 0;
+  for (size_t i = 0; i + 1 < pcm.samples.size(); i += 2) left += std::abs(pcm.samples[i]), right += std::abs(pcm.samples[i + 1]);
+  EXPECT_GT(left, 2 * right);  // "left": the left ear is louder
 }
 
 }  // namespace

@@ -6,7 +6,9 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <filesystem>
 #include <random>
+#include <unistd.h>
 
 #include "t4t/checkpoint/checkpoint.h"
 #include "t4t/core/error.h"
@@ -14,6 +16,7 @@
 #include "test_util.h"
 
 using namespace t4t;
+namespace fs = std::filesystem;
 
 namespace {
 // A "folder" dataset: root/{train,val}/images/NAME.png and masks/NAME.png. Class k > 0 is a
@@ -54,6 +57,7 @@ TrainOptions small_options(const fs::path& data, int num_classes, const fs::path
   o.config.solver.lr = 1e-4;
   o.model.encoder = "pvt_tiny";
   o.model.drop_path = 0.0;
+  o.model.classes.clear();  // from the dataset(s)
   o.out_dir = out.string();
   o.loader_workers = 1;
   o.progress = false;

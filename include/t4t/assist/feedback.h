@@ -54,6 +54,8 @@ class AudioOut {
 // "audio" (an audio player program, asynchronous, one sound after the other) | "wav:DIR" | "off"
 // (nullptr). "audio" throws t4t::Error when there is no audio device or player.
 std::unique_ptr<AudioOut> make_audio_out(const std::string& spec);
+// Whether "audio" can work here: an audio device (ALSA, PulseAudio/PipeWire) and a player program.
+bool audio_output_available();
 
 // The tone rendering of a message (stereo, one pitch).
 Pcm render_tone(const Message& message, const AssistSettings& settings);

@@ -250,6 +250,13 @@ class DeviceOut : public AudioOut {
 
 }  // namespace
 
+bool audio_output_available() {
+  if (!audio_device_present()) return false;
+  for (const char* p : {"paplay", "aplay", "play"})
+    if (detail::program_on_path(p)) return true;
+  return false;
+}
+
 std::unique_ptr<AudioOut> make_audio_out(const std::string& spec) {
   if (spec.empty() || spec == "off") return nullptr;
   if (spec == "audio") return std::make_unique<DeviceOut>();

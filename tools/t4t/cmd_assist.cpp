@@ -1,0 +1,133 @@
+// t4t assist: the navigation-assistance system. Reads a colour(+depth) stream, segments every frame
+// with both heads of a dual-head model (or replays recorded masks), and gives the walker one message
+// per cycle by the paper's priorities: obstacle (vibration), transparent stuff, walkable direction,
+// nearest object (speech), plus search and count requests.
+//   t4t assist --source tum:DIR --checkpoint ck.pth --events run.jsonl --view view.mp4 --speech wav:out/speech
+//   t4t assist --source replay:DIR --config configs/assist.yaml --events run.jsonl
+#include <iostream>
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include "command.h"
+#include "model_args.h"
+#include "t4t/assist/pipeline.h"
+#include "t4t/assist/settings.h"
+#include "t4t/core/error.h"
+#include "t4t/model/config.h"
+#include "t4t/runtime/segmenter.h"
+
+namespace t4t::cli {
+namespace {
+
+struct AssistArgs {
+  ModelArgs model;
+  std::string source, checkpoint, size = "512x512", device = "cpu", dtype = "float32";
+  int threads = 0;
+  std::string config, events, view = "off", speech = "auto", tones = "auto", haptic = "log";
+  std::string commands_file, search;
+  std::vector<std::string> off;
+  double depth_scale = -1;
+  bool mute = false, no_frame_log = false;
+  int max_frames = 0;
+};
+
+int run_assist_command(const AssistArgs& a) {
+  AssistOptions o;
+  o.source = a.source;
+  o.settings = a.config.empty() ? AssistSettings{} : load_assist_settings(a.config);
+  if (a.depth_scale >= 0) o.settings.depth_scale = a.depth_scale;
+  if (a.mute) o.settings.mute = true;
+  if (!a.search.empty()) o.settings.search_target = a.search;
+  for (const auto& f : a.off) {
+    switch (parse_function(f)) {
+      case AssistFunction::obstacle: o.settings.obstacle_on = false; break;
+      case AssistFunction::transparency: o.settings.transparency_on = false; break;
+      case AssistFunction::walkable: o.settings.walkable_on = false; break;
+      case AssistFunction::object: o.settings.object_on = false; break;
+      default: throw Error("--off: '" + f + "' cannot be switched off (only obstacle, transparency, walkable, object)");
+    }
+  }
+  o.settings.validate();
+  o.events_path = a.events;
+  o.view = a.view;
+  o.speech = a.speech;
+  if (o.speech == "auto") {
+    o.speech = audio_output_available() ? "audio" : "off";
+    if (o.speech == "off")
+      spdlog::info("assist: no audio device here; speech is off (use --speech wav:DIR to write WAV files)");
+  }
+  o.tones = a.tones;
+  o.haptic = a.haptic;
+  o.max_frames = a.max_frames;
+  o.log_frames = !a.no_frame_log;
+  if (!a.commands_file.empty()) o.commands = load_user_commands(a.commands_file);
+
+  // The network runs only for sources without their own masks.
+  std::unique_ptr<FrameSegmenter> segmenter;
+  if (parse_source_spec(a.source).kind != "replay") {
+    const ModelConfig config = a.model.config();
+    if (config.classes.size() != 2)
+      throw Error("--classes: the assistance system needs a dual-head model (transparency, general), got " +
+                  std::to_string(config.classes.size()) + " head(s)");
+    const auto [h, w] = parse_size(a.size);
+    check_input_size(h, w);
+    SegmenterOptions so;
+    so.model = config.encoder;
+    so.classes = config.classes;
+    so.emb = config.emb;
+    so.checkpoint = a.checkpoint;
+    so.height = h;
+    so.width = w;
+    so.device = a.device;
+    so.dtype = a.dtype;
+    so.threads = a.threads;
+    segmenter = make_model_frame_segmenter(so);
+    if (a.checkpoint.empty()) std::cerr << "t4t assist: RANDOM weights (no --checkpoint): the messages mean nothing\n";
+  }
+
+  const AssistSummary s = run_assist(o, segmenter.get());
+  std::cout << fmt::format("frames: {} ({} used, {} failed), messages: {}", s.frames, s.frames_ok, s.frames_failed,
+                           s.messages.size());
+  for (const auto& [f, n] : s.messages_per_function) std::cout << fmt::format(", {} {}", f, n);
+  if (s.muted) std::cout << fmt::format(", muted {}", s.muted);
+  std::cout << "\n\n" << s.timing_table();
+  if (!a.events.empty()) std::cout << "event log: " << a.events << "\n";
+  if (s.frames > 0 && s.frames_ok == 0)
+    throw Error("no frame of '" + a.source + "' could be used; first problem: " + s.errors.front());
+  return 0;
+}
+
+}  // namespace
+
+T4T_COMMAND(assist) {
+  static AssistArgs args;
+  CLI::App* cmd = app.add_subcommand("assist", "navigation assistance: RGB-D frames to vibration, speech and tones");
+  cmd->add_option("--source", args.source,
+                  "camera:N | tum:DIR | pairs:DIR | video:FILE | replay:DIR | realsense[:SERIAL]")
+      ->required();
+  add_model_options(cmd, args.model);
+  cmd->add_option("--checkpoint", args.checkpoint, "model checkpoint (.pth); without it the weights are random");
+  cmd->add_option("--size", args.size, "model input size HEIGHTxWIDTH (multiples of 32)")->capture_default_str();
+  cmd->add_option("--device", args.device, "cpu, cuda, cuda:N")->capture_default_str();
+  cmd->add_option("--dtype", args.dtype, "float32 or bfloat16")->capture_default_str();
+  cmd->add_option("--threads", args.threads, "CPU threads for the model (0: library default)");
+  cmd->add_option("--config", args.config, "assistance settings (YAML, see configs/assist.yaml)");
+  cmd->add_option("--events", args.events, "JSON-lines event log to write");
+  cmd->add_option("--view", args.view, "window | DIR (PNG files) | FILE.mp4 | FILE.avi | off")->capture_default_str();
+  cmd->add_option("--speech", args.speech, "audio | wav:DIR | off | auto (audio when a device exists)")
+      ->capture_default_str();
+  cmd->add_option("--tones", args.tones, "audio | wav:DIR | off | auto (where speech goes)")->capture_default_str();
+  cmd->add_option("--haptic", args.haptic, "evdev:/dev/input/eventN | log | off")->capture_default_str();
+  cmd->add_option("--commands", args.commands_file,
+                  "user requests, lines 'SECONDS COMMAND': mute, unmute, on|off FUNCTION, search CLASS, count [CLASS]");
+  cmd->add_option("--search", args.search, "search mode from the start: announce only this class (e.g. chair)");
+  cmd->add_option("--off", args.off, "switch functions off: obstacle, transparency, walkable, object")->delimiter(',');
+  cmd->add_flag("--mute", args.mute, "start muted");
+  cmd->add_option("--depth-scale", args.depth_scale, "raw depth units per metre (1000 mm, 5000 TUM); default: the source's");
+  cmd->add_option("--max-frames", args.max_frames, "stop after this many frames (0: the whole stream)");
+  cmd->add_flag("--no-frame-log", args.no_frame_log, "leave the per-frame timing lines out of the event log");
+  cmd->callback([] { exit_code() = run_assist_command(args); });
+}
+
+}  // namespace t4t::cli
