@@ -87,6 +87,19 @@ if(T4T_WITH_TORCH)
   target_precompile_headers(t4t PRIVATE <torch/torch.h>)
   # c10d's Gloo process group (multi-machine training); its headers come with libgloo-dev
   target_compile_definitions(t4t PRIVATE USE_C10D_GLOO)
+  # ATen's at::parallel_for is a header template: without -fopenmp our own uses of it run on one thread
+  find_package(OpenMP REQUIRED)
+  target_link_libraries(t4t PUBLIC OpenMP::OpenMP_CXX)
+  # The OpenMP build of OpenBLAS shares libtorch's OpenMP threads; the pthread build (the system's
+  # default) spins its own threads against them and makes a frame 2-4x slower on 2 cores. DT_RPATH
+  # (not RUNPATH) also applies to libtorch's own libblas.so.3 dependency.
+  set(T4T_OPENBLAS_OPENMP_DIR /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/openblas-openmp)
+  if(EXISTS ${T4T_OPENBLAS_OPENMP_DIR}/libblas.so.3)
+    target_link_options(t4t INTERFACE "LINKER:--disable-new-dtags" "LINKER:-rpath,${T4T_OPENBLAS_OPENMP_DIR}")
+    message(STATUS "BLAS: OpenBLAS (OpenMP) from ${T4T_OPENBLAS_OPENMP_DIR}")
+  else()
+    message(WARNING "libopenblas0-openmp is not installed: libtorch uses the system BLAS (slower here)")
+  endif()
   find_library(GLOO_LIB gloo)
   if(GLOO_LIB)
     target_link_libraries(t4t PUBLIC ${GLOO_LIB})

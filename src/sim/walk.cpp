@@ -12,6 +12,7 @@
 #include "t4t/core/error.h"
 #include "t4t/core/image_io.h"
 #include "t4t/data/classes.h"
+#include "t4t/sim/bench.h"
 #include "t4t/sim/dataset.h"
 
 namespace t4t::sim {
@@ -398,6 +399,8 @@ void write_walk(const Walk& walk, const fs::path& dir, int threads, const std::f
   write_file_atomically(dir / "groundtruth.txt", gt_txt.str());
   write_file_atomically(dir / "gt" / "frames.txt", frames_txt.str());
   write_file_atomically(dir / "walk.json", info.dump(1) + "\n");
+  // gt/messages.jsonl: what the decision engine says on this ground truth (default settings)
+  write_ground_truth_messages(dir);
 }
 
 void write_walks(const WalkOptions& o) {

@@ -1,0 +1,526 @@
+// sim-bench: the assistance system on generated walks, scored against the ground-truth messages.
+// The definitions of cycles, agreement, recall, delay and false warnings are in t4t/sim/bench.h.
+#include "t4t/sim/bench.h"
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+#include <optional>
+#include <random>
+#include <regex>
+#include <unistd.h>
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include "t4t/assist/measures.h"
+#include "t4t/assist/pipeline.h"
+#include "t4t/core/error.h"
+#include "t4t/core/image_io.h"
+#include "t4t/core/progress.h"
+#include "t4t/sim/walk.h"
+
+namespace t4t::sim {
+
+namespace {
+
+constexpr double kEps = 1e-6;
+constexpr AssistFunction kPriorityOrder[kNumAssistFunctions] = {
+    AssistFunction::obstacle, AssistFunction::transparency, AssistFunction::count,
+    AssistFunction::search,   AssistFunction::walkable,     AssistFunction::object};
+
+int priority_of(AssistFunction f) {
+  for (int i = 0; i < kNumAssistFunctions; ++i)
+    if (kPriorityOrder[i] == f) return i;
+  return kNumAssistFunctions;
+}
+
+// One frame of walk.json's frame_list, as the scoring needs it.
+struct FrameTruth {
+  double t = 0;
+  double glass_distance = -1;  // -1 = no glass ahead within 10 m
+  int glass_object = -1;
+};
+
+std::vector<FrameTruth> frame_truth(const nlohmann::json& walk_json, const std::string& walk) {
+  check(walk_json.contains("frame_list") && walk_json["frame_list"].is_array() && !walk_json["frame_list"].empty(),
+        "walk.json of '" + walk + "': no frame_list (expected one entry per frame)");
+  std::vector<FrameTruth> out;
+  for (const auto& f : walk_json["frame_list"]) {
+    FrameTruth ft;
+    ft.t = f.at("seconds").get<double>();
+    if (f.contains("glass_distance") && f["glass_distance"].is_number()) ft.glass_distance = f["glass_distance"].get<double>();
+    ft.glass_object = f.value("glass_object", -1);
+    out.push_back(ft);
+  }
+  return out;
+}
+
+// The time a message speaks about: the middle of the cycle it summarises, or its own frame.
+double reference_time(const Message& m) {
+  if (m.detail.is_object() && m.detail.contains("cycle")) {
+    const auto& c = m.detail["cycle"];
+    if (c.contains("start") && c.contains("end") && c["start"].is_number() && c["end"].is_number())
+      return 0.5 * (c["start"].get<double>() + c["end"].get<double>());
+  }
+  return m.t;
+}
+
+struct Bins {
+  double t0 = 0, cycle = 1;
+  int count = 0;
+  int of(double t) const {
+    const int k = static_cast<int>(std::floor((t - t0) / cycle + kEps));
+    return std::clamp(k, 0, count - 1);
+  }
+};
+
+Bins make_bins(double t0, double t_last, double cycle) {
+  Bins b;
+  b.t0 = t0;
+  b.cycle = cycle;
+  b.count = static_cast<int>(std::floor((t_last - t0) / cycle + kEps)) + 1;
+  return b;
+}
+
+// Messages per bin, each bin in (priority, time) order.
+std::vector<std::vector<const Message*>> bin_messages(const std::vector<const Message*>& messages, const Bins& bins) {
+  std::vector<std::vector<const Message*>> out(bins.count);
+  for (const Message* m : messages) out[bins.of(reference_time(*m))].push_back(m);
+  for (auto& bin : out)
+    std::stable_sort(bin.begin(), bin.end(), [](const Message* a, const Message* b) {
+      if (a->function != b->function) return priority_of(a->function) < priority_of(b->function);
+      return a->t < b->t;
+    });
+  return out;
+}
+
+bool bins_agree(const std::vector<const Message*>& a, const std::vector<const Message*>& b, double tol, bool exact) {
+  if (a.size() != b.size()) return false;
+  for (size_t i = 0; i < a.size(); ++i)
+    if (!messages_agree(*a[i], *b[i], tol, exact)) return false;
+  return true;
+}
+
+std::vector<const Message*> of_function(const std::vector<Message>& messages, AssistFunction f) {
+  std::vector<const Message*> out;
+  for (const Message& m : messages)
+    if (m.function == f) out.push_back(&m);
+  return out;
+}
+
+bool names_glass(const Message& m) {
+  if (m.function == AssistFunction::transparency) return true;
+  // the walkable safety rule: "glass door, ahead" instead of a direction
+  return m.function == AssistFunction::walkable && m.detail.is_object() && m.detail.contains("blocked_by");
+}
+
+bool is_obstacle_warning(const Message& m) {
+  // (not "obstacle warning off, no depth", which carries no distance)
+  return m.function == AssistFunction::obstacle && m.detail.is_object() && m.detail.contains("distance_m");
+}
+
+bool warns_about(const Message& m, const std::string& name) {
+  if (is_obstacle_warning(m)) return true;
+  if (!names_glass(m)) return false;
+  return m.text == name || m.text.rfind(name + ",", 0) == 0;
+}
+
+const Message* first_warning(const std::vector<Message>& messages, const std::string& name, double from_t) {
+  for (const Message& m : messages)
+    if (m.t + kEps >= from_t && warns_about(m, name)) return &m;
+  return nullptr;
+}
+
+nlohmann::json opt(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); }
+
+std::string percent(double v) { return fmt::format("{:.1f}%", 100.0 * v); }
+
+void add_into(std::vector<FunctionScore>& sums, const FunctionScore& s) {
+  for (auto& t : sums)
+    if (t.function == s.function) {
+      t.cycles += s.cycles, t.agree += s.agree, t.exact += s.exact;
+      t.gt_messages += s.gt_messages, t.system_messages += s.system_messages;
+      return;
+    }
+  sums.push_back(s);
+}
+
+nlohmann::json function_json(const FunctionScore& f) {
+  return {{"function", f.function},           {"cycles", f.cycles},
+          {"agree", f.agree},                 {"agreement", f.agreement()},
+          {"exact", f.exact},                 {"exact_agreement", f.exact_agreement()},
+          {"gt_messages", f.gt_messages},     {"system_messages", f.system_messages}};
+}
+
+// The exact masks of a walk, frame after frame, as a segmenter: the pipeline segments the frames of
+// a TUM sequence in order (a generated walk has no unreadable frame, so none is skipped).
+class GroundTruthMasks : public FrameSegmenter {
+ public:
+  explicit GroundTruthMasks(fs::path gt_dir) : dir_(std::move(gt_dir)) {}
+  FrameSegmentation segment(const cv::Mat& bgr) override {
+    const std::string name = fmt::format("{:06d}.png", next_++);
+    FrameSegmentation s;
+    s.transparency = read_label_png(dir_ / "t" / name);
+    s.general = read_label_png(dir_ / "g" / name);
+    check(s.transparency.size() == bgr.size(), "oracle masks: '" + (dir_ / "t" / name).string() +
+                                                   "' is not the size of the colour frame");
+    return s;
+  }
+
+ private:
+  fs::path dir_;
+  int next_ = 0;
+};
+
+}  // namespace
+
+bool messages_agree(const Message& a, const Message& b, double distance_tolerance_m, bool exact) {
+  if (a.function != b.function || a.channel != b.channel) return false;
+  if (exact || a.text == b.text) return a.text == b.text;
+  // "STEM, 1.5 metres": the stems must match and the distances be close
+  static const std::regex with_distance(R"(^(.*), ([0-9]+(?:\.[0-9]+)?) metres?$)");
+  std::smatch ma, mb;
+  const bool da = std::regex_match(a.text, ma, with_distance), db = std::regex_match(b.text, mb, with_distance);
+  if (!da || !db) return false;
+  if (ma[1].str() != mb[1].str()) return false;
+  return std::fabs(std::stod(ma[2].str()) - std::stod(mb[2].str())) <= distance_tolerance_m + kEps;
+}
+
+// ---------------------------------------------------------------------------------------------
+nlohmann::json WalkScore::to_json() const {
+  nlohmann::json fj = nlohmann::json::array();
+  for (const auto& f : functions) fj.push_back(function_json(f));
+  nlohmann::json gj = nlohmann::json::array();
+  for (const auto& g : glass)
+    gj.push_back({{"object", g.object},
+                  {"name", g.name},
+                  {"frame_within_1m", g.frame_within_1m},
+                  {"t_approach", g.t_approach},
+                  {"t_within_1m", g.t_within_1m},
+                  {"system_warned", g.system_warned},
+                  {"gt_warned", g.gt_warned},
+                  {"system_first_t", opt(g.system_first_t)},
+                  {"system_first_text", g.system_first_text},
+                  {"gt_first_t", opt(g.gt_first_t)},
+                  {"gt_first_text", g.gt_first_text},
+                  {"delay_cycles", opt(g.delay_cycles)}});
+  return {{"walk", walk},
+          {"frames", frames},
+          {"frames_failed", frames_failed},
+          {"minutes", minutes},
+          {"functions", fj},
+          {"all_functions", {{"cycles", all_cycles}, {"agree", all_agree}}},
+          {"glass_obstacles", gj},
+          {"false_glass_warnings", false_glass_warnings}};
+}
+
+double SimBenchResult::mean_delay_cycles() const {
+  if (delays_cycles.empty()) return 0;
+  double s = 0;
+  for (double d : delays_cycles) s += d;
+  return s / delays_cycles.size();
+}
+
+void SimBenchResult::summarize() {
+  functions.clear();
+  cycles = agree = exact = all_cycles = all_agree = 0;
+  glass_obstacles = glass_warned = gt_glass_warned = false_glass_warnings = 0;
+  minutes = 0;
+  delays_cycles.clear();
+  for (const WalkScore& w : walks) {
+    for (const auto& f : w.functions) {
+      add_into(functions, f);
+      cycles += f.cycles, agree += f.agree, exact += f.exact;
+    }
+    all_cycles += w.all_cycles, all_agree += w.all_agree;
+    for (const auto& g : w.glass) {
+      ++glass_obstacles;
+      glass_warned += g.system_warned;
+      gt_glass_warned += g.gt_warned;
+      if (g.delay_cycles) delays_cycles.push_back(*g.delay_cycles);
+    }
+    false_glass_warnings += w.false_glass_warnings;
+    minutes += w.minutes;
+  }
+  std::stable_sort(functions.begin(), functions.end(), [](const FunctionScore& a, const FunctionScore& b) {
+    return priority_of(parse_function(a.function)) < priority_of(parse_function(b.function));
+  });
+}
+
+nlohmann::json SimBenchResult::to_json() const {
+  nlohmann::json fj = nlohmann::json::array();
+  for (const auto& f : functions) fj.push_back(function_json(f));
+  nlohmann::json wj = nlohmann::json::array();
+  for (const auto& w : walks) wj.push_back(w.to_json());
+  const double max_delay = delays_cycles.empty() ? 0 : *std::max_element(delays_cycles.begin(), delays_cycles.end());
+  return {{"mode", mode},
+          {"walks", walks.size()},
+          {"functions", fj},
+          {"overall", {{"cycles", cycles}, {"agree", agree}, {"agreement", overall_agreement()},
+                       {"exact_agreement", exact_agreement()}}},
+          {"all_functions", {{"cycles", all_cycles}, {"agree", all_agree}, {"agreement", all_functions_agreement()}}},
+          {"glass",
+           {{"obstacles", glass_obstacles},
+            {"warned_before_1m", glass_warned},
+            {"recall", glass_obstacles ? nlohmann::json(glass_recall()) : nlohmann::json(nullptr)},
+            {"gt_warned_before_1m", gt_glass_warned},
+            {"false_warnings", false_glass_warnings},
+            {"minutes", minutes},
+            {"false_warnings_per_minute", false_warnings_per_minute()},
+            {"delays_cycles", delays_cycles},
+            {"mean_delay_cycles", delays_cycles.empty() ? nlohmann::json(nullptr) : nlohmann::json(mean_delay_cycles())},
+            {"max_delay_cycles", delays_cycles.empty() ? nlohmann::json(nullptr) : nlohmann::json(max_delay)}}},
+          {"per_walk", wj}};
+}
+
+std::string SimBenchResult::table() const {
+  std::string s = fmt::format("sim-bench ({}, {} walks, {:.2f} minutes)\n\n", mode, walks.size(), minutes);
+  s += "| function | cycles | agreement | exact text | GT messages | system messages |\n";
+  s += "|---|---:|---:|---:|---:|---:|\n";
+  for (const auto& f : functions)
+    s += fmt::format("| {} | {} | {} | {} | {} | {} |\n", f.function, f.cycles, percent(f.agreement()),
+                     percent(f.exact_agreement()), f.gt_messages, f.system_messages);
+  s += fmt::format("| **overall** | {} | **{}** | {} | | |\n", cycles, percent(overall_agreement()),
+                   percent(exact_agreement()));
+  s += fmt::format("| every function at once (what the walker hears per cycle) | {} | {} | | | |\n\n", all_cycles,
+                   percent(all_functions_agreement()));
+  const double max_delay = delays_cycles.empty() ? 0 : *std::max_element(delays_cycles.begin(), delays_cycles.end());
+  s += "| glass obstacles | warned before 1 m | recall | GT recall | false glass warnings | per minute | "
+       "mean delay (cycles) | max delay (cycles) |\n";
+  s += "|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+  s += fmt::format("| {} | {} | **{}** | {} | {} | {:.2f} | {} | {} |\n", glass_obstacles, glass_warned,
+                   glass_obstacles ? percent(glass_recall()) : "-",
+                   glass_obstacles ? percent(static_cast<double>(gt_glass_warned) / glass_obstacles) : "-",
+                   false_glass_warnings, false_warnings_per_minute(),
+                   delays_cycles.empty() ? "-" : fmt::format("{:.2f}", mean_delay_cycles()),
+                   delays_cycles.empty() ? "-" : fmt::format("{:.2f}", max_delay));
+  if (walks.size() > 1) {
+    s += "\n| walk | frames | agreement | all functions | glass warned | false glass warnings |\n";
+    s += "|---|---:|---:|---:|---:|---:|\n";
+    for (const auto& w : walks) {
+      int c = 0, a = 0, warned = 0;
+      for (const auto& f : w.functions) c += f.cycles, a += f.agree;
+      for (const auto& g : w.glass) warned += g.system_warned;
+      s += fmt::format("| {} | {} | {} | {} | {}/{} | {} |\n", w.walk, w.frames, percent(c ? double(a) / c : 1.0),
+                       percent(w.all_cycles ? double(w.all_agree) / w.all_cycles : 1.0), warned, w.glass.size(),
+                       w.false_glass_warnings);
+    }
+  }
+  return s;
+}
+
+// ---------------------------------------------------------------------------------------------
+SimBenchResult score_walk(const fs::path& walk_dir, const std::vector<Message>& system_messages,
+                          const std::vector<Message>& gt_messages, const nlohmann::json& walk_json,
+                          const ScoreOptions& options) {
+  const AssistSettings& s = options.settings;
+  WalkScore w;
+  w.walk = walk_dir.filename().string();
+  if (w.walk.empty()) w.walk = walk_dir.parent_path().filename().string();  // "DIR/"
+  const std::vector<FrameTruth> frames = frame_truth(walk_json, w.walk);
+  const double fps = walk_json.value("fps", 10.0);
+  check(fps > 0, "walk.json of '" + w.walk + "': fps must be > 0");
+  w.frames = static_cast<int>(frames.size());
+  w.minutes = w.frames / fps / 60.0;
+  const double t0 = frames.front().t, t_last = frames.back().t;
+
+  // The functions that take part: the switched-on ones, and requests that were answered.
+  std::vector<AssistFunction> active;
+  for (AssistFunction f : kPriorityOrder) {
+    bool on = false;
+    switch (f) {
+      case AssistFunction::obstacle: on = s.obstacle_on; break;
+      case AssistFunction::transparency: on = s.transparency_on; break;
+      case AssistFunction::walkable: on = s.walkable_on; break;
+      case AssistFunction::object: on = s.object_on && s.search_target.empty(); break;
+      case AssistFunction::search: on = !s.search_target.empty(); break;
+      case AssistFunction::count: break;
+    }
+    on = on || !of_function(system_messages, f).empty() || !of_function(gt_messages, f).empty();
+    if (on) active.push_back(f);
+  }
+
+  double longest = 0;
+  for (AssistFunction f : active) {
+    const Bins bins = make_bins(t0, t_last, s.cycle_s(f));
+    longest = std::max(longest, s.cycle_s(f));
+    const auto sys = bin_messages(of_function(system_messages, f), bins);
+    const auto gt = bin_messages(of_function(gt_messages, f), bins);
+    FunctionScore fs_;
+    fs_.function = function_name(f);
+    fs_.cycles = bins.count;
+    fs_.system_messages = static_cast<int>(of_function(system_messages, f).size());
+    fs_.gt_messages = static_cast<int>(of_function(gt_messages, f).size());
+    for (int k = 0; k < bins.count; ++k) {
+      fs_.agree += bins_agree(sys[k], gt[k], options.distance_tolerance_m, false);
+      fs_.exact += bins_agree(sys[k], gt[k], options.distance_tolerance_m, true);
+    }
+    w.functions.push_back(fs_);
+  }
+  if (!active.empty()) {
+    std::vector<const Message*> sys_all, gt_all;
+    for (AssistFunction f : active) {
+      for (const Message* m : of_function(system_messages, f)) sys_all.push_back(m);
+      for (const Message* m : of_function(gt_messages, f)) gt_all.push_back(m);
+    }
+    const Bins bins = make_bins(t0, t_last, longest);
+    const auto sys = bin_messages(sys_all, bins), gt = bin_messages(gt_all, bins);
+    w.all_cycles = bins.count;
+    for (int k = 0; k < bins.count; ++k) w.all_agree += bins_agree(sys[k], gt[k], options.distance_tolerance_m, false);
+  }
+
+  // Glass obstacles the walker comes within 1 m of.
+  if (walk_json.contains("glass_obstacles"))
+    for (const auto& g : walk_json["glass_obstacles"]) {
+      const int cls = g.value("class", 0);
+      if (!is_transparent_stuff(cls)) continue;  // cups and bottles stand on tables; the table is the obstacle
+      if (!g.contains("first_frame_within_1m") || !g["first_frame_within_1m"].is_number_integer()) continue;
+      GlassObstacleScore o;
+      o.object = g.value("object", -1);
+      o.name = class_key_name(trans_key(cls));
+      o.frame_within_1m = g["first_frame_within_1m"].get<int>();
+      check(o.frame_within_1m >= 0 && o.frame_within_1m < w.frames,
+            "walk.json of '" + w.walk + "': first_frame_within_1m " + std::to_string(o.frame_within_1m) +
+                " is outside the frame list");
+      int approach = o.frame_within_1m;
+      for (int i = 0; i < o.frame_within_1m; ++i)
+        if (frames[i].glass_object == o.object && frames[i].glass_distance >= 0 &&
+            frames[i].glass_distance <= options.approach_m) {
+          approach = i;
+          break;
+        }
+      o.t_approach = frames[approach].t;
+      o.t_within_1m = frames[o.frame_within_1m].t;
+      if (const Message* m = first_warning(system_messages, o.name, o.t_approach)) {
+        o.system_first_t = m->t;
+        o.system_first_text = m->text;
+        o.system_warned = m->t <= o.t_within_1m + kEps;
+      }
+      if (const Message* m = first_warning(gt_messages, o.name, o.t_approach)) {
+        o.gt_first_t = m->t;
+        o.gt_first_text = m->text;
+        o.gt_warned = m->t <= o.t_within_1m + kEps;
+      }
+      if (o.system_first_t && o.gt_first_t)
+        o.delay_cycles = (*o.system_first_t - *o.gt_first_t) / s.cycle_transparency_s;
+      w.glass.push_back(o);
+    }
+
+  // False glass warnings, per transparency cycle.
+  {
+    const Bins bins = make_bins(t0, t_last, s.cycle_transparency_s);
+    std::vector<int> sys_glass(bins.count, 0), gt_glass(bins.count, 0);
+    for (const Message& m : system_messages)
+      if (names_glass(m)) ++sys_glass[bins.of(reference_time(m))];
+    for (const Message& m : gt_messages)
+      if (names_glass(m)) ++gt_glass[bins.of(reference_time(m))];
+    std::vector<bool> glass_near(bins.count, false);
+    for (const FrameTruth& f : frames)
+      if (f.glass_distance >= 0 && f.glass_distance <= options.clear_m) glass_near[bins.of(f.t)] = true;
+    for (int k = 0; k < bins.count; ++k) w.false_glass_warnings += sys_glass[k] > 0 && gt_glass[k] == 0 && !glass_near[k];
+  }
+
+  SimBenchResult r;
+  r.walks.push_back(std::move(w));
+  r.summarize();
+  return r;
+}
+
+SimBenchResult merge_results(const std::vector<SimBenchResult>& results) {
+  SimBenchResult r;
+  for (const auto& x : results) {
+    if (r.mode.empty()) r.mode = x.mode;
+    r.walks.insert(r.walks.end(), x.walks.begin(), x.walks.end());
+  }
+  r.summarize();
+  return r;
+}
+
+// ---------------------------------------------------------------------------------------------
+SimBenchResult run_sim_bench(const SimBenchOptions& o, FrameSegmenter* segmenter) {
+  check(o.walks >= 1 && o.walks <= 10000, "--walks must be in 1..10000, got " + std::to_string(o.walks));
+  check(o.frames >= 2 && o.frames <= 100000, "--frames must be in 2..100000, got " + std::to_string(o.frames));
+  check(o.height >= 8 && o.width >= 8 && o.height <= 4096 && o.width <= 4096,
+        "--size: " + std::to_string(o.height) + "x" + std::to_string(o.width) + " is outside 8..4096");
+  o.score.settings.validate();
+
+  // The walks go to --out, or to a temporary folder that is removed at the end.
+  fs::path root = o.out;
+  struct Cleanup {
+    fs::path dir;
+    ~Cleanup() {
+      std::error_code ec;
+      if (!dir.empty()) fs::remove_all(dir, ec);
+    }
+  } cleanup;
+  if (root.empty()) {
+    std::random_device rd;
+    root = fs::temp_directory_path() / fmt::format("t4t_sim_bench_{}_{}", ::getpid(), rd());
+    cleanup.dir = root;
+  }
+  ensure_directory(root);
+
+  const AssistSettings settings = walk_assist_settings(o.score.settings);
+  std::vector<SimBenchResult> per_walk;
+  std::optional<ProgressBar> bar;
+  if (o.progress) bar.emplace("sim-bench", o.walks, "walk");
+  for (int i = 0; i < o.walks; ++i) {
+    const uint64_t index = kSimBenchFirstWalk + static_cast<uint64_t>(i);
+    const fs::path dir = root / fmt::format("walk_{:06d}", index);
+    const Walk walk = generate_walk(o.seed, index, o.frames, o.fps, o.height, o.width);
+    write_walk(walk, dir, o.threads);
+    const std::vector<Message> gt = ground_truth_messages(dir, settings);
+
+    std::vector<Message> system;
+    int failed = 0;
+    std::unique_ptr<FrameSegmenter> oracle;
+    if (!segmenter && o.oracle_masks) oracle = std::make_unique<GroundTruthMasks>(dir / "gt");
+    FrameSegmenter* seg = segmenter ? segmenter : oracle.get();
+    if (seg) {
+      AssistOptions ao;
+      ao.source = "tum:" + dir.string();
+      ao.settings = settings;
+      ao.speech = ao.tones = ao.haptic = ao.view = "off";
+      ao.log_frames = false;
+      const auto level = spdlog::get_level();
+      if (level < spdlog::level::warn) spdlog::set_level(spdlog::level::warn);
+      AssistSummary summary;
+      try {
+        summary = run_assist(ao, seg);
+      } catch (...) {
+        spdlog::set_level(level);
+        throw;
+      }
+      spdlog::set_level(level);
+      system = std::move(summary.messages);
+      failed = summary.frames_failed;
+      for (Message& m : system)
+        if (m.detail.is_object()) m.detail.erase("output");
+    } else {
+      system = ground_truth_messages(dir, settings);  // sanity: the same engine on the same truth
+    }
+    write_messages_jsonl(dir / "system_messages.jsonl", system);
+
+    const auto walk_json = nlohmann::json::parse(read_file(dir / "walk.json"));
+    SimBenchResult r = score_walk(dir, system, gt, walk_json, o.score);
+    r.walks.front().frames_failed = failed;
+    per_walk.push_back(std::move(r));
+    if (o.progress) {
+      const SimBenchResult so_far = merge_results(per_walk);
+      bar->advance(1, fmt::format("agreement {} recall {}", percent(so_far.overall_agreement()),
+                                 so_far.glass_obstacles ? percent(so_far.glass_recall()) : "-"));
+    }
+  }
+  if (bar) bar->finish();
+
+  SimBenchResult result = merge_results(per_walk);
+  result.mode = segmenter ? "model" : o.oracle_masks ? "oracle-masks" : "ground-truth";
+  if (!o.out.empty()) {
+    write_file_atomically(root / "sim_bench.json", result.to_json().dump(1) + "\n");
+    write_file_atomically(root / "sim_bench.md", result.table());
+  }
+  return result;
+}
+
+}  // namespace t4t::sim
