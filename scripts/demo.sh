@@ -1,21 +1,40 @@
 #!/usr/bin/env bash
-# make demo: the main job on the bundled default. Segments the bundled sample images with both
-# heads of the dual-head model and writes masks and overlays.
+# make demo: the main job on the bundled default, with no network and nothing outside the repository.
+#  1. segments the bundled sample images (assets/samples) with both heads of the dual-head model:
+#     palette masks and overlays;
+#  2. generates a short walk through the synthetic indoor world (t4t sim walk, fixed seed: the same
+#     walk every time) and runs the navigation-assistance system on it: event log, overlay video,
+#     speech WAVs and the timing summary.
 set -euo pipefail
 BUILD=${1:-build}
 MODEL=${MODEL:-pvt_tiny}
-CLASSES=${CLASSES:-12,13}
 SIZE=${SIZE:-512x512}
 OUT=${OUT:-out/demo}
 CHECKPOINT=${CHECKPOINT:-}
 if [ -z "$CHECKPOINT" ] && [ -f models/demo/t4t_demo.pth ] && [ "$MODEL" = pvt_tiny ]; then
   CHECKPOINT=models/demo/t4t_demo.pth
+  SIZE=${DEMO_SIZE:-$(cat models/demo/size.txt 2>/dev/null || echo 512x512)}
 fi
-args=(segment --model "$MODEL" --classes "$CLASSES" --size "$SIZE" --input assets/samples --out "$OUT" --palette trans10k,stanford2d3d)
+ck=()
 if [ -n "$CHECKPOINT" ]; then
-  args+=(--checkpoint "$CHECKPOINT")
+  ck=(--checkpoint "$CHECKPOINT")
 else
-  echo "NOTE: no trained model ships yet: the weights are RANDOM, so the masks show the pipeline, not real segmentation."
+  echo "NOTE: no trained model ships yet: the weights are RANDOM, so the masks and messages show the"
+  echo "      pipeline at work, not real segmentation. Give CHECKPOINT=path.pth to use your own."
 fi
-"$BUILD/t4t" "${args[@]}"
-echo "masks and overlays: $OUT/"
+mkdir -p "$OUT"
+echo "== 1/2 segmenting assets/samples"
+"$BUILD/t4t" segment --model "$MODEL" --classes 12,13 --size "$SIZE" --input assets/samples --out "$OUT/segment" \
+  --palette trans10k,stanford2d3d "${ck[@]}"
+echo "== 2/2 a walk through the synthetic world, with the assistance system"
+rm -rf "$OUT/walk"
+"$BUILD/t4t" sim walk --out "$OUT/walk" --walks 1 --frames 60 --fps 10 --size 240x320 --seed 2026
+"$BUILD/t4t" assist --source "tum:$OUT/walk/walk_000" --model "$MODEL" --classes 12,13 --size "$SIZE" "${ck[@]}" \
+  --depth-scale 1000 --events "$OUT/events.jsonl" --view "$OUT/view.avi" --speech "wav:$OUT/speech" --haptic log | tee "$OUT/timing.txt"
+echo
+echo "outputs:"
+echo "  masks and overlays:   $OUT/segment/"
+echo "  event log:            $OUT/events.jsonl"
+echo "  overlay video:        $OUT/view.avi"
+echo "  speech:               $OUT/speech/"
+echo "  timing summary:       $OUT/timing.txt"

@@ -32,7 +32,7 @@ TEST(AssistEndToEnd, TumWalkThroughTheModel) {
   const std::string cmd = (build_dir() / "t4t").string() + " assist --source tum:" + walk.string() +
                           " --model pvt_tiny --classes 12,13 --checkpoint " +
                           (reference_dir() / "pvt_tiny_dual_e64_c12_c13.pth").string() +
-                          " --size 64x96 --events " + events.string() + " --view " + view.string() +
+                          " --size 64x96 --depth-scale 1000 --events " + events.string() + " --view " + view.string() +
                           " --speech wav:" + (dir.path() / "speech").string() + " --haptic log --threads 2";
   ASSERT_EQ(run_command(cmd, &out), 0) << out;
   // the timing summary, beside the paper's numbers

@@ -25,7 +25,8 @@
 //   message that names O's class ("glass door" from transparency, "glass door, ahead" from the
 //   walkable safety rule), given while O is the glass ahead within approach_m, i.e. from the first
 //   frame whose glass_object is O at glass_distance <= approach_m. Recall: the share of obstacles
-//   warned at the latest at the first frame within 1 m.
+//   warned at the latest at the first frame within 1 m. It is measured against that deadline, not
+//   against the ground truth, which may itself warn late (the "GT recall" beside it).
 // - Delay: per obstacle, (system's first warning - ground truth's first warning) in cycles of the
 //   transparency function (seconds / cycle_transparency_s); positive = later than the ground truth.
 // - False glass warnings: transparency-cycle bins where the system names glass (a transparency

@@ -1,4 +1,5 @@
 // File-based sources: replay (masks instead of a network), TUM RGB-D, folder of colour/depth pairs.
+#include <nlohmann/json.hpp>
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -124,6 +125,16 @@ class TumSource : public FrameSource {
     depth_ = detail::read_tum_list(dir_ / "depth.txt");
     std::sort(depth_.begin(), depth_.end());
     scale_ = s.depth_scale > 0 ? s.depth_scale : 5000.0;  // TUM RGB-D stores depth * 5000
+    // walks written by `t4t sim walk` store millimetres and say so in walk.json
+    if (s.depth_scale <= 0 && fs::exists(dir_ / "walk.json")) {
+      try {
+        const auto j = nlohmann::json::parse(read_file(dir_ / "walk.json"));
+        if (j.contains("depth_scale") && j["depth_scale"].is_number() && j["depth_scale"].get<double>() > 0)
+          scale_ = j["depth_scale"].get<double>();
+      } catch (const std::exception& e) {
+        throw Error("tum source: cannot read '" + (dir_ / "walk.json").string() + "': " + e.what());
+      }
+    }
   }
   std::optional<Frame> next() override {
     if (pos_ >= rgb_.size()) return std::nullopt;
