@@ -30,6 +30,10 @@ void check_input_size(int64_t height, int64_t width) {
   if (height <= 0 || width <= 0 || height % 32 != 0 || width % 32 != 0)
     throw Error("input size " + std::to_string(height) + "x" + std::to_string(width) +
                 " is not supported: height and width must be positive multiples of 32 (e.g. 512x512)");
+  // the decoder's third block reduces its 1/16 grid by 4: smaller inputs leave nothing to attend to
+  if (height < kMinInputSide || width < kMinInputSide)
+    throw Error("input size " + std::to_string(height) + "x" + std::to_string(width) + " is too small: each side must be at least " +
+                std::to_string(kMinInputSide) + " (the decoder reduces the 1/16 grid by 4)");
 }
 
 PvtEncoderImpl::PvtEncoderImpl(const EncoderSpec& spec_, double drop_path) : spec(spec_) {

@@ -28,8 +28,8 @@ torch::Tensor predict_logits(Trans4Trans& model, size_t head, const torch::Tenso
   int count = 0;
   for (double s : options.scales) {
     check(s > 0 && s <= 8, "test scale " + std::to_string(s) + " is out of range (0, 8]");
-    const int64_t h = std::max<int64_t>(32, std::llround(H * s / 32.0) * 32);
-    const int64_t w = std::max<int64_t>(32, std::llround(W * s / 32.0) * 32);
+    const int64_t h = std::max<int64_t>(kMinInputSide, std::llround(H * s / 32.0) * 32);
+    const int64_t w = std::max<int64_t>(kMinInputSide, std::llround(W * s / 32.0) * 32);
     const torch::Tensor scaled = resize(input, h, w, /*align_corners=*/false);
     for (int f = 0; f < (options.flip ? 2 : 1); ++f) {
       torch::Tensor x = f ? scaled.flip({3}) : scaled;

@@ -19,6 +19,7 @@
 #include "t4t/core/fs.h"
 #include "t4t/core/progress.h"
 #include "t4t/data/dataset.h"
+#include "t4t/data/from_config.h"
 #include "t4t/data/loader.h"
 #include "t4t/eval/evaluate.h"
 #include "t4t/eval/plot.h"
@@ -56,16 +57,6 @@ struct SignalGuard {
   }
 };
 
-DatasetOptions dataset_options(const DatasetConfig& d, const std::string& split) {
-  DatasetOptions o;
-  o.split = split;
-  o.acdc_condition = d.condition;
-  o.stanford_area5_both = d.area5_both;
-  o.num_classes = d.num_classes;
-  if (!d.label_maps_dir.empty()) o.stanford_label_maps_dir = d.label_maps_dir;
-  return o;
-}
-
 // One head's data: its training loader and validation set.
 struct HeadData {
   std::shared_ptr<const SegmentationDataset> train, val;
@@ -76,22 +67,12 @@ HeadData make_head_data(const DatasetConfig& d, const Config& cfg, const TrainOp
   check(!d.name.empty(), "no dataset given (--dataset or DATASET.NAME)");
   check(!d.root.empty(), "no data root given for dataset '" + d.name + "' (--data-root or DATASET.ROOT)");
   HeadData h;
-  h.train = std::shared_ptr<const SegmentationDataset>(make_dataset(d.name, d.root, dataset_options(d, "train")));
-  if (validate) h.val = std::shared_ptr<const SegmentationDataset>(make_dataset(d.name, d.root, dataset_options(d, "val")));
-  TrainTransformOptions t;
-  t.size = cv::Size(cfg.train.crop_size.width, cfg.train.crop_size.height);
-  t.flip = cfg.aug.mirror;
-  t.scale_crop = uses_scale_crop(cfg);
-  t.base_size = cfg.train.base_size;
-  LoaderOptions lo;
-  lo.batch_size = cfg.train.batch_size;
+  h.train = std::shared_ptr<const SegmentationDataset>(make_dataset(d, "train"));
+  if (validate) h.val = std::shared_ptr<const SegmentationDataset>(make_dataset(d, "val"));
+  LoaderOptions lo = train_loader_options(cfg, o.distributed.rank, o.distributed.world_size, o.loader_workers);
   lo.num_workers = o.loader_workers;
-  lo.seed = cfg.seed;
-  lo.rank = o.distributed.rank;
-  lo.world_size = o.distributed.world_size;
-  lo.normalization.mean = d.mean;
-  lo.normalization.std = d.std;
-  h.loader = std::make_unique<DataLoader>(h.train, make_train_transform(t), lo);
+  lo.normalization = normalization(d);  // each dataset its own mean/std
+  h.loader = std::make_unique<DataLoader>(h.train, make_train_transform(train_transform_options(cfg)), lo);
   check(h.loader->batches_per_epoch() > 0,
         "dataset '" + d.name + "' at '" + d.root + "' has " + std::to_string(h.train->size()) +
             " training samples: too few for one batch of " + std::to_string(lo.batch_size) + " on each of " +

@@ -9,6 +9,7 @@
 #include "t4t/core/config.h"
 #include "t4t/core/error.h"
 #include "t4t/data/dataset.h"
+#include "t4t/data/from_config.h"
 #include "t4t/eval/evaluate.h"
 #include "t4t/runtime/inference.h"
 #include "t4t/runtime/predict.h"
@@ -33,13 +34,7 @@ int run_eval(const EvalArgs& a) {
   const std::string checkpoint = !a.checkpoint.empty() ? a.checkpoint : cfg.test.test_model_path;
   if (checkpoint.empty()) throw Error("no checkpoint given (--checkpoint or TEST.TEST_MODEL_PATH)");
   if (a.threads > 0) torch::set_num_threads(a.threads);
-  DatasetOptions dopt;
-  dopt.split = a.split;
-  dopt.acdc_condition = cfg.dataset.condition;
-  dopt.stanford_area5_both = cfg.dataset.area5_both;
-  dopt.num_classes = cfg.dataset.num_classes;
-  if (!cfg.dataset.label_maps_dir.empty()) dopt.stanford_label_maps_dir = cfg.dataset.label_maps_dir;
-  std::shared_ptr<const SegmentationDataset> ds(make_dataset(cfg.dataset.name, cfg.dataset.root, dopt));
+  std::shared_ptr<const SegmentationDataset> ds(make_dataset(cfg.dataset, a.split));
 
   ModelConfig mc;
   mc.encoder = !a.model.empty() ? a.model : (!cfg.model.backbone.empty() ? model_architecture(cfg) : "pvt_tiny");
@@ -72,8 +67,7 @@ int run_eval(const EvalArgs& a) {
   eo.num_workers = a.workers;
   eo.save_predictions_dir = a.save_predictions;
   eo.progress = !a.json;
-  eo.normalization.mean = cfg.dataset.mean;
-  eo.normalization.std = cfg.dataset.std;
+  eo.normalization = normalization(cfg.dataset);
   PredictOptions po;
   po.scales = parse_double_list(a.scales, "--scales");
   po.flip = a.flip || cfg.test.flip;

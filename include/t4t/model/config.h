@@ -34,7 +34,9 @@ struct ModelConfig {
   std::string describe() const;         // "pvt_tiny, E=64, heads 12,13"
 };
 
-// Throws t4t::Error unless both sides are positive multiples of 32.
+// The smallest side a model accepts.
+constexpr int64_t kMinInputSide = 64;
+// Throws t4t::Error unless both sides are multiples of 32 and at least kMinInputSide.
 void check_input_size(int64_t height, int64_t width);
 
 }  // namespace t4t
