@@ -1,12 +1,32 @@
 // Attention, MLP, transformer block and patch embedding: the pieces shared by encoder and decoder.
 #include <torch/torch.h>
 
+#include <atomic>
+
 #include "t4t/kernels/attention.h"
 #include "t4t/model/trans4trans.h"
 
 namespace t4t {
 
 namespace F = torch::nn::functional;
+
+namespace {
+std::atomic<bool> g_reference_execution{false};
+}  // namespace
+
+void set_reference_execution(bool on) { g_reference_execution = on; }
+bool reference_execution() { return g_reference_execution; }
+
+torch::Tensor tokens_to_grid(const torch::Tensor& tokens, int64_t H, int64_t W) {
+  if (reference_execution()) return tokens.transpose(1, 2).reshape({tokens.size(0), tokens.size(2), H, W});
+  const torch::Tensor t = tokens.is_contiguous() ? tokens : tokens.contiguous();
+  return t.view({t.size(0), H, W, t.size(2)}).permute({0, 3, 1, 2});
+}
+
+torch::Tensor grid_to_tokens(const torch::Tensor& grid) {
+  if (reference_execution()) return grid.flatten(2).transpose(1, 2);
+  return grid.permute({0, 2, 3, 1}).reshape({grid.size(0), grid.size(2) * grid.size(3), grid.size(1)});
+}
 
 AttentionImpl::AttentionImpl(int64_t dim, int64_t heads_, int64_t sr_ratio_, bool qkv_bias)
     : heads(heads_), sr_ratio(sr_ratio_), scale(std::pow(static_cast<double>(dim / heads_), -0.5)) {
@@ -20,18 +40,16 @@ AttentionImpl::AttentionImpl(int64_t dim, int64_t heads_, int64_t sr_ratio_, boo
 }
 
 torch::Tensor AttentionImpl::forward(const torch::Tensor& x, int64_t H, int64_t W) {
-  const int64_t B = x.size(0), N = x.size(1), C = x.size(2);
   const torch::Tensor queries = q(x);  // [B, N, C], heads interleaved in C
   torch::Tensor keys_values;           // [B, M, 2C]
   if (sr_ratio > 1) {
-    torch::Tensor grid = x.transpose(1, 2).reshape({B, C, H, W});
-    torch::Tensor reduced = sr(grid).flatten(2).transpose(1, 2);
+    torch::Tensor reduced = grid_to_tokens(sr(tokens_to_grid(x, H, W)));
     keys_values = kv(norm(reduced));
   } else {
     keys_values = kv(x);
   }
-  (void)N;
-  return proj(kernels::attention(queries, keys_values, heads, scale));
+  return proj(reference_execution() ? kernels::attention_reference(queries, keys_values, heads, scale)
+                                     : kernels::attention(queries, keys_values, heads, scale));
 }
 
 MlpImpl::MlpImpl(int64_t dim, int64_t hidden, bool depthwise, Activation act_) : act(act_) {
@@ -49,8 +67,7 @@ MlpImpl::MlpImpl(int64_t dim, int64_t hidden, bool depthwise, Activation act_) :
 torch::Tensor MlpImpl::forward(const torch::Tensor& x, int64_t H, int64_t W) {
   torch::Tensor h = fc1(x);
   if (dwconv) {
-    const int64_t B = h.size(0), C = h.size(2);
-    h = dwconv(h.transpose(1, 2).reshape({B, C, H, W})).flatten(2).transpose(1, 2);
+    h = grid_to_tokens(dwconv(tokens_to_grid(h, H, W)));
   }
   h = act == Activation::Gelu ? torch::gelu(h) : torch::hardswish(h);
   return fc2(h);
@@ -92,7 +109,7 @@ torch::Tensor PatchEmbedImpl::forward(const torch::Tensor& x, int64_t& H, int64_
   torch::Tensor y = proj(x);
   H = y.size(2);
   W = y.size(3);
-  return norm(y.flatten(2).transpose(1, 2));
+  return norm(grid_to_tokens(y));
 }
 
 }  // namespace t4t

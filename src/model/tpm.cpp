@@ -25,11 +25,11 @@ TpmStageImpl::TpmStageImpl(int64_t in, int64_t emb, int64_t sr_ratio, bool depth
 }
 
 torch::Tensor TpmStageImpl::forward(const torch::Tensor& feature) {
-  const int64_t B = feature.size(0), H = feature.size(2), W = feature.size(3);
-  torch::Tensor x = proj(feature.flatten(2).transpose(1, 2));
+  const int64_t H = feature.size(2), W = feature.size(3);
+  torch::Tensor x = proj(grid_to_tokens(feature));
   x = x + attn(norm1(x), H, W);
   x = x + mlp(norm2(x), H, W);
-  return x.transpose(1, 2).reshape({B, -1, H, W});
+  return tokens_to_grid(x, H, W);
 }
 
 TpmDecoderImpl::TpmDecoderImpl(const std::array<int, 4>& in_dims, int64_t emb, int64_t num_classes, bool depthwise) {
@@ -55,7 +55,7 @@ torch::Tensor TpmDecoderImpl::forward(const std::vector<torch::Tensor>& c) {
   out = out + upsample_to(head[2](c[2]), H, W);
   out = out + upsample_to(head[1](c[1]), H, W);
   out = out + head[0](c[0]);
-  return pred(out);
+  return pred(out).contiguous();  // small (classes x H/4 x W/4): the final upsampling then writes NCHW
 }
 
 std::string ModelConfig::describe() const {

@@ -124,3 +124,19 @@ TEST(Model, DecoderWidthIsASetting) {
     EXPECT_EQ(model->heads[0]->pred->weight.size(1), emb);
   }
 }
+
+TEST(Reference, ReferenceExecutionGivesTheSameResults) {
+  ModelConfig config;
+  config.encoder = "pvtv2_b1";
+  config.classes = {19};
+  Trans4Trans model = build_model(config, (reference_dir() / "pvtv2_b1_single_e64_c19.pth").string(), torch::kCPU);
+  const StateDict io = load_state_dict((reference_dir() / "pvtv2_b1_single_io_256x256.pth").string());
+  torch::InferenceMode guard;
+  set_reference_execution(true);
+  const torch::Tensor plain = model->forward(*io.find("input")).logits[0];
+  set_reference_execution(false);
+  const torch::Tensor fast = model->forward(*io.find("input")).logits[0];
+  EXPECT_LE((plain - *io.find("out1")).abs().max().item<double>(), 1e-4);
+  EXPECT_LE((plain - fast).abs().max().item<double>(), 1e-4);
+  EXPECT_TRUE(fast.is_contiguous());
+}

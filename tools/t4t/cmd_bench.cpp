@@ -123,11 +123,11 @@ int run_bench(const BenchArgs& a) {
   RunResult ours = run_model(model, input, a, "t4t");
   RunResult eager;
   if (a.baseline) {
-    // The eager reference: the same model op by op in ATen with the plain attention formula,
-    // which is what PyTorch 1.13's eager mode runs on this libtorch.
-    setenv("T4T_ATTENTION_KERNEL", "reference", 1);
+    // The eager reference: the PyTorch reference's op sequence in ATen (NCHW copies, plain
+    // attention formula), which is what PyTorch 1.13's eager mode runs on this libtorch.
+    set_reference_execution(true);
     eager = run_model(model, input, a, "eager");
-    unsetenv("T4T_ATTENTION_KERNEL");
+    set_reference_execution(false);
   }
   const double rate = full_gflop / (ours.latency.median * 1e-3);
   if (a.json) {

@@ -18,6 +18,20 @@
 namespace t4t {
 
 // ------------------------------------------------------------------------------------------------
+// Token <-> grid views. Tokens [B, H*W, C] are row-major NHWC in memory, so the grid is a
+// channels-last view of them, without a copy (the convolutions take channels-last input), and
+// a channels-last grid flattens back to tokens without a copy too.
+
+torch::Tensor tokens_to_grid(const torch::Tensor& tokens, int64_t H, int64_t W);  // -> [B, C, H, W]
+torch::Tensor grid_to_tokens(const torch::Tensor& grid);                          // -> [B, H*W, C]
+
+// Reference execution: the PyTorch reference's own op sequence (NCHW copies between tokens and
+// grids, plain matmul + softmax attention), as eager PyTorch runs it. For side-by-side benchmarks
+// (t4t bench --baseline) and tests; off by default. Process-wide.
+void set_reference_execution(bool on);
+bool reference_execution();
+
+// ------------------------------------------------------------------------------------------------
 // Building blocks
 
 // Spatial-reduction attention, shared by encoder and decoder.
