@@ -87,6 +87,10 @@ if(T4T_WITH_TORCH)
   target_precompile_headers(t4t PRIVATE <torch/torch.h>)
   # c10d's Gloo process group (multi-machine training); its headers come with libgloo-dev
   target_compile_definitions(t4t PRIVATE USE_C10D_GLOO)
+  # NCCL for multi-GPU training exists only in CUDA builds of libtorch (Debian's is CPU-only)
+  if(TORCH_CUDA_LIBRARIES AND EXISTS ${TORCH_INSTALL_PREFIX}/include/torch/csrc/distributed/c10d/ProcessGroupNCCL.hpp)
+    target_compile_definitions(t4t PRIVATE USE_C10D_NCCL)
+  endif()
   # ATen's at::parallel_for is a header template: without -fopenmp our own uses of it run on one thread
   find_package(OpenMP REQUIRED)
   target_link_libraries(t4t PUBLIC OpenMP::OpenMP_CXX)

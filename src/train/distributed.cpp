@@ -2,6 +2,9 @@
 
 #include <torch/csrc/distributed/c10d/ProcessGroupGloo.hpp>
 #include <torch/csrc/distributed/c10d/TCPStore.hpp>
+#ifdef USE_C10D_NCCL
+#include <torch/csrc/distributed/c10d/ProcessGroupNCCL.hpp>
+#endif
 
 #include <chrono>
 
@@ -11,7 +14,7 @@ namespace t4t {
 
 struct DistributedContext::Impl {
   c10::intrusive_ptr<c10d::Store> store;
-  c10::intrusive_ptr<c10d::ProcessGroupGloo> group;
+  c10::intrusive_ptr<c10d::ProcessGroup> group;
 };
 
 DistributedContext::DistributedContext(const DistributedOptions& options) : options_(options) {
@@ -28,6 +31,16 @@ DistributedContext::DistributedContext(const DistributedOptions& options) : opti
   if (colon == std::string::npos || colon == 0 || port <= 0 || port > 65535)
     throw Error("--master: '" + options.master + "' is not ADDRESS:PORT (e.g. 10.0.0.1:29500)");
   const std::string host = options.master.substr(0, colon);
+#ifdef USE_C10D_NCCL
+  const bool nccl_built = true;
+#else
+  const bool nccl_built = false;
+#endif
+  if (options.backend != "auto" && options.backend != "gloo" && options.backend != "nccl")
+    throw Error("distributed backend '" + options.backend + "' is unknown; expected auto, gloo or nccl");
+  if (options.backend == "nccl" && !nccl_built)
+    throw Error("the NCCL backend needs a CUDA build of libtorch; this one has only Gloo (use --backend gloo)");
+  backend_ = (options.backend == "nccl" || (options.backend == "auto" && options.cuda && nccl_built)) ? "nccl" : "gloo";
   impl_ = std::make_unique<Impl>();
   try {
     c10d::TCPStoreOptions store_options;
@@ -37,10 +50,19 @@ DistributedContext::DistributedContext(const DistributedOptions& options) : opti
     store_options.waitWorkers = true;
     store_options.timeout = std::chrono::seconds(options.timeout_seconds);
     impl_->store = c10::make_intrusive<c10d::TCPStore>(host, store_options);
-    auto gloo_options = c10d::ProcessGroupGloo::Options::create(std::chrono::seconds(options.timeout_seconds));
-    // the interface that reaches the master: a loopback master gives the loopback device
-    gloo_options->devices.push_back(c10d::ProcessGroupGloo::createDeviceForHostname(host));
-    impl_->group = c10::make_intrusive<c10d::ProcessGroupGloo>(impl_->store, options.rank, options.world_size, gloo_options);
+#ifdef USE_C10D_NCCL
+    if (backend_ == "nccl") {
+      auto nccl_options = c10d::ProcessGroupNCCL::Options::create();
+      nccl_options->timeout = std::chrono::seconds(options.timeout_seconds);
+      impl_->group = c10::make_intrusive<c10d::ProcessGroupNCCL>(impl_->store, options.rank, options.world_size, nccl_options);
+    }
+#endif
+    if (backend_ == "gloo") {
+      auto gloo_options = c10d::ProcessGroupGloo::Options::create(std::chrono::seconds(options.timeout_seconds));
+      // the interface that reaches the master: a loopback master gives the loopback device
+      gloo_options->devices.push_back(c10d::ProcessGroupGloo::createDeviceForHostname(host));
+      impl_->group = c10::make_intrusive<c10d::ProcessGroupGloo>(impl_->store, options.rank, options.world_size, gloo_options);
+    }
   } catch (const std::exception& e) {
     std::string msg = e.what();
     msg = msg.substr(0, msg.find('\n'));
@@ -51,11 +73,22 @@ DistributedContext::DistributedContext(const DistributedOptions& options) : opti
 
 DistributedContext::~DistributedContext() = default;
 
+namespace {
+// One dtype for the flat buffer: the tensors' own when they agree (so int64 counts and float64
+// sums stay exact), else float64.
+at::ScalarType common_dtype(const std::vector<torch::Tensor>& tensors) {
+  for (const auto& t : tensors)
+    if (t.scalar_type() != tensors[0].scalar_type()) return torch::kFloat64;
+  return tensors[0].scalar_type();
+}
+}  // namespace
+
 void DistributedContext::all_reduce_sum(std::vector<torch::Tensor>& tensors) {
   if (!active() || tensors.empty()) return;
   // one flat buffer: a single collective instead of one per parameter
+  const at::ScalarType dtype = common_dtype(tensors);
   std::vector<torch::Tensor> flat_parts;
-  for (const auto& t : tensors) flat_parts.push_back(t.detach().reshape({-1}).to(torch::kFloat32));
+  for (const auto& t : tensors) flat_parts.push_back(t.detach().reshape({-1}).to(dtype));
   std::vector<torch::Tensor> flat{torch::cat(flat_parts)};
   impl_->group->allreduce(flat)->wait();
   int64_t offset = 0;
@@ -73,8 +106,9 @@ void DistributedContext::all_reduce_sum(torch::Tensor& tensor) {
 
 void DistributedContext::broadcast(std::vector<torch::Tensor>& tensors) {
   if (!active() || tensors.empty()) return;
+  const at::ScalarType dtype = common_dtype(tensors);
   std::vector<torch::Tensor> flat_parts;
-  for (const auto& t : tensors) flat_parts.push_back(t.detach().reshape({-1}).to(torch::kFloat32));
+  for (const auto& t : tensors) flat_parts.push_back(t.detach().reshape({-1}).to(dtype));
   std::vector<torch::Tensor> flat{torch::cat(flat_parts)};
   c10d::BroadcastOptions opts;
   opts.rootRank = 0;

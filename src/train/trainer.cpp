@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <cstring>
 #include <csignal>
 #include <fstream>
 
@@ -407,10 +408,10 @@ TrainResult train(const TrainOptions& o) {
         eo.progress = false;
         ConfusionMatrix m = evaluate(heads[k].val, make_batch_predictor(model, k, PredictOptions{}), eo);
         if (dist.active()) {
-          torch::Tensor counts = torch::from_blob(m.counts().data(), {static_cast<int64_t>(m.counts().size())}, torch::kInt64)
-                                     .to(torch::kFloat64);
+          // int64 counts, summed exactly
+          torch::Tensor counts = torch::from_blob(m.counts().data(), {static_cast<int64_t>(m.counts().size())}, torch::kInt64).clone();
           dist.all_reduce_sum(counts);
-          for (size_t i = 0; i < m.counts().size(); ++i) m.counts()[i] = static_cast<int64_t>(std::llround(counts[i].item<double>()));
+          std::memcpy(m.counts().data(), counts.data_ptr<int64_t>(), m.counts().size() * sizeof(int64_t));
         }
         rec.miou.push_back(m.mean_iou());
         log->info("epoch {} head {} ({}): val mIoU {:.2f}%, pixel accuracy {:.2f}%", rec.epoch, k + 1,

@@ -153,7 +153,7 @@ TEST(Trainer, TwoProcessesOnLoopbackEqualOneProcessWithTheSameGlobalBatch) {
   const std::string bin = (build_dir() / "t4t").string();
   const std::string common = " train --dataset folder --data-root " + (dir.path() / "data").string() +
                              " --set DATASET.NUM_CLASSES=2 --model pvt_tiny --size 64x64 --epochs 2 --drop-path 0"
-                             " --workers 1 --threads 1 --no-validate";
+                             " --workers 1 --threads 1";
   std::string out;
   ASSERT_EQ(run_command(bin + common + " --batch 4 --out " + (dir.path() / "one").string(), &out), 0) << out;
   const std::string master = "127.0.0.1:" + std::to_string(free_port());

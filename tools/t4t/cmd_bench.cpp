@@ -120,6 +120,16 @@ int run_bench(const BenchArgs& a) {
   const double mm_rate = measure_matmul_gflops();
   const std::string kernel = kernels::name(kernels::selected_attention_kernel());
 
+  // bfloat16: how often each head's arg-max agrees with float32 (the accuracy cost of the mode)
+  std::vector<double> agreement;
+  if (dtype != torch::kFloat32) {
+    Trans4Trans reference = build_model(config, a.checkpoint, torch::kCPU);
+    torch::InferenceMode guard;
+    const torch::Tensor x32 = input.to(torch::kFloat32);
+    const ModelOutput r32 = reference->forward(x32), rlow = model->forward(input);
+    for (size_t k = 0; k < r32.logits.size(); ++k)
+      agreement.push_back(r32.logits[k].argmax(1).eq(rlow.logits[k].to(torch::kFloat32).argmax(1)).to(torch::kFloat64).mean().item<double>());
+  }
   RunResult ours = run_model(model, input, a, "t4t");
   RunResult eager;
   if (a.baseline) {
@@ -147,6 +157,7 @@ int run_bench(const BenchArgs& a) {
     j["matmul_gflops"] = mm_rate;
     j["fraction_of_matmul"] = rate / mm_rate;
     for (const auto& [n, t] : ours.stages) j["stages_ms"][n] = t;
+    if (!agreement.empty()) j["argmax_agreement_vs_float32"] = agreement;
     if (a.baseline) {
       j["eager_latency_ms"] = {{"median", eager.latency.median}, {"min", eager.latency.min}, {"max", eager.latency.max}};
       j["speedup_vs_eager"] = eager.latency.median / ours.latency.median;
@@ -169,6 +180,8 @@ int run_bench(const BenchArgs& a) {
   std::cout << fmt::format("\nfull count {:.2f} GMACs = {:.2f} GFLOP per frame; 2048^2 float32 matmul here: {:.1f} GFLOP/s\n",
                            cx.full_macs() / 1e9, full_gflop, mm_rate);
   if (a.baseline) std::cout << fmt::format("speed-up over the eager reference: {:.2f}x\n", eager.latency.median / ours.latency.median);
+  for (size_t k = 0; k < agreement.size(); ++k)
+    std::cout << fmt::format("head {}: arg-max agrees with float32 on {:.2f}% of pixels\n", k + 1, 100 * agreement[k]);
   if (a.stages) {
     std::cout << "\n| stage | t4t median ms |" << (a.baseline ? " eager median ms |" : "") << "\n|---|---|"
               << (a.baseline ? "---|" : "") << "\n";

@@ -12,7 +12,7 @@ namespace t4t::cli {
 namespace {
 struct TrainArgs {
   std::string config, dataset, data_root, dataset2, data_root2, model, size, out, resume, pretrained, master = "127.0.0.1:29500";
-  std::string classes;
+  std::string classes, backend = "auto";
   int epochs = 0, batch = 0, emb = 0, rank = 0, world_size = 1, threads = 0, workers = 2;
   double lr = 0;
   int64_t stop_after = -1;
@@ -51,6 +51,7 @@ int run_train(const TrainArgs& a) {
   o.distributed.rank = a.rank;
   o.distributed.world_size = a.world_size;
   o.distributed.master = a.master;
+  o.distributed.backend = a.backend;
   o.stop_after_iterations = a.stop_after;
   o.validate = !a.no_validate;
   o.threads = a.threads;
@@ -85,6 +86,7 @@ T4T_COMMAND(train) {
   cmd->add_option("--rank", args.rank, "this process's rank (distributed)")->capture_default_str();
   cmd->add_option("--world-size", args.world_size, "number of processes (distributed)")->capture_default_str();
   cmd->add_option("--master", args.master, "rank 0's ADDRESS:PORT for the rendezvous")->capture_default_str();
+  cmd->add_option("--backend", args.backend, "distributed backend: auto, gloo, nccl (CUDA builds)")->capture_default_str();
   cmd->add_option("--threads", args.threads, "intra-op threads (0: library default)");
   cmd->add_option("--workers", args.workers, "data-loading threads")->capture_default_str();
   cmd->add_option("--set", args.overrides, "override a setting, e.g. --set SOLVER.LR=2e-4 (repeatable)");

@@ -1,6 +1,6 @@
 #pragma once
 // Data-parallel training across processes and machines on PyTorch's own distributed engine (c10d):
-// Gloo on the CPU. Every process is started with its rank, the world size and the rendezvous
+// Gloo on the CPU, NCCL where libtorch is a CUDA build (compiled in with USE_C10D_NCCL). Every process is started with its rank, the world size and the rendezvous
 // address of rank 0 (a TCPStore it serves).
 #include <torch/torch.h>
 
@@ -15,6 +15,10 @@ struct DistributedOptions {
   int world_size = 1;
   std::string master = "127.0.0.1:29500";  // ADDR:PORT of rank 0's rendezvous store
   int timeout_seconds = 300;
+  // "gloo" (CPU, also CUDA tensors), "nccl" (CUDA builds of libtorch only), or "auto": NCCL when
+  // this build has it and `cuda` is set, else Gloo.
+  std::string backend = "auto";
+  bool cuda = false;
 };
 
 class DistributedContext {
@@ -26,6 +30,7 @@ class DistributedContext {
   int world_size() const { return options_.world_size; }
   bool is_main() const { return options_.rank == 0; }
   bool active() const { return options_.world_size > 1; }
+  const std::string& backend() const { return backend_; }
 
   // Sums the tensors over all processes, in place (one flattened buffer per call).
   void all_reduce_sum(std::vector<torch::Tensor>& tensors);
@@ -38,6 +43,7 @@ class DistributedContext {
  private:
   struct Impl;
   DistributedOptions options_;
+  std::string backend_ = "none";
   std::unique_ptr<Impl> impl_;
 };
 

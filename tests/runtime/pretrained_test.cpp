@@ -1,0 +1,45 @@
+// ImageNet-pretrained PVT checkpoints load into the encoder; what they carry besides is reported.
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include "t4t/core/error.h"
+#include "t4t/runtime/inference.h"
+#include "test_util.h"
+
+using namespace t4t;
+
+TEST(Pretrained, ImageNetPvtCheckpointLoadsIntoTheEncoder) {
+  TempDir dir;
+  // an ImageNet-style PVT checkpoint: the reference encoder's tensors without the "encoder." prefix,
+  // plus the classifier's cls_token, norm and head
+  const StateDict ref = load_state_dict((reference_dir() / "pvt_tiny_dual_e64_c12_c13.pth").string());
+  StateDict imagenet;
+  for (const auto& [k, t] : ref.entries)
+    if (k.rfind("encoder.", 0) == 0) imagenet.insert(k.substr(8), t);
+  imagenet.insert("cls_token", torch::zeros({1, 1, 512}));
+  imagenet.insert("norm.weight", torch::ones({512}));
+  imagenet.insert("norm.bias", torch::zeros({512}));
+  imagenet.insert("head.weight", torch::zeros({1000, 512}));
+  imagenet.insert("head.bias", torch::zeros({1000}));
+  const std::string path = (dir.path() / "pvt_tiny_imagenet.pth").string();
+  save_state_dict(path, imagenet, /*wrap=*/true);  // {"state_dict": ...}, as some releases ship it
+
+  ModelConfig config;  // pvt_tiny dual head
+  Trans4Trans model(config);
+  const torch::Tensor decoder_before = model->heads[0]->pred->weight.clone();
+  const LoadReport r = load_pretrained_encoder(model, path);
+  EXPECT_EQ(r.loaded, imagenet.size() - 5);
+  EXPECT_TRUE(r.missing.empty()) << r.summary();
+  EXPECT_EQ(r.unexpected.size(), 5u) << r.summary();
+  EXPECT_TRUE(model->encoder->pos_embed[3].equal(*ref.find("encoder.pos_embed4")));
+  EXPECT_TRUE(model->heads[0]->pred->weight.equal(decoder_before)) << "decoders are not touched";
+
+  // a checkpoint of another encoder matches nothing: a clear error, not a silent no-op
+  ModelConfig v2;
+  v2.encoder = "pvtv2_b1";
+  Trans4Trans other(v2);
+  StateDict unrelated;
+  unrelated.insert("fc.weight", torch::zeros({3, 3}));
+  save_state_dict((dir.path() / "other.pth").string(), unrelated, false);
+  EXPECT_THROW(load_pretrained_encoder(other, (dir.path() / "other.pth").string()), Error);
+}
