@@ -7,6 +7,7 @@
 #endif
 
 #include <chrono>
+#include <functional>
 
 #include "t4t/core/error.h"
 
@@ -81,22 +82,28 @@ at::ScalarType common_dtype(const std::vector<torch::Tensor>& tensors) {
     if (t.scalar_type() != tensors[0].scalar_type()) return torch::kFloat64;
   return tensors[0].scalar_type();
 }
-}  // namespace
 
-void DistributedContext::all_reduce_sum(std::vector<torch::Tensor>& tensors) {
-  if (!active() || tensors.empty()) return;
-  // one flat buffer: a single collective instead of one per parameter
+// Runs one collective on a single flat buffer of all the tensors (one call instead of one per
+// parameter), then copies the result back into them.
+void through_flat_buffer(std::vector<torch::Tensor>& tensors,
+                         const std::function<void(std::vector<torch::Tensor>&)>& collective) {
   const at::ScalarType dtype = common_dtype(tensors);
-  std::vector<torch::Tensor> flat_parts;
-  for (const auto& t : tensors) flat_parts.push_back(t.detach().reshape({-1}).to(dtype));
-  std::vector<torch::Tensor> flat{torch::cat(flat_parts)};
-  impl_->group->allreduce(flat)->wait();
+  std::vector<torch::Tensor> parts;
+  for (const auto& t : tensors) parts.push_back(t.detach().reshape({-1}).to(dtype));
+  std::vector<torch::Tensor> flat{torch::cat(parts)};
+  collective(flat);
   int64_t offset = 0;
   for (auto& t : tensors) {
     const int64_t n = t.numel();
     t.detach().copy_(flat[0].slice(0, offset, offset + n).view(t.sizes()));
     offset += n;
   }
+}
+}  // namespace
+
+void DistributedContext::all_reduce_sum(std::vector<torch::Tensor>& tensors) {
+  if (!active() || tensors.empty()) return;
+  through_flat_buffer(tensors, [&](std::vector<torch::Tensor>& flat) { impl_->group->allreduce(flat)->wait(); });
 }
 
 void DistributedContext::all_reduce_sum(torch::Tensor& tensor) {
@@ -106,19 +113,11 @@ void DistributedContext::all_reduce_sum(torch::Tensor& tensor) {
 
 void DistributedContext::broadcast(std::vector<torch::Tensor>& tensors) {
   if (!active() || tensors.empty()) return;
-  const at::ScalarType dtype = common_dtype(tensors);
-  std::vector<torch::Tensor> flat_parts;
-  for (const auto& t : tensors) flat_parts.push_back(t.detach().reshape({-1}).to(dtype));
-  std::vector<torch::Tensor> flat{torch::cat(flat_parts)};
-  c10d::BroadcastOptions opts;
-  opts.rootRank = 0;
-  impl_->group->broadcast(flat, opts)->wait();
-  int64_t offset = 0;
-  for (auto& t : tensors) {
-    const int64_t n = t.numel();
-    t.detach().copy_(flat[0].slice(0, offset, offset + n).view(t.sizes()));
-    offset += n;
-  }
+  through_flat_buffer(tensors, [&](std::vector<torch::Tensor>& flat) {
+    c10d::BroadcastOptions opts;
+    opts.rootRank = 0;
+    impl_->group->broadcast(flat, opts)->wait();
+  });
 }
 
 void DistributedContext::barrier() {

@@ -37,7 +37,7 @@ int run_eval(const EvalArgs& a) {
   std::shared_ptr<const SegmentationDataset> ds(make_dataset(cfg.dataset, a.split));
 
   ModelConfig mc;
-  mc.encoder = !a.model.empty() ? a.model : (!cfg.model.backbone.empty() ? model_architecture(cfg) : "pvt_tiny");
+  mc.encoder = encoder_from(a.model, cfg);
   mc.classes = !a.classes.empty() ? parse_int_list(a.classes, "--classes") : std::vector<int>{ds->num_classes()};
   mc.emb = a.emb > 0 ? a.emb : cfg.model.emb_channels;
   Trans4Trans model = build_model(mc, checkpoint, torch::kCPU, /*strict=*/true);

@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include "command.h"
+#include "model_args.h"
 #include "t4t/core/config.h"
 #include "t4t/core/error.h"
 #include "t4t/train/trainer.h"
@@ -38,8 +39,7 @@ int run_train(const TrainArgs& a) {
   if (a.lr > 0) cfg.solver.lr = a.lr;
   apply_overrides(cfg, a.overrides);
   TrainOptions o;
-  o.model.encoder = !a.model.empty() ? a.model : (!cfg.model.backbone.empty() ? model_architecture(cfg) : "pvt_tiny");
-  encoder_spec(o.model.encoder);
+  o.model.encoder = encoder_from(a.model, cfg);
   o.model.classes.clear();
   if (!a.classes.empty()) o.model.classes = parse_int_list(a.classes, "--classes");
   o.model.emb = a.emb > 0 ? a.emb : cfg.model.emb_channels;

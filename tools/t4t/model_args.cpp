@@ -26,4 +26,12 @@ ModelConfig ModelArgs::config() const {
   return c;
 }
 
+std::string encoder_from(const std::string& model_flag, const Config& config) {
+  const std::string name = !model_flag.empty()             ? model_flag
+                           : !config.model.backbone.empty() ? model_architecture(config)
+                                                            : "pvt_tiny";
+  encoder_spec(name);  // validates
+  return name;
+}
+
 }  // namespace t4t::cli

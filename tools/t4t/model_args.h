@@ -4,6 +4,7 @@
 
 #include <string>
 
+#include "t4t/core/config.h"
 #include "t4t/model/config.h"
 
 namespace t4t::cli {
@@ -16,5 +17,8 @@ struct ModelArgs {
 };
 
 void add_model_options(CLI::App* cmd, ModelArgs& args);
+
+// The encoder of train/eval: --model when given, else the config's MODEL.BACKBONE, else pvt_tiny.
+std::string encoder_from(const std::string& model_flag, const Config& config);
 
 }  // namespace t4t::cli
