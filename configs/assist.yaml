@@ -35,6 +35,9 @@ obstacle:
   exclude_path: false   # true: leave floor pixels out of the mean depth (paper: all valid depth)
   early_warning_frames: 3  # warn at once after this many consecutive close frames; 0 = only at cycle end
 
+transparency:
+  early_warning_frames: 3  # name the glass at once after this many consecutive frames above the threshold; 0 = off
+
 walkable:
   block_transparent: 0.2   # safety: never offer a direction whose third is more than 20% glass
 

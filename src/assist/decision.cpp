@@ -315,6 +315,7 @@ void DecisionEngine::close_due(double t, bool force, std::vector<Message>& out,
     if (!active(f) || pending_count_muted) continue;  // a muted count request waits for unmute
     auto msg = evaluate(f, a);
     if (f == AssistFunction::obstacle) obstacle_warned_ = msg.has_value();
+    if (f == AssistFunction::transparency) transparency_warned_ = msg.has_value();
     if (!msg) continue;
     // Priority: a higher function that spoke at this frame, or whose condition holds on this same
     // cycle's average, owns this cycle.
@@ -373,8 +374,53 @@ std::vector<Message> DecisionEngine::add_frame(double t, const FrameMeasures& me
   }
 
   close_due(t, false, out, fired);
+  early_transparency(t, measures, out, fired);
   for (auto& c : cycles_) accumulate(c, t, measures);
   return out;
+}
+
+void DecisionEngine::early_transparency(double t, const FrameMeasures& m, std::vector<Message>& out,
+                                        std::array<bool, kNumAssistFunctions>& fired) {
+  std::array<double, 3> ratio{};
+  double best = 0;
+  for (int j = 0; j < 3; ++j) {
+    const int key = trans_key(kStuffTieOrder[j]);
+    for (int i = 0; i < kNumThirds; ++i) ratio[j] += m.cells[key][i].area;
+    best = std::max(best, ratio[j]);
+  }
+  if (best > settings_.transparency) {
+    ++transparency_streak_;
+    for (int j = 0; j < 3; ++j) transparency_streak_sum_[j] += ratio[j];
+  } else {
+    transparency_streak_ = 0;
+    transparency_streak_sum_ = {};
+  }
+  const int k = settings_.transparency_early_frames;
+  if (k <= 0 || transparency_streak_ < k || transparency_warned_ || !active(AssistFunction::transparency)) return;
+  // one message per frame: whatever spoke at this frame (the obstacle first of all) owns it, and the
+  // streak warns at the next frame instead
+  if (std::any_of(fired.begin(), fired.end(), [](bool b) { return b; })) return;
+  int j_best = 0;
+  for (int j = 1; j < 3; ++j)
+    if (transparency_streak_sum_[j] > transparency_streak_sum_[j_best]) j_best = j;  // ties: the tie order
+  Message msg;
+  msg.t = t;
+  msg.function = AssistFunction::transparency;
+  msg.channel = settings_.channel(AssistFunction::transparency);
+  msg.text = class_key_name(trans_key(kStuffTieOrder[j_best]));
+  nlohmann::json ratios;
+  for (int j = 0; j < 3; ++j)
+    ratios[class_key_name(trans_key(kStuffTieOrder[j]))] = transparency_streak_sum_[j] / transparency_streak_;
+  msg.detail = {{"class", msg.text},
+                {"ratio", transparency_streak_sum_[j_best] / transparency_streak_},
+                {"threshold", settings_.transparency},
+                {"ratios", ratios},
+                {"early", true},
+                {"frames", transparency_streak_}};
+  transparency_warned_ = true;
+  fired[static_cast<int>(AssistFunction::transparency)] = true;
+  cycles_[static_cast<int>(AssistFunction::transparency)].open = false;  // its cycle restarts with this frame
+  emit(std::move(msg), out);
 }
 
 std::vector<Message> DecisionEngine::flush(double t) {

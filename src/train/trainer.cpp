@@ -39,6 +39,18 @@ double poly_learning_rate(double base, int64_t iteration, int64_t max_iterations
   return base * std::pow(1.0 - progress, power);
 }
 
+double warmup_poly_factor(int64_t iteration, int64_t max_iterations, int64_t warmup_iterations, double warmup_factor,
+                          const std::string& warmup_method, double power) {
+  if (warmup_iterations > 0 && iteration < warmup_iterations) {
+    if (warmup_method == "constant") return warmup_factor;
+    const double alpha = static_cast<double>(iteration) / static_cast<double>(warmup_iterations);
+    return warmup_factor * (1.0 - alpha) + alpha;
+  }
+  // after the warm-up, the poly decay runs over the iterations that remain (SegmenTron's WarmupPolyLR)
+  const int64_t w = std::max<int64_t>(0, std::min(warmup_iterations, max_iterations));
+  return poly_learning_rate(1.0, iteration - w, max_iterations - w, power);
+}
+
 namespace {
 
 std::atomic<bool> g_interrupted{false};
@@ -244,6 +256,11 @@ TrainResult train(const TrainOptions& o) {
   check(cfg.train.epochs > 0, "TRAIN.EPOCHS must be at least 1, got " + std::to_string(cfg.train.epochs));
   check(cfg.train.batch_size > 0, "TRAIN.BATCH_SIZE must be at least 1, got " + std::to_string(cfg.train.batch_size));
   check_input_size(cfg.train.crop_size.height, cfg.train.crop_size.width);
+  check(cfg.solver.warmup_epochs >= 0 && cfg.solver.warmup_epochs <= cfg.train.epochs,
+        fmt::format("SOLVER.WARMUP.EPOCHS must be between 0 and TRAIN.EPOCHS ({}), got {}", cfg.train.epochs,
+                    cfg.solver.warmup_epochs));
+  check(cfg.solver.warmup_factor > 0 && cfg.solver.warmup_factor <= 1,
+        fmt::format("SOLVER.WARMUP.FACTOR must be in (0, 1], got {}", cfg.solver.warmup_factor));
   DistributedContext dist(o.distributed);
   if (o.threads > 0) torch::set_num_threads(o.threads);
   ensure_directory(o.out_dir);
@@ -288,6 +305,7 @@ TrainResult train(const TrainOptions& o) {
 
   const int64_t per_epoch = heads[0].loader->batches_per_epoch();
   const int64_t max_iter = per_epoch * cfg.train.epochs;
+  const auto warmup_iter = static_cast<int64_t>(std::llround(cfg.solver.warmup_epochs * static_cast<double>(per_epoch)));
   Progress p;
   if (!o.resume.empty()) {
     load_snapshot(o.resume, model, opt, p);
@@ -341,7 +359,8 @@ TrainResult train(const TrainOptions& o) {
         batches.push_back(std::move(b));
       }
       if (!batches[0]) break;
-      const double factor = poly_learning_rate(1.0, p.iteration, max_iter, cfg.solver.poly_power);
+      const double factor = warmup_poly_factor(p.iteration, max_iter, warmup_iter, cfg.solver.warmup_factor,
+                                               cfg.solver.warmup_method, cfg.solver.poly_power);
       opt.param_groups()[0].options().set_lr(encoder_lr * factor);
       opt.param_groups()[1].options().set_lr(decoder_lr * factor);
 

@@ -127,6 +127,62 @@ TEST(AssistTransparency, GlassDoorAt51PercentIsSpoken) {
   EXPECT_NEAR(s.messages[0].detail["ratio"].get<double>(), 0.51, 1e-9);
 }
 
+TEST(AssistTransparency, EarlyWarningNamesTheGlassBeforeTheCycleEnds) {
+  // The door fills 30% of the view until 0.75 s, then 80%: the 2 s cycle's average (0.3 * 8 + 0.8 * 12)
+  // / 20 = 0.6 first speaks at 2.0 s; the early warning speaks at the 3rd frame above 50% (1.0 s).
+  TempDir dir;
+  ReplayWriter w(dir.path());
+  w.add_span([](double t) { return glass_door_scene(t < 0.75 ? 30 : 80, 100); }, 0, 3.9);
+  AssistSettings early = cycle_settings();
+  early.transparency_early_frames = 3;
+  const auto e = run_replay(dir.path(), early);
+  const auto glass = of_function(e, AssistFunction::transparency);
+  ASSERT_GE(glass.size(), 2u) << testing::texts(e);
+  EXPECT_NEAR(glass[0].t, 1.0, 1e-6);  // frames 0.8, 0.9, 1.0
+  EXPECT_EQ(glass[0].text, "glass door");
+  EXPECT_TRUE(glass[0].detail["early"].get<bool>());
+  EXPECT_EQ(glass[0].detail["frames"].get<int>(), 3);
+  EXPECT_NEAR(glass[0].detail["ratio"].get<double>(), 0.8, 1e-9);
+  EXPECT_NEAR(glass[1].t, 3.0, 1e-6);  // then the regular cycle, restarted at 1.0
+  EXPECT_FALSE(glass[1].detail.contains("early"));
+  // nothing else speaks at the frame of the early warning
+  for (const auto& m : e.messages)
+    if (std::abs(m.t - 1.0) < 1e-6) EXPECT_EQ(m.function, AssistFunction::transparency) << m.text;
+
+  const auto late = of_function(run_replay(dir.path(), cycle_settings()), AssistFunction::transparency);
+  ASSERT_FALSE(late.empty());
+  EXPECT_NEAR(late[0].t, 2.0, 1e-6);
+}
+
+TEST(AssistTransparency, EarlyWarningWaitsForACloseObstacle) {
+  // glass and a close obstacle at once: the vibration owns the frame; the glass follows a frame later
+  TempDir dir;
+  ReplayWriter w(dir.path());
+  w.add_span([](double) { return glass_door_scene(80, 100).depth_all(500); }, 0, 0.9);
+  AssistSettings st = cycle_settings();
+  st.obstacle_early_frames = 3;
+  st.transparency_early_frames = 3;
+  const auto e = run_replay(dir.path(), st);
+  ASSERT_GE(e.messages.size(), 2u) << testing::texts(e);
+  EXPECT_EQ(e.messages[0].function, AssistFunction::obstacle);
+  EXPECT_NEAR(e.messages[0].t, 0.2, 1e-6);
+  EXPECT_EQ(e.messages[1].function, AssistFunction::transparency);
+  EXPECT_NEAR(e.messages[1].t, 0.3, 1e-6);
+}
+
+TEST(AssistTransparency, EarlyWarningNeedsConsecutiveFrames) {
+  // 80% glass every other frame: never 3 in a row, so only the cycle's average (0.55) speaks, at 2 s
+  TempDir dir;
+  ReplayWriter w(dir.path());
+  w.add_span([](double t) { return glass_door_scene(std::lround(t * 10) % 2 ? 30 : 80, 100); }, 0, 2.5);
+  AssistSettings early = cycle_settings();
+  early.transparency_early_frames = 3;
+  const auto glass = of_function(run_replay(dir.path(), early), AssistFunction::transparency);
+  ASSERT_FALSE(glass.empty());
+  EXPECT_NEAR(glass[0].t, 2.0, 1e-6);
+  for (const auto& m : glass) EXPECT_FALSE(m.detail.contains("early")) << m.t;
+}
+
 TEST(AssistTransparency, GlassDoorAt49And50PercentNeverGivesForward) {
   for (auto [cols, rows] : {std::pair{50, 98} /* 49% */, std::pair{50, 100} /* exactly 50%: strict > */}) {
     TempDir dir;

@@ -79,7 +79,8 @@ class ReplayWriter {
 // Paper settings without the early warning, so that cycle edges are tested alone.
 inline AssistSettings cycle_settings() {
   AssistSettings s;
-  s.obstacle_early_frames = 0;
+  s.obstacle_early_frames = 0;  // the paper's rules: messages only at cycle ends
+  s.transparency_early_frames = 0;
   return s;
 }
 

@@ -87,6 +87,18 @@ TEST(Schedule, PolyLearningRate) {
   EXPECT_DOUBLE_EQ(poly_learning_rate(1e-4, 100, 100, 0.9), 0.0);
 }
 
+TEST(Schedule, WarmupThenPolyOverTheRest) {
+  // linear: from the factor to 1 over the warm-up, then poly over the remaining 90 iterations
+  EXPECT_DOUBLE_EQ(warmup_poly_factor(0, 100, 10, 0.1, "linear", 0.9), 0.1);
+  EXPECT_NEAR(warmup_poly_factor(5, 100, 10, 0.1, "linear", 0.9), 0.55, 1e-12);
+  EXPECT_DOUBLE_EQ(warmup_poly_factor(10, 100, 10, 0.1, "linear", 0.9), 1.0);
+  EXPECT_NEAR(warmup_poly_factor(55, 100, 10, 0.1, "linear", 0.9), std::pow(0.5, 0.9), 1e-12);
+  EXPECT_DOUBLE_EQ(warmup_poly_factor(100, 100, 10, 0.1, "linear", 0.9), 0.0);
+  EXPECT_DOUBLE_EQ(warmup_poly_factor(3, 100, 10, 0.25, "constant", 0.9), 0.25);
+  // no warm-up: the plain poly schedule
+  EXPECT_DOUBLE_EQ(warmup_poly_factor(50, 100, 0, 0.1, "linear", 0.9), poly_learning_rate(1.0, 50, 100, 0.9));
+}
+
 TEST(Trainer, OverfitsASmallDataset) {
   TempDir dir;
   make_shapes_dataset(dir.path() / "data", 2, 8, 0, 64, 1);

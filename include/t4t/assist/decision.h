@@ -25,7 +25,10 @@
 //     when none is open, the glass itself ("glass door, ahead");
 //   - nearest object: the smallest mean depth; ties and objects without depth: the larger area;
 //   - transparency ties: glass door, then glass wall, then window (the more dangerous first).
-// Early warning: obstacle_early_frames consecutive frames each below theta_obstacle warn at once.
+// Early warning: obstacle_early_frames consecutive frames each below theta_obstacle warn at once;
+// transparency_early_frames consecutive frames each above theta_trans name the glass at once (unless
+// another function spoke at that frame: then at the next one). Either waits for its cycle to end without a warning before
+// warning early again.
 // Mute drops every message (cycles keep running); a function switched off never speaks and never
 // suppresses another.
 #include <array>
@@ -111,6 +114,12 @@ class DecisionEngine {
   int obstacle_streak_ = 0;
   double obstacle_streak_sum_ = 0;
   bool obstacle_warned_ = false;
+  // The same for glass: consecutive frames above theta_trans, their ratio sums per stuff class.
+  int transparency_streak_ = 0;
+  std::array<double, 3> transparency_streak_sum_{};
+  bool transparency_warned_ = false;
+  void early_transparency(double t, const FrameMeasures& m, std::vector<Message>& out,
+                          std::array<bool, kNumAssistFunctions>& fired);
   std::array<Cycle, kNumAssistFunctions> cycles_;
   int search_key_ = -1;
   bool count_pending_ = false;

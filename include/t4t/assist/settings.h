@@ -53,6 +53,11 @@ struct AssistSettings {
   // each have mean depth < obstacle_m, the warning is given at once instead of at the cycle's end
   // (the obstacle cycle then restarts). 0 = off (the paper's behaviour: only at the cycle's end).
   int obstacle_early_frames = 3;
+  // The same for glass: when this many consecutive frames each have a transparent-stuff ratio above
+  // `transparency`, the glass is named at once (the transparency cycle then restarts). Glass often
+  // gives no depth, so the obstacle warning cannot stand in for it; with a 2 s cycle the walker can
+  // be within 1 m before the cycle's average says "glass door". 0 = off (only at the cycle's end).
+  int transparency_early_frames = 3;
 
   // Safety: a walking direction is never offered while transparent stuff (window, glass door,
   // glass wall) covers more than this fraction of that third; the walker hears the glass instead

@@ -50,4 +50,10 @@ TrainResult train(const TrainOptions& options);
 // The poly schedule: base * (1 - iteration / max_iterations)^power.
 double poly_learning_rate(double base, int64_t iteration, int64_t max_iterations, double power);
 
+// The learning-rate factor of SegmenTron's WarmupPolyLR: during the first warmup_iterations it goes
+// linearly from warmup_factor to 1 ("linear") or stays at warmup_factor ("constant"); after them the
+// poly decay runs over the remaining iterations. warmup_iterations = 0 is the plain poly schedule.
+double warmup_poly_factor(int64_t iteration, int64_t max_iterations, int64_t warmup_iterations, double warmup_factor,
+                          const std::string& warmup_method, double power);
+
 }  // namespace t4t
