@@ -7,20 +7,24 @@
 #     speech WAVs and the timing summary.
 set -euo pipefail
 BUILD=${1:-build}
-MODEL=${MODEL:-pvt_tiny}
-SIZE=${SIZE:-512x512}
 OUT=${OUT:-out/demo}
 CHECKPOINT=${CHECKPOINT:-}
-if [ -z "$CHECKPOINT" ] && [ -f models/demo/t4t_demo.pth ] && [ "$MODEL" = pvt_tiny ]; then
+# The shipped demo model (models/demo: float16 weights, its encoder and input size beside them) unless
+# CHECKPOINT (with MODEL and SIZE) names another one.
+if [ -z "$CHECKPOINT" ] && [ -f models/demo/t4t_demo.pth ]; then
   CHECKPOINT=models/demo/t4t_demo.pth
-  SIZE=${DEMO_SIZE:-$(cat models/demo/size.txt 2>/dev/null || echo 512x512)}
+  MODEL=${MODEL:-$(cat models/demo/model.txt)}
+  SIZE=${SIZE:-$(cat models/demo/size.txt)}
 fi
+MODEL=${MODEL:-pvt_tiny}
+SIZE=${SIZE:-512x512}
 ck=()
 if [ -n "$CHECKPOINT" ]; then
   ck=(--checkpoint "$CHECKPOINT")
+  echo "model: $MODEL at $SIZE from $CHECKPOINT"
 else
-  echo "NOTE: no trained model ships yet: the weights are RANDOM, so the masks and messages show the"
-  echo "      pipeline at work, not real segmentation. Give CHECKPOINT=path.pth to use your own."
+  echo "NOTE: no checkpoint: the weights are RANDOM, so the masks and messages show the pipeline at"
+  echo "      work, not real segmentation. Give CHECKPOINT=path.pth (and MODEL, SIZE) to use your own."
 fi
 mkdir -p "$OUT"
 echo "== 1/2 segmenting assets/samples"

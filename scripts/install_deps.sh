@@ -4,7 +4,7 @@
 set -euo pipefail
 PACKAGES=(
   build-essential cmake ccache pkg-config
-  libtorch-dev libopenblas0-pthread libopenblas0-openmp libgloo-dev
+  libtorch-dev libopenblas0-pthread libopenblas0-openmp libgloo-dev libdnnl-dev
   libopencv-dev libpng-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   espeak-ng libespeak-ng-dev sox

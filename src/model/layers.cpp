@@ -4,6 +4,7 @@
 #include <atomic>
 
 #include "t4t/kernels/attention.h"
+#include "t4t/kernels/linear.h"
 #include "t4t/model/trans4trans.h"
 
 namespace t4t {
@@ -16,6 +17,16 @@ std::atomic<bool> g_reference_execution{false};
 
 void set_reference_execution(bool on) { g_reference_execution = on; }
 bool reference_execution() { return g_reference_execution; }
+
+bool fused_inference(const torch::nn::Module& module) { return !module.is_training() && !reference_execution(); }
+
+namespace {
+using kernels::Epilogue;
+torch::Tensor bias_of(const torch::nn::Linear& l) { return l->options.bias() ? l->bias : torch::Tensor(); }
+torch::Tensor run_linear(const torch::nn::Linear& l, const torch::Tensor& x, Epilogue e = Epilogue::None) {
+  return kernels::linear(x, l->weight, bias_of(l), e);
+}
+}  // namespace
 
 torch::Tensor tokens_to_grid(const torch::Tensor& tokens, int64_t H, int64_t W) {
   if (reference_execution()) return tokens.transpose(1, 2).reshape({tokens.size(0), tokens.size(2), H, W});
@@ -40,6 +51,7 @@ AttentionImpl::AttentionImpl(int64_t dim, int64_t heads_, int64_t sr_ratio_, boo
 }
 
 torch::Tensor AttentionImpl::forward(const torch::Tensor& x, int64_t H, int64_t W) {
+  if (fused_inference(*this)) return forward_residual(x, torch::Tensor(), H, W, false);
   const torch::Tensor queries = q(x);  // [B, N, C], heads interleaved in C
   torch::Tensor keys_values;           // [B, M, 2C]
   if (sr_ratio > 1) {
@@ -50,6 +62,17 @@ torch::Tensor AttentionImpl::forward(const torch::Tensor& x, int64_t H, int64_t 
   }
   return proj(reference_execution() ? kernels::attention_reference(queries, keys_values, heads, scale)
                                      : kernels::attention(queries, keys_values, heads, scale));
+}
+
+torch::Tensor AttentionImpl::forward_residual(const torch::Tensor& x, const torch::Tensor& residual, int64_t H,
+                                              int64_t W, bool reuse) {
+  if (!fused_inference(*this)) return residual + forward(x, H, W);
+  const torch::Tensor queries = run_linear(q, x);
+  const torch::Tensor keys_values =
+      sr_ratio > 1 ? run_linear(kv, norm(grid_to_tokens(sr(tokens_to_grid(x, H, W))))) : run_linear(kv, x);
+  const torch::Tensor heads_out = kernels::attention(queries, keys_values, heads, scale);
+  if (!residual.defined()) return run_linear(proj, heads_out);
+  return kernels::linear_residual(heads_out, proj->weight, bias_of(proj), residual, reuse);
 }
 
 MlpImpl::MlpImpl(int64_t dim, int64_t hidden, bool depthwise, Activation act_) : act(act_) {
@@ -64,7 +87,22 @@ MlpImpl::MlpImpl(int64_t dim, int64_t hidden, bool depthwise, Activation act_) :
   fc2 = register_module("fc2", torch::nn::Linear(hidden, dim));
 }
 
+torch::Tensor MlpImpl::forward_residual(const torch::Tensor& x, const torch::Tensor& residual, int64_t H,
+                                        int64_t W, bool reuse) {
+  if (!fused_inference(*this)) return residual.defined() ? residual + forward(x, H, W) : forward(x, H, W);
+  torch::Tensor h;
+  if (dwconv) {  // v2: the activation follows the depthwise conv, in place
+    h = grid_to_tokens(dwconv(tokens_to_grid(run_linear(fc1, x), H, W)));
+    h = act == Activation::Gelu ? kernels::gelu(h) : torch::hardswish_(h);
+  } else {       // v1: the activation is the product's epilogue
+    h = run_linear(fc1, x, act == Activation::Gelu ? Epilogue::Gelu : Epilogue::Hardswish);
+  }
+  if (!residual.defined()) return run_linear(fc2, h);
+  return kernels::linear_residual(h, fc2->weight, bias_of(fc2), residual, reuse);
+}
+
 torch::Tensor MlpImpl::forward(const torch::Tensor& x, int64_t H, int64_t W) {
+  if (fused_inference(*this)) return forward_residual(x, torch::Tensor(), H, W, false);
   torch::Tensor h = fc1(x);
   if (dwconv) {
     h = grid_to_tokens(dwconv(tokens_to_grid(h, H, W)));
@@ -95,6 +133,10 @@ torch::Tensor drop_residual(const torch::Tensor& branch, double rate, bool train
 }  // namespace
 
 torch::Tensor BlockImpl::forward(torch::Tensor x, int64_t H, int64_t W) {
+  if (fused_inference(*this)) {
+    x = attn->forward_residual(norm1(x), x, H, W, /*reuse=*/false);  // x may be a caller's tensor
+    return mlp->forward_residual(norm2(x), x, H, W, /*reuse=*/true);  // x is ours now
+  }
   x = x + drop_residual(attn(norm1(x), H, W), drop_path, is_training());
   x = x + drop_residual(mlp(norm2(x), H, W), drop_path, is_training());
   return x;

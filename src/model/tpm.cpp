@@ -2,6 +2,7 @@
 #include <torch/torch.h>
 
 #include "t4t/core/error.h"
+#include "t4t/kernels/linear.h"
 #include "t4t/model/trans4trans.h"
 
 namespace t4t {
@@ -13,7 +14,10 @@ TokenProjectionImpl::TokenProjectionImpl(int64_t in, int64_t out) {
   norm = register_module("norm", torch::nn::LayerNorm(torch::nn::LayerNormOptions({out}).eps(1e-5)));
 }
 
-torch::Tensor TokenProjectionImpl::forward(const torch::Tensor& tokens) { return norm(proj(tokens)); }
+torch::Tensor TokenProjectionImpl::forward(const torch::Tensor& tokens) {
+  if (fused_inference(*this)) return norm(kernels::linear(tokens, proj->weight, proj->bias));
+  return norm(proj(tokens));
+}
 
 TpmStageImpl::TpmStageImpl(int64_t in, int64_t emb, int64_t sr_ratio, bool depthwise) {
   proj = register_module("proj", TokenProjection(in, emb));
@@ -27,8 +31,13 @@ TpmStageImpl::TpmStageImpl(int64_t in, int64_t emb, int64_t sr_ratio, bool depth
 torch::Tensor TpmStageImpl::forward(const torch::Tensor& feature) {
   const int64_t H = feature.size(2), W = feature.size(3);
   torch::Tensor x = proj(grid_to_tokens(feature));
-  x = x + attn(norm1(x), H, W);
-  x = x + mlp(norm2(x), H, W);
+  if (fused_inference(*this)) {
+    x = attn->forward_residual(norm1(x), x, H, W, /*reuse=*/true);  // x is the projection's output: ours
+    x = mlp->forward_residual(norm2(x), x, H, W, /*reuse=*/true);
+  } else {
+    x = x + attn(norm1(x), H, W);
+    x = x + mlp(norm2(x), H, W);
+  }
   return tokens_to_grid(x, H, W);
 }
 
@@ -51,6 +60,19 @@ torch::Tensor upsample_to(const torch::Tensor& x, int64_t H, int64_t W) {
 
 torch::Tensor TpmDecoderImpl::forward(const std::vector<torch::Tensor>& c) {
   const int64_t H = c[0].size(2), W = c[0].size(3);
+  if (fused_inference(*this)) {
+    // pred (a 1x1 conv: the same linear map at every pixel) commutes with bilinear upsampling, whose
+    // weights sum to 1: pred(up(a) + up(b) + up(c) + d) = up(P a) + up(P b) + up(P c) + P d + bias.
+    // Projecting first upsamples and adds `classes` channels instead of E (12 instead of 64).
+    const torch::Tensor P = pred->weight.flatten(1);  // [classes, E]
+    auto project = [&](int k, const torch::Tensor& bias) {
+      const torch::Tensor grid = head[k](c[k]);
+      return tokens_to_grid(kernels::linear(grid_to_tokens(grid), P, bias), grid.size(2), grid.size(3));
+    };
+    torch::Tensor out = project(0, pred->bias);
+    for (int k = 3; k >= 1; --k) out.add_(upsample_to(project(k, torch::Tensor()), H, W));
+    return out.contiguous();
+  }
   torch::Tensor out = upsample_to(head[3](c[3]), H, W);
   out = out + upsample_to(head[2](c[2]), H, W);
   out = out + upsample_to(head[1](c[1]), H, W);

@@ -31,6 +31,11 @@ torch::Tensor grid_to_tokens(const torch::Tensor& grid);                        
 void set_reference_execution(bool on);
 bool reference_execution();
 
+// Inference paths with fused epilogues (oneDNN matmuls with bias, activation and residual add; see
+// t4t/kernels/linear.h): used by a module in eval mode unless reference execution is on. The
+// results equal the plain path's up to float rounding.
+bool fused_inference(const torch::nn::Module& module);
+
 // ------------------------------------------------------------------------------------------------
 // Building blocks
 
@@ -39,6 +44,10 @@ class AttentionImpl : public torch::nn::Module {
  public:
   AttentionImpl(int64_t dim, int64_t heads, int64_t sr_ratio, bool qkv_bias);
   torch::Tensor forward(const torch::Tensor& x, int64_t H, int64_t W);
+  // residual + forward(x), the add fused into the output projection at inference; with `reuse`
+  // the sum may be written into residual's memory (the caller owns it).
+  torch::Tensor forward_residual(const torch::Tensor& x, const torch::Tensor& residual, int64_t H, int64_t W,
+                                 bool reuse);
   int64_t heads, sr_ratio;
   double scale;
   torch::nn::Linear q{nullptr}, kv{nullptr}, proj{nullptr};
@@ -54,6 +63,9 @@ class MlpImpl : public torch::nn::Module {
  public:
   MlpImpl(int64_t dim, int64_t hidden, bool depthwise, Activation act);
   torch::Tensor forward(const torch::Tensor& x, int64_t H, int64_t W);
+  // residual + forward(x), as AttentionImpl::forward_residual.
+  torch::Tensor forward_residual(const torch::Tensor& x, const torch::Tensor& residual, int64_t H, int64_t W,
+                                 bool reuse);
   torch::nn::Linear fc1{nullptr}, fc2{nullptr};
   torch::nn::Conv2d dwconv{nullptr};  // registered as "dwconv.dwconv"
   Activation act;

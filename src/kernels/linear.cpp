@@ -1,0 +1,204 @@
+#include "t4t/kernels/linear.h"
+
+#include <ATen/ATen.h>
+#include <c10/core/GradMode.h>
+
+#include <cstdlib>
+#include <cstring>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <tuple>
+#include <unordered_map>
+#include <vector>
+
+#if T4T_HAVE_DNNL
+#include <oneapi/dnnl/dnnl.hpp>
+#endif
+
+namespace t4t::kernels {
+
+namespace {
+
+at::Tensor aten_epilogue(at::Tensor y, Epilogue e) {
+  switch (e) {
+    case Epilogue::None: return y;
+    case Epilogue::Gelu: return at::gelu(y);
+    case Epilogue::Hardswish: return at::hardswish(y);
+  }
+  return y;
+}
+
+[[maybe_unused]] bool env_enabled() {
+  const char* v = std::getenv("T4T_LINEAR");
+  return v == nullptr || *v == '\0' || std::strcmp(v, "onednn") == 0;
+}
+
+bool needs_grad(const at::Tensor& t) { return t.defined() && t.requires_grad(); }
+
+// The fast path: CPU float32, no autograd.
+[[maybe_unused]] bool fast_path(const at::Tensor& x, const at::Tensor& weight, const at::Tensor& bias) {
+  if (!onednn_linear_enabled()) return false;
+  if (!x.device().is_cpu() || x.scalar_type() != at::kFloat || weight.scalar_type() != at::kFloat) return false;
+  if (bias.defined() && bias.scalar_type() != at::kFloat) return false;
+  if (weight.dim() != 2 || x.dim() < 1 || x.size(-1) != weight.size(1) || x.numel() == 0) return false;
+  if (bias.defined() && (bias.dim() != 1 || bias.size(0) != weight.size(0))) return false;
+  if (c10::GradMode::is_enabled() && (needs_grad(x) || needs_grad(weight) || needs_grad(bias))) return false;
+  return true;
+}
+
+#if T4T_HAVE_DNNL
+dnnl::engine& cpu_engine() {
+  static dnnl::engine engine(dnnl::engine::kind::cpu, 0);
+  return engine;
+}
+
+dnnl::stream& cpu_stream() {
+  thread_local dnnl::stream stream(cpu_engine());
+  return stream;
+}
+
+// Primitives are built once per shape (a few milliseconds each) and then reused.
+struct MatmulKey {
+  int64_t m, k, n;
+  bool bias, sum;
+  Epilogue epilogue;
+  bool operator<(const MatmulKey& o) const {
+    return std::tie(m, k, n, bias, sum, epilogue) < std::tie(o.m, o.k, o.n, o.bias, o.sum, o.epilogue);
+  }
+};
+
+std::mutex g_cache_mutex;
+std::map<MatmulKey, std::shared_ptr<dnnl::matmul>> g_matmuls;  // nullptr: oneDNN refused the shape
+std::map<int64_t, std::shared_ptr<dnnl::eltwise_forward>> g_gelus;
+
+std::shared_ptr<dnnl::matmul> matmul_for(const MatmulKey& key) {
+  std::lock_guard<std::mutex> lock(g_cache_mutex);
+  auto it = g_matmuls.find(key);
+  if (it != g_matmuls.end()) return it->second;
+  std::shared_ptr<dnnl::matmul> p;
+  try {
+    using dt = dnnl::memory::data_type;
+    using tag = dnnl::memory::format_tag;
+    const dnnl::memory::desc src({key.m, key.k}, dt::f32, tag::ab);
+    const dnnl::memory::desc weights({key.k, key.n}, dt::f32, tag::ba);  // nn::Linear stores [N, K]
+    const dnnl::memory::desc bias = key.bias ? dnnl::memory::desc({1, key.n}, dt::f32, tag::ab) : dnnl::memory::desc();
+    const dnnl::memory::desc dst({key.m, key.n}, dt::f32, tag::ab);
+    dnnl::post_ops ops;
+    if (key.sum) ops.append_sum(1.0f);
+    if (key.epilogue == Epilogue::Gelu) ops.append_eltwise(1.0f, dnnl::algorithm::eltwise_gelu_erf, 0.0f, 0.0f);
+    if (key.epilogue == Epilogue::Hardswish) ops.append_eltwise(1.0f, dnnl::algorithm::eltwise_hardswish, 0.0f, 0.0f);
+    dnnl::primitive_attr attr;
+    attr.set_post_ops(ops);
+    const dnnl::matmul::primitive_desc pd(dnnl::matmul::desc(src, weights, bias, dst), attr, cpu_engine());
+    p = std::make_shared<dnnl::matmul>(pd);
+  } catch (const dnnl::error&) {
+    p = nullptr;  // the ATen path takes this shape from now on
+  }
+  g_matmuls.emplace(key, p);
+  return p;
+}
+
+// dst = [dst +] epilogue(x W^T + b); false when oneDNN cannot run it (dst untouched then).
+bool run_matmul(const at::Tensor& x, const at::Tensor& weight, const at::Tensor& bias, Epilogue e, bool sum,
+                at::Tensor& dst) {
+  const int64_t k = weight.size(1), n = weight.size(0), m = x.numel() / k;
+  auto prim = matmul_for({m, k, n, bias.defined(), sum, e});
+  if (!prim) return false;
+  using dt = dnnl::memory::data_type;
+  using tag = dnnl::memory::format_tag;
+  auto& eng = cpu_engine();
+  const dnnl::memory src({{m, k}, dt::f32, tag::ab}, eng, x.data_ptr());
+  const dnnl::memory w({{k, n}, dt::f32, tag::ba}, eng, weight.data_ptr());
+  const dnnl::memory out({{m, n}, dt::f32, tag::ab}, eng, dst.data_ptr());
+  std::unordered_map<int, dnnl::memory> args{{DNNL_ARG_SRC, src}, {DNNL_ARG_WEIGHTS, w}, {DNNL_ARG_DST, out}};
+  if (bias.defined()) args.emplace(DNNL_ARG_BIAS, dnnl::memory({{1, n}, dt::f32, tag::ab}, eng, bias.data_ptr()));
+  prim->execute(cpu_stream(), args);
+  cpu_stream().wait();
+  return true;
+}
+
+std::shared_ptr<dnnl::eltwise_forward> gelu_for(int64_t count) {
+  std::lock_guard<std::mutex> lock(g_cache_mutex);
+  auto it = g_gelus.find(count);
+  if (it != g_gelus.end()) return it->second;
+  std::shared_ptr<dnnl::eltwise_forward> p;
+  try {
+    const dnnl::memory::desc md({count}, dnnl::memory::data_type::f32, dnnl::memory::format_tag::a);
+    const dnnl::eltwise_forward::primitive_desc pd(
+        dnnl::eltwise_forward::desc(dnnl::prop_kind::forward_inference, dnnl::algorithm::eltwise_gelu_erf, md, 0.0f,
+                                    0.0f),
+        cpu_engine());
+    p = std::make_shared<dnnl::eltwise_forward>(pd);
+  } catch (const dnnl::error&) {
+    p = nullptr;
+  }
+  g_gelus.emplace(count, p);
+  return p;
+}
+#endif
+
+[[maybe_unused]] at::Tensor output_like(const at::Tensor& x, int64_t n) {
+  std::vector<int64_t> shape(x.sizes().begin(), x.sizes().end());
+  shape.back() = n;
+  return at::empty(shape, x.options());
+}
+
+}  // namespace
+
+bool onednn_linear_enabled() {
+#if T4T_HAVE_DNNL
+  static const bool enabled = env_enabled();
+  return enabled;
+#else
+  return false;
+#endif
+}
+
+at::Tensor linear(const at::Tensor& x, const at::Tensor& weight, const at::Tensor& bias, Epilogue epilogue) {
+#if T4T_HAVE_DNNL
+  if (fast_path(x, weight, bias)) {
+    const at::Tensor xc = x.contiguous(), wc = weight.contiguous();
+    const at::Tensor bc = bias.defined() ? bias.contiguous() : bias;
+    at::Tensor y = output_like(x, weight.size(0));
+    if (run_matmul(xc, wc, bc, epilogue, false, y)) return y;
+  }
+#endif
+  return aten_epilogue(at::linear(x, weight, bias), epilogue);
+}
+
+at::Tensor linear_residual(const at::Tensor& x, const at::Tensor& weight, const at::Tensor& bias,
+                           const at::Tensor& residual, bool reuse_residual) {
+#if T4T_HAVE_DNNL
+  if (fast_path(x, weight, bias) && residual.defined() && residual.scalar_type() == at::kFloat &&
+      residual.device().is_cpu() && !(c10::GradMode::is_enabled() && residual.requires_grad())) {
+    std::vector<int64_t> shape(x.sizes().begin(), x.sizes().end());
+    shape.back() = weight.size(0);
+    if (residual.sizes().vec() == shape) {
+      const at::Tensor xc = x.contiguous(), wc = weight.contiguous();
+      const at::Tensor bc = bias.defined() ? bias.contiguous() : bias;
+      at::Tensor out = reuse_residual && residual.is_contiguous() ? residual : residual.contiguous().clone();
+      if (run_matmul(xc, wc, bc, Epilogue::None, true, out)) return out;
+    }
+  }
+#endif
+  return residual + at::linear(x, weight, bias);
+}
+
+at::Tensor gelu(at::Tensor x) {
+#if T4T_HAVE_DNNL
+  if (onednn_linear_enabled() && x.device().is_cpu() && x.scalar_type() == at::kFloat && x.is_contiguous() &&
+      x.numel() > 0 && !(c10::GradMode::is_enabled() && x.requires_grad())) {
+    if (auto prim = gelu_for(x.numel())) {
+      const dnnl::memory m({{x.numel()}, dnnl::memory::data_type::f32, dnnl::memory::format_tag::a}, cpu_engine(),
+                           x.data_ptr());
+      prim->execute(cpu_stream(), {{DNNL_ARG_SRC, m}, {DNNL_ARG_DST, m}});
+      cpu_stream().wait();
+      return x;
+    }
+  }
+#endif
+  return at::gelu(x);
+}
+
+}  // namespace t4t::kernels

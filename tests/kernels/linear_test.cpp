@@ -1,0 +1,107 @@
+// The inference linear layers (oneDNN with fused epilogues) against the plain ATen formulas.
+#include "t4t/kernels/linear.h"
+
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include <vector>
+
+namespace t4t::kernels {
+namespace {
+
+struct LinearShape {
+  std::vector<int64_t> x;  // input shape, last dim = K
+  int64_t n;
+};
+
+// The model's products (tokens reduced) and odd sizes that fit no vector width.
+const std::vector<LinearShape>& linear_shapes() {
+  static const std::vector<LinearShape> all = {
+      {{1, 300, 64}, 512},  {{1, 300, 512}, 64}, {{2, 77, 128}, 128}, {{1, 50, 320}, 1280},
+      {{1, 33, 1280}, 320}, {{1, 7, 13}, 5},     {{1, 1, 1}, 1},      {{3, 17}, 29},
+  };
+  return all;
+}
+
+double max_diff(const torch::Tensor& a, const torch::Tensor& b) { return (a - b).abs().max().item<double>(); }
+
+TEST(KernelsLinear, EqualsAtenWithEveryEpilogue) {
+  torch::manual_seed(3);
+  torch::NoGradGuard no_grad;
+  for (const auto& s : linear_shapes()) {
+    const int64_t k = s.x.back();
+    const torch::Tensor x = torch::randn(s.x), w = torch::randn({s.n, k}) / std::sqrt(double(k)), b = torch::randn({s.n});
+    const torch::Tensor plain = torch::linear(x, w, b);
+    for (bool with_bias : {true, false}) {
+      const torch::Tensor bias = with_bias ? b : torch::Tensor();
+      const torch::Tensor ref = with_bias ? plain : torch::linear(x, w);
+      const torch::Tensor y = linear(x, w, bias);
+      ASSERT_EQ(y.sizes(), ref.sizes());
+      EXPECT_LT(max_diff(y, ref), 1e-5) << "K=" << k << " N=" << s.n << " bias " << with_bias;
+      EXPECT_LT(max_diff(linear(x, w, bias, Epilogue::Gelu), torch::gelu(ref)), 1e-5) << "K=" << k;
+      EXPECT_LT(max_diff(linear(x, w, bias, Epilogue::Hardswish), torch::hardswish(ref)), 1e-5) << "K=" << k;
+    }
+  }
+}
+
+TEST(KernelsLinear, ResidualIsAddedAndReusedOnlyWhenAsked) {
+  torch::manual_seed(4);
+  torch::NoGradGuard no_grad;
+  const torch::Tensor x = torch::randn({2, 40, 64}), w = torch::randn({96, 64}) / 8, b = torch::randn({96});
+  const torch::Tensor residual = torch::randn({2, 40, 96});
+  const torch::Tensor before = residual.clone();
+  const torch::Tensor ref = residual + torch::linear(x, w, b);
+
+  const torch::Tensor kept = linear_residual(x, w, b, residual, /*reuse=*/false);
+  EXPECT_LT(max_diff(kept, ref), 1e-5);
+  EXPECT_TRUE(torch::equal(residual, before)) << "the residual changed although reuse was off";
+  EXPECT_NE(kept.data_ptr(), residual.data_ptr());
+
+  torch::Tensor owned = residual.clone();
+  const torch::Tensor reused = linear_residual(x, w, b, owned, /*reuse=*/true);
+  EXPECT_LT(max_diff(reused, ref), 1e-5);
+  if (onednn_linear_enabled()) EXPECT_EQ(reused.data_ptr(), owned.data_ptr());
+
+  // no bias, and an input that is not contiguous (a transposed view)
+  const torch::Tensor xt = torch::randn({64, 40}).t();
+  EXPECT_LT(max_diff(linear_residual(xt, w, torch::Tensor(), before.select(0, 0), false),
+                     before.select(0, 0) + torch::linear(xt, w)),
+            1e-5);
+}
+
+TEST(KernelsLinear, GeluInPlaceEqualsAten) {
+  torch::NoGradGuard no_grad;
+  torch::Tensor x = torch::linspace(-12, 12, 100003);
+  const torch::Tensor ref = torch::gelu(x);
+  const torch::Tensor y = t4t::kernels::gelu(x);
+  EXPECT_LT(max_diff(y, ref), 1e-6);
+  if (onednn_linear_enabled()) EXPECT_EQ(y.data_ptr(), x.data_ptr());
+  // a view that is not contiguous: out of place, still right
+  torch::Tensor m = torch::randn({30, 20});
+  const torch::Tensor mt = m.t();
+  EXPECT_LT(max_diff(t4t::kernels::gelu(mt), torch::gelu(m).t()), 1e-6);
+}
+
+TEST(KernelsLinear, GradientsTakeTheAtenPath) {
+  // with autograd the result must carry a gradient function and the gradients must be right
+  const torch::Tensor w = torch::randn({8, 6}).requires_grad_(true), b = torch::randn({8}).requires_grad_(true);
+  const torch::Tensor x = torch::randn({5, 6});
+  const torch::Tensor y = linear(x, w, b, Epilogue::Gelu);
+  ASSERT_TRUE(y.requires_grad());
+  y.sum().backward();
+  const torch::Tensor w2 = w.detach().clone().requires_grad_(true), b2 = b.detach().clone().requires_grad_(true);
+  torch::gelu(torch::linear(x, w2, b2)).sum().backward();
+  EXPECT_LT(max_diff(w.grad(), w2.grad()), 1e-6);
+  EXPECT_LT(max_diff(b.grad(), b2.grad()), 1e-6);
+}
+
+TEST(KernelsLinear, OtherDtypesTakeTheAtenPath) {
+  torch::NoGradGuard no_grad;
+  const torch::Tensor x = torch::randn({4, 16}, torch::kDouble), w = torch::randn({3, 16}, torch::kDouble);
+  const torch::Tensor y = linear(x, w, torch::Tensor(), Epilogue::Gelu);
+  EXPECT_EQ(y.scalar_type(), torch::kDouble);
+  EXPECT_LT(max_diff(y, torch::gelu(torch::linear(x, w))), 1e-12);
+}
+
+}  // namespace
+}  // namespace t4t::kernels

@@ -1,0 +1,79 @@
+// The shipped demo model (models/demo/): it loads strictly from its float16 file as float32, and it
+// has learnt the synthetic world: on freshly generated scenes it never saw, both heads score far
+// above what random weights reach (a few per cent mIoU).
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include <fstream>
+#include <string>
+
+#include "t4t/core/error.h"
+#include "t4t/data/dataset.h"
+#include "t4t/eval/evaluate.h"
+#include "t4t/runtime/inference.h"
+#include "t4t/runtime/predict.h"
+#include "t4t/sim/dataset.h"
+#include "test_util.h"
+
+using namespace t4t;
+
+namespace {
+
+const fs::path kDemoDir = fs::path(T4T_SOURCE_DIR) / "models" / "demo";
+
+std::string read_word(const fs::path& p) {
+  std::ifstream in(p);
+  std::string s;
+  in >> s;
+  return s;
+}
+
+ModelConfig demo_config() {
+  ModelConfig c;
+  c.encoder = read_word(kDemoDir / "model.txt");
+  c.classes = {12, 13};
+  return c;
+}
+
+// mIoU of one head on a freshly generated test split of `format`.
+double score(Trans4Trans& model, size_t head, const std::string& format, const std::string& dataset, int h, int w,
+             const fs::path& dir) {
+  sim::DatasetOptions o;
+  o.format = format;
+  o.out = dir / format;
+  o.test = 12;
+  o.height = h;
+  o.width = w;
+  o.seed = 424242;  // not a training seed of the recipe
+  o.threads = 1;
+  sim::write_dataset(o);
+  DatasetOptions d;
+  d.split = "test";
+  std::shared_ptr<const SegmentationDataset> ds = make_dataset(dataset, o.out, d);
+  EvalOptions e;
+  e.size = cv::Size(w, h);
+  e.num_workers = 1;
+  e.progress = false;
+  return evaluate(ds, make_batch_predictor(model, head, PredictOptions{}), e).mean_iou();
+}
+
+}  // namespace
+
+TEST(DemoModel, LoadsStrictlyAsFloat32AndHasLearntTheSyntheticWorld) {
+  ASSERT_TRUE(fs::exists(kDemoDir / "t4t_demo.pth")) << "the demo model ships in " << kDemoDir;
+  const std::string size = read_word(kDemoDir / "size.txt");
+  int h = 0, w = 0;
+  ASSERT_EQ(std::sscanf(size.c_str(), "%dx%d", &h, &w), 2) << "size.txt: " << size;
+
+  LoadReport report;
+  Trans4Trans model = build_model(demo_config(), (kDemoDir / "t4t_demo.pth").string(), torch::kCPU, true, &report);
+  EXPECT_TRUE(report.missing.empty() && report.unexpected.empty()) << report.summary();
+  for (const auto& p : model->parameters()) ASSERT_EQ(p.scalar_type(), torch::kFloat);
+
+  TempDir dir;
+  const double transparency = score(model, 0, "trans10k", "trans10k", h, w, dir.path());
+  const double general = score(model, 1, "stanford2d3d", "stanford2d3d", h, w, dir.path());
+  // random weights give a few per cent; the shipped model's own test-split numbers are in the README
+  EXPECT_GT(transparency, 0.30) << "transparency head mIoU " << transparency;
+  EXPECT_GT(general, 0.30) << "general head mIoU " << general;
+}
