@@ -134,7 +134,9 @@ torch::Tensor drop_residual(const torch::Tensor& branch, double rate, bool train
 
 torch::Tensor BlockImpl::forward(torch::Tensor x, int64_t H, int64_t W) {
   if (fused_inference(*this)) {
-    x = attn->forward_residual(norm1(x), x, H, W, /*reuse=*/false);  // x may be a caller's tensor
+    // x's memory can take the sum when nothing else refers to it (the caller moved it in)
+    const bool sole_owner = x.use_count() == 1 && x.storage().use_count() == 1;
+    x = attn->forward_residual(norm1(x), x, H, W, sole_owner);
     return mlp->forward_residual(norm2(x), x, H, W, /*reuse=*/true);  // x is ours now
   }
   x = x + drop_residual(attn(norm1(x), H, W), drop_path, is_training());

@@ -6,6 +6,7 @@
 #include <fstream>
 
 #include "t4t/core/error.h"
+#include "t4t/kernels/linear.h"
 #include "t4t/runtime/inference.h"
 #include "test_util.h"
 
@@ -139,4 +140,29 @@ TEST(Reference, ReferenceExecutionGivesTheSameResults) {
   EXPECT_LE((plain - *io.find("out1")).abs().max().item<double>(), 1e-4);
   EXPECT_LE((plain - fast).abs().max().item<double>(), 1e-4);
   EXPECT_TRUE(fast.is_contiguous());
+}
+
+TEST(Model, FusedInferenceNeverWritesIntoACallersTensor) {
+  // A block at inference writes its residual sums into the input's memory only when the caller
+  // moved the input in; a tensor the caller still holds stays as it was.
+  torch::manual_seed(5);
+  Block block(64, 1, 512, 8, true, false, Activation::Gelu, 0.0);
+  block->eval();
+  torch::InferenceMode guard;
+  const torch::Tensor x = torch::randn({1, 16 * 16, 64});
+  const torch::Tensor before = x.clone();
+  const torch::Tensor y = block->forward(x, 16, 16);
+  EXPECT_TRUE(torch::equal(x, before));
+  torch::Tensor moved = x.clone();
+  const void* memory = moved.data_ptr();
+  const torch::Tensor z = block->forward(std::move(moved), 16, 16);
+  EXPECT_LE((y - z).abs().max().item<double>(), 1e-6);
+  if (kernels::onednn_linear_enabled()) EXPECT_EQ(z.data_ptr(), memory) << "the moved-in memory was not reused";
+  // the fused path equals the plain one
+  block->train();
+  const torch::Tensor plain = [&] {
+    torch::NoGradGuard ng;
+    return block->forward(x, 16, 16);
+  }();
+  EXPECT_LE((plain - y).abs().max().item<double>(), 1e-5);
 }
