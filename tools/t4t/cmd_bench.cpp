@@ -16,6 +16,7 @@
 #include "t4t/core/error.h"
 #include "t4t/core/progress.h"
 #include "t4t/kernels/attention.h"
+#include "t4t/kernels/linear.h"
 #include "t4t/model/complexity.h"
 #include "t4t/runtime/inference.h"
 
@@ -44,17 +45,21 @@ LatencyStats stats_of(std::vector<double> v) {
   return s;
 }
 
-// The machine's float32 matrix-product rate: a 2048-square product, best of a few.
+// The machine's float32 matrix-product rate: a 2048-square product, best of a few runs and of both
+// libraries the model uses (the BLAS through torch::mm, oneDNN through kernels::linear).
 double measure_matmul_gflops() {
   torch::InferenceMode guard;
   const int64_t n = 2048;
   auto a = torch::randn({n, n}), b = torch::randn({n, n});
-  auto c = torch::mm(a, b);
   double best = 1e30;
-  for (int i = 0; i < 5; ++i) {
-    const auto t0 = Clock::now();
-    c = torch::mm(a, b);
-    best = std::min(best, ms_since(t0));
+  for (int lib = 0; lib < 2; ++lib) {
+    auto product = [&] { return lib == 0 ? torch::mm(a, b) : kernels::linear(a, b, torch::Tensor()); };
+    auto c = product();
+    for (int i = 0; i < 5; ++i) {
+      const auto t0 = Clock::now();
+      c = product();
+      best = std::min(best, ms_since(t0));
+    }
   }
   return 2.0 * n * n * n / (best * 1e-3) / 1e9;
 }
@@ -177,7 +182,7 @@ int run_bench(const BenchArgs& a) {
   };
   row("t4t", ours.latency);
   if (a.baseline) row("eager reference", eager.latency);
-  std::cout << fmt::format("\nfull count {:.2f} GMACs = {:.2f} GFLOP per frame; 2048^2 float32 matmul here: {:.1f} GFLOP/s\n",
+  std::cout << fmt::format("\nfull count {:.2f} GMACs = {:.2f} GFLOP per frame; 2048^2 float32 matmul here (best of BLAS and oneDNN): {:.1f} GFLOP/s\n",
                            cx.full_macs() / 1e9, full_gflop, mm_rate);
   if (a.baseline) std::cout << fmt::format("speed-up over the eager reference: {:.2f}x\n", eager.latency.median / ours.latency.median);
   for (size_t k = 0; k < agreement.size(); ++k)
