@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include <cstdio>
 #include <fstream>
 #include <string>
 
@@ -73,7 +74,9 @@ TEST(DemoModel, LoadsStrictlyAsFloat32AndHasLearntTheSyntheticWorld) {
   TempDir dir;
   const double transparency = score(model, 0, "trans10k", "trans10k", h, w, dir.path());
   const double general = score(model, 1, "stanford2d3d", "stanford2d3d", h, w, dir.path());
+  std::printf("demo model on 12 fresh scenes per head: mIoU %.1f%% (transparency), %.1f%% (general)\n",
+              100 * transparency, 100 * general);
   // random weights give a few per cent; the shipped model's own test-split numbers are in the README
-  EXPECT_GT(transparency, 0.30) << "transparency head mIoU " << transparency;
-  EXPECT_GT(general, 0.30) << "general head mIoU " << general;
+  EXPECT_GT(transparency, 0.35) << "transparency head mIoU " << transparency;
+  EXPECT_GT(general, 0.45) << "general head mIoU " << general;
 }
