@@ -68,6 +68,7 @@ struct MatmulKey {
   }
 };
 
+constexpr size_t kMaxCachedPrimitives = 1024;
 std::mutex g_cache_mutex;
 std::map<MatmulKey, std::shared_ptr<dnnl::matmul>> g_matmuls;  // nullptr: oneDNN refused the shape
 std::map<int64_t, std::shared_ptr<dnnl::eltwise_forward>> g_gelus;
@@ -76,6 +77,8 @@ std::shared_ptr<dnnl::matmul> matmul_for(const MatmulKey& key) {
   std::lock_guard<std::mutex> lock(g_cache_mutex);
   auto it = g_matmuls.find(key);
   if (it != g_matmuls.end()) return it->second;
+  // images of ever new sizes (evaluation at original resolution) must not grow the cache forever
+  if (g_matmuls.size() >= kMaxCachedPrimitives) g_matmuls.clear();
   std::shared_ptr<dnnl::matmul> p;
   try {
     using dt = dnnl::memory::data_type;
@@ -122,6 +125,7 @@ std::shared_ptr<dnnl::eltwise_forward> gelu_for(int64_t count) {
   std::lock_guard<std::mutex> lock(g_cache_mutex);
   auto it = g_gelus.find(count);
   if (it != g_gelus.end()) return it->second;
+  if (g_gelus.size() >= kMaxCachedPrimitives) g_gelus.clear();
   std::shared_ptr<dnnl::eltwise_forward> p;
   try {
     const dnnl::memory::desc md({count}, dnnl::memory::data_type::f32, dnnl::memory::format_tag::a);
@@ -138,10 +142,11 @@ std::shared_ptr<dnnl::eltwise_forward> gelu_for(int64_t count) {
 }
 #endif
 
-[[maybe_unused]] at::Tensor output_like(const at::Tensor& x, int64_t n) {
+// x's shape with the last size replaced by n
+[[maybe_unused]] std::vector<int64_t> output_shape(const at::Tensor& x, int64_t n) {
   std::vector<int64_t> shape(x.sizes().begin(), x.sizes().end());
   shape.back() = n;
-  return at::empty(shape, x.options());
+  return shape;
 }
 
 }  // namespace
@@ -160,7 +165,7 @@ at::Tensor linear(const at::Tensor& x, const at::Tensor& weight, const at::Tenso
   if (fast_path(x, weight, bias)) {
     const at::Tensor xc = x.contiguous(), wc = weight.contiguous();
     const at::Tensor bc = bias.defined() ? bias.contiguous() : bias;
-    at::Tensor y = output_like(x, weight.size(0));
+    at::Tensor y = at::empty(output_shape(x, weight.size(0)), x.options());
     if (run_matmul(xc, wc, bc, epilogue, false, y)) return y;
   }
 #endif
@@ -172,9 +177,7 @@ at::Tensor linear_residual(const at::Tensor& x, const at::Tensor& weight, const 
 #if T4T_HAVE_DNNL
   if (fast_path(x, weight, bias) && residual.defined() && residual.scalar_type() == at::kFloat &&
       residual.device().is_cpu() && !(c10::GradMode::is_enabled() && residual.requires_grad())) {
-    std::vector<int64_t> shape(x.sizes().begin(), x.sizes().end());
-    shape.back() = weight.size(0);
-    if (residual.sizes().vec() == shape) {
+    if (residual.sizes().vec() == output_shape(x, weight.size(0))) {
       const at::Tensor xc = x.contiguous(), wc = weight.contiguous();
       const at::Tensor bc = bias.defined() ? bias.contiguous() : bias;
       at::Tensor out = reuse_residual && residual.is_contiguous() ? residual : residual.contiguous().clone();
