@@ -73,14 +73,27 @@ std::mutex g_cache_mutex;
 std::map<MatmulKey, std::shared_ptr<dnnl::matmul>> g_matmuls;  // nullptr: oneDNN refused the shape
 std::map<int64_t, std::shared_ptr<dnnl::eltwise_forward>> g_gelus;
 
-std::shared_ptr<dnnl::matmul> matmul_for(const MatmulKey& key) {
+// The cached primitive for `key`, built by `make` on first use; nullptr when oneDNN refused it (the
+// ATen path then takes that shape from now on).
+template <class Primitive, class Key, class Make>
+std::shared_ptr<Primitive> cached(std::map<Key, std::shared_ptr<Primitive>>& cache, const Key& key, Make make) {
   std::lock_guard<std::mutex> lock(g_cache_mutex);
-  auto it = g_matmuls.find(key);
-  if (it != g_matmuls.end()) return it->second;
+  auto it = cache.find(key);
+  if (it != cache.end()) return it->second;
   // images of ever new sizes (evaluation at original resolution) must not grow the cache forever
-  if (g_matmuls.size() >= kMaxCachedPrimitives) g_matmuls.clear();
-  std::shared_ptr<dnnl::matmul> p;
+  if (cache.size() >= kMaxCachedPrimitives) cache.clear();
+  std::shared_ptr<Primitive> p;
   try {
+    p = std::make_shared<Primitive>(make());
+  } catch (const dnnl::error&) {
+    p = nullptr;
+  }
+  cache.emplace(key, p);
+  return p;
+}
+
+std::shared_ptr<dnnl::matmul> matmul_for(const MatmulKey& key) {
+  return cached(g_matmuls, key, [&key] {
     using dt = dnnl::memory::data_type;
     using tag = dnnl::memory::format_tag;
     const dnnl::memory::desc src({key.m, key.k}, dt::f32, tag::ab);
@@ -93,13 +106,8 @@ std::shared_ptr<dnnl::matmul> matmul_for(const MatmulKey& key) {
     if (key.epilogue == Epilogue::Hardswish) ops.append_eltwise(1.0f, dnnl::algorithm::eltwise_hardswish, 0.0f, 0.0f);
     dnnl::primitive_attr attr;
     attr.set_post_ops(ops);
-    const dnnl::matmul::primitive_desc pd(dnnl::matmul::desc(src, weights, bias, dst), attr, cpu_engine());
-    p = std::make_shared<dnnl::matmul>(pd);
-  } catch (const dnnl::error&) {
-    p = nullptr;  // the ATen path takes this shape from now on
-  }
-  g_matmuls.emplace(key, p);
-  return p;
+    return dnnl::matmul(dnnl::matmul::primitive_desc(dnnl::matmul::desc(src, weights, bias, dst), attr, cpu_engine()));
+  });
 }
 
 // dst = [dst +] epilogue(x W^T + b); false when oneDNN cannot run it (dst untouched then).
@@ -122,23 +130,13 @@ bool run_matmul(const at::Tensor& x, const at::Tensor& weight, const at::Tensor&
 }
 
 std::shared_ptr<dnnl::eltwise_forward> gelu_for(int64_t count) {
-  std::lock_guard<std::mutex> lock(g_cache_mutex);
-  auto it = g_gelus.find(count);
-  if (it != g_gelus.end()) return it->second;
-  if (g_gelus.size() >= kMaxCachedPrimitives) g_gelus.clear();
-  std::shared_ptr<dnnl::eltwise_forward> p;
-  try {
+  return cached(g_gelus, count, [count] {
     const dnnl::memory::desc md({count}, dnnl::memory::data_type::f32, dnnl::memory::format_tag::a);
-    const dnnl::eltwise_forward::primitive_desc pd(
+    return dnnl::eltwise_forward(dnnl::eltwise_forward::primitive_desc(
         dnnl::eltwise_forward::desc(dnnl::prop_kind::forward_inference, dnnl::algorithm::eltwise_gelu_erf, md, 0.0f,
                                     0.0f),
-        cpu_engine());
-    p = std::make_shared<dnnl::eltwise_forward>(pd);
-  } catch (const dnnl::error&) {
-    p = nullptr;
-  }
-  g_gelus.emplace(count, p);
-  return p;
+        cpu_engine()));
+  });
 }
 #endif
 
