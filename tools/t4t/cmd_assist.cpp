@@ -66,24 +66,8 @@ int run_assist_command(const AssistArgs& a) {
   // The network runs only for sources without their own masks.
   std::unique_ptr<FrameSegmenter> segmenter;
   if (parse_source_spec(a.source).kind != "replay") {
-    const ModelConfig config = a.model.config();
-    if (config.classes.size() != 2)
-      throw Error("--classes: the assistance system needs a dual-head model (transparency, general), got " +
-                  std::to_string(config.classes.size()) + " head(s)");
-    const auto [h, w] = parse_size(a.size);
-    check_input_size(h, w);
-    SegmenterOptions so;
-    so.model = config.encoder;
-    so.classes = config.classes;
-    so.emb = config.emb;
-    so.checkpoint = a.checkpoint;
-    so.height = h;
-    so.width = w;
-    so.device = a.device;
-    so.dtype = a.dtype;
-    so.threads = a.threads;
-    segmenter = make_model_frame_segmenter(so);
-    if (a.checkpoint.empty()) std::cerr << "t4t assist: RANDOM weights (no --checkpoint): the messages mean nothing\n";
+    segmenter = make_dual_head_segmenter(a.model, a.checkpoint, a.size, a.device, a.dtype, a.threads,
+                                         "t4t assist: RANDOM weights (no --checkpoint): the messages mean nothing");
   }
 
   const AssistSummary s = run_assist(o, segmenter.get());

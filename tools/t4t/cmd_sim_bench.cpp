@@ -52,24 +52,8 @@ int run_sim_bench_command(const SimBenchArgs& a) {
 
   std::unique_ptr<FrameSegmenter> segmenter;
   if (!a.ground_truth && !a.oracle_masks) {
-    const ModelConfig config = a.model.config();
-    if (config.classes.size() != 2)
-      throw Error("--classes: the assistance system needs a dual-head model (transparency, general), got " +
-                  std::to_string(config.classes.size()) + " head(s)");
-    const auto [mh, mw] = parse_size(a.model_size);
-    check_input_size(mh, mw);
-    SegmenterOptions so;
-    so.model = config.encoder;
-    so.classes = config.classes;
-    so.emb = config.emb;
-    so.checkpoint = a.checkpoint;
-    so.height = mh;
-    so.width = mw;
-    so.device = a.device;
-    so.dtype = a.dtype;
-    so.threads = a.model_threads;
-    segmenter = make_model_frame_segmenter(so);
-    if (a.checkpoint.empty()) std::cerr << "t4t sim-bench: RANDOM weights (no --checkpoint): expect poor scores\n";
+    segmenter = make_dual_head_segmenter(a.model, a.checkpoint, a.model_size, a.device, a.dtype, a.model_threads,
+                                         "t4t sim-bench: RANDOM weights (no --checkpoint): expect poor scores");
   }
 
   const sim::SimBenchResult r = sim::run_sim_bench(o, segmenter.get());

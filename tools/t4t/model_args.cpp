@@ -1,5 +1,7 @@
 #include "model_args.h"
 
+#include <iostream>
+
 #include "command.h"
 #include "t4t/core/error.h"
 
@@ -32,6 +34,31 @@ std::string encoder_from(const std::string& model_flag, const Config& config) {
                                                             : "pvt_tiny";
   encoder_spec(name);  // validates
   return name;
+}
+
+std::unique_ptr<FrameSegmenter> make_dual_head_segmenter(const ModelArgs& model, const std::string& checkpoint,
+                                                         const std::string& size, const std::string& device,
+                                                         const std::string& dtype, int threads,
+                                                         const std::string& random_note) {
+  const ModelConfig config = model.config();
+  if (config.classes.size() != 2)
+    throw Error("--classes: the assistance system needs a dual-head model (transparency, general), got " +
+                std::to_string(config.classes.size()) + " head(s)");
+  const auto [h, w] = parse_size(size);
+  check_input_size(h, w);
+  SegmenterOptions so;
+  so.model = config.encoder;
+  so.classes = config.classes;
+  so.emb = config.emb;
+  so.checkpoint = checkpoint;
+  so.height = h;
+  so.width = w;
+  so.device = device;
+  so.dtype = dtype;
+  so.threads = threads;
+  auto segmenter = make_model_frame_segmenter(so);
+  if (checkpoint.empty()) std::cerr << random_note << "\n";
+  return segmenter;
 }
 
 }  // namespace t4t::cli
