@@ -3,6 +3,7 @@
 
 #include <ATen/ATen.h>
 #include <ATen/Parallel.h>
+#include <ATen/record_function.h>
 #include <c10/core/GradMode.h>
 
 #include <dlfcn.h>
@@ -290,6 +291,7 @@ at::Tensor attention_with(AttentionKernel kernel, const at::Tensor& q, const at:
 }
 
 at::Tensor attention(const at::Tensor& q, const at::Tensor& kv, int64_t heads, double scale) {
+  RECORD_FUNCTION("t4t::attention", std::vector<c10::IValue>());  // visible to the PyTorch profiler
   check_arguments(q, kv, heads);
   const AttentionKernel kernel = selected_attention_kernel(q.scalar_type());
   const bool needs_grad =

@@ -1,6 +1,7 @@
 #include "t4t/kernels/linear.h"
 
 #include <ATen/ATen.h>
+#include <ATen/record_function.h>
 #include <c10/core/GradMode.h>
 
 #include <cstdlib>
@@ -159,6 +160,7 @@ bool onednn_linear_enabled() {
 }
 
 at::Tensor linear(const at::Tensor& x, const at::Tensor& weight, const at::Tensor& bias, Epilogue epilogue) {
+  RECORD_FUNCTION("t4t::linear", std::vector<c10::IValue>());  // visible to the PyTorch profiler
 #if T4T_HAVE_DNNL
   if (fast_path(x, weight, bias)) {
     const at::Tensor xc = x.contiguous(), wc = weight.contiguous();
@@ -172,6 +174,7 @@ at::Tensor linear(const at::Tensor& x, const at::Tensor& weight, const at::Tenso
 
 at::Tensor linear_residual(const at::Tensor& x, const at::Tensor& weight, const at::Tensor& bias,
                            const at::Tensor& residual, bool reuse_residual) {
+  RECORD_FUNCTION("t4t::linear_residual", std::vector<c10::IValue>());
 #if T4T_HAVE_DNNL
   if (fast_path(x, weight, bias) && residual.defined() && residual.scalar_type() == at::kFloat &&
       residual.device().is_cpu() && !(c10::GradMode::is_enabled() && residual.requires_grad())) {
@@ -187,6 +190,7 @@ at::Tensor linear_residual(const at::Tensor& x, const at::Tensor& weight, const 
 }
 
 at::Tensor gelu(at::Tensor x) {
+  RECORD_FUNCTION("t4t::gelu", std::vector<c10::IValue>());
 #if T4T_HAVE_DNNL
   if (onednn_linear_enabled() && x.device().is_cpu() && x.scalar_type() == at::kFloat && x.is_contiguous() &&
       x.numel() > 0 && !(c10::GradMode::is_enabled() && x.requires_grad())) {

@@ -2,6 +2,8 @@
 #include <torch/torch.h>
 
 #include <atomic>
+#include <mutex>
+#include <unordered_map>
 
 #include "t4t/kernels/attention.h"
 #include "t4t/kernels/linear.h"
@@ -39,6 +41,62 @@ torch::Tensor grid_to_tokens(const torch::Tensor& grid) {
   return grid.permute({0, 2, 3, 1}).reshape({grid.size(0), grid.size(2) * grid.size(3), grid.size(1)});
 }
 
+namespace {
+// A convolution whose kernel is its stride, without padding, dilation or groups: PVT v1's patch
+// embeddings and every spatial-reduction conv.
+bool is_patch_conv(const torch::nn::Conv2d& conv) {
+  const auto& o = conv->options;
+  const auto* padding = c10::get_if<torch::ExpandingArray<2>>(&o.padding());
+  return *o.kernel_size() == *o.stride() && padding != nullptr && (**padding)[0] == 0 && (**padding)[1] == 0 &&
+         (*o.dilation())[0] == 1 && (*o.dilation())[1] == 1 && o.groups() == 1;
+}
+
+// The weight [Cout, C, kh, kw] as [Cout, kh * kw * C]: the order of patches gathered from
+// channels-last tokens, whose runs of C values are contiguous. Cached per weight (and its version:
+// in-place updates count), since permuting a large weight costs more than its product; entries
+// only the cache still refers to (a destroyed model's) are dropped.
+torch::Tensor channels_last_patch_weight(const torch::Tensor& w) {
+  struct Entry {
+    torch::Tensor source;
+    uint32_t version;
+    torch::Tensor permuted;
+  };
+  static std::mutex mutex;
+  static std::unordered_map<const c10::TensorImpl*, Entry> cache;
+  std::lock_guard<std::mutex> lock(mutex);
+  const auto it = cache.find(w.unsafeGetTensorImpl());
+  if (it != cache.end() && it->second.version == w._version() && it->second.source.data_ptr() == w.data_ptr())
+    return it->second.permuted;
+  for (auto e = cache.begin(); e != cache.end();) e = e->second.source.use_count() == 1 ? cache.erase(e) : std::next(e);
+  if (cache.size() >= 256) cache.clear();
+  torch::Tensor permuted = w.permute({0, 2, 3, 1}).contiguous().view({w.size(0), -1});
+  cache[w.unsafeGetTensorImpl()] = Entry{w, w._version(), permuted};
+  return permuted;
+}
+
+// Such a conv is one matrix product over its non-overlapping patches: no im2col, no weight reorder
+// per call, and the result comes out as tokens. Patches are gathered in the order the memory has:
+// (kh, kw, C) from channels-last grids (tokens), the weight's own (C, kh, kw) from NCHW (an image).
+// grid: [B, C, H, W]; returns [B, Ho * Wo, Cout].
+torch::Tensor patch_conv_tokens(const torch::nn::Conv2d& conv, const torch::Tensor& grid, int64_t& Ho, int64_t& Wo) {
+  const int64_t kh = (*conv->options.kernel_size())[0], kw = (*conv->options.kernel_size())[1];
+  const int64_t B = grid.size(0), C = grid.size(1), Cout = conv->weight.size(0);
+  Ho = grid.size(2) / kh;
+  Wo = grid.size(3) / kw;
+  const torch::Tensor g = grid.narrow(2, 0, Ho * kh).narrow(3, 0, Wo * kw);  // as the conv: the rest is dropped
+  const torch::Tensor bias = conv->options.bias() ? conv->bias : torch::Tensor();
+  const bool channels_last = C > 1 && grid.stride(1) == 1;
+  if (channels_last) {
+    const torch::Tensor patches =
+        g.reshape({B, C, Ho, kh, Wo, kw}).permute({0, 2, 4, 3, 5, 1}).reshape({B, Ho * Wo, kh * kw * C});
+    return kernels::linear(patches, channels_last_patch_weight(conv->weight), bias);
+  }
+  const torch::Tensor patches =
+      g.reshape({B, C, Ho, kh, Wo, kw}).permute({0, 2, 4, 1, 3, 5}).reshape({B, Ho * Wo, C * kh * kw});
+  return kernels::linear(patches, conv->weight.reshape({Cout, -1}), bias);
+}
+}  // namespace
+
 AttentionImpl::AttentionImpl(int64_t dim, int64_t heads_, int64_t sr_ratio_, bool qkv_bias)
     : heads(heads_), sr_ratio(sr_ratio_), scale(std::pow(static_cast<double>(dim / heads_), -0.5)) {
   q = register_module("q", torch::nn::Linear(torch::nn::LinearOptions(dim, dim).bias(qkv_bias)));
@@ -68,8 +126,13 @@ torch::Tensor AttentionImpl::forward_residual(const torch::Tensor& x, const torc
                                               int64_t W, bool reuse) {
   if (!fused_inference(*this)) return residual + forward(x, H, W);
   const torch::Tensor queries = run_linear(q, x);
-  const torch::Tensor keys_values =
-      sr_ratio > 1 ? run_linear(kv, norm(grid_to_tokens(sr(tokens_to_grid(x, H, W))))) : run_linear(kv, x);
+  torch::Tensor reduced;
+  if (sr_ratio > 1) {
+    int64_t h = 0, w = 0;
+    const torch::Tensor grid = tokens_to_grid(x, H, W);
+    reduced = norm(is_patch_conv(sr) ? patch_conv_tokens(sr, grid, h, w) : grid_to_tokens(sr(grid)));
+  }
+  const torch::Tensor keys_values = run_linear(kv, sr_ratio > 1 ? reduced : x);
   const torch::Tensor heads_out = kernels::attention(queries, keys_values, heads, scale);
   if (!residual.defined()) return run_linear(proj, heads_out);
   return kernels::linear_residual(heads_out, proj->weight, bias_of(proj), residual, reuse);
@@ -150,6 +213,7 @@ PatchEmbedImpl::PatchEmbedImpl(int64_t in, int64_t out, int64_t kernel, int64_t 
 }
 
 torch::Tensor PatchEmbedImpl::forward(const torch::Tensor& x, int64_t& H, int64_t& W) {
+  if (fused_inference(*this) && is_patch_conv(proj)) return norm(patch_conv_tokens(proj, x, H, W));
   torch::Tensor y = proj(x);
   H = y.size(2);
   W = y.size(3);

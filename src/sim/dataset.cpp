@@ -1,6 +1,7 @@
 // Generated datasets in the Trans10K-v2 and Stanford2D3D layouts.
 #include "t4t/sim/dataset.h"
 
+#include <cmath>
 #include <nlohmann/json.hpp>
 
 #include "t4t/core/error.h"
@@ -56,6 +57,12 @@ cv::Mat StanfordEncoder::encode(const cv::Mat& ids) const {
   return out;
 }
 
+bool is_room_view(double room_views, uint64_t i) {
+  if (room_views <= 0.0) return false;
+  if (room_views >= 1.0) return true;
+  return std::floor(static_cast<double>(i + 1) * room_views) > std::floor(static_cast<double>(i) * room_views);
+}
+
 void write_dataset(const DatasetOptions& o) {
   const bool trans10k = o.format == "trans10k";
   check(trans10k || o.format == "stanford2d3d",
@@ -67,6 +74,9 @@ void write_dataset(const DatasetOptions& o) {
         "split sizes must be below 1000000");
   check(o.height >= 8 && o.width >= 8 && o.height <= 4096 && o.width <= 4096,
         "--size: " + std::to_string(o.height) + "x" + std::to_string(o.width) + " is outside 8..4096");
+  check(o.room_views >= 0.0 && o.room_views <= 1.0,
+        "--room-views: " + std::to_string(o.room_views) + " is not a fraction; expected 0..1");
+  check(trans10k || o.room_views == 0.0, "--room-views applies to --format trans10k only (stanford2d3d images are all room views)");
   std::unique_ptr<StanfordEncoder> encoder;
   if (!trans10k)
     encoder = std::make_unique<StanfordEncoder>(o.stanford_label_maps_dir.empty() ? shared_dir() / "data" / "stanford2d3d"
@@ -81,7 +91,8 @@ void write_dataset(const DatasetOptions& o) {
   for (int split = 0; split < 3; ++split) {
     for (int i = 0; i < counts[split]; ++i) {
       const uint64_t index = static_cast<uint64_t>(split) * kSplitIndexStride + static_cast<uint64_t>(i);
-      const SimView view = generate_view(o.seed, index, trans10k ? ViewStyle::closeup : ViewStyle::room, o.height, o.width);
+      const bool room = !trans10k || is_room_view(o.room_views, static_cast<uint64_t>(i));
+      const SimView view = generate_view(o.seed, index, room ? ViewStyle::room : ViewStyle::closeup, o.height, o.width);
       const RenderedFrame frame = render_view(view, o.threads);
       const std::string name = sim_image_name(o.seed, index);
       if (trans10k) {
@@ -108,6 +119,7 @@ void write_dataset(const DatasetOptions& o) {
       {"seed", o.seed},
       {"size", {o.height, o.width}},
       {"splits", {{"train", o.train}, {"validation", o.val}, {"test", o.test}}},
+      {"room_views", trans10k ? o.room_views : 1.0},
       {"scene_index_ranges", "train [0, 1e6), validation [1e6, 2e6), test [2e6, 3e6): never the same world"},
       {"labels", trans10k ? "masks_12: Trans10K-v2 ids 0..11 (255 = ignore)"
                           : "semantic: G*256+B = index into semantic_labels.json; class via name2label.json"},

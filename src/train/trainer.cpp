@@ -288,6 +288,15 @@ TrainResult train(const TrainOptions& o) {
     const LoadReport r = load_pretrained_encoder(model, o.pretrained);
     log->info("encoder initialised from '{}': {} tensors; not used: {}", o.pretrained, r.loaded, r.unexpected.size());
   }
+  if (!o.init_weights.empty()) {
+    // as SegmenTron's PRETRAINED_MODEL_PATH: every tensor of the same name and shape, the rest stays as initialised
+    const LoadReport r = load_into(*model, load_state_dict(o.init_weights), false, o.init_weights);
+    check(r.loaded > 0, "'" + o.init_weights + "' has no tensor of this model (" + r.summary() +
+                            "); expected a checkpoint of a " + mc.encoder + " model");
+    log->info("model initialised from '{}': {} tensors; kept fresh: {} missing, {} of another shape; not used: {}",
+              o.init_weights, r.loaded, r.missing.size(), r.mismatched.size(), r.unexpected.size());
+    for (const auto& m : r.mismatched) log->warn("not loaded (other shape): {}", m);
+  }
   model->train();
 
   // optimiser: the decoders learn at decoder_lr_factor x the encoder's rate

@@ -166,3 +166,29 @@ TEST(Model, FusedInferenceNeverWritesIntoACallersTensor) {
   }();
   EXPECT_LE((plain - y).abs().max().item<double>(), 1e-5);
 }
+
+TEST(Model, PatchConvolutionsAsProductsFollowInPlaceWeightUpdates) {
+  // pvt_tiny's patch embeddings and spatial reductions run as products over gathered patches with a
+  // cached permuted weight; it must equal the plain convolutions, also on a size that the
+  // reduction does not divide (the conv drops the rest), and follow weights changed in place.
+  ModelConfig config;
+  config.encoder = "pvt_tiny";
+  config.classes = {5};
+  Trans4Trans model(config);
+  initialize_weights(model, 3);
+  model->eval();
+  torch::InferenceMode guard;
+  auto compare = [&](const torch::Tensor& input) {
+    set_reference_execution(true);
+    const torch::Tensor plain = model->forward(input).logits[0];
+    set_reference_execution(false);
+    const torch::Tensor fast = model->forward(input).logits[0];
+    return (plain - fast).abs().max().item<double>();
+  };
+  const torch::Tensor image = torch::randn({1, 3, 96, 160});
+  EXPECT_LE(compare(image), 1e-4);
+  for (auto& p : model->named_parameters())
+    if (p.key().find("patch_embed") != std::string::npos || p.key().find(".sr.") != std::string::npos) p.value().mul_(-1.5);
+  EXPECT_LE(compare(image), 1e-4) << "a stale cached weight";
+  EXPECT_LE(compare(torch::randn({2, 3, 224, 224})), 1e-4);
+}

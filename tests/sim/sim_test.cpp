@@ -225,6 +225,36 @@ TEST(SimDataset, Trans10kLayoutLoadsThroughTheReader) {
   EXPECT_TRUE(same(s.label, expected));
 }
 
+TEST(SimDataset, RoomViewFractionMixesRoomViewsIntoTheTrans10kLayout) {
+  int rooms = 0;
+  for (uint64_t i = 0; i < 1000; ++i) rooms += is_room_view(0.3, i) ? 1 : 0;
+  EXPECT_EQ(rooms, 300);
+  EXPECT_FALSE(is_room_view(0.0, 5));
+  EXPECT_TRUE(is_room_view(1.0, 5));
+  TempDir tmp;
+  DatasetOptions o;
+  o.format = "trans10k";
+  o.out = tmp.path() / "mixed";
+  o.train = 4;
+  o.height = 24;
+  o.width = 32;
+  o.seed = 5;
+  o.room_views = 0.5;  // train images 1 and 3 are room views
+  write_dataset(o);
+  for (uint64_t i = 0; i < 4; ++i) {
+    const ViewStyle style = i % 2 == 1 ? ViewStyle::room : ViewStyle::closeup;
+    const RenderedFrame f = render_view(generate_view(5, i, style, 24, 32), 1);
+    const cv::Mat mask = read_label_png(o.out / "train" / "masks_12" / (sim_image_name(5, i) + "_mask.png"));
+    EXPECT_TRUE(same(mask, f.trans_ids)) << "image " << i;
+  }
+  DatasetOptions bad = o;
+  bad.room_views = 1.5;
+  EXPECT_THROW(write_dataset(bad), t4t::Error);
+  bad.room_views = 0.5;
+  bad.format = "stanford2d3d";
+  EXPECT_THROW(write_dataset(bad), t4t::Error);
+}
+
 TEST(SimDataset, Stanford2d3dColoursDecodeToTheRightClass) {
   TempDir tmp;
   DatasetOptions o;

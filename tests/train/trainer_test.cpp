@@ -182,6 +182,62 @@ TEST(Trainer, TwoProcessesOnLoopbackEqualOneProcessWithTheSameGlobalBatch) {
   EXPECT_FALSE(fs::exists(dir.path() / "two" / "snapshot_last.pth.tmp")) << "only rank 0 writes checkpoints";
 }
 
+TEST(Trainer, InitWeightsStartFromAWholeModelCheckpoint) {
+  TempDir dir;
+  make_shapes_dataset(dir.path() / "data3", 3, 8, 0, 64, 7);
+  TrainOptions o = small_options(dir.path() / "data3", 3, dir.path() / "a");
+  o.validate = false;
+  o.config.train.epochs = 1;
+  const TrainResult a = train(o);
+  // with a learning rate of 0 the parameters stay where they started: exactly the checkpoint's
+  // (batch-norm statistics still move in training mode, so only parameters are compared)
+  auto parameter_difference = [](const std::string& x, const std::string& y) {
+    const StateDict p = load_state_dict(x), q = load_state_dict(y);
+    double diff = 0;
+    for (const auto& [key, value] : p.entries) {
+      if (key.find("running_") != std::string::npos || key.find("num_batches_tracked") != std::string::npos) continue;
+      const torch::Tensor* other = q.find(key);
+      EXPECT_NE(other, nullptr) << key;
+      if (other != nullptr && other->sizes() == value.sizes())
+        diff = std::max(diff, (value - *other).abs().max().item<double>());
+    }
+    return diff;
+  };
+  TrainOptions f = o;
+  f.out_dir = (dir.path() / "b").string();
+  f.init_weights = a.final_weights;
+  f.config.solver.lr = 0.0;
+  const TrainResult b = train(f);
+  EXPECT_EQ(parameter_difference(a.final_weights, b.final_weights), 0.0);
+  TrainOptions g = f;
+  g.out_dir = (dir.path() / "c").string();
+  g.init_weights.clear();
+  g.config.seed = o.config.seed + 1;
+  EXPECT_GT(parameter_difference(a.final_weights, train(g).final_weights), 1e-3) << "without --init: fresh weights";
+  // another class count: the encoder comes from the checkpoint, the head of another shape stays fresh
+  make_shapes_dataset(dir.path() / "data2", 2, 8, 0, 64, 8);
+  TrainOptions h = small_options(dir.path() / "data2", 2, dir.path() / "d");
+  h.validate = false;
+  h.config.train.epochs = 1;
+  h.config.solver.lr = 0.0;
+  h.init_weights = a.final_weights;
+  const TrainResult d = train(h);
+  const StateDict sa = load_state_dict(a.final_weights), sd = load_state_dict(d.final_weights);
+  const std::string encoder_key = sa.entries.front().first;
+  EXPECT_TRUE(torch::equal(*sa.find(encoder_key), *sd.find(encoder_key))) << encoder_key;
+  ASSERT_NE(sd.find("fpt_head.pred.weight"), nullptr);
+  EXPECT_EQ(sd.find("fpt_head.pred.weight")->size(0), 2);
+  // a checkpoint with nothing of this model is an error naming the file
+  save_state_dict((dir.path() / "other.pth").string(), StateDict{{{"unrelated.weight", torch::zeros({2})}}});
+  h.init_weights = (dir.path() / "other.pth").string();
+  try {
+    train(h);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("other.pth"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Trainer, BadInputIsAClearError) {
   TempDir dir;
   TrainOptions o = small_options(dir.path() / "missing", 2, dir.path() / "run");

@@ -22,6 +22,7 @@ namespace {
 struct SimDatasetArgs {
   std::string format = "trans10k", out, size = "256x256", label_maps;
   int train = 100, val = 20, test = 20, threads = 0;
+  double room_views = 0.0;
   uint64_t seed = 0;
 };
 
@@ -51,6 +52,7 @@ int run_sim_dataset(const SimDatasetArgs& a) {
   o.seed = a.seed;
   o.threads = a.threads;
   o.stanford_label_maps_dir = a.label_maps;
+  o.room_views = a.room_views;
   check(a.format == "trans10k" || a.format == "stanford2d3d",
         "--format: '" + a.format + "' is not a generated dataset format; expected trans10k or stanford2d3d");
   check(a.train >= 0 && a.val >= 0 && a.test >= 0, "--train/--val/--test must be >= 0");
@@ -117,6 +119,9 @@ T4T_COMMAND(sim) {
   ds->add_option("--size", dataset_args.size, "image size HEIGHTxWIDTH")->capture_default_str();
   ds->add_option("--seed", dataset_args.seed, "world seed")->capture_default_str();
   ds->add_option("--threads", dataset_args.threads, "rendering threads (0 = all cores)")->capture_default_str();
+  ds->add_option("--room-views", dataset_args.room_views,
+                 "trans10k: fraction 0..1 of images that are whole-room views instead of close-ups")
+      ->capture_default_str();
   ds->add_option("--label-maps", dataset_args.label_maps,
                  "folder with semantic_labels.json and name2label.json (default: shared/data/stanford2d3d)");
   ds->callback([] { exit_code() = run_sim_dataset(dataset_args); });

@@ -12,7 +12,7 @@
 namespace t4t::cli {
 namespace {
 struct TrainArgs {
-  std::string config, dataset, data_root, dataset2, data_root2, model, size, out, resume, pretrained, master = "127.0.0.1:29500";
+  std::string config, dataset, data_root, dataset2, data_root2, model, size, out, resume, pretrained, init, master = "127.0.0.1:29500";
   std::string classes, backend = "auto";
   int epochs = 0, batch = 0, emb = 0, rank = 0, world_size = 1, threads = 0, workers = 2;
   double lr = 0;
@@ -48,6 +48,7 @@ int run_train(const TrainArgs& a) {
   o.out_dir = !a.out.empty() ? a.out : cfg.train.model_save_dir;
   o.resume = !a.resume.empty() ? a.resume : cfg.train.resume_model_path;
   o.pretrained = !a.pretrained.empty() ? a.pretrained : (cfg.train.backbone_pretrained ? cfg.train.backbone_pretrained_path : "");
+  o.init_weights = !a.init.empty() ? a.init : cfg.train.pretrained_model_path;
   o.distributed.rank = a.rank;
   o.distributed.world_size = a.world_size;
   o.distributed.master = a.master;
@@ -83,6 +84,9 @@ T4T_COMMAND(train) {
   cmd->add_option("--out", args.out, "output folder (checkpoints, train.log, training.png)");
   cmd->add_option("--resume", args.resume, "continue from a snapshot (snapshot_last.pth)");
   cmd->add_option("--pretrained", args.pretrained, "ImageNet-pretrained PVT checkpoint for the encoder");
+  cmd->add_option("--init", args.init,
+                  "start from this whole-model checkpoint (fine-tuning; TRAIN.PRETRAINED_MODEL_PATH); "
+                  "tensors of another shape stay fresh");
   cmd->add_option("--rank", args.rank, "this process's rank (distributed)")->capture_default_str();
   cmd->add_option("--world-size", args.world_size, "number of processes (distributed)")->capture_default_str();
   cmd->add_option("--master", args.master, "rank 0's ADDRESS:PORT for the rendezvous")->capture_default_str();

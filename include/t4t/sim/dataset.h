@@ -3,7 +3,8 @@
 //
 //  Trans10K-v2:  ROOT/{train,validation,test}/images/NAME.jpg
 //                ROOT/{train,validation,test}/masks_12/NAME_mask.png   (palette PNG, values = ids 0..11)
-//                close-up views (ViewStyle::closeup) cycling through the 11 transparent classes.
+//                close-up views (ViewStyle::closeup) cycling through the 11 transparent classes,
+//                optionally mixed with a fraction of room views (DatasetOptions::room_views).
 //  Stanford2D3D: ROOT/area_N/data/rgb/NAME_rgb.png
 //                ROOT/area_N/data/semantic/NAME_semantic.png  (R = 0, G*256 + B = an index into
 //                semantic_labels.json whose class maps to the pixel's class through name2label.json)
@@ -33,6 +34,9 @@ struct DatasetOptions {
   int height = 256, width = 256;
   uint64_t seed = 0;
   int threads = 0;  // rendering threads per image (0 = all cores)
+  // trans10k only: the fraction (0..1) of images that are whole-room views (ViewStyle::room) instead of
+  // close-ups, spread evenly over each split; the transparency head then also learns glass as a walker sees it
+  double room_views = 0.0;
   // folder with semantic_labels.json and name2label.json; empty = shared_dir()/data/stanford2d3d
   fs::path stanford_label_maps_dir;
   // called after each written image with (done, total)
@@ -54,6 +58,9 @@ class StanfordEncoder {
  private:
   std::vector<int> index_of_class_;
 };
+
+// Whether image i of a split is a room view when a fraction `room_views` of them are (evenly spread).
+bool is_room_view(double room_views, uint64_t i);
 
 // The file stem a generated image gets: "sim_S_NNNNNNN" (seed S, scene index).
 std::string sim_image_name(uint64_t seed, uint64_t index);

@@ -20,6 +20,8 @@ struct TrainOptions {
   std::string out_dir;           // checkpoints, log, plot, the settings used
   std::string resume;            // a snapshot to continue from (weights, optimiser, schedule, RNG)
   std::string pretrained;        // an ImageNet PVT checkpoint for the encoder
+  std::string init_weights;      // a whole-model checkpoint to start from (fine-tuning; TRAIN.PRETRAINED_MODEL_PATH):
+                                 // tensors of another shape (a head with other classes) keep their fresh values
   DistributedOptions distributed;
   int64_t stop_after_iterations = -1;  // stop (with a snapshot) after this many iterations in total; -1: run to the end
   bool validate = true;          // score the validation split after every epoch
