@@ -3,6 +3,7 @@
 #include <ATen/ATen.h>
 #include <ATen/record_function.h>
 #include <c10/core/GradMode.h>
+#include <omp.h>
 
 #include <cstdlib>
 #include <cstring>
@@ -60,19 +61,24 @@ dnnl::stream& cpu_stream() {
 }
 
 // Primitives are built once per shape (a few milliseconds each) and then reused.
+// oneDNN fixes a primitive's thread split when it is built: one built for two threads and run
+// from a thread that may use one (heads decoded side by side) would start a second team, so the
+// calling thread's OpenMP thread count is part of the key.
 struct MatmulKey {
   int64_t m, k, n;
   bool bias, sum;
   Epilogue epilogue;
+  int threads;
   bool operator<(const MatmulKey& o) const {
-    return std::tie(m, k, n, bias, sum, epilogue) < std::tie(o.m, o.k, o.n, o.bias, o.sum, o.epilogue);
+    return std::tie(m, k, n, bias, sum, epilogue, threads) <
+           std::tie(o.m, o.k, o.n, o.bias, o.sum, o.epilogue, o.threads);
   }
 };
 
 constexpr size_t kMaxCachedPrimitives = 1024;
 std::mutex g_cache_mutex;
 std::map<MatmulKey, std::shared_ptr<dnnl::matmul>> g_matmuls;  // nullptr: oneDNN refused the shape
-std::map<int64_t, std::shared_ptr<dnnl::eltwise_forward>> g_gelus;
+std::map<std::pair<int64_t, int>, std::shared_ptr<dnnl::eltwise_forward>> g_gelus;  // (count, threads)
 
 // The cached primitive for `key`, built by `make` on first use; nullptr when oneDNN refused it (the
 // ATen path then takes that shape from now on).
@@ -115,7 +121,7 @@ std::shared_ptr<dnnl::matmul> matmul_for(const MatmulKey& key) {
 bool run_matmul(const at::Tensor& x, const at::Tensor& weight, const at::Tensor& bias, Epilogue e, bool sum,
                 at::Tensor& dst) {
   const int64_t k = weight.size(1), n = weight.size(0), m = x.numel() / k;
-  auto prim = matmul_for({m, k, n, bias.defined(), sum, e});
+  auto prim = matmul_for({m, k, n, bias.defined(), sum, e, omp_get_max_threads()});
   if (!prim) return false;
   using dt = dnnl::memory::data_type;
   using tag = dnnl::memory::format_tag;
@@ -131,7 +137,7 @@ bool run_matmul(const at::Tensor& x, const at::Tensor& weight, const at::Tensor&
 }
 
 std::shared_ptr<dnnl::eltwise_forward> gelu_for(int64_t count) {
-  return cached(g_gelus, count, [count] {
+  return cached(g_gelus, std::make_pair(count, omp_get_max_threads()), [count] {
     const dnnl::memory::desc md({count}, dnnl::memory::data_type::f32, dnnl::memory::format_tag::a);
     return dnnl::eltwise_forward(dnnl::eltwise_forward::primitive_desc(
         dnnl::eltwise_forward::desc(dnnl::prop_kind::forward_inference, dnnl::algorithm::eltwise_gelu_erf, md, 0.0f,

@@ -3,6 +3,7 @@
 
 #include "t4t/core/error.h"
 #include "t4t/kernels/linear.h"
+#include "t4t/kernels/resize.h"
 #include "t4t/model/trans4trans.h"
 
 namespace t4t {
@@ -51,6 +52,7 @@ TpmDecoderImpl::TpmDecoderImpl(const std::array<int, 4>& in_dims, int64_t emb, i
 namespace {
 torch::Tensor upsample_to(const torch::Tensor& x, int64_t H, int64_t W) {
   if (x.size(2) == H && x.size(3) == W) return x;
+  if (!reference_execution()) return kernels::resize_bilinear(x, H, W, /*align_corners=*/true);
   return F::interpolate(x, F::InterpolateFuncOptions()
                                .size(std::vector<int64_t>{H, W})
                                .mode(torch::kBilinear)

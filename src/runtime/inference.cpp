@@ -3,10 +3,10 @@
 #include <opencv2/imgproc.hpp>
 
 #include "t4t/core/error.h"
+#include "t4t/kernels/resize.h"
 
 namespace t4t {
 
-namespace F = torch::nn::functional;
 
 Trans4Trans build_model(const ModelConfig& config, const std::string& checkpoint, const torch::Device& device,
                         bool strict, LoadReport* report) {
@@ -59,11 +59,7 @@ torch::Tensor image_to_input(const cv::Mat& bgr, int64_t height, int64_t width) 
 cv::Mat logits_to_ids(const torch::Tensor& logits, const cv::Size& size) {
   torch::Tensor l = logits.detach().to(torch::kCPU, torch::kFloat32);
   if (l.dim() == 3) l = l.unsqueeze(0);
-  if (l.size(2) != size.height || l.size(3) != size.width)
-    l = F::interpolate(l, F::InterpolateFuncOptions()
-                              .size(std::vector<int64_t>{size.height, size.width})
-                              .mode(torch::kBilinear)
-                              .align_corners(true));
+  l = kernels::resize_bilinear(l.contiguous(), size.height, size.width, /*align_corners=*/true);
   torch::Tensor ids = l.argmax(1).squeeze(0).to(torch::kUInt8).contiguous();
   cv::Mat out(size, CV_8UC1);
   std::memcpy(out.data, ids.data_ptr<uint8_t>(), static_cast<size_t>(size.area()));

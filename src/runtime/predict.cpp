@@ -3,21 +3,12 @@
 #include <cmath>
 
 #include "t4t/core/error.h"
+#include "t4t/kernels/resize.h"
 #include "t4t/runtime/inference.h"
 
 namespace t4t {
 
-namespace F = torch::nn::functional;
-
-namespace {
-torch::Tensor resize(const torch::Tensor& x, int64_t H, int64_t W, bool align_corners) {
-  if (x.size(2) == H && x.size(3) == W) return x;
-  return F::interpolate(x, F::InterpolateFuncOptions()
-                               .size(std::vector<int64_t>{H, W})
-                               .mode(torch::kBilinear)
-                               .align_corners(align_corners));
-}
-}  // namespace
+using kernels::resize_bilinear;
 
 torch::Tensor predict_logits(Trans4Trans& model, size_t head, const torch::Tensor& input, const PredictOptions& options) {
   check(head < model->heads.size(), "head " + std::to_string(head + 1) + " does not exist; the model has " +
@@ -30,13 +21,13 @@ torch::Tensor predict_logits(Trans4Trans& model, size_t head, const torch::Tenso
     check(s > 0 && s <= 8, "test scale " + std::to_string(s) + " is out of range (0, 8]");
     const int64_t h = std::max<int64_t>(kMinInputSide, std::llround(H * s / 32.0) * 32);
     const int64_t w = std::max<int64_t>(kMinInputSide, std::llround(W * s / 32.0) * 32);
-    const torch::Tensor scaled = resize(input, h, w, /*align_corners=*/false);
+    const torch::Tensor scaled = resize_bilinear(input, h, w, /*align_corners=*/false);
     for (int f = 0; f < (options.flip ? 2 : 1); ++f) {
       torch::Tensor x = f ? scaled.flip({3}) : scaled;
       const std::vector<torch::Tensor> features = model->encoder->forward(x);
       torch::Tensor logits = model->decode(head, features, h, w);
       if (f) logits = logits.flip({3});
-      logits = resize(logits, H, W, /*align_corners=*/true);
+      logits = resize_bilinear(logits, H, W, /*align_corners=*/true);
       sum = sum.defined() ? sum + logits : logits;
       ++count;
     }

@@ -1,0 +1,15 @@
+#pragma once
+// Bilinear resizing of feature maps and logits, as F::interpolate(mode = bilinear) computes it.
+//
+// ATen's NCHW bilinear kernel recomputes the source indices and weights for every output element;
+// here they are computed once per output row and column, and rows are interpolated in parallel.
+// The result equals ATen's up to float rounding. Other dtypes, devices, non-contiguous inputs and
+// tensors that need gradients take ATen's path.
+#include <ATen/core/Tensor.h>
+
+namespace t4t::kernels {
+
+// x: [N, C, H, W] -> [N, C, height, width]; returns x itself when the size is already right.
+at::Tensor resize_bilinear(const at::Tensor& x, int64_t height, int64_t width, bool align_corners);
+
+}  // namespace t4t::kernels
