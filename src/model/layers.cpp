@@ -164,6 +164,22 @@ torch::Tensor MlpImpl::forward_residual(const torch::Tensor& x, const torch::Ten
   return kernels::linear_residual(h, fc2->weight, bias_of(fc2), residual, reuse);
 }
 
+torch::Tensor MlpImpl::forward_norm_residual(torch::nn::LayerNorm& norm, torch::Tensor x, int64_t H,
+                                             int64_t W) {
+  const int64_t C = x.size(-1), rows = x.numel() / C, hidden = fc1->weight.size(0);
+  constexpr int64_t kTileHiddenFloats = int64_t{1} << 20;  // 4 MB of hidden activations per tile
+  if (dwconv || !fused_inference(*this) || !x.is_contiguous() || rows * hidden <= 2 * kTileHiddenFloats)
+    return forward_residual(norm(x), x, H, W, /*reuse=*/true);
+  const int64_t tile = std::max<int64_t>(256, kTileHiddenFloats / hidden);
+  const torch::Tensor flat = x.view({rows, C});
+  for (int64_t r = 0; r < rows; r += tile) {
+    torch::Tensor part = flat.narrow(0, r, std::min(tile, rows - r));  // contiguous rows of x
+    const torch::Tensor sum = forward_residual(norm(part), part, H, W, /*reuse=*/true);
+    if (!sum.is_same(part) && sum.data_ptr() != part.data_ptr()) part.copy_(sum);  // a path that did not reuse
+  }
+  return x;
+}
+
 torch::Tensor MlpImpl::forward(const torch::Tensor& x, int64_t H, int64_t W) {
   if (fused_inference(*this)) return forward_residual(x, torch::Tensor(), H, W, false);
   torch::Tensor h = fc1(x);
@@ -200,7 +216,7 @@ torch::Tensor BlockImpl::forward(torch::Tensor x, int64_t H, int64_t W) {
     // x's memory can take the sum when nothing else refers to it (the caller moved it in)
     const bool sole_owner = x.use_count() == 1 && x.storage().use_count() == 1;
     x = attn->forward_residual(norm1(x), x, H, W, sole_owner);
-    return mlp->forward_residual(norm2(x), x, H, W, /*reuse=*/true);  // x is ours now
+    return mlp->forward_norm_residual(norm2, std::move(x), H, W);  // x is ours now
   }
   x = x + drop_residual(attn(norm1(x), H, W), drop_path, is_training());
   x = x + drop_residual(mlp(norm2(x), H, W), drop_path, is_training());

@@ -34,7 +34,7 @@ torch::Tensor TpmStageImpl::forward(const torch::Tensor& feature) {
   torch::Tensor x = proj(grid_to_tokens(feature));
   if (fused_inference(*this)) {
     x = attn->forward_residual(norm1(x), x, H, W, /*reuse=*/true);  // x is the projection's output: ours
-    x = mlp->forward_residual(norm2(x), x, H, W, /*reuse=*/true);
+    x = mlp->forward_norm_residual(norm2, std::move(x), H, W);
   } else {
     x = x + attn(norm1(x), H, W);
     x = x + mlp(norm2(x), H, W);

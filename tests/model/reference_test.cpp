@@ -190,5 +190,6 @@ TEST(Model, PatchConvolutionsAsProductsFollowInPlaceWeightUpdates) {
   for (auto& p : model->named_parameters())
     if (p.key().find("patch_embed") != std::string::npos || p.key().find(".sr.") != std::string::npos) p.value().mul_(-1.5);
   EXPECT_LE(compare(image), 1e-4) << "a stale cached weight";
+  // two 224x224 images: stage 1 has 6272 rows x 512 hidden, so its MLPs run in tiles of rows (the last partial)
   EXPECT_LE(compare(torch::randn({2, 3, 224, 224})), 1e-4);
 }

@@ -66,6 +66,10 @@ class MlpImpl : public torch::nn::Module {
   // residual + forward(x), as AttentionImpl::forward_residual.
   torch::Tensor forward_residual(const torch::Tensor& x, const torch::Tensor& residual, int64_t H, int64_t W,
                                  bool reuse);
+  // x + forward(norm(x)) at inference, written into x (the caller owns it). Without the depthwise
+  // conv the rows are independent, and large inputs go through in tiles of rows whose hidden
+  // activations stay in cache (stage 1 at 512x512 would write and read back 32 MB).
+  torch::Tensor forward_norm_residual(torch::nn::LayerNorm& norm, torch::Tensor x, int64_t H, int64_t W);
   torch::nn::Linear fc1{nullptr}, fc2{nullptr};
   torch::nn::Conv2d dwconv{nullptr};  // registered as "dwconv.dwconv"
   Activation act;
