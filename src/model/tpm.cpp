@@ -1,5 +1,10 @@
 // The Transformer Parsing Module decoder and the whole Trans4Trans model.
+#include <ATen/Parallel.h>
+#include <ATen/ThreadLocalState.h>
 #include <torch/torch.h>
+
+#include <exception>
+#include <mutex>
 
 #include "t4t/core/error.h"
 #include "t4t/kernels/linear.h"
@@ -108,13 +113,42 @@ torch::Tensor Trans4TransImpl::decode(size_t k, const std::vector<torch::Tensor>
   return upsample_to(heads.at(k)->forward(features), H, W);
 }
 
+std::vector<torch::Tensor> Trans4TransImpl::decode_all(const std::vector<torch::Tensor>& features, int64_t H,
+                                                       int64_t W) {
+  const auto n = static_cast<int64_t>(heads.size());
+  std::vector<torch::Tensor> logits(heads.size());
+  const int threads = at::get_num_threads();
+  if (n < 2 || threads < 2 || threads > n || !fused_inference(*this) || !features[0].device().is_cpu() ||
+      at::in_parallel_region()) {
+    for (size_t k = 0; k < heads.size(); ++k) logits[k] = decode(k, features, H, W);
+    return logits;
+  }
+  // One head per thread of the same OpenMP team the encoder used (a second team would spin against
+  // it); inside the region ATen's and oneDNN's loops run on the calling thread alone.
+  const at::ThreadLocalState state;  // grad / inference mode are thread-local
+  std::exception_ptr error;
+  std::mutex error_mutex;
+#pragma omp parallel for num_threads(threads) schedule(dynamic, 1)
+  for (int64_t k = 0; k < n; ++k) {
+    try {
+      at::ThreadLocalStateGuard guard(state);
+      logits[static_cast<size_t>(k)] = decode(static_cast<size_t>(k), features, H, W);
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(error_mutex);
+      if (!error) error = std::current_exception();
+    }
+  }
+  if (error) std::rethrow_exception(error);
+  return logits;
+}
+
 ModelOutput Trans4TransImpl::forward(const torch::Tensor& image, bool return_features) {
   if (image.dim() != 4 || image.size(1) != 3)
     throw Error("model input must be [batch, 3, height, width], got " + c10::str(image.sizes()));
   check_input_size(image.size(2), image.size(3));
   ModelOutput out;
   std::vector<torch::Tensor> features = encoder->forward(image);
-  for (size_t k = 0; k < heads.size(); ++k) out.logits.push_back(decode(k, features, image.size(2), image.size(3)));
+  out.logits = decode_all(features, image.size(2), image.size(3));
   if (return_features) out.features = std::move(features);
   return out;
 }

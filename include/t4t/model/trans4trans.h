@@ -169,6 +169,9 @@ class Trans4TransImpl : public torch::nn::Module {
   ModelOutput forward(const torch::Tensor& image, bool return_features = false);
   // Head k's logits at the c1 grid from given features (used by per-stage timing and training).
   torch::Tensor decode(size_t head_index, const std::vector<torch::Tensor>& features, int64_t H, int64_t W);
+  // Every head's logits. At CPU inference with no more intra-op threads than heads, the heads run
+  // side by side, one OpenMP thread each (their many small products scale poorly across threads).
+  std::vector<torch::Tensor> decode_all(const std::vector<torch::Tensor>& features, int64_t H, int64_t W);
   // Parameters of the encoder and of the decoders, for the decoders' 10x learning rate.
   std::vector<torch::Tensor> encoder_parameters() const;
   std::vector<torch::Tensor> decoder_parameters() const;
