@@ -193,3 +193,24 @@ TEST(Model, PatchConvolutionsAsProductsFollowInPlaceWeightUpdates) {
   // two 224x224 images: stage 1 has 6272 rows x 512 hidden, so its MLPs run in tiles of rows (the last partial)
   EXPECT_LE(compare(torch::randn({2, 3, 224, 224})), 1e-4);
 }
+
+TEST(Model, HeadsSideBySideEqualHeadsOneAfterTheOther) {
+  // with two intra-op threads the two heads are decoded on one thread each (decode_all)
+  ModelConfig config;
+  config.encoder = "pvt_tiny";
+  config.classes = {12, 13};
+  Trans4Trans model(config);
+  initialize_weights(model, 4);
+  model->eval();
+  torch::InferenceMode guard;
+  const torch::Tensor image = torch::randn({1, 3, 64, 96});
+  const int threads = at::get_num_threads();
+  at::set_num_threads(2);
+  const ModelOutput side_by_side = model->forward(image, /*return_features=*/true);
+  at::set_num_threads(threads);
+  for (size_t k = 0; k < 2; ++k) {
+    const torch::Tensor alone = model->decode(k, side_by_side.features, 64, 96);
+    EXPECT_LE((alone - side_by_side.logits[k]).abs().max().item<double>(), 1e-5) << "head " << k + 1;
+    EXPECT_EQ(side_by_side.logits[k].size(1), config.classes[k]);
+  }
+}
