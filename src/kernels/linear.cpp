@@ -77,8 +77,19 @@ struct MatmulKey {
 
 constexpr size_t kMaxCachedPrimitives = 1024;
 std::mutex g_cache_mutex;
-std::map<MatmulKey, std::shared_ptr<dnnl::matmul>> g_matmuls;  // nullptr: oneDNN refused the shape
-std::map<std::pair<int64_t, int>, std::shared_ptr<dnnl::eltwise_forward>> g_gelus;  // (count, threads)
+// A primitive with the size of the scratchpad each run needs (see execute_with_scratchpad).
+template <class Primitive>
+struct Prepared {
+  Primitive primitive;
+  dnnl::memory::desc scratchpad;
+  template <class Desc>
+  explicit Prepared(const Desc& pd) : primitive(pd), scratchpad(pd.scratchpad_desc()) {}
+};
+using PreparedMatmul = Prepared<dnnl::matmul>;
+using PreparedGelu = Prepared<dnnl::eltwise_forward>;
+
+std::map<MatmulKey, std::shared_ptr<PreparedMatmul>> g_matmuls;  // nullptr: oneDNN refused the shape
+std::map<std::pair<int64_t, int>, std::shared_ptr<PreparedGelu>> g_gelus;  // (count, threads)
 
 // The cached primitive for `key`, built by `make` on first use; nullptr when oneDNN refused it (the
 // ATen path then takes that shape from now on).
@@ -99,7 +110,7 @@ std::shared_ptr<Primitive> cached(std::map<Key, std::shared_ptr<Primitive>>& cac
   return p;
 }
 
-std::shared_ptr<dnnl::matmul> matmul_for(const MatmulKey& key) {
+std::shared_ptr<PreparedMatmul> matmul_for(const MatmulKey& key) {
   return cached(g_matmuls, key, [&key] {
     using dt = dnnl::memory::data_type;
     using tag = dnnl::memory::format_tag;
@@ -113,8 +124,23 @@ std::shared_ptr<dnnl::matmul> matmul_for(const MatmulKey& key) {
     if (key.epilogue == Epilogue::Hardswish) ops.append_eltwise(1.0f, dnnl::algorithm::eltwise_hardswish, 0.0f, 0.0f);
     dnnl::primitive_attr attr;
     attr.set_post_ops(ops);
-    return dnnl::matmul(dnnl::matmul::primitive_desc(dnnl::matmul::desc(src, weights, bias, dst), attr, cpu_engine()));
+    attr.set_scratchpad_mode(dnnl::scratchpad_mode::user);  // see with_scratchpad
+    return PreparedMatmul(dnnl::matmul::primitive_desc(dnnl::matmul::desc(src, weights, bias, dst), attr, cpu_engine()));
   });
+}
+
+// Runs a cached primitive with a scratchpad of the calling thread's own. With the library's
+// scratchpad, one primitive run from two threads at once (the heads decoded side by side) shares
+// its buffers and computes garbage; a scratchpad per call makes concurrent runs safe.
+template <class Primitive>
+void execute_with_scratchpad(const Prepared<Primitive>& p, std::unordered_map<int, dnnl::memory>& args) {
+  thread_local std::vector<uint8_t> buffer;
+  const size_t bytes = p.scratchpad.get_size();
+  if (buffer.size() < bytes + 64) buffer.resize(bytes + 64);
+  void* aligned = reinterpret_cast<void*>((reinterpret_cast<uintptr_t>(buffer.data()) + 63) & ~uintptr_t{63});
+  args.emplace(DNNL_ARG_SCRATCHPAD, dnnl::memory(p.scratchpad, cpu_engine(), aligned));
+  p.primitive.execute(cpu_stream(), args);
+  cpu_stream().wait();
 }
 
 // dst = [dst +] epilogue(x W^T + b); false when oneDNN cannot run it (dst untouched then).
@@ -131,18 +157,19 @@ bool run_matmul(const at::Tensor& x, const at::Tensor& weight, const at::Tensor&
   const dnnl::memory out({{m, n}, dt::f32, tag::ab}, eng, dst.data_ptr());
   std::unordered_map<int, dnnl::memory> args{{DNNL_ARG_SRC, src}, {DNNL_ARG_WEIGHTS, w}, {DNNL_ARG_DST, out}};
   if (bias.defined()) args.emplace(DNNL_ARG_BIAS, dnnl::memory({{1, n}, dt::f32, tag::ab}, eng, bias.data_ptr()));
-  prim->execute(cpu_stream(), args);
-  cpu_stream().wait();
+  execute_with_scratchpad(*prim, args);
   return true;
 }
 
-std::shared_ptr<dnnl::eltwise_forward> gelu_for(int64_t count) {
+std::shared_ptr<PreparedGelu> gelu_for(int64_t count) {
   return cached(g_gelus, std::make_pair(count, omp_get_max_threads()), [count] {
     const dnnl::memory::desc md({count}, dnnl::memory::data_type::f32, dnnl::memory::format_tag::a);
-    return dnnl::eltwise_forward(dnnl::eltwise_forward::primitive_desc(
+    dnnl::primitive_attr attr;
+    attr.set_scratchpad_mode(dnnl::scratchpad_mode::user);
+    return PreparedGelu(dnnl::eltwise_forward::primitive_desc(
         dnnl::eltwise_forward::desc(dnnl::prop_kind::forward_inference, dnnl::algorithm::eltwise_gelu_erf, md, 0.0f,
                                     0.0f),
-        cpu_engine()));
+        attr, cpu_engine()));
   });
 }
 #endif
@@ -203,8 +230,8 @@ at::Tensor gelu(at::Tensor x) {
     if (auto prim = gelu_for(x.numel())) {
       const dnnl::memory m({{x.numel()}, dnnl::memory::data_type::f32, dnnl::memory::format_tag::a}, cpu_engine(),
                            x.data_ptr());
-      prim->execute(cpu_stream(), {{DNNL_ARG_SRC, m}, {DNNL_ARG_DST, m}});
-      cpu_stream().wait();
+      std::unordered_map<int, dnnl::memory> args{{DNNL_ARG_SRC, m}, {DNNL_ARG_DST, m}};
+      execute_with_scratchpad(*prim, args);
       return x;
     }
   }

@@ -1,6 +1,7 @@
 // The Transformer Parsing Module decoder and the whole Trans4Trans model.
 #include <ATen/Parallel.h>
 #include <ATen/ThreadLocalState.h>
+#include <omp.h>
 #include <torch/torch.h>
 
 #include <exception>
@@ -131,6 +132,9 @@ std::vector<torch::Tensor> Trans4TransImpl::decode_all(const std::vector<torch::
 #pragma omp parallel for num_threads(threads) schedule(dynamic, 1)
   for (int64_t k = 0; k < n; ++k) {
     try {
+      // this task's own thread count: oneDNN sizes (and we key) its primitives by it, and one built
+      // for the whole team would leave the other threads' share of the product undone
+      omp_set_num_threads(1);
       at::ThreadLocalStateGuard guard(state);
       logits[static_cast<size_t>(k)] = decode(static_cast<size_t>(k), features, H, W);
     } catch (...) {

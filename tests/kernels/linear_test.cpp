@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include <thread>
 #include <vector>
 
 namespace t4t::kernels {
@@ -101,6 +102,23 @@ TEST(KernelsLinear, OtherDtypesTakeTheAtenPath) {
   const torch::Tensor y = linear(x, w, torch::Tensor(), Epilogue::Gelu);
   EXPECT_EQ(y.scalar_type(), torch::kDouble);
   EXPECT_LT(max_diff(y, torch::gelu(torch::linear(x, w))), 1e-12);
+}
+
+TEST(KernelsLinear, ConcurrentCallsOfOneShapeFromTwoThreadsAreRight) {
+  // the heads are decoded side by side: one cached primitive then runs from two threads at once
+  torch::NoGradGuard no_grad;
+  torch::manual_seed(7);
+  const torch::Tensor x = torch::randn({1, 2048, 128}), w = torch::randn({64, 128}), b = torch::randn({64});
+  const torch::Tensor expected = torch::linear(x, w, b);
+  double worst[2] = {0, 0};
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 2; ++t)
+    threads.emplace_back([&, t] {
+      for (int i = 0; i < 20; ++i) worst[t] = std::max(worst[t], max_diff(linear(x, w, b), expected));
+    });
+  for (auto& t : threads) t.join();
+  EXPECT_LT(worst[0], 1e-4);
+  EXPECT_LT(worst[1], 1e-4);
 }
 
 }  // namespace
