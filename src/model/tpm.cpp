@@ -77,9 +77,11 @@ torch::Tensor TpmDecoderImpl::forward(const std::vector<torch::Tensor>& c) {
       const torch::Tensor grid = head[k](c[k]);
       return tokens_to_grid(kernels::linear(grid_to_tokens(grid), P, bias), grid.size(2), grid.size(3));
     };
-    torch::Tensor out = project(0, pred->bias);
-    for (int k = 3; k >= 1; --k) out.add_(upsample_to(project(k, torch::Tensor()), H, W));
-    return out.contiguous();
+    // the projections are channels-last views; at classes channels a copy to NCHW is cheap and
+    // lets the resizing and the sums run on plain contiguous planes
+    torch::Tensor out = project(0, pred->bias).contiguous();
+    for (int k = 3; k >= 1; --k) out.add_(upsample_to(project(k, torch::Tensor()).contiguous(), H, W));
+    return out;
   }
   torch::Tensor out = upsample_to(head[3](c[3]), H, W);
   out = out + upsample_to(head[2](c[2]), H, W);
