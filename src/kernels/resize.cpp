@@ -50,7 +50,33 @@ at::Tensor resize_bilinear(const at::Tensor& x, int64_t height, int64_t width, b
   at::Tensor out = at::empty({x.size(0), x.size(1), height, width}, x.options());
   const float* in = x.data_ptr<float>();
   float* o = out.data_ptr<float>();
-  // one task = one output row of one plane: two source rows, mixed across, then down
+  if (H <= 2 * height) {
+    // Upscaling (the logits): each source row is interpolated across once into a plane buffer,
+    // then every output row is a blend of two such rows, a loop the compiler vectorises.
+    at::parallel_for(0, planes, 1, [&](int64_t begin, int64_t end) {
+      std::vector<float> across(static_cast<size_t>(H * width));
+      for (int64_t plane = begin; plane < end; ++plane) {
+        for (int64_t y = 0; y < H; ++y) {
+          const float* src = in + (plane * H + y) * W;
+          float* dst = across.data() + y * width;
+          for (int64_t c = 0; c < width; ++c) {
+            const Tap& tx = cols[static_cast<size_t>(c)];
+            dst[c] = tx.w0 * src[tx.i0] + tx.w1 * src[tx.i1];
+          }
+        }
+        for (int64_t y = 0; y < height; ++y) {
+          const Tap& ty = rows[static_cast<size_t>(y)];
+          const float* r0 = across.data() + ty.i0 * width;
+          const float* r1 = across.data() + ty.i1 * width;
+          float* dst = o + (plane * height + y) * width;
+          const float w0 = ty.w0, w1 = ty.w1;
+          for (int64_t c = 0; c < width; ++c) dst[c] = w0 * r0[c] + w1 * r1[c];
+        }
+      }
+    });
+    return out;
+  }
+  // Downscaling: one task = one output row of one plane, from its two source rows
   at::parallel_for(0, planes * height, std::max<int64_t>(1, 16384 / std::max<int64_t>(width, 1)),
                    [&](int64_t begin, int64_t end) {
                      for (int64_t r = begin; r < end; ++r) {

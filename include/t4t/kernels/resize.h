@@ -2,7 +2,8 @@
 // Bilinear resizing of feature maps and logits, as F::interpolate(mode = bilinear) computes it.
 //
 // ATen's NCHW bilinear kernel recomputes the source indices and weights for every output element;
-// here they are computed once per output row and column, and rows are interpolated in parallel.
+// here they are computed once per output row and column, and an upscaling interpolates each source
+// row across once, then blends pairs of those rows (vectorised), plane by plane in parallel.
 // The result equals ATen's up to float rounding. Other dtypes, devices, non-contiguous inputs and
 // tensors that need gradients take ATen's path.
 #include <ATen/core/Tensor.h>
