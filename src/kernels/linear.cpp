@@ -90,6 +90,8 @@ using PreparedGelu = Prepared<dnnl::eltwise_forward>;
 
 std::map<MatmulKey, std::shared_ptr<PreparedMatmul>> g_matmuls;  // nullptr: oneDNN refused the shape
 std::map<std::pair<int64_t, int>, std::shared_ptr<PreparedGelu>> g_gelus;  // (count, threads)
+using PreparedLayerNorm = Prepared<dnnl::layer_normalization_forward>;
+std::map<std::tuple<int64_t, int64_t, float, int>, std::shared_ptr<PreparedLayerNorm>> g_layer_norms;  // rows, C, eps, threads
 
 // The cached primitive for `key`, built by `make` on first use; nullptr when oneDNN refused it (the
 // ATen path then takes that shape from now on).
@@ -172,6 +174,18 @@ std::shared_ptr<PreparedGelu> gelu_for(int64_t count) {
         attr, cpu_engine()));
   });
 }
+
+std::shared_ptr<PreparedLayerNorm> layer_norm_for(int64_t rows, int64_t channels, float eps) {
+  return cached(g_layer_norms, std::make_tuple(rows, channels, eps, omp_get_max_threads()), [=] {
+    const dnnl::memory::desc md({rows, channels}, dnnl::memory::data_type::f32, dnnl::memory::format_tag::ab);
+    dnnl::primitive_attr attr;
+    attr.set_scratchpad_mode(dnnl::scratchpad_mode::user);
+    return PreparedLayerNorm(dnnl::layer_normalization_forward::primitive_desc(
+        dnnl::layer_normalization_forward::desc(dnnl::prop_kind::forward_inference, md, eps,
+                                                dnnl::normalization_flags::use_scale | dnnl::normalization_flags::use_shift),
+        attr, cpu_engine()));
+  });
+}
 #endif
 
 // x's shape with the last size replaced by n
@@ -220,6 +234,35 @@ at::Tensor linear_residual(const at::Tensor& x, const at::Tensor& weight, const 
   }
 #endif
   return residual + at::linear(x, weight, bias);
+}
+
+at::Tensor layer_norm(const at::Tensor& x, const at::Tensor& weight, const at::Tensor& bias, double eps) {
+  RECORD_FUNCTION("t4t::layer_norm", std::vector<c10::IValue>());
+  const int64_t channels = x.dim() > 0 ? x.size(-1) : 0;
+#if T4T_HAVE_DNNL
+  const auto plain_float = [](const at::Tensor& t) {
+    return t.defined() && t.device().is_cpu() && t.scalar_type() == at::kFloat && t.is_contiguous();
+  };
+  if (onednn_linear_enabled() && plain_float(x) && plain_float(weight) && plain_float(bias) && x.numel() > 0 &&
+      weight.dim() == 1 && weight.size(0) == channels && bias.dim() == 1 && bias.size(0) == channels &&
+      !(c10::GradMode::is_enabled() && (x.requires_grad() || weight.requires_grad() || bias.requires_grad()))) {
+    if (auto prim = layer_norm_for(x.numel() / channels, channels, static_cast<float>(eps))) {
+      at::Tensor y = at::empty_like(x);
+      using dt = dnnl::memory::data_type;
+      using tag = dnnl::memory::format_tag;
+      auto& eng = cpu_engine();
+      const dnnl::memory::desc md({x.numel() / channels, channels}, dt::f32, tag::ab);
+      std::unordered_map<int, dnnl::memory> args{
+          {DNNL_ARG_SRC, dnnl::memory(md, eng, x.data_ptr())},
+          {DNNL_ARG_DST, dnnl::memory(md, eng, y.data_ptr())},
+          {DNNL_ARG_SCALE, dnnl::memory({{channels}, dt::f32, tag::a}, eng, weight.data_ptr())},
+          {DNNL_ARG_SHIFT, dnnl::memory({{channels}, dt::f32, tag::a}, eng, bias.data_ptr())}};
+      execute_with_scratchpad(*prim, args);
+      return y;
+    }
+  }
+#endif
+  return at::layer_norm(x, {channels}, weight, bias, eps);
 }
 
 at::Tensor gelu(at::Tensor x) {

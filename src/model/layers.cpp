@@ -22,6 +22,12 @@ bool reference_execution() { return g_reference_execution; }
 
 bool fused_inference(const torch::nn::Module& module) { return !module.is_training() && !reference_execution(); }
 
+torch::Tensor apply_norm(torch::nn::LayerNorm& norm, const torch::Tensor& x) {
+  if (!fused_inference(*norm) || !norm->options.elementwise_affine() || norm->options.normalized_shape().size() != 1)
+    return norm(x);
+  return kernels::layer_norm(x.is_contiguous() ? x : x.contiguous(), norm->weight, norm->bias, norm->options.eps());
+}
+
 namespace {
 using kernels::Epilogue;
 torch::Tensor bias_of(const torch::nn::Linear& l) { return l->options.bias() ? l->bias : torch::Tensor(); }
@@ -130,7 +136,7 @@ torch::Tensor AttentionImpl::forward_residual(const torch::Tensor& x, const torc
   if (sr_ratio > 1) {
     int64_t h = 0, w = 0;
     const torch::Tensor grid = tokens_to_grid(x, H, W);
-    reduced = norm(is_patch_conv(sr) ? patch_conv_tokens(sr, grid, h, w) : grid_to_tokens(sr(grid)));
+    reduced = apply_norm(norm, is_patch_conv(sr) ? patch_conv_tokens(sr, grid, h, w) : grid_to_tokens(sr(grid)));
   }
   const torch::Tensor keys_values = run_linear(kv, sr_ratio > 1 ? reduced : x);
   const torch::Tensor heads_out = kernels::attention(queries, keys_values, heads, scale);
@@ -169,12 +175,12 @@ torch::Tensor MlpImpl::forward_norm_residual(torch::nn::LayerNorm& norm, torch::
   const int64_t C = x.size(-1), rows = x.numel() / C, hidden = fc1->weight.size(0);
   constexpr int64_t kTileHiddenFloats = int64_t{1} << 20;  // 4 MB of hidden activations per tile
   if (dwconv || !fused_inference(*this) || !x.is_contiguous() || rows * hidden <= 2 * kTileHiddenFloats)
-    return forward_residual(norm(x), x, H, W, /*reuse=*/true);
+    return forward_residual(apply_norm(norm, x), x, H, W, /*reuse=*/true);
   const int64_t tile = std::max<int64_t>(256, kTileHiddenFloats / hidden);
   const torch::Tensor flat = x.view({rows, C});
   for (int64_t r = 0; r < rows; r += tile) {
     torch::Tensor part = flat.narrow(0, r, std::min(tile, rows - r));  // contiguous rows of x
-    const torch::Tensor sum = forward_residual(norm(part), part, H, W, /*reuse=*/true);
+    const torch::Tensor sum = forward_residual(apply_norm(norm, part), part, H, W, /*reuse=*/true);
     if (!sum.is_same(part) && sum.data_ptr() != part.data_ptr()) part.copy_(sum);  // a path that did not reuse
   }
   return x;
@@ -215,7 +221,7 @@ torch::Tensor BlockImpl::forward(torch::Tensor x, int64_t H, int64_t W) {
   if (fused_inference(*this)) {
     // x's memory can take the sum when nothing else refers to it (the caller moved it in)
     const bool sole_owner = x.use_count() == 1 && x.storage().use_count() == 1;
-    x = attn->forward_residual(norm1(x), x, H, W, sole_owner);
+    x = attn->forward_residual(apply_norm(norm1, x), x, H, W, sole_owner);
     return mlp->forward_norm_residual(norm2, std::move(x), H, W);  // x is ours now
   }
   x = x + drop_residual(attn(norm1(x), H, W), drop_path, is_training());
@@ -229,11 +235,11 @@ PatchEmbedImpl::PatchEmbedImpl(int64_t in, int64_t out, int64_t kernel, int64_t 
 }
 
 torch::Tensor PatchEmbedImpl::forward(const torch::Tensor& x, int64_t& H, int64_t& W) {
-  if (fused_inference(*this) && is_patch_conv(proj)) return norm(patch_conv_tokens(proj, x, H, W));
+  if (fused_inference(*this) && is_patch_conv(proj)) return apply_norm(norm, patch_conv_tokens(proj, x, H, W));
   torch::Tensor y = proj(x);
   H = y.size(2);
   W = y.size(3);
-  return norm(grid_to_tokens(y));
+  return apply_norm(norm, grid_to_tokens(y));
 }
 
 }  // namespace t4t

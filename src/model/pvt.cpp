@@ -89,7 +89,7 @@ torch::Tensor PvtEncoderImpl::forward_stage(int k, const torch::Tensor& x) {
   if (spec.version == 1) tokens = tokens + position_embedding(k, H, W);
   // moved in: a block may then write its residual sums into the tokens' own memory
   for (const auto& blk : *block[k]) tokens = blk->as<BlockImpl>()->forward(std::move(tokens), H, W);
-  if (spec.version == 2) tokens = norm[k](tokens);
+  if (spec.version == 2) tokens = apply_norm(norm[k], tokens);
   // channels-last: the next stage and the decoders read it without a copy
   return reference_execution() ? tokens.reshape({x.size(0), H, W, -1}).permute({0, 3, 1, 2}).contiguous()
                                : tokens_to_grid(tokens, H, W);

@@ -22,7 +22,7 @@ TokenProjectionImpl::TokenProjectionImpl(int64_t in, int64_t out) {
 }
 
 torch::Tensor TokenProjectionImpl::forward(const torch::Tensor& tokens) {
-  if (fused_inference(*this)) return norm(kernels::linear(tokens, proj->weight, proj->bias));
+  if (fused_inference(*this)) return apply_norm(norm, kernels::linear(tokens, proj->weight, proj->bias));
   return norm(proj(tokens));
 }
 
@@ -39,7 +39,7 @@ torch::Tensor TpmStageImpl::forward(const torch::Tensor& feature) {
   const int64_t H = feature.size(2), W = feature.size(3);
   torch::Tensor x = proj(grid_to_tokens(feature));
   if (fused_inference(*this)) {
-    x = attn->forward_residual(norm1(x), x, H, W, /*reuse=*/true);  // x is the projection's output: ours
+    x = attn->forward_residual(apply_norm(norm1, x), x, H, W, /*reuse=*/true);  // x is the projection's output: ours
     x = mlp->forward_norm_residual(norm2, std::move(x), H, W);
   } else {
     x = x + attn(norm1(x), H, W);

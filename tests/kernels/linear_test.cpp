@@ -104,6 +104,26 @@ TEST(KernelsLinear, OtherDtypesTakeTheAtenPath) {
   EXPECT_LT(max_diff(y, torch::gelu(torch::linear(x, w))), 1e-12);
 }
 
+TEST(KernelsLinear, LayerNormEqualsAten) {
+  torch::NoGradGuard no_grad;
+  torch::manual_seed(8);
+  for (const auto& shape : std::vector<std::vector<int64_t>>{{1, 4096, 64}, {2, 77, 320}, {5, 3}, {1, 1, 512}}) {
+    const int64_t c = shape.back();
+    const torch::Tensor x = torch::randn(shape) * 3 + 1, w = torch::randn({c}), b = torch::randn({c});
+    for (double eps : {1e-5, 1e-6})
+      EXPECT_LT(max_diff(layer_norm(x, w, b, eps), torch::layer_norm(x, {c}, w, b, eps)), 1e-5) << c << " eps " << eps;
+  }
+  // not contiguous, other dtype, gradients: the ATen path, same results
+  const torch::Tensor m = torch::randn({16, 24}), w = torch::randn({16}), b = torch::randn({16});
+  EXPECT_LT(max_diff(layer_norm(m.t(), w, b, 1e-5), torch::layer_norm(m.t(), {16}, w, b, 1e-5)), 1e-5);
+  const torch::Tensor d = m.to(torch::kDouble);
+  EXPECT_EQ(layer_norm(d, w.to(torch::kDouble).slice(0, 0, 16).repeat({2}).slice(0, 0, 24), torch::zeros({24}, torch::kDouble), 1e-5).scalar_type(), torch::kDouble);
+  torch::AutoGradMode grad(true);
+  const torch::Tensor wg = torch::randn({24}).requires_grad_(true);
+  layer_norm(m, wg, torch::zeros({24}), 1e-5).sum().backward();
+  EXPECT_TRUE(wg.grad().defined());
+}
+
 TEST(KernelsLinear, ConcurrentCallsOfOneShapeFromTwoThreadsAreRight) {
   // the heads are decoded side by side: one cached primitive then runs from two threads at once
   torch::NoGradGuard no_grad;

@@ -36,6 +36,9 @@ bool reference_execution();
 // results equal the plain path's up to float rounding.
 bool fused_inference(const torch::nn::Module& module);
 
+// norm(x); at fused inference through kernels::layer_norm (oneDNN), else the module itself.
+torch::Tensor apply_norm(torch::nn::LayerNorm& norm, const torch::Tensor& x);
+
 // ------------------------------------------------------------------------------------------------
 // Building blocks
 
