@@ -41,8 +41,10 @@ bool needs_grad(const at::Tensor& t) { return t.defined() && t.requires_grad(); 
 // The fast path: CPU float32, no autograd.
 [[maybe_unused]] bool fast_path(const at::Tensor& x, const at::Tensor& weight, const at::Tensor& bias) {
   if (!onednn_linear_enabled()) return false;
-  if (!x.device().is_cpu() || x.scalar_type() != at::kFloat || weight.scalar_type() != at::kFloat) return false;
-  if (bias.defined() && bias.scalar_type() != at::kFloat) return false;
+  // float32, or bfloat16 throughout (the bfloat16 mode: products in bfloat16, sums in float32)
+  const at::ScalarType type = x.scalar_type();
+  if (!x.device().is_cpu() || (type != at::kFloat && type != at::kBFloat16) || weight.scalar_type() != type) return false;
+  if (bias.defined() && bias.scalar_type() != type) return false;
   if (weight.dim() != 2 || x.dim() < 1 || x.size(-1) != weight.size(1) || x.numel() == 0) return false;
   if (bias.defined() && (bias.dim() != 1 || bias.size(0) != weight.size(0))) return false;
   if (c10::GradMode::is_enabled() && (needs_grad(x) || needs_grad(weight) || needs_grad(bias))) return false;
@@ -69,9 +71,10 @@ struct MatmulKey {
   bool bias, sum;
   Epilogue epilogue;
   int threads;
+  bool bf16;
   bool operator<(const MatmulKey& o) const {
-    return std::tie(m, k, n, bias, sum, epilogue, threads) <
-           std::tie(o.m, o.k, o.n, o.bias, o.sum, o.epilogue, o.threads);
+    return std::tie(m, k, n, bias, sum, epilogue, threads, bf16) <
+           std::tie(o.m, o.k, o.n, o.bias, o.sum, o.epilogue, o.threads, o.bf16);
   }
 };
 
@@ -91,7 +94,8 @@ using PreparedGelu = Prepared<dnnl::eltwise_forward>;
 std::map<MatmulKey, std::shared_ptr<PreparedMatmul>> g_matmuls;  // nullptr: oneDNN refused the shape
 std::map<std::pair<int64_t, int>, std::shared_ptr<PreparedGelu>> g_gelus;  // (count, threads)
 using PreparedLayerNorm = Prepared<dnnl::layer_normalization_forward>;
-std::map<std::tuple<int64_t, int64_t, float, int>, std::shared_ptr<PreparedLayerNorm>> g_layer_norms;  // rows, C, eps, threads
+std::map<std::tuple<int64_t, int64_t, float, int, bool>, std::shared_ptr<PreparedLayerNorm>>
+    g_layer_norms;  // rows, C, eps, threads, bfloat16
 
 // The cached primitive for `key`, built by `make` on first use; nullptr when oneDNN refused it (the
 // ATen path then takes that shape from now on).
@@ -116,10 +120,11 @@ std::shared_ptr<PreparedMatmul> matmul_for(const MatmulKey& key) {
   return cached(g_matmuls, key, [&key] {
     using dt = dnnl::memory::data_type;
     using tag = dnnl::memory::format_tag;
-    const dnnl::memory::desc src({key.m, key.k}, dt::f32, tag::ab);
-    const dnnl::memory::desc weights({key.k, key.n}, dt::f32, tag::ba);  // nn::Linear stores [N, K]
-    const dnnl::memory::desc bias = key.bias ? dnnl::memory::desc({1, key.n}, dt::f32, tag::ab) : dnnl::memory::desc();
-    const dnnl::memory::desc dst({key.m, key.n}, dt::f32, tag::ab);
+    const dt type = key.bf16 ? dt::bf16 : dt::f32;
+    const dnnl::memory::desc src({key.m, key.k}, type, tag::ab);
+    const dnnl::memory::desc weights({key.k, key.n}, type, tag::ba);  // nn::Linear stores [N, K]
+    const dnnl::memory::desc bias = key.bias ? dnnl::memory::desc({1, key.n}, type, tag::ab) : dnnl::memory::desc();
+    const dnnl::memory::desc dst({key.m, key.n}, type, tag::ab);
     dnnl::post_ops ops;
     if (key.sum) ops.append_sum(1.0f);
     if (key.epilogue == Epilogue::Gelu) ops.append_eltwise(1.0f, dnnl::algorithm::eltwise_gelu_erf, 0.0f, 0.0f);
@@ -149,16 +154,18 @@ void execute_with_scratchpad(const Prepared<Primitive>& p, std::unordered_map<in
 bool run_matmul(const at::Tensor& x, const at::Tensor& weight, const at::Tensor& bias, Epilogue e, bool sum,
                 at::Tensor& dst) {
   const int64_t k = weight.size(1), n = weight.size(0), m = x.numel() / k;
-  auto prim = matmul_for({m, k, n, bias.defined(), sum, e, omp_get_max_threads()});
+  const bool bf16 = x.scalar_type() == at::kBFloat16;
+  auto prim = matmul_for({m, k, n, bias.defined(), sum, e, omp_get_max_threads(), bf16});
   if (!prim) return false;
   using dt = dnnl::memory::data_type;
   using tag = dnnl::memory::format_tag;
+  const dt type = bf16 ? dt::bf16 : dt::f32;
   auto& eng = cpu_engine();
-  const dnnl::memory src({{m, k}, dt::f32, tag::ab}, eng, x.data_ptr());
-  const dnnl::memory w({{k, n}, dt::f32, tag::ba}, eng, weight.data_ptr());
-  const dnnl::memory out({{m, n}, dt::f32, tag::ab}, eng, dst.data_ptr());
+  const dnnl::memory src({{m, k}, type, tag::ab}, eng, x.data_ptr());
+  const dnnl::memory w({{k, n}, type, tag::ba}, eng, weight.data_ptr());
+  const dnnl::memory out({{m, n}, type, tag::ab}, eng, dst.data_ptr());
   std::unordered_map<int, dnnl::memory> args{{DNNL_ARG_SRC, src}, {DNNL_ARG_WEIGHTS, w}, {DNNL_ARG_DST, out}};
-  if (bias.defined()) args.emplace(DNNL_ARG_BIAS, dnnl::memory({{1, n}, dt::f32, tag::ab}, eng, bias.data_ptr()));
+  if (bias.defined()) args.emplace(DNNL_ARG_BIAS, dnnl::memory({{1, n}, type, tag::ab}, eng, bias.data_ptr()));
   execute_with_scratchpad(*prim, args);
   return true;
 }
@@ -175,9 +182,10 @@ std::shared_ptr<PreparedGelu> gelu_for(int64_t count) {
   });
 }
 
-std::shared_ptr<PreparedLayerNorm> layer_norm_for(int64_t rows, int64_t channels, float eps) {
-  return cached(g_layer_norms, std::make_tuple(rows, channels, eps, omp_get_max_threads()), [=] {
-    const dnnl::memory::desc md({rows, channels}, dnnl::memory::data_type::f32, dnnl::memory::format_tag::ab);
+std::shared_ptr<PreparedLayerNorm> layer_norm_for(int64_t rows, int64_t channels, float eps, bool bf16) {
+  return cached(g_layer_norms, std::make_tuple(rows, channels, eps, omp_get_max_threads(), bf16), [=] {
+    const dnnl::memory::desc md({rows, channels}, bf16 ? dnnl::memory::data_type::bf16 : dnnl::memory::data_type::f32,
+                                dnnl::memory::format_tag::ab);
     dnnl::primitive_attr attr;
     attr.set_scratchpad_mode(dnnl::scratchpad_mode::user);
     return PreparedLayerNorm(dnnl::layer_normalization_forward::primitive_desc(
@@ -223,7 +231,7 @@ at::Tensor linear_residual(const at::Tensor& x, const at::Tensor& weight, const 
                            const at::Tensor& residual, bool reuse_residual) {
   RECORD_FUNCTION("t4t::linear_residual", std::vector<c10::IValue>());
 #if T4T_HAVE_DNNL
-  if (fast_path(x, weight, bias) && residual.defined() && residual.scalar_type() == at::kFloat &&
+  if (fast_path(x, weight, bias) && residual.defined() && residual.scalar_type() == x.scalar_type() &&
       residual.device().is_cpu() && !(c10::GradMode::is_enabled() && residual.requires_grad())) {
     if (residual.sizes().vec() == output_shape(x, weight.size(0))) {
       const at::Tensor xc = x.contiguous(), wc = weight.contiguous();
@@ -240,23 +248,28 @@ at::Tensor layer_norm(const at::Tensor& x, const at::Tensor& weight, const at::T
   RECORD_FUNCTION("t4t::layer_norm", std::vector<c10::IValue>());
   const int64_t channels = x.dim() > 0 ? x.size(-1) : 0;
 #if T4T_HAVE_DNNL
-  const auto plain_float = [](const at::Tensor& t) {
-    return t.defined() && t.device().is_cpu() && t.scalar_type() == at::kFloat && t.is_contiguous();
+  const at::ScalarType type = x.scalar_type();
+  const auto plain = [type](const at::Tensor& t) {
+    return t.defined() && t.device().is_cpu() && t.scalar_type() == type && t.is_contiguous();
   };
-  if (onednn_linear_enabled() && plain_float(x) && plain_float(weight) && plain_float(bias) && x.numel() > 0 &&
-      weight.dim() == 1 && weight.size(0) == channels && bias.dim() == 1 && bias.size(0) == channels &&
+  if (onednn_linear_enabled() && (type == at::kFloat || type == at::kBFloat16) && plain(x) && plain(weight) &&
+      plain(bias) && x.numel() > 0 && weight.dim() == 1 && weight.size(0) == channels && bias.dim() == 1 &&
+      bias.size(0) == channels &&
       !(c10::GradMode::is_enabled() && (x.requires_grad() || weight.requires_grad() || bias.requires_grad()))) {
-    if (auto prim = layer_norm_for(x.numel() / channels, channels, static_cast<float>(eps))) {
+    const bool bf16 = type == at::kBFloat16;
+    if (auto prim = layer_norm_for(x.numel() / channels, channels, static_cast<float>(eps), bf16)) {
       at::Tensor y = at::empty_like(x);
       using dt = dnnl::memory::data_type;
       using tag = dnnl::memory::format_tag;
       auto& eng = cpu_engine();
-      const dnnl::memory::desc md({x.numel() / channels, channels}, dt::f32, tag::ab);
+      const dnnl::memory::desc md({x.numel() / channels, channels}, bf16 ? dt::bf16 : dt::f32, tag::ab);
+      // oneDNN's scale and shift are float32 whatever the data type
+      const at::Tensor scale = weight.to(at::kFloat), shift = bias.to(at::kFloat);
       std::unordered_map<int, dnnl::memory> args{
           {DNNL_ARG_SRC, dnnl::memory(md, eng, x.data_ptr())},
           {DNNL_ARG_DST, dnnl::memory(md, eng, y.data_ptr())},
-          {DNNL_ARG_SCALE, dnnl::memory({{channels}, dt::f32, tag::a}, eng, weight.data_ptr())},
-          {DNNL_ARG_SHIFT, dnnl::memory({{channels}, dt::f32, tag::a}, eng, bias.data_ptr())}};
+          {DNNL_ARG_SCALE, dnnl::memory({{channels}, dt::f32, tag::a}, eng, scale.data_ptr())},
+          {DNNL_ARG_SHIFT, dnnl::memory({{channels}, dt::f32, tag::a}, eng, shift.data_ptr())}};
       execute_with_scratchpad(*prim, args);
       return y;
     }

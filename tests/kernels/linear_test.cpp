@@ -104,6 +104,27 @@ TEST(KernelsLinear, OtherDtypesTakeTheAtenPath) {
   EXPECT_LT(max_diff(y, torch::gelu(torch::linear(x, w))), 1e-12);
 }
 
+TEST(KernelsLinear, Bfloat16ProductsAndNormsAreCloseToFloat32) {
+  // the bfloat16 mode: inputs, weights and results in bfloat16, sums in float32
+  torch::NoGradGuard no_grad;
+  torch::manual_seed(9);
+  const torch::Tensor x = torch::randn({1, 300, 64}), w = torch::randn({128, 64}) * 0.1, b = torch::randn({128});
+  auto bf = [](const torch::Tensor& t) { return t.to(torch::kBFloat16); };
+  for (Epilogue e : {Epilogue::None, Epilogue::Gelu, Epilogue::Hardswish}) {
+    const torch::Tensor y = linear(bf(x), bf(w), bf(b), e);
+    ASSERT_EQ(y.scalar_type(), torch::kBFloat16);
+    const torch::Tensor expected = linear(bf(x).to(torch::kFloat), bf(w).to(torch::kFloat), bf(b).to(torch::kFloat), e);
+    EXPECT_LT(max_diff(y.to(torch::kFloat), expected), 0.05) << "epilogue " << static_cast<int>(e);
+  }
+  const torch::Tensor r = torch::randn({1, 300, 128});
+  const torch::Tensor sum = linear_residual(bf(x), bf(w), bf(b), bf(r), false);
+  EXPECT_LT(max_diff(sum.to(torch::kFloat), r + torch::linear(x, w, b)), 0.1);
+  const torch::Tensor g = torch::randn({64}), s = torch::randn({64});
+  const torch::Tensor n = layer_norm(bf(x), bf(g), bf(s), 1e-6);
+  ASSERT_EQ(n.scalar_type(), torch::kBFloat16);
+  EXPECT_LT(max_diff(n.to(torch::kFloat), torch::layer_norm(x, {64}, g, s, 1e-6)), 0.1);
+}
+
 TEST(KernelsLinear, LayerNormEqualsAten) {
   torch::NoGradGuard no_grad;
   torch::manual_seed(8);

@@ -9,8 +9,9 @@
 // the exact GELU or Hardswish and the residual sum while the result is still in registers.
 //
 // Every function here falls back to the plain ATen formula when the fast path does not apply:
-// oneDNN not compiled in, not a CPU float32 tensor, gradients needed, or T4T_LINEAR=aten. The
-// results equal the ATen ones up to float rounding (a different summation order).
+// oneDNN not compiled in, not a CPU float32 or bfloat16 tensor, gradients needed, or T4T_LINEAR=aten.
+// The float32 results equal the ATen ones up to float rounding (a different summation order);
+// bfloat16 ones (the bfloat16 mode) multiply in bfloat16 and sum in float32.
 #include <ATen/core/Tensor.h>
 
 namespace t4t::kernels {
