@@ -1,6 +1,10 @@
 #include "t4t/runtime/inference.h"
 
 #include <opencv2/imgproc.hpp>
+#include <sched.h>
+
+#include <cstdlib>
+#include <thread>
 
 #include "t4t/core/error.h"
 #include "t4t/kernels/resize.h"
@@ -96,6 +100,19 @@ torch::Device parse_device(const std::string& name) {
   } catch (const c10::Error&) {
     throw Error("--device: '" + name + "' is not a device (expected cpu, cuda or cuda:N)");
   }
+}
+
+int available_cpus() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof(set), &set) == 0 && CPU_COUNT(&set) > 0) return CPU_COUNT(&set);
+  return std::max(1u, std::thread::hardware_concurrency());
+}
+
+void use_available_cpus() {
+  const char* env = std::getenv("OMP_NUM_THREADS");
+  if (env != nullptr && *env != '\0') return;  // the user's choice
+  torch::set_num_threads(available_cpus());
 }
 
 }  // namespace t4t

@@ -43,3 +43,19 @@ TEST(Pretrained, ImageNetPvtCheckpointLoadsIntoTheEncoder) {
   save_state_dict((dir.path() / "other.pth").string(), unrelated, false);
   EXPECT_THROW(load_pretrained_encoder(other, (dir.path() / "other.pth").string()), Error);
 }
+
+TEST(Threads, OnePerAvailableCpuUnlessOmpNumThreadsIsSet) {
+  const int before = at::get_num_threads();
+  ASSERT_GE(available_cpus(), 1);
+  const char* env = std::getenv("OMP_NUM_THREADS");
+  const std::string saved = env ? env : "";
+  setenv("OMP_NUM_THREADS", "1", 1);
+  at::set_num_threads(1);
+  use_available_cpus();
+  EXPECT_EQ(at::get_num_threads(), 1) << "OMP_NUM_THREADS is the user's choice";
+  unsetenv("OMP_NUM_THREADS");
+  use_available_cpus();
+  EXPECT_EQ(at::get_num_threads(), available_cpus());
+  if (!saved.empty()) setenv("OMP_NUM_THREADS", saved.c_str(), 1);
+  at::set_num_threads(before);
+}

@@ -95,7 +95,7 @@ T4T_COMMAND(assist) {
   cmd->add_option("--size", args.size, "model input size HEIGHTxWIDTH (multiples of 32)")->capture_default_str();
   cmd->add_option("--device", args.device, "cpu, cuda, cuda:N")->capture_default_str();
   cmd->add_option("--dtype", args.dtype, "float32 or bfloat16")->capture_default_str();
-  cmd->add_option("--threads", args.threads, "CPU threads for the model (0: library default)");
+  cmd->add_option("--threads", args.threads, "CPU threads for the model (0: one per available core)");
   cmd->add_option("--config", args.config, "assistance settings (YAML, see configs/assist.yaml)");
   cmd->add_option("--events", args.events, "JSON-lines event log to write");
   cmd->add_option("--view", args.view, "window | DIR (PNG files) | FILE.mp4 | FILE.avi | off")->capture_default_str();

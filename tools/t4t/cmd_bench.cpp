@@ -113,7 +113,7 @@ int run_bench(const BenchArgs& a) {
   const auto [h, w] = parse_size(a.size);
   check_input_size(h, w);
   if (a.runs < 1) throw Error("--runs must be at least 1");
-  if (a.threads < 0) throw Error("--threads must be 0 (library default) or more");
+  if (a.threads < 0) throw Error("--threads must be 0 (one per available core) or more");
   if (a.threads > 0) torch::set_num_threads(a.threads);
   const torch::ScalarType dtype = parse_dtype(a.dtype);
   Trans4Trans model = build_model(config, a.checkpoint, torch::kCPU);
@@ -207,7 +207,7 @@ T4T_COMMAND(bench) {
   cmd->add_option("--size", args.size, "input size HEIGHTxWIDTH")->capture_default_str();
   cmd->add_option("--runs", args.runs, "timed frames")->capture_default_str();
   cmd->add_option("--warmup", args.warmup, "untimed frames first")->capture_default_str();
-  cmd->add_option("--threads", args.threads, "intra-op threads (0: library default)")->capture_default_str();
+  cmd->add_option("--threads", args.threads, "intra-op threads (0: one per available core)")->capture_default_str();
   cmd->add_option("--dtype", args.dtype, "float32 or bfloat16")->capture_default_str();
   cmd->add_option("--checkpoint", args.checkpoint, "weights (random when absent: speed does not depend on them)");
   cmd->add_flag("--stages", args.stages, "time each encoder stage and each decoder");

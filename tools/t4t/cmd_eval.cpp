@@ -106,7 +106,7 @@ T4T_COMMAND(eval) {
   cmd->add_flag("--original-resolution", args.original_resolution, "score at the label's own resolution");
   cmd->add_option("--save-predictions", args.save_predictions, "write prediction PNGs here");
   cmd->add_option("--workers", args.workers, "data-loading threads")->capture_default_str();
-  cmd->add_option("--threads", args.threads, "intra-op threads");
+  cmd->add_option("--threads", args.threads, "intra-op threads (0: one per available core)");
   cmd->add_option("--set", args.overrides, "override a setting, e.g. --set TEST.FLIP=True");
   cmd->add_flag("--json", args.json, "print JSON");
   cmd->callback([] { exit_code() = run_eval(args); });

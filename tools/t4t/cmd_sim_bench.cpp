@@ -85,7 +85,7 @@ T4T_COMMAND(sim_bench) {
       ->capture_default_str();
   cmd->add_option("--device", args.device, "cpu, cuda, cuda:N")->capture_default_str();
   cmd->add_option("--dtype", args.dtype, "float32 or bfloat16")->capture_default_str();
-  cmd->add_option("--model-threads", args.model_threads, "CPU threads for the model (0: library default)");
+  cmd->add_option("--model-threads", args.model_threads, "CPU threads for the model (0: one per available core)");
   cmd->add_flag("--ground-truth", args.ground_truth,
                 "no model: the system runs on the ground-truth replay (a sanity check: 100% agreement)");
   cmd->add_flag("--oracle-masks", args.oracle_masks,

@@ -91,7 +91,7 @@ T4T_COMMAND(train) {
   cmd->add_option("--world-size", args.world_size, "number of processes (distributed)")->capture_default_str();
   cmd->add_option("--master", args.master, "rank 0's ADDRESS:PORT for the rendezvous")->capture_default_str();
   cmd->add_option("--backend", args.backend, "distributed backend: auto, gloo, nccl (CUDA builds)")->capture_default_str();
-  cmd->add_option("--threads", args.threads, "intra-op threads (0: library default)");
+  cmd->add_option("--threads", args.threads, "intra-op threads (0: one per available core)");
   cmd->add_option("--workers", args.workers, "data-loading threads")->capture_default_str();
   cmd->add_option("--set", args.overrides, "override a setting, e.g. --set SOLVER.LR=2e-4 (repeatable)");
   cmd->add_option("--stop-after", args.stop_after, "stop with a snapshot after N iterations in total");

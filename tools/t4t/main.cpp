@@ -5,6 +5,7 @@
 
 #include "command.h"
 #include "t4t/core/error.h"
+#include "t4t/runtime/inference.h"
 
 namespace t4t::cli {
 
@@ -90,6 +91,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "t4t 0.1.0");
   for (auto& [name, setup] : t4t::cli::registry()) setup(app);
   try {
+    t4t::use_available_cpus();  // each command's --threads N overrides it
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);

@@ -34,6 +34,13 @@ cv::Mat overlay_ids(const cv::Mat& bgr, const cv::Mat& ids, const std::vector<cv
 
 // Parses "float32" / "bfloat16" (or "fp32"/"bf16"); throws t4t::Error otherwise.
 torch::ScalarType parse_dtype(const std::string& name);
+
+// The CPUs this process may run on: its affinity mask (taskset, cgroup cpusets), else the hardware count.
+int available_cpus();
+
+// One intra-op thread per available CPU, unless OMP_NUM_THREADS says otherwise. Debian's libtorch
+// can default to a single thread (it does on a 2-core VM), which halves the speed of every command.
+void use_available_cpus();
 // Parses "cpu", "cuda", "cuda:1"; throws t4t::Error when unknown or not available in this build.
 torch::Device parse_device(const std::string& name);
 

@@ -20,7 +20,7 @@ struct SegmenterOptions {
   int height = 512, width = 512;       // model input size, multiples of 32
   std::string device = "cpu";          // torch device string
   std::string dtype = "float32";       // float32 | bfloat16
-  int threads = 0;                     // 0: library default
+  int threads = 0;                     // 0: as set (the CLI: one per available core)
 };
 
 class ModelSegmenter {

@@ -25,7 +25,7 @@ struct TrainOptions {
   DistributedOptions distributed;
   int64_t stop_after_iterations = -1;  // stop (with a snapshot) after this many iterations in total; -1: run to the end
   bool validate = true;          // score the validation split after every epoch
-  int threads = 0;               // intra-op threads (0: library default)
+  int threads = 0;               // intra-op threads (0: as set; the CLI: one per available core)
   int loader_workers = 2;        // data-loading threads
   bool progress = true;
   bool save_every_rank = false;  // ranks > 0 also write final_rankR.pth (to check they agree)
