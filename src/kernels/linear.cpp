@@ -38,7 +38,7 @@ at::Tensor aten_epilogue(at::Tensor y, Epilogue e) {
 
 bool needs_grad(const at::Tensor& t) { return t.defined() && t.requires_grad(); }
 
-// The fast path: CPU float32, no autograd.
+// The fast path: CPU float32 or bfloat16, no autograd.
 [[maybe_unused]] bool fast_path(const at::Tensor& x, const at::Tensor& weight, const at::Tensor& bias) {
   if (!onednn_linear_enabled()) return false;
   // float32, or bfloat16 throughout (the bfloat16 mode: products in bfloat16, sums in float32)
@@ -62,10 +62,9 @@ dnnl::stream& cpu_stream() {
   return stream;
 }
 
-// Primitives are built once per shape (a few milliseconds each) and then reused.
-// oneDNN fixes a primitive's thread split when it is built: one built for two threads and run
-// from a thread that may use one (heads decoded side by side) would start a second team, so the
-// calling thread's OpenMP thread count is part of the key.
+// Primitives are built once per shape (a few milliseconds each) and then reused. oneDNN fixes a
+// primitive's thread split when it is built, so the calling thread's OpenMP thread count is part of
+// every key: a head decoded on one thread of a team gets a primitive built for one thread.
 struct MatmulKey {
   int64_t m, k, n;
   bool bias, sum;
@@ -81,6 +80,7 @@ struct MatmulKey {
 constexpr size_t kMaxCachedPrimitives = 1024;
 std::mutex g_cache_mutex;
 // A primitive with the size of the scratchpad each run needs (see execute_with_scratchpad).
+// Every primitive is built with user_scratchpad().
 template <class Primitive>
 struct Prepared {
   Primitive primitive;
@@ -116,11 +116,19 @@ std::shared_ptr<Primitive> cached(std::map<Key, std::shared_ptr<Primitive>>& cac
   return p;
 }
 
+dnnl::primitive_attr user_scratchpad() {
+  dnnl::primitive_attr attr;
+  attr.set_scratchpad_mode(dnnl::scratchpad_mode::user);
+  return attr;
+}
+
+dnnl::memory::data_type data_type(bool bf16) { return bf16 ? dnnl::memory::data_type::bf16 : dnnl::memory::data_type::f32; }
+
 std::shared_ptr<PreparedMatmul> matmul_for(const MatmulKey& key) {
   return cached(g_matmuls, key, [&key] {
     using dt = dnnl::memory::data_type;
     using tag = dnnl::memory::format_tag;
-    const dt type = key.bf16 ? dt::bf16 : dt::f32;
+    const dt type = data_type(key.bf16);
     const dnnl::memory::desc src({key.m, key.k}, type, tag::ab);
     const dnnl::memory::desc weights({key.k, key.n}, type, tag::ba);  // nn::Linear stores [N, K]
     const dnnl::memory::desc bias = key.bias ? dnnl::memory::desc({1, key.n}, type, tag::ab) : dnnl::memory::desc();
@@ -129,9 +137,8 @@ std::shared_ptr<PreparedMatmul> matmul_for(const MatmulKey& key) {
     if (key.sum) ops.append_sum(1.0f);
     if (key.epilogue == Epilogue::Gelu) ops.append_eltwise(1.0f, dnnl::algorithm::eltwise_gelu_erf, 0.0f, 0.0f);
     if (key.epilogue == Epilogue::Hardswish) ops.append_eltwise(1.0f, dnnl::algorithm::eltwise_hardswish, 0.0f, 0.0f);
-    dnnl::primitive_attr attr;
+    dnnl::primitive_attr attr = user_scratchpad();
     attr.set_post_ops(ops);
-    attr.set_scratchpad_mode(dnnl::scratchpad_mode::user);  // see with_scratchpad
     return PreparedMatmul(dnnl::matmul::primitive_desc(dnnl::matmul::desc(src, weights, bias, dst), attr, cpu_engine()));
   });
 }
@@ -159,7 +166,7 @@ bool run_matmul(const at::Tensor& x, const at::Tensor& weight, const at::Tensor&
   if (!prim) return false;
   using dt = dnnl::memory::data_type;
   using tag = dnnl::memory::format_tag;
-  const dt type = bf16 ? dt::bf16 : dt::f32;
+  const dt type = data_type(bf16);
   auto& eng = cpu_engine();
   const dnnl::memory src({{m, k}, type, tag::ab}, eng, x.data_ptr());
   const dnnl::memory w({{k, n}, type, tag::ba}, eng, weight.data_ptr());
@@ -173,25 +180,20 @@ bool run_matmul(const at::Tensor& x, const at::Tensor& weight, const at::Tensor&
 std::shared_ptr<PreparedGelu> gelu_for(int64_t count) {
   return cached(g_gelus, std::make_pair(count, omp_get_max_threads()), [count] {
     const dnnl::memory::desc md({count}, dnnl::memory::data_type::f32, dnnl::memory::format_tag::a);
-    dnnl::primitive_attr attr;
-    attr.set_scratchpad_mode(dnnl::scratchpad_mode::user);
     return PreparedGelu(dnnl::eltwise_forward::primitive_desc(
         dnnl::eltwise_forward::desc(dnnl::prop_kind::forward_inference, dnnl::algorithm::eltwise_gelu_erf, md, 0.0f,
                                     0.0f),
-        attr, cpu_engine()));
+        user_scratchpad(), cpu_engine()));
   });
 }
 
 std::shared_ptr<PreparedLayerNorm> layer_norm_for(int64_t rows, int64_t channels, float eps, bool bf16) {
   return cached(g_layer_norms, std::make_tuple(rows, channels, eps, omp_get_max_threads(), bf16), [=] {
-    const dnnl::memory::desc md({rows, channels}, bf16 ? dnnl::memory::data_type::bf16 : dnnl::memory::data_type::f32,
-                                dnnl::memory::format_tag::ab);
-    dnnl::primitive_attr attr;
-    attr.set_scratchpad_mode(dnnl::scratchpad_mode::user);
+    const dnnl::memory::desc md({rows, channels}, data_type(bf16), dnnl::memory::format_tag::ab);
     return PreparedLayerNorm(dnnl::layer_normalization_forward::primitive_desc(
         dnnl::layer_normalization_forward::desc(dnnl::prop_kind::forward_inference, md, eps,
                                                 dnnl::normalization_flags::use_scale | dnnl::normalization_flags::use_shift),
-        attr, cpu_engine()));
+        user_scratchpad(), cpu_engine()));
   });
 }
 #endif
@@ -262,7 +264,7 @@ at::Tensor layer_norm(const at::Tensor& x, const at::Tensor& weight, const at::T
       using dt = dnnl::memory::data_type;
       using tag = dnnl::memory::format_tag;
       auto& eng = cpu_engine();
-      const dnnl::memory::desc md({x.numel() / channels, channels}, bf16 ? dt::bf16 : dt::f32, tag::ab);
+      const dnnl::memory::desc md({x.numel() / channels, channels}, data_type(bf16), tag::ab);
       // oneDNN's scale and shift are float32 whatever the data type
       const at::Tensor scale = weight.to(at::kFloat), shift = bias.to(at::kFloat);
       std::unordered_map<int, dnnl::memory> args{

@@ -64,7 +64,7 @@ bool is_patch_conv(const torch::nn::Conv2d& conv) {
 torch::Tensor channels_last_patch_weight(const torch::Tensor& w) {
   struct Entry {
     torch::Tensor source;
-    uint32_t version;
+    int64_t version;
     torch::Tensor permuted;
   };
   static std::mutex mutex;
@@ -181,7 +181,7 @@ torch::Tensor MlpImpl::forward_norm_residual(torch::nn::LayerNorm& norm, torch::
   for (int64_t r = 0; r < rows; r += tile) {
     torch::Tensor part = flat.narrow(0, r, std::min(tile, rows - r));  // contiguous rows of x
     const torch::Tensor sum = forward_residual(apply_norm(norm, part), part, H, W, /*reuse=*/true);
-    if (!sum.is_same(part) && sum.data_ptr() != part.data_ptr()) part.copy_(sum);  // a path that did not reuse
+    if (sum.data_ptr() != part.data_ptr()) part.copy_(sum);  // a path that did not reuse part's memory
   }
   return x;
 }

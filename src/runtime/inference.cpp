@@ -11,7 +11,6 @@
 
 namespace t4t {
 
-
 Trans4Trans build_model(const ModelConfig& config, const std::string& checkpoint, const torch::Device& device,
                         bool strict, LoadReport* report) {
   Trans4Trans model(config);
