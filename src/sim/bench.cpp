@@ -120,15 +120,17 @@ bool is_obstacle_warning(const Message& m) {
   return m.function == AssistFunction::obstacle && m.detail.is_object() && m.detail.contains("distance_m");
 }
 
-bool warns_about(const Message& m, const std::string& name) {
-  if (is_obstacle_warning(m)) return true;
-  if (!names_glass(m)) return false;
-  return m.text == name || m.text.rfind(name + ",", 0) == 0;
+bool names_class(const Message& m, const std::string& name) {
+  return names_glass(m) && (m.text == name || m.text.rfind(name + ",", 0) == 0);
 }
 
-const Message* first_warning(const std::vector<Message>& messages, const std::string& name, double from_t) {
+// Any glass message warns of the glass ahead, whichever glass class it names (see bench.h).
+bool warns_of_glass(const Message& m) { return is_obstacle_warning(m) || names_glass(m); }
+
+template <class Predicate>
+const Message* first_message(const std::vector<Message>& messages, double from_t, Predicate&& is_wanted) {
   for (const Message& m : messages)
-    if (m.t + kEps >= from_t && warns_about(m, name)) return &m;
+    if (m.t + kEps >= from_t && is_wanted(m)) return &m;
   return nullptr;
 }
 
@@ -199,6 +201,7 @@ nlohmann::json WalkScore::to_json() const {
                   {"t_approach", g.t_approach},
                   {"t_within_1m", g.t_within_1m},
                   {"system_warned", g.system_warned},
+                  {"system_named", g.system_named},
                   {"gt_warned", g.gt_warned},
                   {"system_first_t", opt(g.system_first_t)},
                   {"system_first_text", g.system_first_text},
@@ -225,7 +228,7 @@ double SimBenchResult::mean_delay_cycles() const {
 void SimBenchResult::summarize() {
   functions.clear();
   cycles = agree = exact = all_cycles = all_agree = 0;
-  glass_obstacles = glass_warned = gt_glass_warned = false_glass_warnings = 0;
+  glass_obstacles = glass_warned = glass_named = gt_glass_warned = false_glass_warnings = 0;
   minutes = 0;
   delays_cycles.clear();
   for (const WalkScore& w : walks) {
@@ -237,6 +240,7 @@ void SimBenchResult::summarize() {
     for (const auto& g : w.glass) {
       ++glass_obstacles;
       glass_warned += g.system_warned;
+      glass_named += g.system_named;
       gt_glass_warned += g.gt_warned;
       if (g.delay_cycles) delays_cycles.push_back(*g.delay_cycles);
     }
@@ -264,6 +268,8 @@ nlohmann::json SimBenchResult::to_json() const {
            {{"obstacles", glass_obstacles},
             {"warned_before_1m", glass_warned},
             {"recall", glass_obstacles ? nlohmann::json(glass_recall()) : nlohmann::json(nullptr)},
+            {"named_before_1m", glass_named},
+            {"named_recall", glass_obstacles ? nlohmann::json(glass_named_recall()) : nlohmann::json(nullptr)},
             {"gt_warned_before_1m", gt_glass_warned},
             {"false_warnings", false_glass_warnings},
             {"minutes", minutes},
@@ -286,11 +292,12 @@ std::string SimBenchResult::table() const {
   s += fmt::format("| every function at once (what the walker hears per cycle) | {} | {} | | | |\n\n", all_cycles,
                    percent(all_functions_agreement()));
   const double max_delay = delays_cycles.empty() ? 0 : *std::max_element(delays_cycles.begin(), delays_cycles.end());
-  s += "| glass obstacles | warned before 1 m | recall | GT recall | false glass warnings | per minute | "
-       "mean delay (cycles) | max delay (cycles) |\n";
-  s += "|---:|---:|---:|---:|---:|---:|---:|---:|\n";
-  s += fmt::format("| {} | {} | **{}** | {} | {} | {:.2f} | {} | {} |\n", glass_obstacles, glass_warned,
+  s += "| glass obstacles | warned before 1 m | recall | named its class | GT recall | false glass warnings | "
+       "per minute | mean delay (cycles) | max delay (cycles) |\n";
+  s += "|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+  s += fmt::format("| {} | {} | **{}** | {} | {} | {} | {:.2f} | {} | {} |\n", glass_obstacles, glass_warned,
                    glass_obstacles ? percent(glass_recall()) : "-",
+                   glass_obstacles ? fmt::format("{} = {}", glass_named, percent(glass_named_recall())) : "-",
                    glass_obstacles ? percent(static_cast<double>(gt_glass_warned) / glass_obstacles) : "-",
                    false_glass_warnings, false_warnings_per_minute(),
                    delays_cycles.empty() ? "-" : fmt::format("{:.2f}", mean_delay_cycles()),
@@ -392,12 +399,15 @@ SimBenchResult score_walk(const fs::path& walk_dir, const std::vector<Message>& 
         }
       o.t_approach = frames[approach].t;
       o.t_within_1m = frames[o.frame_within_1m].t;
-      if (const Message* m = first_warning(system_messages, o.name, o.t_approach)) {
+      if (const Message* m = first_message(system_messages, o.t_approach, warns_of_glass)) {
         o.system_first_t = m->t;
         o.system_first_text = m->text;
         o.system_warned = m->t <= o.t_within_1m + kEps;
       }
-      if (const Message* m = first_warning(gt_messages, o.name, o.t_approach)) {
+      if (const Message* m = first_message(system_messages, o.t_approach,
+                                           [&](const Message& x) { return names_class(x, o.name); }))
+        o.system_named = m->t <= o.t_within_1m + kEps;
+      if (const Message* m = first_message(gt_messages, o.t_approach, warns_of_glass)) {
         o.gt_first_t = m->t;
         o.gt_first_text = m->text;
         o.gt_warned = m->t <= o.t_within_1m + kEps;

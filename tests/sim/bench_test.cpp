@@ -122,6 +122,28 @@ TEST(SimBenchScore, EarlyVibrationCountsAsWarning) {
   EXPECT_EQ(function_score(r, "obstacle").agree, 9);
 }
 
+TEST(SimBenchScore, GlassOfAnotherClassWarnsButDoesNotName) {
+  auto system = hand_made_truth();
+  system[2] = cyc(6.0, AssistFunction::transparency, "glass wall");  // glass, but the wrong kind
+  system[3] = cyc(8.0, AssistFunction::transparency, "glass wall");
+  const SimBenchResult r = score_walk("walk_x", system, hand_made_truth(), hand_made_walk());
+  EXPECT_EQ(r.glass_warned, 1);  // the walker was told of glass ahead in time
+  EXPECT_EQ(r.glass_named, 0);
+  EXPECT_DOUBLE_EQ(r.glass_recall(), 1.0);
+  EXPECT_DOUBLE_EQ(r.glass_named_recall(), 0.0);
+  EXPECT_DOUBLE_EQ(r.delays_cycles.at(0), 0.0);
+  EXPECT_EQ(function_score(r, "transparency").agree, 3);  // the texts differ: no cycle agreement
+  EXPECT_FALSE(r.walks.at(0).glass.at(0).system_named);
+  const auto j = r.to_json();
+  EXPECT_EQ(j["glass"]["named_before_1m"].get<int>(), 0);
+  EXPECT_EQ(j["glass"]["warned_before_1m"].get<int>(), 1);
+  EXPECT_NE(r.table().find("named its class"), std::string::npos);
+
+  const SimBenchResult same = score_walk("walk_x", hand_made_truth(), hand_made_truth(), hand_made_walk());
+  EXPECT_EQ(same.glass_named, 1);
+  EXPECT_DOUBLE_EQ(same.glass_named_recall(), 1.0);
+}
+
 TEST(SimBenchScore, FalseGlassWarningsCountPerMinute) {
   auto system = hand_made_truth();
   // glass in the first cycle, when the glass door is still 6 m away and the truth says "wall"

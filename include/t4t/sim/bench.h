@@ -22,11 +22,14 @@
 //   function in it must agree.
 // - Glass obstacles: the transparent stuff (glass door, glass wall, window) that walk.json lists with
 //   a first_frame_within_1m. A warning about obstacle O is an obstacle message (vibration) or a
-//   message that names O's class ("glass door" from transparency, "glass door, ahead" from the
-//   walkable safety rule), given while O is the glass ahead within approach_m, i.e. from the first
-//   frame whose glass_object is O at glass_distance <= approach_m. Recall: the share of obstacles
-//   warned at the latest at the first frame within 1 m. It is measured against that deadline, not
-//   against the ground truth, which may itself warn late (the "GT recall" beside it).
+//   message that names glass ("glass door" from transparency, "glass door, ahead" from the walkable
+//   safety rule), given while O is the glass ahead within approach_m, i.e. from the first frame whose
+//   glass_object is O at glass_distance <= approach_m. Recall: the share of obstacles warned at the
+//   latest at the first frame within 1 m. A glass message of another glass class ("glass wall" at a
+//   glass door) still warns: the walker is told of glass ahead, as a vibration without any name is
+//   a warning too. "Named" is the stricter count: a message naming O's own class by the deadline.
+//   Both are measured against that deadline, not against the ground truth, which may itself warn
+//   late (the "GT recall" beside them).
 // - Delay: per obstacle, (system's first warning - ground truth's first warning) in cycles of the
 //   transparency function (seconds / cycle_transparency_s); positive = later than the ground truth.
 // - False glass warnings: transparency-cycle bins where the system names glass (a transparency
@@ -84,6 +87,7 @@ struct GlassObstacleScore {
   int frame_within_1m = -1;
   double t_approach = 0, t_within_1m = 0;
   bool system_warned = false, gt_warned = false;  // at the latest at t_within_1m
+  bool system_named = false;                        // ... by a message naming O's own class
   std::optional<double> system_first_t, gt_first_t;
   std::string system_first_text, gt_first_text;
   std::optional<double> delay_cycles;  // both first warnings known
@@ -106,7 +110,7 @@ struct SimBenchResult {
   // Summed over walks (summarize()).
   std::vector<FunctionScore> functions;
   int cycles = 0, agree = 0, exact = 0, all_cycles = 0, all_agree = 0;
-  int glass_obstacles = 0, glass_warned = 0, gt_glass_warned = 0;
+  int glass_obstacles = 0, glass_warned = 0, glass_named = 0, gt_glass_warned = 0;
   int false_glass_warnings = 0;
   double minutes = 0;
   std::vector<double> delays_cycles;
@@ -114,6 +118,9 @@ struct SimBenchResult {
   double exact_agreement() const { return cycles > 0 ? static_cast<double>(exact) / cycles : 1.0; }
   double all_functions_agreement() const { return all_cycles > 0 ? static_cast<double>(all_agree) / all_cycles : 1.0; }
   double glass_recall() const { return glass_obstacles > 0 ? static_cast<double>(glass_warned) / glass_obstacles : 1.0; }
+  double glass_named_recall() const {
+    return glass_obstacles > 0 ? static_cast<double>(glass_named) / glass_obstacles : 1.0;
+  }
   double false_warnings_per_minute() const { return minutes > 0 ? false_glass_warnings / minutes : 0.0; }
   double mean_delay_cycles() const;  // 0 when none
 
