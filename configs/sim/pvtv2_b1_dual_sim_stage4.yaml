@@ -6,35 +6,14 @@
 #   t4t train --config configs/sim/pvtv2_b1_dual_sim_stage4.yaml --data-root data/t10k_mix4 --data-root2 data/s2d \
 #             --init runs/demo3/best.pth --out runs/demo4
 # (2 epochs = 3000 iterations, 36 min on 2 cores; then ship runs/demo4/best.pth as in the first stage's file)
-DATASET:
-    NAME: "trans10k"
-    MEAN: [0.485, 0.456, 0.406]
-    STD: [0.229, 0.224, 0.225]
-    WORKERS: 2
-DATASET2:
-    NAME: "stanford2d3d"
+# Everything else as in the first stage's file.
+_BASE_: pvtv2_b1_dual_sim.yaml
 TRAIN:
     EPOCHS: 2
-    BATCH_SIZE: 8
-    CROP_SIZE: (128, 128)
-    BASE_SIZE: 128
-    BACKBONE_PRETRAINED: False
     MODEL_SAVE_DIR: 'runs/demo4'
-    SNAPSHOT_EPOCH: 1
-TEST:
-    BATCH_SIZE: 8
-    CROP_SIZE: (128, 128)
 SOLVER:
-    OPTIMIZER: "adamw"
     LR: 0.0001
     WARMUP:
         EPOCHS: 0.05
         FACTOR: 0.1
         METHOD: "linear"
-MODEL:
-    MODEL_NAME: "PVT_FPT_JOINT"
-    BACKBONE: "pvtv2_b1"
-    EMB_CHANNELS: 64
-AUG:
-    CROP: False
-    MIRROR: True

@@ -381,14 +381,17 @@ std::vector<Message> DecisionEngine::add_frame(double t, const FrameMeasures& me
 
 void DecisionEngine::early_transparency(double t, const FrameMeasures& m, std::vector<Message>& out,
                                         std::array<bool, kNumAssistFunctions>& fired) {
+  // The streak counts all transparent stuff together: close to a glass door the model often splits it
+  // between door, wall and window, and what the walker must hear in time is that glass is ahead. The
+  // name is the class with the largest share over the streak.
   std::array<double, 3> ratio{};
-  double best = 0;
+  double total = 0;
   for (int j = 0; j < 3; ++j) {
     const int key = trans_key(kStuffTieOrder[j]);
     for (int i = 0; i < kNumThirds; ++i) ratio[j] += m.cells[key][i].area;
-    best = std::max(best, ratio[j]);
+    total += ratio[j];
   }
-  if (best > settings_.transparency) {
+  if (total > settings_.transparency) {
     ++transparency_streak_;
     for (int j = 0; j < 3; ++j) transparency_streak_sum_[j] += ratio[j];
   } else {
@@ -409,10 +412,13 @@ void DecisionEngine::early_transparency(double t, const FrameMeasures& m, std::v
   msg.channel = settings_.channel(AssistFunction::transparency);
   msg.text = class_key_name(trans_key(kStuffTieOrder[j_best]));
   nlohmann::json ratios;
-  for (int j = 0; j < 3; ++j)
+  double total_sum = 0;
+  for (int j = 0; j < 3; ++j) {
     ratios[class_key_name(trans_key(kStuffTieOrder[j]))] = transparency_streak_sum_[j] / transparency_streak_;
+    total_sum += transparency_streak_sum_[j];
+  }
   msg.detail = {{"class", msg.text},
-                {"ratio", transparency_streak_sum_[j_best] / transparency_streak_},
+                {"ratio", total_sum / transparency_streak_},  // all transparent stuff, as the streak counts
                 {"threshold", settings_.transparency},
                 {"ratios", ratios},
                 {"early", true},

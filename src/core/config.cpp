@@ -465,17 +465,71 @@ YAML::Node parse_yaml(const std::string& text, const std::string& source) {
 
 }  // namespace
 
-void apply_config_text(Config& config, const std::string& yaml_text, const std::string& source_name) {
+namespace {
+
+constexpr const char* kBaseKey = "_BASE_";
+
+// `including`: the files whose _BASE_ lists led here, outermost first (to name a cycle).
+void apply_text(Config& config, const std::string& yaml_text, const std::string& source_name,
+                std::vector<std::filesystem::path>& including);
+
+void apply_file(Config& config, const std::filesystem::path& file, std::vector<std::filesystem::path>& including) {
+  std::error_code ec;
+  std::filesystem::path key = std::filesystem::weakly_canonical(file, ec);
+  if (ec) key = file.lexically_normal();
+  for (const auto& f : including)
+    if (f == key) {
+      std::string chain;
+      for (const auto& g : including) chain += g.string() + " -> ";
+      throw Error("config '" + file.string() + "': _BASE_ files include each other (" + chain + key.string() + ")");
+    }
+  including.push_back(key);
+  apply_text(config, read_file(file), file.string(), including);
+  including.pop_back();
+}
+
+// A file's _BASE_ (detectron2's key for YAML configs): one file name or a list, relative to the file
+// that names it, applied in order before the file's own keys, so that a file states only what differs.
+void apply_text(Config& config, const std::string& yaml_text, const std::string& source_name,
+                std::vector<std::filesystem::path>& including) {
   const std::string source = "config '" + source_name + "'";
-  const YAML::Node root = parse_yaml(yaml_text, source);
+  YAML::Node root = parse_yaml(yaml_text, source);
   if (!root || root.IsNull()) return;  // an empty file changes nothing
   if (!root.IsMap()) throw Error(source + ": expected a mapping of sections (DATASET, TRAIN, ...) at the top");
+  if (const YAML::Node bases = root[kBaseKey]) {
+    std::vector<std::string> names;
+    if (bases.IsScalar()) names.push_back(bases.Scalar());
+    else if (bases.IsSequence())
+      for (const auto& b : bases) {
+        if (!b.IsScalar()) throw Error(source + ": _BASE_ must be a file name or a list of file names");
+        names.push_back(b.Scalar());
+      }
+    else throw Error(source + ": _BASE_ must be a file name or a list of file names");
+    const std::filesystem::path dir = std::filesystem::path(source_name).parent_path();
+    for (const auto& name : names) {
+      if (name.empty()) throw Error(source + ": _BASE_ names an empty file name");
+      const std::filesystem::path base = std::filesystem::path(name).is_absolute() ? std::filesystem::path(name) : dir / name;
+      if (!std::filesystem::is_regular_file(base))
+        throw Error(source + ": _BASE_ file '" + base.string() + "' does not exist (relative names are read from '" +
+                    (dir.empty() ? std::string(".") : dir.string()) + "')");
+      apply_file(config, base, including);
+    }
+    root.remove(kBaseKey);
+  }
   walk(config, root, "", source);
   config.sources.push_back(source_name);
 }
 
+}  // namespace
+
+void apply_config_text(Config& config, const std::string& yaml_text, const std::string& source_name) {
+  std::vector<std::filesystem::path> including;
+  apply_text(config, yaml_text, source_name, including);
+}
+
 void apply_config_file(Config& config, const std::filesystem::path& file) {
-  apply_config_text(config, read_file(file), file.string());
+  std::vector<std::filesystem::path> including;
+  apply_file(config, file, including);
 }
 
 void set_config_value(Config& config, const std::string& key, const std::string& value_yaml,

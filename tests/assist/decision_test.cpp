@@ -183,6 +183,36 @@ TEST(AssistTransparency, EarlyWarningNeedsConsecutiveFrames) {
   for (const auto& m : glass) EXPECT_FALSE(m.detail.contains("early")) << m.t;
 }
 
+TEST(AssistTransparency, EarlyWarningCountsAllGlassTogether) {
+  // A pane split between door (35%) and wall (25%), as a model does close up: no class alone is above
+  // 50%, so the cycle's rule (the paper's, per class) stays silent, but 60% of the view is glass and
+  // the early warning names the larger part. At exactly 50% together nothing fires (strict).
+  for (int wall_cols : {25, 15}) {
+    TempDir dir;
+    ReplayWriter w(dir.path());
+    Scene s(100, 100);
+    s.floor_everywhere(50);
+    s.trans(cv::Rect(0, 0, 35, 100), kTransGlassDoor).trans(cv::Rect(35, 0, wall_cols, 100), kTransGlassWall);
+    w.add_many(s, 20);
+    AssistSettings early = cycle_settings();
+    early.transparency_early_frames = 3;
+    const auto e = run_replay(dir.path(), early);
+    const auto glass = of_function(e, AssistFunction::transparency);
+    if (wall_cols == 15) {
+      EXPECT_TRUE(glass.empty()) << testing::texts(e);
+      continue;
+    }
+    ASSERT_EQ(glass.size(), 1u) << testing::texts(e);
+    EXPECT_NEAR(glass[0].t, 0.2, 1e-6);
+    EXPECT_EQ(glass[0].text, "glass door");
+    EXPECT_TRUE(glass[0].detail["early"].get<bool>());
+    EXPECT_NEAR(glass[0].detail["ratio"].get<double>(), 0.6, 1e-9);
+    EXPECT_NEAR(glass[0].detail["ratios"]["glass wall"].get<double>(), 0.25, 1e-9);
+    // without the early warning the paper's per-class rule never names it
+    EXPECT_TRUE(of_function(run_replay(dir.path(), cycle_settings()), AssistFunction::transparency).empty());
+  }
+}
+
 TEST(AssistTransparency, GlassDoorAt49And50PercentNeverGivesForward) {
   for (auto [cols, rows] : {std::pair{50, 98} /* 49% */, std::pair{50, 100} /* exactly 50%: strict > */}) {
     TempDir dir;

@@ -163,6 +163,47 @@ TEST(ConfigTest, UnknownKeysAndWrongTypesNameTheFileAndKey) {
   EXPECT_THAT(error_of([&] { apply_override(c, "MODEL.BACKBONE=resnet50"); model_architecture(c); }), HasSubstr("resnet50"));
 }
 
+TEST(ConfigTest, BaseFilesComeFirstAndTheFileStatesWhatDiffers) {
+  TempDir tmp;
+  fs::create_directories(tmp.path() / "sub");
+  write_file_atomically(tmp.path() / "base.yaml",
+                        "TRAIN:\n  EPOCHS: 10\n  BATCH_SIZE: 8\nSOLVER:\n  LR: 0.0003\nMODEL:\n  BACKBONE: pvtv2_b1\n");
+  write_file_atomically(tmp.path() / "sub" / "lr.yaml", "_BASE_: ../base.yaml\nSOLVER:\n  LR: 0.0002\n");
+  // a list, applied in order; names are relative to the file that gives them
+  write_file_atomically(tmp.path() / "sub" / "stage.yaml",
+                        "_BASE_: [lr.yaml, ../epochs.yaml]\nTRAIN:\n  MODEL_SAVE_DIR: runs/x\n");
+  write_file_atomically(tmp.path() / "epochs.yaml", "TRAIN:\n  EPOCHS: 2\n");
+  const Config c = load_config(tmp.path() / "sub" / "stage.yaml", {"TRAIN.BATCH_SIZE=4"});
+  EXPECT_EQ(c.train.epochs, 2);               // the later base wins
+  EXPECT_EQ(c.train.batch_size, 4);           // overrides come last
+  EXPECT_DOUBLE_EQ(c.solver.lr, 0.0002);      // the file over its base
+  EXPECT_EQ(c.model.backbone, "pvtv2_b1");    // kept from the first base
+  EXPECT_EQ(c.train.model_save_dir, "runs/x");
+  ASSERT_GE(c.sources.size(), 4u);
+  EXPECT_THAT(c.sources[0], HasSubstr("base.yaml"));
+  EXPECT_THAT(c.sources[3], HasSubstr("stage.yaml"));
+  // the resolved settings have no _BASE_ and load the same
+  const std::string yaml = config_to_yaml(c);
+  EXPECT_EQ(yaml.find("_BASE_"), std::string::npos);
+  Config again;
+  apply_config_text(again, yaml, "resolved.yaml");
+  EXPECT_EQ(config_to_yaml(again), yaml);
+
+  // errors name the file, the base and what was expected
+  write_file_atomically(tmp.path() / "missing.yaml", "_BASE_: nowhere.yaml\n");
+  std::string e = error_of([&] { load_config(tmp.path() / "missing.yaml"); });
+  EXPECT_THAT(e, HasSubstr("missing.yaml"));
+  EXPECT_THAT(e, HasSubstr("nowhere.yaml"));
+  EXPECT_THAT(e, HasSubstr("does not exist"));
+  write_file_atomically(tmp.path() / "a.yaml", "_BASE_: b.yaml\n");
+  write_file_atomically(tmp.path() / "b.yaml", "_BASE_: a.yaml\nTRAIN:\n  EPOCHS: 3\n");
+  e = error_of([&] { load_config(tmp.path() / "a.yaml"); });
+  EXPECT_THAT(e, HasSubstr("include each other"));
+  EXPECT_THAT(e, HasSubstr("b.yaml"));
+  write_file_atomically(tmp.path() / "bad.yaml", "_BASE_: {TRAIN: 1}\n");
+  EXPECT_THAT(error_of([&] { load_config(tmp.path() / "bad.yaml"); }), HasSubstr("_BASE_ must be a file name"));
+}
+
 TEST(ConfigTest, SegmentronKeysWithoutEffectAreAcceptedAndReported) {
   Config c;
   apply_config_text(c,

@@ -53,8 +53,10 @@ struct AssistSettings {
   // each have mean depth < obstacle_m, the warning is given at once instead of at the cycle's end
   // (the obstacle cycle then restarts). 0 = off (the paper's behaviour: only at the cycle's end).
   int obstacle_early_frames = 3;
-  // The same for glass: when this many consecutive frames each have a transparent-stuff ratio above
-  // `transparency`, the glass is named at once (the transparency cycle then restarts). Glass often
+  // The same for glass: when this many consecutive frames each have more than `transparency` of the
+  // view covered by transparent stuff (window, glass door and glass wall together: close up, a model
+  // often splits one pane between them), the glass with the largest share is named at once (the
+  // transparency cycle then restarts; the cycle's own rule stays the paper's, per class). Glass often
   // gives no depth, so the obstacle warning cannot stand in for it; with a 2 s cycle the walker can
   // be within 1 m before the cycle's average says "glass door". 0 = off (only at the cycle's end).
   int transparency_early_frames = 3;

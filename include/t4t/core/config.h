@@ -3,6 +3,8 @@
 // config: top-level DATASET, DATASET2, TRAIN, TEST, SOLVER, MODEL, AUG, ...), which are accepted as
 // they are, mapped onto one typed struct, with command-line style overrides ("SOLVER.LR=0.0002").
 // An unknown key or a value of the wrong type is a t4t::Error naming the file (or override) and the key.
+// A file may start from others with `_BASE_: other.yaml` (or a list; detectron2's key), read relative to
+// the file, so that a variant states only the keys it changes.
 //
 // Defaults follow the paper's protocol (training.md) where SegmenTron's settings.py differs: AdamW
 // instead of SGD, 100 epochs, batch 4, 512x512 crops, base size 512, ImageNet mean/std. Every reference
@@ -127,7 +129,7 @@ using EvalConfig = Config;
 // Reads a YAML file onto the defaults (or onto `base`), then applies "KEY=VALUE" overrides.
 Config load_config(const std::filesystem::path& file, const std::vector<std::string>& overrides = {});
 void apply_config_file(Config& config, const std::filesystem::path& file);
-// Parses YAML text (as if it were the file `source_name`).
+// Parses YAML text (as if it were the file `source_name`; a _BASE_ in it is read relative to that name).
 void apply_config_text(Config& config, const std::string& yaml_text, const std::string& source_name);
 // "SOLVER.LR=0.0002": the value is YAML ("[0.5, 0.5, 0.5]", "(512, 512)", "True", "None").
 void apply_override(Config& config, const std::string& key_equals_value);
