@@ -463,10 +463,6 @@ YAML::Node parse_yaml(const std::string& text, const std::string& source) {
   }
 }
 
-}  // namespace
-
-namespace {
-
 constexpr const char* kBaseKey = "_BASE_";
 
 // `including`: the files whose _BASE_ lists led here, outermost first (to name a cycle).
