@@ -243,6 +243,8 @@ std::vector<Binding> dataset_bindings(const std::string& section) {
     for (const char* k : {".MEAN", ".STD", ".WORKERS", ".IGNORE_INDEX", ".MODE", ".CONDITION", ".LABEL_MAPS_DIR",
                           ".AREA5_BOTH", ".NUM_CLASSES"})
       b.push_back(T4T_IGNORED(section + k));
+    // a head whose dataset needs fewer images per step (e.g. one that has already learnt enough)
+    b.push_back(T4T_INT("DATASET2.BATCH_SIZE", dataset2.batch_size, 0));
     return b;
   }
   b.push_back({"DATASET.MEAN", true,

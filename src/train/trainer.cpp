@@ -85,6 +85,7 @@ HeadData make_head_data(const DatasetConfig& d, const Config& cfg, const TrainOp
   LoaderOptions lo = train_loader_options(cfg, o.distributed.rank, o.distributed.world_size, o.loader_workers);
   lo.num_workers = o.loader_workers;
   lo.normalization = normalization(d);  // each dataset its own mean/std
+  if (d.batch_size > 0) lo.batch_size = d.batch_size;  // DATASET2.BATCH_SIZE
   h.loader = std::make_unique<DataLoader>(h.train, make_train_transform(train_transform_options(cfg)), lo);
   check(h.loader->batches_per_epoch() > 0,
         "dataset '" + d.name + "' at '" + d.root + "' has " + std::to_string(h.train->size()) +
@@ -328,10 +329,12 @@ TrainResult train(const TrainOptions& o) {
     dist.broadcast(params);
   }
   if (dist.is_main()) write_file_atomically(o.out_dir + "/config.yaml", config_to_yaml(cfg));
-  log->info("training {} on {} ({} samples{}), {} epochs x {} iterations, batch {} x {} process(es), lr {} / {}",
+  log->info("training {} on {} ({} samples{}), {} epochs x {} iterations, batch {}{} x {} process(es), lr {} / {}",
             mc.describe(), heads[0].train->name(), heads[0].train->size(),
             heads.size() > 1 ? fmt::format(" + {} with {}", heads[1].train->name(), heads[1].train->size()) : "",
-            cfg.train.epochs, per_epoch, cfg.train.batch_size, dist.world_size(), encoder_lr, decoder_lr);
+            cfg.train.epochs, per_epoch, cfg.train.batch_size,
+            heads.size() > 1 ? fmt::format(" + {}", heads[1].loader->options().batch_size) : "", dist.world_size(),
+            encoder_lr, decoder_lr);
 
   TrainResult result;
   result.max_iterations = max_iter;

@@ -7,10 +7,12 @@
 #include <opencv2/imgproc.hpp>
 
 #include <filesystem>
+#include <fstream>
 #include <random>
 #include <unistd.h>
 
 #include "t4t/checkpoint/checkpoint.h"
+#include "t4t/core/config.h"
 #include "t4t/core/error.h"
 #include "t4t/train/trainer.h"
 #include "test_util.h"
@@ -136,6 +138,36 @@ TEST(Trainer, DualHeadJointTrainingImprovesBothHeads) {
   }
   const StateDict sd = load_state_dict((dir.path() / "run" / "final.pth").string());
   EXPECT_EQ(sd.find("fpt_head_2.pred.weight")->size(0), 3);
+}
+
+TEST(Trainer, TheSecondHeadCanTakeASmallerBatch) {
+  // DATASET2.BATCH_SIZE: the second dataset (2 images) is too small for TRAIN.BATCH_SIZE (4)
+  TempDir dir;
+  make_shapes_dataset(dir.path() / "a", 2, 8, 2, 64, 4);
+  make_shapes_dataset(dir.path() / "b", 3, 2, 2, 64, 5);
+  TrainOptions o = small_options(dir.path() / "a", 2, dir.path() / "run");
+  o.config.dataset2 = o.config.dataset;
+  o.config.dataset2.root = (dir.path() / "b").string();
+  o.config.dataset2.num_classes = 3;
+  o.config.train.epochs = 1;
+  try {
+    train(o);
+    FAIL() << "a batch of 4 from 2 images must be refused";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("no batch of 4"), std::string::npos) << e.what();
+  }
+  set_config_value(o.config, "DATASET2.BATCH_SIZE", "2");
+  EXPECT_THROW(set_config_value(o.config, "DATASET2.BATCH_SIZE", "-1"), Error);
+  ASSERT_EQ(o.config.dataset2.batch_size, 2);
+  const TrainResult r = train(o);
+  EXPECT_TRUE(r.finished);
+  EXPECT_EQ(r.iterations, 2);  // the epoch is the first dataset's: 8 / 4
+  std::ifstream log(dir.path() / "run" / "train.log");
+  const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("batch 4 + 2 x 1 process(es)"), std::string::npos) << text;
+  std::ifstream written(dir.path() / "run" / "config.yaml");
+  const std::string yaml((std::istreambuf_iterator<char>(written)), std::istreambuf_iterator<char>());
+  EXPECT_NE(yaml.find("BATCH_SIZE: 2"), std::string::npos) << yaml;
 }
 
 TEST(Trainer, ResumingGivesTheWeightsOfAnUninterruptedRun) {

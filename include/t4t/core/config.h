@@ -56,6 +56,8 @@ struct DatasetConfig {
   std::string label_maps_dir;     // DATASET.LABEL_MAPS_DIR (ours): Stanford2D3D JSON maps
   bool area5_both = false;        // DATASET.AREA5_BOTH (ours): Stanford2D3D val/test on 5a+5b
   int num_classes = 0;            // DATASET.NUM_CLASSES (ours): for "folder"
+  int batch_size = 0;             // DATASET2.BATCH_SIZE (ours): the second head's batch per process;
+                                  // 0: TRAIN.BATCH_SIZE (the first dataset always uses TRAIN.BATCH_SIZE)
   bool empty() const { return name.empty(); }
 };
 
