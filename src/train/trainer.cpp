@@ -86,11 +86,11 @@ HeadData make_head_data(const DatasetConfig& d, const Config& cfg, const TrainOp
   lo.num_workers = o.loader_workers;
   lo.normalization = normalization(d);  // each dataset its own mean/std
   if (d.batch_size > 0) lo.batch_size = d.batch_size;  // DATASET2.BATCH_SIZE
-  h.loader = std::make_unique<DataLoader>(h.train, make_train_transform(train_transform_options(cfg)), lo);
-  check(h.loader->batches_per_epoch() > 0,
-        "dataset '" + d.name + "' at '" + d.root + "' has " + std::to_string(h.train->size()) +
-            " training samples: too few for one batch of " + std::to_string(lo.batch_size) + " on each of " +
-            std::to_string(lo.world_size) + " process(es)");
+  try {
+    h.loader = std::make_unique<DataLoader>(h.train, make_train_transform(train_transform_options(cfg)), lo);
+  } catch (const Error& e) {  // the loader knows the reader's name, not which folder it read
+    throw Error("dataset '" + d.name + "' at '" + d.root + "': " + e.what());
+  }
   return h;
 }
 

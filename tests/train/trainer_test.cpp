@@ -25,13 +25,14 @@ namespace {
 // rectangle of colour k on a noisy background (class 0): easy to learn, not trivial.
 void make_shapes_dataset(const fs::path& root, int num_classes, int train_n, int val_n, int size, uint32_t seed) {
   std::mt19937 rng(seed);
+  cv::RNG noise(seed);  // not cv::randu: its global generator would make the data depend on test order
   const cv::Scalar colours[] = {{40, 40, 40}, {30, 30, 220}, {40, 200, 40}, {220, 60, 30}};
   for (auto [split, n] : {std::pair<const char*, int>{"train", train_n}, {"val", val_n}}) {
     fs::create_directories(root / split / "images");
     fs::create_directories(root / split / "masks");
     for (int i = 0; i < n; ++i) {
       cv::Mat img(size, size, CV_8UC3), mask(size, size, CV_8UC1, cv::Scalar(0));
-      cv::randu(img, cv::Scalar(0, 0, 0), cv::Scalar(60, 60, 60));
+      noise.fill(img, cv::RNG::UNIFORM, cv::Scalar(0, 0, 0), cv::Scalar(60, 60, 60));
       for (int k = 1; k < num_classes; ++k) {
         const int w = size / 4 + static_cast<int>(rng() % (size / 4)), h = size / 4 + static_cast<int>(rng() % (size / 4));
         const int x = static_cast<int>(rng() % (size - w)), y = static_cast<int>(rng() % (size - h));
@@ -155,6 +156,7 @@ TEST(Trainer, TheSecondHeadCanTakeASmallerBatch) {
     FAIL() << "a batch of 4 from 2 images must be refused";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("no batch of 4"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(o.config.dataset2.root), std::string::npos) << e.what();
   }
   set_config_value(o.config, "DATASET2.BATCH_SIZE", "2");
   EXPECT_THROW(set_config_value(o.config, "DATASET2.BATCH_SIZE", "-1"), Error);
@@ -209,7 +211,11 @@ TEST(Trainer, TwoProcessesOnLoopbackEqualOneProcessWithTheSameGlobalBatch) {
   const std::string r0 = (dir.path() / "two" / "final.pth").string(), r1 = (dir.path() / "two" / "final_rank1.pth").string();
   ASSERT_TRUE(fs::exists(r0) && fs::exists(r1)) << out;
   EXPECT_EQ(max_weight_difference(r0, r1), 0.0) << "both ranks end with identical weights";
-  EXPECT_LE(max_weight_difference(r0, (dir.path() / "one" / "final.pth").string()), 2e-5)
+  // Not 0: the two ranks' mean gradient is summed in another order than one batch of 4, and AdamW
+  // divides each step by the root of its own running square, so float rounding in the tiny gradients
+  // of some weights reaches a fraction of the learning rate (2-4e-5 on some data); a missing or wrong
+  // allreduce makes the ranks differ (checked exactly above) or moves weights by whole learning rates.
+  EXPECT_LE(max_weight_difference(r0, (dir.path() / "one" / "final.pth").string()), 1e-4)
       << "two processes with batch 2 equal one process with batch 4";
   EXPECT_FALSE(fs::exists(dir.path() / "two" / "snapshot_last.pth.tmp")) << "only rank 0 writes checkpoints";
 }
