@@ -120,14 +120,22 @@ TEST(Trainer, OverfitsASmallDataset) {
     EXPECT_TRUE(fs::exists(dir.path() / "run" / f)) << f;
 }
 
+// Joint training: a 2-class dataset in dir/a for the first head, a 3-class one in dir/b for the
+// second (train / val images and seed each), run folder dir/run.
+TrainOptions dual_head_options(const fs::path& dir, int train_a, int val_a, uint32_t seed_a, int train_b, int val_b,
+                               uint32_t seed_b) {
+  make_shapes_dataset(dir / "a", 2, train_a, val_a, 64, seed_a);
+  make_shapes_dataset(dir / "b", 3, train_b, val_b, 64, seed_b);
+  TrainOptions o = small_options(dir / "a", 2, dir / "run");
+  o.config.dataset2 = o.config.dataset;
+  o.config.dataset2.root = (dir / "b").string();
+  o.config.dataset2.num_classes = 3;
+  return o;
+}
+
 TEST(Trainer, DualHeadJointTrainingImprovesBothHeads) {
   TempDir dir;
-  make_shapes_dataset(dir.path() / "a", 2, 8, 4, 64, 2);
-  make_shapes_dataset(dir.path() / "b", 3, 8, 4, 64, 3);
-  TrainOptions o = small_options(dir.path() / "a", 2, dir.path() / "run");
-  o.config.dataset2 = o.config.dataset;
-  o.config.dataset2.root = (dir.path() / "b").string();
-  o.config.dataset2.num_classes = 3;
+  TrainOptions o = dual_head_options(dir.path(), 8, 4, 2, 8, 4, 3);
   o.config.train.epochs = 12;
   o.config.solver.lr = 4e-4;
   const TrainResult r = train(o);
@@ -144,12 +152,7 @@ TEST(Trainer, DualHeadJointTrainingImprovesBothHeads) {
 TEST(Trainer, TheSecondHeadCanTakeASmallerBatch) {
   // DATASET2.BATCH_SIZE: the second dataset (2 images) is too small for TRAIN.BATCH_SIZE (4)
   TempDir dir;
-  make_shapes_dataset(dir.path() / "a", 2, 8, 2, 64, 4);
-  make_shapes_dataset(dir.path() / "b", 3, 2, 2, 64, 5);
-  TrainOptions o = small_options(dir.path() / "a", 2, dir.path() / "run");
-  o.config.dataset2 = o.config.dataset;
-  o.config.dataset2.root = (dir.path() / "b").string();
-  o.config.dataset2.num_classes = 3;
+  TrainOptions o = dual_head_options(dir.path(), 8, 2, 4, 2, 2, 5);
   o.config.train.epochs = 1;
   try {
     train(o);
