@@ -1,8 +1,8 @@
 # The demo model's eighth stage: fine-tune the seventh (pvtv2_b1_dual_sim_stage7.yaml) for one pass over
 # 64000 transparency images it has never seen (15% whole-room views, down from 27%: the close-ups are
 # the weaker head). The general head already passes its bar, so it takes a batch of 2 instead of 8
-# (DATASET2.BATCH_SIZE): an iteration costs about 0.6 of stage 7's, and the transparency head sees
-# 1.3x more new images than in stage 7 in about the same time.
+# (DATASET2.BATCH_SIZE): an iteration took 0.45 s instead of stage 7's 0.82 s, and the transparency
+# head saw a third more new images than in stage 7 in less time (59 min against 1 h 22 min).
 #   t4t sim dataset --format trans10k     --out data/t10k_c8      --train 44000 --val 100 --test 200 --size 128x128 --seed 41
 #   t4t sim dataset --format trans10k     --out data/t10k_c7b     --train 10000 --val 100 --test 200 --size 128x128 --seed 35
 #   t4t sim dataset --format trans10k     --out data/t10k_room8   --train 4000  --val 100 --test 200 --size 96x128  --seed 43 --room-views 1

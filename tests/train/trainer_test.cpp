@@ -215,10 +215,10 @@ TEST(Trainer, TwoProcessesOnLoopbackEqualOneProcessWithTheSameGlobalBatch) {
   ASSERT_TRUE(fs::exists(r0) && fs::exists(r1)) << out;
   EXPECT_EQ(max_weight_difference(r0, r1), 0.0) << "both ranks end with identical weights";
   // Not 0: the two ranks' mean gradient is summed in another order than one batch of 4, and AdamW
-  // divides each step by the root of its own running square, so float rounding in the tiny gradients
-  // of some weights reaches a fraction of the learning rate (2-4e-5 on some data); a missing or wrong
-  // allreduce makes the ranks differ (checked exactly above) or moves weights by whole learning rates.
-  EXPECT_LE(max_weight_difference(r0, (dir.path() / "one" / "final.pth").string()), 1e-4)
+  // divides each step by the root of its own running square, so float rounding in tiny gradients
+  // grows (8.7e-6 on this data, in any test order; up to 3.8e-5 was seen when the data still came from
+  // OpenCV's global generator); a missing or wrong allreduce moves weights by whole learning rates.
+  EXPECT_LE(max_weight_difference(r0, (dir.path() / "one" / "final.pth").string()), 2e-5)
       << "two processes with batch 2 equal one process with batch 4";
   EXPECT_FALSE(fs::exists(dir.path() / "two" / "snapshot_last.pth.tmp")) << "only rank 0 writes checkpoints";
 }
