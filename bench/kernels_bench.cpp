@@ -11,6 +11,7 @@
 #include <string>
 
 #include "t4t/kernels/attention.h"
+#include "t4t/kernels/resize.h"
 
 namespace {
 
@@ -61,5 +62,31 @@ void attention_args(benchmark::internal::Benchmark* b) {
 }
 
 BENCHMARK(BM_Attention)->Apply(attention_args);
+
+// Logits to class ids, the step after every forward in `t4t assist`: resize the C planes to the
+// frame, then arg-max (args: C, h, w, out_h, out_w, fused 0/1).
+//   t4t_bench --benchmark_filter=LogitsToIds
+void BM_LogitsToIds(benchmark::State& state) {
+  const int64_t c = state.range(0), h = state.range(1), w = state.range(2), oh = state.range(3), ow = state.range(4);
+  const bool fused = state.range(5) != 0;
+  at::set_num_threads(bench_threads());
+  torch::NoGradGuard no_grad;
+  torch::manual_seed(0);
+  const at::Tensor logits = torch::randn({1, c, h, w});
+  for (auto _ : state) {
+    at::Tensor ids = fused ? t4t::kernels::resize_bilinear_argmax(logits, oh, ow, true)
+                           : t4t::kernels::resize_bilinear(logits, oh, ow, true).argmax(1).to(at::kByte);
+    benchmark::DoNotOptimize(ids.data_ptr<uint8_t>());
+  }
+  state.SetLabel(fused ? "fused" : "resize, then argmax");
+}
+
+BENCHMARK(BM_LogitsToIds)
+    ->ArgNames({"C", "h", "w", "out_h", "out_w", "fused"})
+    ->Args({12, 32, 32, 240, 320, 0})->Args({12, 32, 32, 240, 320, 1})
+    ->Args({13, 32, 32, 240, 320, 0})->Args({13, 32, 32, 240, 320, 1})
+    ->Args({12, 128, 128, 480, 640, 0})->Args({12, 128, 128, 480, 640, 1})
+    ->Unit(benchmark::kMicrosecond)
+    ->UseRealTime();
 
 }  // namespace

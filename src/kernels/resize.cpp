@@ -95,4 +95,74 @@ at::Tensor resize_bilinear(const at::Tensor& x, int64_t height, int64_t width, b
   return out;
 }
 
+at::Tensor resize_bilinear_argmax(const at::Tensor& logits, int64_t height, int64_t width, bool align_corners) {
+  RECORD_FUNCTION("t4t::resize_bilinear_argmax", std::vector<c10::IValue>());
+  check(logits.dim() == 3 || (logits.dim() == 4 && logits.size(0) == 1),
+        "arg-max of resized logits needs [C, H, W] or [1, C, H, W], got " + std::to_string(logits.dim()) +
+            " dimensions" + (logits.dim() == 4 ? " with a batch of " + std::to_string(logits.size(0)) : ""));
+  check(height > 0 && width > 0, "bilinear resizing to " + std::to_string(height) + "x" + std::to_string(width));
+  const at::Tensor x = logits.dim() == 3 ? logits.unsqueeze(0) : logits;
+  const int64_t C = x.size(1), H = x.size(2), W = x.size(3);
+  check(C >= 1 && C <= 256, "arg-max into 8-bit class ids needs 1 to 256 classes, got " + std::to_string(C));
+  const auto reference = [&] {
+    return resize_bilinear(x, height, width, align_corners).argmax(1).squeeze(0).to(at::kByte).contiguous();
+  };
+  // The fused loop covers the upscaling branch of resize_bilinear (the logits' case); everything
+  // else is resized, then reduced, as before.
+  const bool fast = x.device().is_cpu() && x.scalar_type() == at::kFloat && x.is_contiguous() && H > 0 && W > 0 &&
+                    H <= 2 * height && !(H == height && W == width);
+  if (!fast) return reference();
+  const std::vector<Tap> rows = taps(H, height, align_corners), cols = taps(W, width, align_corners);
+  const float* in = x.data_ptr<float>();
+  // Each source row interpolated across once, for every class (as resize_bilinear does per plane)
+  std::vector<float> across(static_cast<size_t>(C * H * width));
+  at::parallel_for(0, C, 1, [&](int64_t begin, int64_t end) {
+    for (int64_t plane = begin; plane < end; ++plane)
+      for (int64_t y = 0; y < H; ++y) {
+        const float* src = in + (plane * H + y) * W;
+        float* dst = across.data() + (plane * H + y) * width;
+        for (int64_t c = 0; c < width; ++c) {
+          const Tap& tx = cols[static_cast<size_t>(c)];
+          dst[c] = tx.w0 * src[tx.i0] + tx.w1 * src[tx.i1];
+        }
+      }
+  });
+  at::Tensor ids = at::empty({height, width}, x.options().dtype(at::kByte));
+  uint8_t* out = ids.data_ptr<uint8_t>();
+  // Per output row: the same blend of two rows as resize_bilinear (bit for bit), class after class,
+  // keeping the running maximum instead of writing C full-size planes and reducing them again.
+  at::parallel_for(0, height, std::max<int64_t>(1, 4096 / std::max<int64_t>(width, 1)), [&](int64_t begin, int64_t end) {
+    std::vector<float> best(static_cast<size_t>(width));
+    std::vector<int32_t> arg(static_cast<size_t>(width));
+    for (int64_t y = begin; y < end; ++y) {
+      const Tap& ty = rows[static_cast<size_t>(y)];
+      const float w0 = ty.w0, w1 = ty.w1;
+      for (int64_t k = 0; k < C; ++k) {
+        const float* r0 = across.data() + (k * H + ty.i0) * width;
+        const float* r1 = across.data() + (k * H + ty.i1) * width;
+        float* b = best.data();
+        int32_t* a = arg.data();
+        if (k == 0) {
+          for (int64_t c = 0; c < width; ++c) {
+            b[c] = w0 * r0[c] + w1 * r1[c];
+            a[c] = 0;
+          }
+          continue;
+        }
+        const auto kk = static_cast<int32_t>(k);
+        for (int64_t c = 0; c < width; ++c) {
+          const float v = w0 * r0[c] + w1 * r1[c];
+          // torch's arg-max: the first maximum wins, and a NaN counts as the maximum
+          const bool take = v > b[c] || (v != v && b[c] == b[c]);
+          b[c] = take ? v : b[c];
+          a[c] = take ? kk : a[c];
+        }
+      }
+      uint8_t* dst = out + y * width;
+      for (int64_t c = 0; c < width; ++c) dst[c] = static_cast<uint8_t>(arg[static_cast<size_t>(c)]);
+    }
+  });
+  return ids;
+}
+
 }  // namespace t4t::kernels

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include <limits>
+
 #include "t4t/core/error.h"
 #include "t4t/kernels/resize.h"
 
@@ -45,4 +47,54 @@ TEST(KernelsResize, OtherInputsTakeTheAtenPathAndBadSizesAreErrors) {
   EXPECT_TRUE(g.grad().defined()) << "gradients flow through the ATen path";
   EXPECT_THROW(kernels::resize_bilinear(x, 0, 4, true), Error);
   EXPECT_THROW(kernels::resize_bilinear(x.view({3, 10, 12}), 4, 4, true), Error);
+}
+
+namespace {
+torch::Tensor two_steps(const torch::Tensor& x, int64_t h, int64_t w, bool align_corners) {
+  const torch::Tensor x4 = x.dim() == 3 ? x.unsqueeze(0) : x;
+  return kernels::resize_bilinear(x4, h, w, align_corners).argmax(1).squeeze(0).to(torch::kUInt8);
+}
+}  // namespace
+
+TEST(KernelsResize, FusedArgmaxEqualsResizeThenArgmaxBitForBit) {
+  torch::manual_seed(3);
+  torch::NoGradGuard ng;
+  struct Case { int64_t c, h, w, oh, ow; };
+  for (const Case& k : {Case{12, 32, 32, 240, 320}, Case{13, 17, 23, 61, 100}, Case{2, 8, 8, 9, 40},
+                        Case{1, 5, 6, 20, 20}, Case{256, 4, 4, 16, 16}, Case{3, 10, 10, 6, 30}}) {
+    // coarse values: many exact ties between classes, where the first one must win as in torch
+    const torch::Tensor coarse = torch::randint(-2, 3, {k.c, k.h, k.w}).to(torch::kFloat32);
+    const torch::Tensor fine = torch::randn({1, k.c, k.h, k.w});
+    for (const torch::Tensor& x : {coarse, fine})
+      for (bool align : {true, false}) {
+        const torch::Tensor ours = kernels::resize_bilinear_argmax(x, k.oh, k.ow, align);
+        ASSERT_EQ(ours.scalar_type(), torch::kUInt8);
+        ASSERT_EQ(ours.sizes(), (std::vector<int64_t>{k.oh, k.ow}));
+        EXPECT_TRUE(torch::equal(ours, two_steps(x, k.oh, k.ow, align)))
+            << k.c << " classes " << k.h << "x" << k.w << " -> " << k.oh << "x" << k.ow << " align_corners " << align;
+      }
+  }
+}
+
+TEST(KernelsResize, FusedArgmaxFollowsTorchOnNaNAndOtherInputs) {
+  torch::manual_seed(4);
+  torch::NoGradGuard ng;
+  torch::Tensor x = torch::randn({4, 6, 6});
+  x[2][3][3] = std::numeric_limits<float>::quiet_NaN();  // its neighbourhood becomes NaN for class 2
+  x[3][3][3] = std::numeric_limits<float>::quiet_NaN();  // and for class 3: the first NaN wins
+  const torch::Tensor ours = kernels::resize_bilinear_argmax(x, 24, 24, true);
+  EXPECT_TRUE(torch::equal(ours, two_steps(x, 24, 24, true)));
+  EXPECT_EQ(ours[12][12].item<int>(), 2);
+  // the same size, a strong downscale, double and non-contiguous logits go the two-step way
+  const torch::Tensor y = torch::randn({1, 5, 40, 30});
+  EXPECT_TRUE(torch::equal(kernels::resize_bilinear_argmax(y, 40, 30, true), two_steps(y, 40, 30, true)));
+  EXPECT_TRUE(torch::equal(kernels::resize_bilinear_argmax(y, 9, 7, false), two_steps(y, 9, 7, false)));
+  EXPECT_TRUE(torch::equal(kernels::resize_bilinear_argmax(y.to(torch::kDouble), 50, 60, true),
+                           two_steps(y.to(torch::kDouble), 50, 60, true)));
+  const torch::Tensor t = y.transpose(2, 3);
+  EXPECT_TRUE(torch::equal(kernels::resize_bilinear_argmax(t, 45, 50, true), two_steps(t, 45, 50, true)));
+  EXPECT_THROW(kernels::resize_bilinear_argmax(torch::randn({2, 3, 4, 4}), 8, 8, true), Error);
+  EXPECT_THROW(kernels::resize_bilinear_argmax(torch::randn({257, 2, 2}), 4, 4, true), Error);
+  EXPECT_THROW(kernels::resize_bilinear_argmax(torch::randn({3, 4, 4}), 8, 0, true), Error);
+  EXPECT_THROW(kernels::resize_bilinear_argmax(torch::randn({4, 4}), 8, 8, true), Error);
 }

@@ -13,4 +13,10 @@ namespace t4t::kernels {
 // x: [N, C, H, W] -> [N, C, height, width]; returns x itself when the size is already right.
 at::Tensor resize_bilinear(const at::Tensor& x, int64_t height, int64_t width, bool align_corners);
 
+// logits [C, H, W] or [1, C, H, W] -> uint8 class ids [height, width]: resize_bilinear, then arg-max
+// over the classes (torch's rule: the first maximum, NaN counts as the maximum), fused so that the C
+// full-size planes are never written (the step after every model forward in `t4t assist`/`segment`).
+// Equal to the two steps bit for bit; 1 to 256 classes.
+at::Tensor resize_bilinear_argmax(const at::Tensor& logits, int64_t height, int64_t width, bool align_corners);
+
 }  // namespace t4t::kernels
