@@ -35,6 +35,19 @@ std::vector<Tap> taps(int64_t in, int64_t out, bool align_corners) {
   return t;
 }
 
+// One plane's source rows interpolated across to `width` columns: [H, W] -> [H, width]
+void interpolate_across(const float* plane, int64_t H, int64_t W, const std::vector<Tap>& cols, float* dst) {
+  const auto width = static_cast<int64_t>(cols.size());
+  for (int64_t y = 0; y < H; ++y) {
+    const float* src = plane + y * W;
+    float* row = dst + y * width;
+    for (int64_t c = 0; c < width; ++c) {
+      const Tap& tx = cols[static_cast<size_t>(c)];
+      row[c] = tx.w0 * src[tx.i0] + tx.w1 * src[tx.i1];
+    }
+  }
+}
+
 }  // namespace
 
 at::Tensor resize_bilinear(const at::Tensor& x, int64_t height, int64_t width, bool align_corners) {
@@ -56,14 +69,7 @@ at::Tensor resize_bilinear(const at::Tensor& x, int64_t height, int64_t width, b
     at::parallel_for(0, planes, 1, [&](int64_t begin, int64_t end) {
       std::vector<float> across(static_cast<size_t>(H * width));
       for (int64_t plane = begin; plane < end; ++plane) {
-        for (int64_t y = 0; y < H; ++y) {
-          const float* src = in + (plane * H + y) * W;
-          float* dst = across.data() + y * width;
-          for (int64_t c = 0; c < width; ++c) {
-            const Tap& tx = cols[static_cast<size_t>(c)];
-            dst[c] = tx.w0 * src[tx.i0] + tx.w1 * src[tx.i1];
-          }
-        }
+        interpolate_across(in + plane * H * W, H, W, cols, across.data());
         for (int64_t y = 0; y < height; ++y) {
           const Tap& ty = rows[static_cast<size_t>(y)];
           const float* r0 = across.data() + ty.i0 * width;
@@ -118,14 +124,7 @@ at::Tensor resize_bilinear_argmax(const at::Tensor& logits, int64_t height, int6
   std::vector<float> across(static_cast<size_t>(C * H * width));
   at::parallel_for(0, C, 1, [&](int64_t begin, int64_t end) {
     for (int64_t plane = begin; plane < end; ++plane)
-      for (int64_t y = 0; y < H; ++y) {
-        const float* src = in + (plane * H + y) * W;
-        float* dst = across.data() + (plane * H + y) * width;
-        for (int64_t c = 0; c < width; ++c) {
-          const Tap& tx = cols[static_cast<size_t>(c)];
-          dst[c] = tx.w0 * src[tx.i0] + tx.w1 * src[tx.i1];
-        }
-      }
+      interpolate_across(in + plane * H * W, H, W, cols, across.data() + plane * H * width);
   });
   at::Tensor ids = at::empty({height, width}, x.options().dtype(at::kByte));
   uint8_t* out = ids.data_ptr<uint8_t>();
