@@ -36,7 +36,8 @@ obstacle:
   early_warning_frames: 3  # warn at once after this many consecutive close frames; 0 = only at cycle end
 
 transparency:
-  early_warning_frames: 3  # name the glass at once after this many consecutive frames above the threshold; 0 = off
+  early_warning_frames: 3  # name the glass at once after this many consecutive frames above early_warning_ratio; 0 = off
+  early_warning_ratio: 0.4 # share of the view, all glass together, for that streak (the cycle's rule keeps thresholds.transparency)
 
 walkable:
   block_transparent: 0.2   # safety: never offer a direction whose third is more than 20% glass

@@ -391,7 +391,7 @@ void DecisionEngine::early_transparency(double t, const FrameMeasures& m, std::v
     for (int i = 0; i < kNumThirds; ++i) ratio[j] += m.cells[key][i].area;
     total += ratio[j];
   }
-  if (total > settings_.transparency) {
+  if (total > settings_.transparency_early_ratio) {
     ++transparency_streak_;
     for (int j = 0; j < 3; ++j) transparency_streak_sum_[j] += ratio[j];
   } else {
@@ -419,7 +419,7 @@ void DecisionEngine::early_transparency(double t, const FrameMeasures& m, std::v
   }
   msg.detail = {{"class", msg.text},
                 {"ratio", total_sum / transparency_streak_},  // all transparent stuff, as the streak counts
-                {"threshold", settings_.transparency},
+                {"threshold", settings_.transparency_early_ratio},
                 {"ratios", ratios},
                 {"early", true},
                 {"frames", transparency_streak_}};

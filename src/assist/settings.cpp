@@ -158,6 +158,8 @@ void AssistSettings::validate() const {
   need(depth_scale >= 0, "depth.scale", "must be >= 0 (0 = the source's own scale)");
   need(obstacle_early_frames >= 0, "obstacle.early_warning_frames", "must be >= 0 (0 = off)");
   need(transparency_early_frames >= 0, "transparency.early_warning_frames", "must be >= 0 (0 = off)");
+  need(transparency_early_ratio >= 0 && transparency_early_ratio <= 1, "transparency.early_warning_ratio",
+       "must be in 0..1");
   need(walkable_block_transparent >= 0 && walkable_block_transparent <= 1, "walkable.block_transparent",
        "must be in 0..1");
   need(object_min_area >= 0 && object_min_area <= 1, "object.min_area", "must be in 0..1");
@@ -214,7 +216,8 @@ AssistSettings parse_assist_settings(const std::string& yaml_text, const std::st
              sub("depth", {{"scale", num(s.depth_scale)}}),
              sub("obstacle", {{"exclude_path", flag(s.obstacle_exclude_path)},
                               {"early_warning_frames", integer(s.obstacle_early_frames)}}),
-             sub("transparency", {{"early_warning_frames", integer(s.transparency_early_frames)}}),
+             sub("transparency", {{"early_warning_frames", integer(s.transparency_early_frames)},
+                                  {"early_warning_ratio", num(s.transparency_early_ratio)}}),
              sub("walkable", {{"block_transparent", num(s.walkable_block_transparent)}}),
              sub("object", {{"min_area", num(s.object_min_area)},
                             {"direction", flag(s.object_direction)},
@@ -272,7 +275,10 @@ std::string assist_settings_to_yaml(const AssistSettings& s) {
     e << YAML::Key << "exclude_path" << YAML::Value << s.obstacle_exclude_path << YAML::Key
       << "early_warning_frames" << YAML::Value << s.obstacle_early_frames;
   });
-  map("transparency", [&] { e << YAML::Key << "early_warning_frames" << YAML::Value << s.transparency_early_frames; });
+  map("transparency", [&] {
+    e << YAML::Key << "early_warning_frames" << YAML::Value << s.transparency_early_frames << YAML::Key
+      << "early_warning_ratio" << YAML::Value << s.transparency_early_ratio;
+  });
   map("walkable", [&] { e << YAML::Key << "block_transparent" << YAML::Value << s.walkable_block_transparent; });
   map("object", [&] {
     e << YAML::Key << "min_area" << YAML::Value << s.object_min_area << YAML::Key << "direction" << YAML::Value

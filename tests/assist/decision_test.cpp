@@ -186,7 +186,7 @@ TEST(AssistTransparency, EarlyWarningNeedsConsecutiveFrames) {
 TEST(AssistTransparency, EarlyWarningCountsAllGlassTogether) {
   // A pane split between door (35%) and wall (25%), as a model does close up: no class alone is above
   // 50%, so the cycle's rule (the paper's, per class) stays silent, but 60% of the view is glass and
-  // the early warning names the larger part. At exactly 50% together nothing fires (strict).
+  // the early warning names the larger part. At exactly its share together nothing fires (strict).
   for (int wall_cols : {25, 15}) {
     TempDir dir;
     ReplayWriter w(dir.path());
@@ -196,6 +196,7 @@ TEST(AssistTransparency, EarlyWarningCountsAllGlassTogether) {
     w.add_many(s, 20);
     AssistSettings early = cycle_settings();
     early.transparency_early_frames = 3;
+    early.transparency_early_ratio = 0.5;
     const auto e = run_replay(dir.path(), early);
     const auto glass = of_function(e, AssistFunction::transparency);
     if (wall_cols == 15) {
@@ -210,6 +211,31 @@ TEST(AssistTransparency, EarlyWarningCountsAllGlassTogether) {
     EXPECT_NEAR(glass[0].detail["ratios"]["glass wall"].get<double>(), 0.25, 1e-9);
     // without the early warning the paper's per-class rule never names it
     EXPECT_TRUE(of_function(run_replay(dir.path(), cycle_settings()), AssistFunction::transparency).empty());
+  }
+}
+
+TEST(AssistTransparency, EarlyWarningHasAShareOfItsOwn) {
+  // 45% of the view glass door: under theta_trans, so the cycle's rule never names it; the early
+  // warning names it after 3 frames when its own share is 0.4, and stays silent at 0.5
+  TempDir dir;
+  ReplayWriter w(dir.path());
+  w.add_many(glass_door_scene(45, 100), 20);
+  for (double share : {0.4, 0.5}) {
+    AssistSettings early = cycle_settings();
+    early.transparency_early_frames = 3;
+    early.transparency_early_ratio = share;
+    const auto e = run_replay(dir.path(), early);
+    const auto glass = of_function(e, AssistFunction::transparency);
+    if (share == 0.5) {
+      EXPECT_TRUE(glass.empty()) << testing::texts(e);
+      continue;
+    }
+    ASSERT_EQ(glass.size(), 1u) << testing::texts(e);
+    EXPECT_NEAR(glass[0].t, 0.2, 1e-6);
+    EXPECT_EQ(glass[0].text, "glass door");
+    EXPECT_TRUE(glass[0].detail["early"].get<bool>());
+    EXPECT_NEAR(glass[0].detail["ratio"].get<double>(), 0.45, 1e-9);
+    EXPECT_NEAR(glass[0].detail["threshold"].get<double>(), 0.4, 1e-12);
   }
 }
 

@@ -39,10 +39,12 @@ TEST(AssistSettings, RoundTripsThroughYaml) {
   s.channels[static_cast<int>(AssistFunction::object)] = FeedbackChannel::tone;
   s.object_ignore = {"ceiling", "wall"};
   s.search_target = "chair";
+  s.transparency_early_ratio = 0.35;
   const AssistSettings back = parse_assist_settings(assist_settings_to_yaml(s));
   EXPECT_EQ(assist_settings_to_yaml(back), assist_settings_to_yaml(s));
   EXPECT_EQ(back.object_ignore.size(), 2u);
   EXPECT_EQ(back.channel(AssistFunction::object), FeedbackChannel::tone);
+  EXPECT_DOUBLE_EQ(back.transparency_early_ratio, 0.35);
 }
 
 TEST(AssistSettings, PartialFileKeepsDefaults) {
@@ -66,6 +68,7 @@ TEST(AssistSettings, WrongTypesAndRangesAreClear) {
   EXPECT_THAT(error_of("channels:\n  obstacle: smell\n"), HasSubstr("vibration, speech or tone"));
   EXPECT_THAT(error_of("cycles:\n  obstacle: 0\n"), HasSubstr("cycles.obstacle"));
   EXPECT_THAT(error_of("thresholds:\n  transparency: 1.5\n"), HasSubstr("0..1"));
+  EXPECT_THAT(error_of("transparency:\n  early_warning_ratio: 1.2\n"), HasSubstr("transparency.early_warning_ratio"));
   EXPECT_THAT(error_of("cycles: 2\n"), HasSubstr("expected a mapping"));
   EXPECT_THAT(error_of("object:\n  ignore: wall\n"), HasSubstr("expected a list"));
   EXPECT_THAT(error_of("a: [\n"), HasSubstr("not valid YAML"));

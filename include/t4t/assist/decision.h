@@ -26,7 +26,8 @@
 //   - nearest object: the smallest mean depth; ties and objects without depth: the larger area;
 //   - transparency ties: glass door, then glass wall, then window (the more dangerous first).
 // Early warning: obstacle_early_frames consecutive frames each below theta_obstacle warn at once;
-// transparency_early_frames consecutive frames each above theta_trans name the glass at once (unless
+// transparency_early_frames consecutive frames each with more than transparency_early_ratio of the view
+// glass (all glass classes together) name the glass at once (unless
 // another function spoke at that frame: then at the next one). Either waits for its cycle to end without a warning before
 // warning early again.
 // Mute drops every message (cycles keep running); a function switched off never speaks and never

@@ -60,6 +60,11 @@ struct AssistSettings {
   // gives no depth, so the obstacle warning cannot stand in for it; with a 2 s cycle the walker can
   // be within 1 m before the cycle's average says "glass door". 0 = off (only at the cycle's end).
   int transparency_early_frames = 3;
+  // The share of the view, all glass together, that counts for that streak. Below the paper's 0.5:
+  // a model's masks cover less of a pane than the truth does (the demo model's peak at 40-44% of the
+  // view where the truth has 56%), and a smaller share comes earlier, further from the pane; chosen
+  // on that walk and the sim-bench walks of seed 0, checked on those of seed 1 (README).
+  double transparency_early_ratio = 0.4;
 
   // Safety: a walking direction is never offered while transparent stuff (window, glass door,
   // glass wall) covers more than this fraction of that third; the walker hears the glass instead
