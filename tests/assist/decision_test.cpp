@@ -183,6 +183,24 @@ TEST(AssistTransparency, EarlyWarningNeedsConsecutiveFrames) {
   for (const auto& m : glass) EXPECT_FALSE(m.detail.contains("early")) << m.t;
 }
 
+// A replay with the early glass warning (3 frames) at `share` of the view, and the cycles as the paper's
+AssistSummary run_early_glass(const std::filesystem::path& dir, double share) {
+  AssistSettings early = cycle_settings();
+  early.transparency_early_frames = 3;
+  early.transparency_early_ratio = share;
+  return run_replay(dir, early);
+}
+
+// Exactly one glass message: the early warning at the third frame, naming `name`, `ratio` of the view glass
+void expect_one_early_glass(const AssistSummary& e, const std::string& name, double ratio) {
+  const auto glass = of_function(e, AssistFunction::transparency);
+  ASSERT_EQ(glass.size(), 1u) << testing::texts(e);
+  EXPECT_NEAR(glass[0].t, 0.2, 1e-6);
+  EXPECT_EQ(glass[0].text, name);
+  EXPECT_TRUE(glass[0].detail["early"].get<bool>());
+  EXPECT_NEAR(glass[0].detail["ratio"].get<double>(), ratio, 1e-9);
+}
+
 TEST(AssistTransparency, EarlyWarningCountsAllGlassTogether) {
   // A pane split between door (35%) and wall (25%), as a model does close up: no class alone is above
   // 50%, so the cycle's rule (the paper's, per class) stays silent, but 60% of the view is glass and
@@ -194,21 +212,13 @@ TEST(AssistTransparency, EarlyWarningCountsAllGlassTogether) {
     s.floor_everywhere(50);
     s.trans(cv::Rect(0, 0, 35, 100), kTransGlassDoor).trans(cv::Rect(35, 0, wall_cols, 100), kTransGlassWall);
     w.add_many(s, 20);
-    AssistSettings early = cycle_settings();
-    early.transparency_early_frames = 3;
-    early.transparency_early_ratio = 0.5;
-    const auto e = run_replay(dir.path(), early);
-    const auto glass = of_function(e, AssistFunction::transparency);
+    const auto e = run_early_glass(dir.path(), 0.5);
     if (wall_cols == 15) {
-      EXPECT_TRUE(glass.empty()) << testing::texts(e);
+      EXPECT_TRUE(of_function(e, AssistFunction::transparency).empty()) << testing::texts(e);
       continue;
     }
-    ASSERT_EQ(glass.size(), 1u) << testing::texts(e);
-    EXPECT_NEAR(glass[0].t, 0.2, 1e-6);
-    EXPECT_EQ(glass[0].text, "glass door");
-    EXPECT_TRUE(glass[0].detail["early"].get<bool>());
-    EXPECT_NEAR(glass[0].detail["ratio"].get<double>(), 0.6, 1e-9);
-    EXPECT_NEAR(glass[0].detail["ratios"]["glass wall"].get<double>(), 0.25, 1e-9);
+    expect_one_early_glass(e, "glass door", 0.6);
+    EXPECT_NEAR(of_function(e, AssistFunction::transparency)[0].detail["ratios"]["glass wall"].get<double>(), 0.25, 1e-9);
     // without the early warning the paper's per-class rule never names it
     EXPECT_TRUE(of_function(run_replay(dir.path(), cycle_settings()), AssistFunction::transparency).empty());
   }
@@ -221,21 +231,13 @@ TEST(AssistTransparency, EarlyWarningHasAShareOfItsOwn) {
   ReplayWriter w(dir.path());
   w.add_many(glass_door_scene(45, 100), 20);
   for (double share : {0.4, 0.5}) {
-    AssistSettings early = cycle_settings();
-    early.transparency_early_frames = 3;
-    early.transparency_early_ratio = share;
-    const auto e = run_replay(dir.path(), early);
-    const auto glass = of_function(e, AssistFunction::transparency);
+    const auto e = run_early_glass(dir.path(), share);
     if (share == 0.5) {
-      EXPECT_TRUE(glass.empty()) << testing::texts(e);
+      EXPECT_TRUE(of_function(e, AssistFunction::transparency).empty()) << testing::texts(e);
       continue;
     }
-    ASSERT_EQ(glass.size(), 1u) << testing::texts(e);
-    EXPECT_NEAR(glass[0].t, 0.2, 1e-6);
-    EXPECT_EQ(glass[0].text, "glass door");
-    EXPECT_TRUE(glass[0].detail["early"].get<bool>());
-    EXPECT_NEAR(glass[0].detail["ratio"].get<double>(), 0.45, 1e-9);
-    EXPECT_NEAR(glass[0].detail["threshold"].get<double>(), 0.4, 1e-12);
+    expect_one_early_glass(e, "glass door", 0.45);
+    EXPECT_NEAR(of_function(e, AssistFunction::transparency)[0].detail["threshold"].get<double>(), 0.4, 1e-12);
   }
 }
 
