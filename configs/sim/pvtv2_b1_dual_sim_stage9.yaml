@@ -1,6 +1,7 @@
 # The demo model's ninth stage: fine-tune the eighth (pvtv2_b1_dual_sim_stage8.yaml) for one pass over
 # 64000 further transparency images it has never seen (close-ups of seed 51, 15.6% whole-room views of
 # seed 53) and 16000 general views (seed 52), with stage 8's batches (8 + 2) and learning rate.
+# Measured: 1 h 05 min on the 2-core machine (0.49 s per iteration).
 #   t4t sim dataset --format trans10k     --out data/t10k_c9    --train 54000 --val 100 --test 200 --size 128x128 --seed 51
 #   t4t sim dataset --format trans10k     --out data/t10k_room9 --train 10000 --val 100 --test 200 --size 96x128  --seed 53 --room-views 1
 #   t4t sim dataset --format stanford2d3d --out data/s2d9       --train 16000 --val 100 --test 200 --size 128x128 --seed 52
