@@ -63,8 +63,9 @@ void attention_args(benchmark::internal::Benchmark* b) {
 
 BENCHMARK(BM_Attention)->Apply(attention_args);
 
-// Logits to class ids, the step after every forward in `t4t assist`: resize the C planes to the
-// frame, then arg-max (args: C, h, w, out_h, out_w, fused 0/1).
+// Logits to class ids, the step after every forward in `t4t assist`: the model's logits at its input
+// size (128x128 for the demo model) resized to the frame, then arg-max (args: C, h, w, out_h, out_w,
+// fused 0/1).
 //   t4t_bench --benchmark_filter=LogitsToIds
 void BM_LogitsToIds(benchmark::State& state) {
   const int64_t c = state.range(0), h = state.range(1), w = state.range(2), oh = state.range(3), ow = state.range(4);
@@ -83,8 +84,8 @@ void BM_LogitsToIds(benchmark::State& state) {
 
 BENCHMARK(BM_LogitsToIds)
     ->ArgNames({"C", "h", "w", "out_h", "out_w", "fused"})
-    ->Args({12, 32, 32, 240, 320, 0})->Args({12, 32, 32, 240, 320, 1})
-    ->Args({13, 32, 32, 240, 320, 0})->Args({13, 32, 32, 240, 320, 1})
+    ->Args({12, 128, 128, 240, 320, 0})->Args({12, 128, 128, 240, 320, 1})
+    ->Args({13, 128, 128, 240, 320, 0})->Args({13, 128, 128, 240, 320, 1})
     ->Args({12, 128, 128, 480, 640, 0})->Args({12, 128, 128, 480, 640, 1})
     ->Unit(benchmark::kMicrosecond)
     ->UseRealTime();

@@ -60,9 +60,8 @@ torch::Tensor image_to_input(const cv::Mat& bgr, int64_t height, int64_t width) 
 }
 
 cv::Mat logits_to_ids(const torch::Tensor& logits, const cv::Size& size) {
-  torch::Tensor l = logits.detach().to(torch::kCPU, torch::kFloat32);
-  if (l.dim() == 3) l = l.unsqueeze(0);
-  const torch::Tensor ids = kernels::resize_bilinear_argmax(l.contiguous(), size.height, size.width, /*align_corners=*/true);
+  const torch::Tensor l = logits.detach().to(torch::kCPU, torch::kFloat32).contiguous();  // [C, h, w] or [1, C, h, w]
+  const torch::Tensor ids = kernels::resize_bilinear_argmax(l, size.height, size.width, /*align_corners=*/true);
   cv::Mat out(size, CV_8UC1);
   std::memcpy(out.data, ids.data_ptr<uint8_t>(), static_cast<size_t>(size.area()));
   return out;
