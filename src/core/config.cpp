@@ -334,7 +334,9 @@ const std::vector<Binding>& bindings() {
                    c.solver.warmup_method = s;
                  },
                  [](const Config& c) { return YAML::Node(c.solver.warmup_method); }});
-    b.push_back(T4T_IGNORED("SOLVER.OHEM"));
+    b.push_back(T4T_BOOL("SOLVER.OHEM", solver.ohem));
+    b.push_back(T4T_DOUBLE("SOLVER.OHEM_THRESH", solver.ohem_thresh));
+    b.push_back(T4T_INT("SOLVER.OHEM_MIN_KEPT", solver.ohem_min_kept, 0));
     b.push_back(T4T_IGNORED("SOLVER.AUX"));
     b.push_back(T4T_IGNORED("SOLVER.AUX_WEIGHT"));
     b.push_back(T4T_IGNORED("SOLVER.LOSS_NAME"));

@@ -26,6 +26,7 @@
 #include "t4t/eval/plot.h"
 #include "t4t/runtime/inference.h"
 #include "t4t/runtime/predict.h"
+#include "t4t/train/loss.h"
 
 namespace t4t {
 
@@ -104,14 +105,15 @@ torch::Tensor batch_targets(const Batch& b) {
 
 // Cross-entropy summed over this process's labelled pixels, divided by the labelled pixels of all
 // processes: summing the gradients over processes then gives exactly the single-process mean.
+// With OHEM each process picks its own hard pixels (as SegmenTron does per GPU).
 torch::Tensor head_loss(Trans4Trans& model, size_t head, const std::vector<torch::Tensor>& features,
-                        const torch::Tensor& targets, DistributedContext& dist, int64_t H, int64_t W) {
+                        const torch::Tensor& targets, DistributedContext& dist, int64_t H, int64_t W,
+                        const OhemOptions& ohem) {
   torch::Tensor logits = model->decode(head, features, H, W);
-  torch::Tensor sum = F::cross_entropy(logits, targets, F::CrossEntropyFuncOptions().ignore_index(-1).reduction(torch::kSum));
-  torch::Tensor count = (targets >= 0).sum().to(torch::kFloat64);
-  dist.all_reduce_sum(count);
-  const double n = count.item<double>();
-  return n > 0 ? sum / n : sum * 0.0;
+  PixelLossSum l = cross_entropy_sum(logits, targets, ohem);
+  dist.all_reduce_sum(l.count);
+  const double n = l.count.item<double>();
+  return n > 0 ? l.sum / n : l.sum * 0.0;
 }
 
 // ---- snapshots: weights, optimiser, schedule position, RNG, history --------------------------
@@ -262,6 +264,9 @@ TrainResult train(const TrainOptions& o) {
                     cfg.solver.warmup_epochs));
   check(cfg.solver.warmup_factor > 0 && cfg.solver.warmup_factor <= 1,
         fmt::format("SOLVER.WARMUP.FACTOR must be in (0, 1], got {}", cfg.solver.warmup_factor));
+  check(cfg.solver.ohem_thresh > 0 && cfg.solver.ohem_thresh <= 1,
+        fmt::format("SOLVER.OHEM_THRESH must be a probability in (0, 1], got {}", cfg.solver.ohem_thresh));
+  const OhemOptions ohem{cfg.solver.ohem, cfg.solver.ohem_thresh, cfg.solver.ohem_min_kept};
   DistributedContext dist(o.distributed);
   if (o.threads > 0) torch::set_num_threads(o.threads);
   ensure_directory(o.out_dir);
@@ -335,6 +340,9 @@ TrainResult train(const TrainOptions& o) {
             cfg.train.epochs, per_epoch, cfg.train.batch_size,
             heads.size() > 1 ? fmt::format(" + {}", heads[1].loader->options().batch_size) : "", dist.world_size(),
             encoder_lr, decoder_lr);
+  if (ohem.enabled)
+    log->info("loss: OHEM cross-entropy, pixels with p(true class) <= {} and at least {} per batch", ohem.thresh,
+              ohem.min_kept > 0 ? std::to_string(ohem.min_kept) : std::string("1/16 of the labelled"));
 
   TrainResult result;
   result.max_iterations = max_iter;
@@ -382,7 +390,7 @@ TrainResult train(const TrainOptions& o) {
         const torch::Tensor x = batch_input(*batches[k]);
         const torch::Tensor y = batch_targets(*batches[k]);
         const std::vector<torch::Tensor> features = model->encoder->forward(x);
-        torch::Tensor l = head_loss(model, k, features, y, dist, x.size(2), x.size(3));
+        torch::Tensor l = head_loss(model, k, features, y, dist, x.size(2), x.size(3), ohem);
         loss = loss.defined() ? loss + l : l;
       }
       opt.zero_grad();

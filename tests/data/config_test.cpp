@@ -10,6 +10,7 @@
 
 using ::testing::Contains;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 namespace t4t {
 namespace {
@@ -220,11 +221,25 @@ TEST(ConfigTest, SegmentronKeysWithoutEffectAreAcceptedAndReported) {
   EXPECT_THAT(config_keys(), Contains("SOLVER.POLY.POWER"));
 }
 
+TEST(ConfigTest, OhemIsTheReferenceKeyWithItsTwoSettings) {
+  Config c;
+  EXPECT_FALSE(c.solver.ohem);
+  apply_config_text(c, "SOLVER:\n  OHEM: True\n  OHEM_THRESH: 0.6\n  OHEM_MIN_KEPT: 5000\n", "ohem.yaml");
+  EXPECT_TRUE(c.solver.ohem);
+  EXPECT_DOUBLE_EQ(c.solver.ohem_thresh, 0.6);
+  EXPECT_EQ(c.solver.ohem_min_kept, 5000);
+  EXPECT_THAT(c.keys_without_effect, Not(Contains("SOLVER.OHEM")));
+  EXPECT_THAT(config_keys_without_effect(), Not(Contains("SOLVER.OHEM")));
+  const std::string e = error_of([&] { apply_config_text(c, "SOLVER:\n  OHEM_MIN_KEPT: -3\n", "bad.yaml"); });
+  EXPECT_THAT(e, HasSubstr("bad.yaml"));
+  EXPECT_THAT(e, HasSubstr("SOLVER.OHEM_MIN_KEPT"));
+}
+
 TEST(ConfigTest, YamlRoundTrip) {
   TempDir tmp;
   Config c;
   apply_config_text(c, kReferenceTrans10k, "ref.yaml");
-  apply_overrides(c, std::vector<std::string>{"DATASET2.NAME=stanford2d3d", "TEST.SCALES=[0.5, 1.0]", "SEED=99"});
+  apply_overrides(c, std::vector<std::string>{"DATASET2.NAME=stanford2d3d", "TEST.SCALES=[0.5, 1.0]", "SEED=99", "SOLVER.OHEM=True"});
   const fs::path out = tmp.path() / "effective.yaml";
   write_file_atomically(out, config_to_yaml(c));
   const Config back = load_config(out);
@@ -235,6 +250,7 @@ TEST(ConfigTest, YamlRoundTrip) {
   EXPECT_EQ(back.train.crop_size, c.train.crop_size);
   EXPECT_EQ(back.aug.crop, c.aug.crop);
   EXPECT_TRUE(back.test.original_resolution == c.test.original_resolution);
+  EXPECT_TRUE(back.solver.ohem);
 }
 
 }  // namespace

@@ -14,6 +14,7 @@
 #include "t4t/checkpoint/checkpoint.h"
 #include "t4t/core/config.h"
 #include "t4t/core/error.h"
+#include "t4t/train/loss.h"
 #include "t4t/train/trainer.h"
 #include "test_util.h"
 
@@ -102,6 +103,57 @@ TEST(Schedule, WarmupThenPolyOverTheRest) {
   EXPECT_DOUBLE_EQ(warmup_poly_factor(50, 100, 0, 0.1, "linear", 0.9), poly_learning_rate(1.0, 50, 100, 0.9));
 }
 
+// Two classes, one row of pixels whose true-class probabilities are known: logit 0 for class 0 and
+// log(p / (1 - p)) for class 1, with every target 1, so p(true) = p. One pixel is ignored.
+struct KnownPixels {
+  std::vector<double> p{0.9, 0.8, 0.6, 0.5, 0.95, 0.3, 0.5, 0.99};
+  torch::Tensor logits, targets;
+  KnownPixels() {
+    logits = torch::zeros({1, 2, 1, static_cast<int64_t>(p.size())});
+    targets = torch::ones({1, 1, static_cast<int64_t>(p.size())}, torch::kInt64);
+    for (size_t i = 0; i < p.size(); ++i) logits[0][1][0][static_cast<int64_t>(i)] = std::log(p[i] / (1 - p[i]));
+    targets[0][0][6] = -1;
+    logits.set_requires_grad(true);
+  }
+  double nll_sum(std::initializer_list<int> pixels) const {
+    double s = 0;
+    for (int i : pixels) s -= std::log(p[static_cast<size_t>(i)]);
+    return s;
+  }
+};
+
+TEST(Loss, CrossEntropySumCountsEveryLabelledPixel) {
+  KnownPixels k;
+  const PixelLossSum l = cross_entropy_sum(k.logits, k.targets, OhemOptions{});
+  EXPECT_EQ(l.count.item<double>(), 7);
+  EXPECT_NEAR(l.sum.item<double>(), k.nll_sum({0, 1, 2, 3, 4, 5, 7}), 1e-5);
+}
+
+TEST(Loss, OhemKeepsThePixelsBelowTheThresholdAndAtLeastMinKept) {
+  KnownPixels k;
+  // min_kept 2: the 2nd smallest p (0.5) is under 0.7, so the threshold stays 0.7: 0.6, 0.5, 0.3
+  PixelLossSum l = cross_entropy_sum(k.logits, k.targets, OhemOptions{true, 0.7, 2});
+  EXPECT_EQ(l.count.item<double>(), 3);
+  EXPECT_NEAR(l.sum.item<double>(), k.nll_sum({2, 3, 5}), 1e-5);
+  // min_kept 5: the threshold rises to the 5th smallest p (0.9), which itself counts
+  l = cross_entropy_sum(k.logits, k.targets, OhemOptions{true, 0.7, 5});
+  EXPECT_EQ(l.count.item<double>(), 5);
+  EXPECT_NEAR(l.sum.item<double>(), k.nll_sum({0, 1, 2, 3, 5}), 1e-5);
+  // min_kept 0 means a sixteenth of the 7 labelled pixels (0): the plain threshold
+  EXPECT_EQ(cross_entropy_sum(k.logits, k.targets, OhemOptions{true, 0.7, 0}).count.item<double>(), 3);
+  // more to keep than there are labelled pixels: all of them, as without OHEM
+  EXPECT_EQ(cross_entropy_sum(k.logits, k.targets, OhemOptions{true, 0.7, 8}).count.item<double>(), 7);
+  // only the kept pixels get a gradient; the ignored one never does
+  l = cross_entropy_sum(k.logits, k.targets, OhemOptions{true, 0.7, 2});
+  l.sum.backward();
+  const torch::Tensor g = k.logits.grad()[0][1][0];
+  for (int i = 0; i < 8; ++i) {
+    const bool kept = i == 2 || i == 3 || i == 5;
+    if (kept) EXPECT_LT(g[i].item<double>(), 0) << "pixel " << i;
+    else EXPECT_EQ(g[i].item<double>(), 0) << "pixel " << i;
+  }
+}
+
 TEST(Trainer, OverfitsASmallDataset) {
   TempDir dir;
   make_shapes_dataset(dir.path() / "data", 2, 8, 0, 64, 1);
@@ -118,6 +170,22 @@ TEST(Trainer, OverfitsASmallDataset) {
   EXPECT_LT(r.history.back().loss, r.history.front().loss);
   for (const char* f : {"best.pth", "final.pth", "snapshot_last.pth", "train.log", "training.png", "config.yaml"})
     EXPECT_TRUE(fs::exists(dir.path() / "run" / f)) << f;
+}
+
+TEST(Trainer, LearnsWithTheOhemLoss) {
+  TempDir dir;
+  make_shapes_dataset(dir.path() / "data", 2, 8, 0, 64, 1);
+  fs::copy(dir.path() / "data" / "train", dir.path() / "data" / "val", fs::copy_options::recursive);
+  TrainOptions o = small_options(dir.path() / "data", 2, dir.path() / "run");
+  o.config.train.epochs = 30;
+  o.config.solver.lr = 4e-4;
+  o.config.solver.ohem = true;
+  o.config.aug.mirror = false;
+  const TrainResult r = train(o);
+  EXPECT_GT(r.best_miou, 0.9) << "hard pixels alone must still fit 8 images";
+  std::ifstream log(dir.path() / "run" / "train.log");
+  const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("OHEM"), std::string::npos);
 }
 
 // Joint training: a 2-class dataset in dir/a for the first head, a 3-class one in dir/b for the
@@ -296,4 +364,12 @@ TEST(Trainer, BadInputIsAClearError) {
   o.validate = false;
   o.config.train.batch_size = 8;  // more than the 2 samples
   EXPECT_THROW(train(o), Error);
+  o = small_options(dir.path() / "data", 2, dir.path() / "run");
+  o.config.solver.ohem_thresh = 1.5;
+  try {
+    train(o);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("SOLVER.OHEM_THRESH"), std::string::npos) << e.what();
+  }
 }

@@ -16,8 +16,8 @@
 //     config's 0 only worked around its reader), DATASET.MODE,
 //   TRAIN.ITERS (max_iter = epochs x iterations per epoch, as in SegmenTron's trainer),
 //   TRAIN.APEX (mixed precision is the runtime's choice), TRAIN.SYNC_BATCH_NORM,
-//   SOLVER.MOMENTUM (no SGD), SOLVER.STEP.*, SOLVER.OHEM, SOLVER.AUX, SOLVER.AUX_WEIGHT, SOLVER.LOSS_NAME
-//     (the loss is cross-entropy with the ignore id),
+//   SOLVER.MOMENTUM (no SGD), SOLVER.STEP.*, SOLVER.AUX, SOLVER.AUX_WEIGHT, SOLVER.LOSS_NAME
+//     (the loss is cross-entropy with the ignore id; SOLVER.OHEM selects its hard-pixel variant),
 //   MODEL.BACKBONE_SCALE, MODEL.MULTI_LOSS_WEIGHT, MODEL.DEFAULT_GROUP_NUMBER, MODEL.DEFAULT_EPSILON,
 //   MODEL.BN_TYPE, MODEL.BN_EPS_FOR_ENCODER, MODEL.BN_EPS_FOR_DECODER, MODEL.OUTPUT_STRIDE,
 //   MODEL.BN_MOMENTUM, and every key under the other models' sections (MODEL.DANET, MODEL.DEEPLABV3_PLUS,
@@ -27,7 +27,7 @@
 //   DATASET2.MEAN/STD/WORKERS/... (the first dataset's values are used).
 // Keys of ours (not in the reference): DATASET.ROOT, DATASET.CONDITION (ACDC), DATASET.LABEL_MAPS_DIR
 // (Stanford2D3D JSON maps), DATASET.AREA5_BOTH, DATASET.NUM_CLASSES ("folder"), DATASET2.ROOT,
-// TEST.SPLIT, TEST.ORIGINAL_RESOLUTION, TRAIN.LOG_ITER.
+// TEST.SPLIT, TEST.ORIGINAL_RESOLUTION, TRAIN.LOG_ITER, SOLVER.OHEM_THRESH, SOLVER.OHEM_MIN_KEPT.
 #include <array>
 #include <cstdint>
 #include <filesystem>
@@ -87,6 +87,9 @@ struct SolverSection {
   double warmup_epochs = 0.0;         // SOLVER.WARMUP.EPOCHS
   double warmup_factor = 1.0 / 3;     // SOLVER.WARMUP.FACTOR
   std::string warmup_method = "linear";  // SOLVER.WARMUP.METHOD (linear, constant)
+  bool ohem = false;                     // SOLVER.OHEM: hard pixels only (t4t/train/loss.h)
+  double ohem_thresh = 0.7;              // SOLVER.OHEM_THRESH (ours; SegmenTron's fixed 0.7)
+  int64_t ohem_min_kept = 0;             // SOLVER.OHEM_MIN_KEPT (ours): 0 = 1/16 of the labelled pixels
 };
 
 struct TestSection {
