@@ -341,8 +341,8 @@ TrainResult train(const TrainOptions& o) {
             heads.size() > 1 ? fmt::format(" + {}", heads[1].loader->options().batch_size) : "", dist.world_size(),
             encoder_lr, decoder_lr);
   if (ohem.enabled)
-    log->info("loss: OHEM cross-entropy, pixels with p(true class) <= {} and at least {} per batch", ohem.thresh,
-              ohem.min_kept > 0 ? std::to_string(ohem.min_kept) : std::string("1/16 of the labelled"));
+    log->info("loss: OHEM cross-entropy, the pixels with p(true class) <= {} and at least {} per batch", ohem.thresh,
+              ohem.min_kept > 0 ? std::to_string(ohem.min_kept) + " pixels" : std::string("a sixteenth of the labelled pixels"));
 
   TrainResult result;
   result.max_iterations = max_iter;

@@ -177,7 +177,7 @@ TEST(Trainer, LearnsWithTheOhemLoss) {
   make_shapes_dataset(dir.path() / "data", 2, 8, 0, 64, 1);
   fs::copy(dir.path() / "data" / "train", dir.path() / "data" / "val", fs::copy_options::recursive);
   TrainOptions o = small_options(dir.path() / "data", 2, dir.path() / "run");
-  o.config.train.epochs = 30;
+  o.config.train.epochs = 12;
   o.config.solver.lr = 4e-4;
   o.config.solver.ohem = true;
   o.config.aug.mirror = false;

@@ -1,5 +1,6 @@
 #pragma once
-// Training by the published protocol (../shared/spec/training.md): cross-entropy with the ignore id,
+// Training by the published protocol (../shared/spec/training.md): cross-entropy with the ignore id
+// (or its hard-pixel variant, SOLVER.OHEM: t4t/train/loss.h),
 // AdamW with the decoders at 10x the encoder's learning rate, a poly schedule stepped every
 // iteration, the best checkpoint by validation mIoU and periodic snapshots to resume from, dual-head
 // joint training on two datasets, and data-parallel training over several processes/machines.
