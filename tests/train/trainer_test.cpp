@@ -154,15 +154,21 @@ TEST(Loss, OhemKeepsThePixelsBelowTheThresholdAndAtLeastMinKept) {
   }
 }
 
-TEST(Trainer, OverfitsASmallDataset) {
-  TempDir dir;
-  make_shapes_dataset(dir.path() / "data", 2, 8, 0, 64, 1);
-  fs::copy(dir.path() / "data" / "train", dir.path() / "data" / "val", fs::copy_options::recursive);
-  TrainOptions o = small_options(dir.path() / "data", 2, dir.path() / "run");
-  o.config.train.epochs = 30;
+// 8 images of one rectangle, validated on the same 8 (dir/data), run folder dir/run, no mirroring:
+// a small model must fit them within a few epochs.
+TrainOptions overfit_options(const fs::path& dir, int epochs) {
+  make_shapes_dataset(dir / "data", 2, 8, 0, 64, 1);
+  fs::copy(dir / "data" / "train", dir / "data" / "val", fs::copy_options::recursive);
+  TrainOptions o = small_options(dir / "data", 2, dir / "run");
+  o.config.train.epochs = epochs;
   o.config.solver.lr = 4e-4;
   o.config.aug.mirror = false;
-  const TrainResult r = train(o);
+  return o;
+}
+
+TEST(Trainer, OverfitsASmallDataset) {
+  TempDir dir;
+  const TrainResult r = train(overfit_options(dir.path(), 30));
   EXPECT_TRUE(r.finished);
   EXPECT_EQ(r.iterations, 60);
   ASSERT_EQ(r.history.size(), 30u);
@@ -174,13 +180,8 @@ TEST(Trainer, OverfitsASmallDataset) {
 
 TEST(Trainer, LearnsWithTheOhemLoss) {
   TempDir dir;
-  make_shapes_dataset(dir.path() / "data", 2, 8, 0, 64, 1);
-  fs::copy(dir.path() / "data" / "train", dir.path() / "data" / "val", fs::copy_options::recursive);
-  TrainOptions o = small_options(dir.path() / "data", 2, dir.path() / "run");
-  o.config.train.epochs = 12;
-  o.config.solver.lr = 4e-4;
+  TrainOptions o = overfit_options(dir.path(), 12);
   o.config.solver.ohem = true;
-  o.config.aug.mirror = false;
   const TrainResult r = train(o);
   EXPECT_GT(r.best_miou, 0.9) << "hard pixels alone must still fit 8 images";
   std::ifstream log(dir.path() / "run" / "train.log");
