@@ -30,7 +30,6 @@
 
 namespace t4t {
 
-namespace F = torch::nn::functional;
 using pickle::Value;
 using pickle::ValuePtr;
 
