@@ -13,7 +13,7 @@
 #             --init models/demo/t4t_demo.pth --out runs/demo11
 # (--init: the shipped stage-10 weights, float16, loaded as float32)
 # (64000 + 16000 images, 1 epoch = 8000 iterations; then ship runs/demo11/best.pth as in the first stage's file)
-# Everything else as in the first stage's file.
+# Everything else as in stage 10's file (and, through its _BASE_, the first stage's).
 _BASE_: pvtv2_b1_dual_sim_stage10.yaml
 TRAIN:
     MODEL_SAVE_DIR: 'runs/demo11'
