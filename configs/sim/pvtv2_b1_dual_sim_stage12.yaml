@@ -1,6 +1,6 @@
 # The demo model's twelfth stage: a second pass over stage 11's images (pvtv2_b1_dual_sim_stage11.yaml:
 # 64000 transparency images, close-ups of seed 71 and 12.5% whole-room views of seed 73, and 16000
-# general views of seed 72), in a new order (SEED) at half stage 11's learning rate. Stages 2-11 each
+# general views of seed 72), in a new order (SEED) at half stage 11's learning rate. Stages 7-11 each
 # saw their images once; this stage asks whether a second epoch over the same data gains what a
 # further one-pass stage no longer does.
 #   (the data: the commands at the top of pvtv2_b1_dual_sim_stage11.yaml)
