@@ -7,6 +7,7 @@
 
 #include "t4t/core/error.h"
 #include "t4t/core/image_io.h"
+#include "t4t/eval/metrics.h"
 
 namespace t4t {
 
@@ -164,6 +165,64 @@ void write_training_plot(const fs::path& path, const std::vector<double>& loss_i
                          const std::vector<double>& miou) {
   write_training_plot(path, {{"train loss", loss_iterations, loss, 0}, {"val mIoU", miou_epochs, miou, 1}},
                       {{"training loss", "iteration", "loss"}, {"validation mIoU", "epoch", "mIoU"}});
+}
+
+void write_confusion_plot(const fs::path& path, const ConfusionMatrix& matrix,
+                          const std::vector<std::string>& class_names, const std::string& title) {
+  const int n = matrix.num_classes();
+  check(class_names.empty() || static_cast<int>(class_names.size()) == n,
+        "confusion plot '" + path.string() + "': " + std::to_string(class_names.size()) + " class names for " +
+            std::to_string(n) + " classes");
+  std::vector<std::string> names(static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i) names[i] = class_names.empty() ? "class " + std::to_string(i) : class_names[i];
+  const int font = cv::FONT_HERSHEY_SIMPLEX;
+  const double name_scale = 0.45, cell_scale = n > 24 ? 0.3 : 0.38;
+  const int cell = n > 24 ? 30 : 44;
+  int name_width = 0;
+  for (const auto& s : names) name_width = std::max(name_width, cv::getTextSize(s, font, name_scale, 1, nullptr).width);
+  const int left = name_width + 70, top = name_width + 70, right = 20, bottom = 20;
+  const int title_width = title.empty() ? 0 : cv::getTextSize(title, font, 0.55, 1, nullptr).width + 16;
+  const int width = std::max({left + n * cell + right, 360, title_width}), height = top + n * cell + bottom;
+  cv::Mat canvas(height, width, CV_8UC3, cv::Scalar::all(255));
+  const cv::Scalar black(0, 0, 0);
+  const std::vector<int64_t> rows = matrix.label_counts();
+  for (int r = 0; r < n; ++r)
+    for (int c = 0; c < n; ++c) {
+      const cv::Rect box(left + c * cell, top + r * cell, cell, cell);
+      if (rows[r] == 0) continue;  // absent class: no shares to show
+      const double share = static_cast<double>(matrix.count(r, c)) / static_cast<double>(rows[r]);
+      // white (0%) to dark blue (100%), square-root scaled so that the small confusions show
+      const double t = std::sqrt(std::clamp(share, 0.0, 1.0));
+      const cv::Scalar colour(255 - t * (255 - 120), 255 - t * (255 - 40), 255 - t * (255 - 10));
+      cv::rectangle(canvas, box, colour, cv::FILLED);
+      if (share >= 0.0005) {
+        char buf[16];
+        std::snprintf(buf, sizeof buf, share >= 0.995 ? "%.0f" : "%.1f", 100.0 * share);
+        const cv::Size sz = cv::getTextSize(buf, font, cell_scale, 1, nullptr);
+        cv::putText(canvas, buf, {box.x + (cell - sz.width) / 2, box.y + (cell + sz.height) / 2}, font, cell_scale,
+                    t > 0.6 ? cv::Scalar::all(255) : black, 1, cv::LINE_AA);
+      }
+    }
+  for (int i = 0; i <= n; ++i) {  // cell borders
+    cv::line(canvas, {left, top + i * cell}, {left + n * cell, top + i * cell}, cv::Scalar::all(200), 1);
+    cv::line(canvas, {left + i * cell, top}, {left + i * cell, top + n * cell}, cv::Scalar::all(200), 1);
+  }
+  for (int i = 0; i < n; ++i) {
+    const cv::Size sz = cv::getTextSize(names[i], font, name_scale, 1, nullptr);
+    // row names, right-aligned beside the rows
+    cv::putText(canvas, names[i], {left - sz.width - 8, top + i * cell + (cell + sz.height) / 2}, font, name_scale,
+                black, 1, cv::LINE_AA);
+    // column names, vertical above the columns: drawn on a strip and rotated
+    cv::Mat strip(sz.height + 8, sz.width + 4, CV_8UC3, cv::Scalar::all(255));
+    cv::putText(strip, names[i], {2, sz.height + 2}, font, name_scale, black, 1, cv::LINE_AA);
+    cv::rotate(strip, strip, cv::ROTATE_90_COUNTERCLOCKWISE);
+    const cv::Rect dst(left + i * cell + (cell - strip.cols) / 2, top - strip.rows - 8, strip.cols, strip.rows);
+    if ((dst & cv::Rect(0, 0, canvas.cols, canvas.rows)) == dst) strip.copyTo(canvas(dst));
+  }
+  cv::putText(canvas, "labelled", {8, top - 8}, font, name_scale, cv::Scalar::all(90), 1, cv::LINE_AA);
+  cv::putText(canvas, "predicted", {left, top - name_width - 30}, font, name_scale, cv::Scalar::all(90), 1, cv::LINE_AA);
+  if (!title.empty()) cv::putText(canvas, title, {8, 22}, font, 0.55, black, 1, cv::LINE_AA);
+  write_image(path, canvas);
 }
 
 }  // namespace t4t

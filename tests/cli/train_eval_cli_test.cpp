@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include <csignal>
 #include <fstream>
@@ -54,7 +55,8 @@ TEST(TrainEvalCli, ReferenceConfigTrainsAndEvalScores) {
   const fs::path preds = dir.path() / "preds";
   ASSERT_EQ(run_command(t4t_bin() + " eval --config " + config + " --data-root " + data.string() +
                             " --split test --checkpoint " + (out / "best.pth").string() +
-                            " --size 64x64 --scales 0.5,1 --flip --json --save-predictions " + preds.string(),
+                            " --size 64x64 --scales 0.5,1 --flip --json --save-predictions " + preds.string() +
+                            " --confusion-plot " + (dir.path() / "plots" / "confusion.png").string(),
                         &log),
             0)
       << log;
@@ -68,6 +70,11 @@ TEST(TrainEvalCli, ReferenceConfigTrainsAndEvalScores) {
   int pngs = 0;
   for (const auto& e : fs::directory_iterator(preds)) pngs += e.path().extension() == ".png";
   EXPECT_EQ(pngs, 2);
+  // the confusion matrix as an image beside the JSON: 12 x 12 cells and the class names
+  const cv::Mat confusion = cv::imread((dir.path() / "plots" / "confusion.png").string());
+  ASSERT_FALSE(confusion.empty()) << log;
+  EXPECT_GT(confusion.cols, 12 * 44);
+  EXPECT_GT(confusion.rows, 12 * 44);
 
   // a config key nobody knows: one clear line naming the file and the key
   std::ofstream(dir.path() / "bad.yaml") << "TRAIN:\n  EPOCHS: 1\n  NOT_A_KEY: 3\n";

@@ -1,5 +1,5 @@
 // t4t eval: the published metrics (pixel accuracy, per-class IoU, mIoU) on a split, with optional
-// multi-scale and flipped testing, a per-class table, JSON, and prediction PNGs.
+// multi-scale and flipped testing, a per-class table, JSON, prediction PNGs and a confusion-matrix image.
 #include <iostream>
 
 #include <fmt/format.h>
@@ -11,6 +11,8 @@
 #include "t4t/data/dataset.h"
 #include "t4t/data/from_config.h"
 #include "t4t/eval/evaluate.h"
+#include "t4t/eval/metrics.h"
+#include "t4t/eval/plot.h"
 #include "t4t/runtime/inference.h"
 #include "t4t/runtime/predict.h"
 
@@ -18,6 +20,7 @@ namespace t4t::cli {
 namespace {
 struct EvalArgs {
   std::string config, dataset, data_root, split = "val", checkpoint, size, scales = "1", save_predictions;
+  std::string confusion_plot;
   std::string model, classes;
   int emb = 0, head = 0, workers = 2, threads = 0;
   bool flip = false, json = false, original_resolution = false;
@@ -73,6 +76,10 @@ int run_eval(const EvalArgs& a) {
   po.flip = a.flip || cfg.test.flip;
   const ConfusionMatrix m = evaluate(ds, make_batch_predictor(model, head, po), eo);
   const std::string protocol = protocol_name(eo);
+  if (!a.confusion_plot.empty())
+    write_confusion_plot(a.confusion_plot, m, ds->classes().class_names,
+                         fmt::format("{} {}, {} head {}: mIoU {:.2f}% (each row: % of the class's labelled pixels)",
+                                     ds->name(), a.split, mc.encoder, head + 1, 100.0 * m.mean_iou()));
   if (a.json) {
     nlohmann::json extra = {{"dataset", ds->name()}, {"split", a.split}, {"checkpoint", checkpoint},
                             {"model", mc.encoder}, {"head", head + 1}, {"protocol", protocol},
@@ -83,6 +90,7 @@ int run_eval(const EvalArgs& a) {
                                         fmt::format("{} {} ({} images), {}, head {}, {}{}", ds->name(), a.split, ds->size(),
                                                     mc.encoder, head + 1, protocol,
                                                     po.scales.size() > 1 || po.flip ? ", multi-scale/flip" : ""));
+    if (!a.confusion_plot.empty()) std::cout << "confusion matrix: " << a.confusion_plot << "\n";
   }
   return 0;
 }
@@ -105,6 +113,8 @@ T4T_COMMAND(eval) {
   cmd->add_flag("--flip", args.flip, "also average the mirrored image");
   cmd->add_flag("--original-resolution", args.original_resolution, "score at the label's own resolution");
   cmd->add_option("--save-predictions", args.save_predictions, "write prediction PNGs here");
+  cmd->add_option("--confusion-plot", args.confusion_plot,
+                  "write the confusion matrix as a PNG heat map (row: labelled class, column: predicted)");
   cmd->add_option("--workers", args.workers, "data-loading threads")->capture_default_str();
   cmd->add_option("--threads", args.threads, "intra-op threads (0: one per available core)");
   cmd->add_option("--set", args.overrides, "override a setting, e.g. --set TEST.FLIP=True");

@@ -1,6 +1,7 @@
 #pragma once
-// A PNG line plot of training curves (loss per iteration, mIoU per epoch, ...) drawn with OpenCV,
-// written atomically, for the trainer to refresh after every epoch.
+// PNG plots drawn with OpenCV, written atomically: line plots of training curves (loss per
+// iteration, mIoU per epoch, ...) for the trainer to refresh after every epoch, and the confusion
+// matrix of an evaluation (which classes are taken for which).
 #include <string>
 #include <vector>
 
@@ -32,5 +33,14 @@ void write_training_plot(const fs::path& path, const std::vector<PlotSeries>& se
 void write_training_plot(const fs::path& path, const std::vector<double>& loss_iterations,
                          const std::vector<double>& loss, const std::vector<double>& miou_epochs,
                          const std::vector<double>& miou);
+
+class ConfusionMatrix;
+
+// The confusion matrix as a heat map: row = labelled class, column = predicted class, each cell the
+// share of the row's labelled pixels (%, printed in the cell), rows of absent classes left blank;
+// one class name per row and column (empty: "class i"); `title` above it (e.g. the split and mIoU).
+// Throws t4t::Error naming the file when it cannot be written or the names do not fit the matrix.
+void write_confusion_plot(const fs::path& path, const ConfusionMatrix& matrix,
+                          const std::vector<std::string>& class_names, const std::string& title = "");
 
 }  // namespace t4t
