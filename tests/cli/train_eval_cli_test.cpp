@@ -75,6 +75,15 @@ TEST(TrainEvalCli, ReferenceConfigTrainsAndEvalScores) {
   ASSERT_FALSE(confusion.empty()) << log;
   EXPECT_GT(confusion.cols, 12 * 44);
   EXPECT_GT(confusion.rows, 12 * 44);
+  // a confusion plot that cannot be written: a clear error naming it, before any evaluating
+  std::ofstream(dir.path() / "not_a_folder") << "x";
+  EXPECT_EQ(run_command(t4t_bin() + " eval --config " + config + " --data-root " + data.string() +
+                            " --split test --checkpoint " + (out / "best.pth").string() + " --confusion-plot " +
+                            (dir.path() / "not_a_folder" / "c.png").string(),
+                        &log),
+            1);
+  EXPECT_NE(log.find("not_a_folder"), std::string::npos) << log;
+  EXPECT_EQ(log.find("mIoU"), std::string::npos) << log;
 
   // a config key nobody knows: one clear line naming the file and the key
   std::ofstream(dir.path() / "bad.yaml") << "TRAIN:\n  EPOCHS: 1\n  NOT_A_KEY: 3\n";

@@ -8,6 +8,7 @@
 #include "model_args.h"
 #include "t4t/core/config.h"
 #include "t4t/core/error.h"
+#include "t4t/core/fs.h"
 #include "t4t/data/dataset.h"
 #include "t4t/data/from_config.h"
 #include "t4t/eval/evaluate.h"
@@ -36,6 +37,11 @@ int run_eval(const EvalArgs& a) {
   if (cfg.dataset.root.empty()) throw Error("no data root given (--data-root or DATASET.ROOT)");
   const std::string checkpoint = !a.checkpoint.empty() ? a.checkpoint : cfg.test.test_model_path;
   if (checkpoint.empty()) throw Error("no checkpoint given (--checkpoint or TEST.TEST_MODEL_PATH)");
+  if (!a.confusion_plot.empty()) {  // fail before the evaluation, not after it
+    const fs::path plot(a.confusion_plot);
+    if (fs::is_directory(plot)) throw Error("--confusion-plot '" + a.confusion_plot + "' is a folder; give a .png file");
+    if (plot.has_parent_path()) ensure_directory(plot.parent_path());
+  }
   if (a.threads > 0) torch::set_num_threads(a.threads);
   std::shared_ptr<const SegmentationDataset> ds(make_dataset(cfg.dataset, a.split));
 
