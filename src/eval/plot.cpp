@@ -41,6 +41,15 @@ std::string tick_text(double v) {
   return buf;
 }
 
+// Text reading bottom to top (axis and column labels): drawn black on white, then rotated.
+cv::Mat vertical_text(const std::string& text, int font, double scale) {
+  const cv::Size sz = cv::getTextSize(text, font, scale, 1, nullptr);
+  cv::Mat strip(sz.height + 8, sz.width + 4, CV_8UC3, cv::Scalar::all(255));
+  cv::putText(strip, text, {2, sz.height + 2}, font, scale, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  cv::rotate(strip, strip, cv::ROTATE_90_COUNTERCLOCKWISE);
+  return strip;
+}
+
 void draw_panel(cv::Mat& canvas, cv::Rect area, const PlotPanel& panel, const std::vector<const PlotSeries*>& series,
                 const std::vector<cv::Scalar>& colours) {
   const int font = cv::FONT_HERSHEY_SIMPLEX;
@@ -86,11 +95,8 @@ void draw_panel(cv::Mat& canvas, cv::Rect area, const PlotPanel& panel, const st
   const cv::Size xl = cv::getTextSize(panel.x_label, font, 0.45, 1, nullptr);
   cv::putText(canvas, panel.x_label, {plot.x + (plot.width - xl.width) / 2, plot.y + plot.height + 38}, font, 0.45,
               black, 1, cv::LINE_AA);
-  if (!panel.y_label.empty()) {  // vertical text: draw on a strip and rotate
-    const cv::Size yl = cv::getTextSize(panel.y_label, font, 0.45, 1, nullptr);
-    cv::Mat strip(yl.height + 8, yl.width + 4, CV_8UC3, cv::Scalar::all(255));
-    cv::putText(strip, panel.y_label, {2, yl.height + 2}, font, 0.45, black, 1, cv::LINE_AA);
-    cv::rotate(strip, strip, cv::ROTATE_90_COUNTERCLOCKWISE);
+  if (!panel.y_label.empty()) {
+    const cv::Mat strip = vertical_text(panel.y_label, font, 0.45);
     const int x0 = area.x + 4, y0 = plot.y + (plot.height - strip.rows) / 2;
     const cv::Rect dst(x0, std::max(area.y, y0), strip.cols, std::min(strip.rows, area.height));
     if ((dst & cv::Rect(0, 0, canvas.cols, canvas.rows)) == dst) strip(cv::Rect(0, 0, dst.width, dst.height)).copyTo(canvas(dst));
@@ -186,10 +192,10 @@ void write_confusion_plot(const fs::path& path, const ConfusionMatrix& matrix,
   cv::Mat canvas(height, width, CV_8UC3, cv::Scalar::all(255));
   const cv::Scalar black(0, 0, 0);
   const std::vector<int64_t> rows = matrix.label_counts();
-  for (int r = 0; r < n; ++r)
+  for (int r = 0; r < n; ++r) {
+    if (rows[r] == 0) continue;  // absent class: no shares to show
     for (int c = 0; c < n; ++c) {
       const cv::Rect box(left + c * cell, top + r * cell, cell, cell);
-      if (rows[r] == 0) continue;  // absent class: no shares to show
       const double share = static_cast<double>(matrix.count(r, c)) / static_cast<double>(rows[r]);
       // white (0%) to dark blue (100%), square-root scaled so that the small confusions show
       const double t = std::sqrt(std::clamp(share, 0.0, 1.0));
@@ -203,6 +209,7 @@ void write_confusion_plot(const fs::path& path, const ConfusionMatrix& matrix,
                     t > 0.6 ? cv::Scalar::all(255) : black, 1, cv::LINE_AA);
       }
     }
+  }
   for (int i = 0; i <= n; ++i) {  // cell borders
     cv::line(canvas, {left, top + i * cell}, {left + n * cell, top + i * cell}, cv::Scalar::all(200), 1);
     cv::line(canvas, {left + i * cell, top}, {left + i * cell, top + n * cell}, cv::Scalar::all(200), 1);
@@ -212,10 +219,8 @@ void write_confusion_plot(const fs::path& path, const ConfusionMatrix& matrix,
     // row names, right-aligned beside the rows
     cv::putText(canvas, names[i], {left - sz.width - 8, top + i * cell + (cell + sz.height) / 2}, font, name_scale,
                 black, 1, cv::LINE_AA);
-    // column names, vertical above the columns: drawn on a strip and rotated
-    cv::Mat strip(sz.height + 8, sz.width + 4, CV_8UC3, cv::Scalar::all(255));
-    cv::putText(strip, names[i], {2, sz.height + 2}, font, name_scale, black, 1, cv::LINE_AA);
-    cv::rotate(strip, strip, cv::ROTATE_90_COUNTERCLOCKWISE);
+    // column names, vertical above the columns
+    const cv::Mat strip = vertical_text(names[i], font, name_scale);
     const cv::Rect dst(left + i * cell + (cell - strip.cols) / 2, top - strip.rows - 8, strip.cols, strip.rows);
     if ((dst & cv::Rect(0, 0, canvas.cols, canvas.rows)) == dst) strip.copyTo(canvas(dst));
   }
