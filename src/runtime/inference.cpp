@@ -2,6 +2,9 @@
 
 #include <opencv2/imgproc.hpp>
 #include <sched.h>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 #include <cstdlib>
 #include <thread>
@@ -110,6 +113,21 @@ void use_available_cpus() {
   const char* env = std::getenv("OMP_NUM_THREADS");
   if (env != nullptr && *env != '\0') return;  // the user's choice
   torch::set_num_threads(available_cpus());
+}
+
+bool keep_freed_memory() {
+#if defined(__GLIBC__)
+  for (const char* name : {"MALLOC_MMAP_THRESHOLD_", "MALLOC_TRIM_THRESHOLD_", "MALLOC_TOP_PAD_", "GLIBC_TUNABLES"}) {
+    const char* env = std::getenv(name);
+    if (env != nullptr && *env != '\0') return false;  // the user's choice
+  }
+  constexpr int kMiB = 1 << 20;
+  // setting any of these also turns off glibc's own threshold adjustment, which keeps trimming
+  return mallopt(M_MMAP_THRESHOLD, 32 * kMiB) == 1 && mallopt(M_TRIM_THRESHOLD, 1024 * kMiB) == 1 &&
+         mallopt(M_TOP_PAD, 256 * kMiB) == 1;
+#else
+  return false;
+#endif
 }
 
 }  // namespace t4t

@@ -1,6 +1,11 @@
 // ImageNet-pretrained PVT checkpoints load into the encoder; what they carry besides is reported.
 #include <gtest/gtest.h>
 #include <torch/torch.h>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
+#include <cstdlib>
 
 #include "t4t/core/error.h"
 #include "t4t/runtime/inference.h"
@@ -59,3 +64,23 @@ TEST(Threads, OnePerAvailableCpuUnlessOmpNumThreadsIsSet) {
   if (!saved.empty()) setenv("OMP_NUM_THREADS", saved.c_str(), 1);
   at::set_num_threads(before);
 }
+
+#if defined(__GLIBC__)
+TEST(Memory, FreedBlocksStayInTheProcessForTheNextStep) {
+  for (const char* name : {"MALLOC_MMAP_THRESHOLD_", "MALLOC_TRIM_THRESHOLD_", "MALLOC_TOP_PAD_", "GLIBC_TUNABLES"})
+    if (std::getenv(name) != nullptr) GTEST_SKIP() << name << " is set: the allocator is the user's choice";
+  ASSERT_TRUE(keep_freed_memory());
+  constexpr size_t kBlock = size_t{16} << 20;  // the size of one activation of a 256x256 training batch
+  const size_t mapped_before = mallinfo2().hblkhd;
+  void* block = std::malloc(kBlock);
+  ASSERT_NE(block, nullptr);
+  static_cast<volatile char*>(block)[kBlock - 1] = 1;
+  EXPECT_EQ(mallinfo2().hblkhd, mapped_before) << "a 16 MiB block comes from the heap, not from a fresh mapping";
+  std::free(block);
+  EXPECT_GE(mallinfo2().keepcost, kBlock) << "the freed block stays at the heap top instead of being trimmed";
+
+  setenv("MALLOC_TOP_PAD_", "0", 1);
+  EXPECT_FALSE(keep_freed_memory()) << "an allocator variable in the environment is the user's choice";
+  unsetenv("MALLOC_TOP_PAD_");
+}
+#endif

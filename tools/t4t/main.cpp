@@ -92,6 +92,7 @@ int main(int argc, char** argv) {
   for (auto& [name, setup] : t4t::cli::registry()) setup(app);
   try {
     t4t::use_available_cpus();  // each command's --threads N overrides it
+    t4t::keep_freed_memory();   // twice the training speed: no page faults on every step's activations
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);

@@ -41,6 +41,15 @@ int available_cpus();
 // One intra-op thread per available CPU, unless OMP_NUM_THREADS says otherwise. Debian's libtorch
 // can default to a single thread (it does on a 2-core VM), which halves the speed of every command.
 void use_available_cpus();
+
+// Keeps freed memory in the process for reuse instead of handing it back to the kernel after every
+// free. glibc serves large blocks with fresh mmap'd pages and trims the heap top eagerly, so each
+// training step, which allocates and frees hundreds of MB of activations, makes the kernel fault in
+// and zero them again: a third of the CPU time went to the system, and a 256x256 step took twice as
+// long. Raises the mmap threshold to glibc's maximum (32 MiB) and the trim threshold to 1 GiB.
+// Leaves glibc as it is when the user set MALLOC_MMAP_THRESHOLD_, MALLOC_TRIM_THRESHOLD_,
+// MALLOC_TOP_PAD_ or GLIBC_TUNABLES; returns whether it changed anything (false off glibc).
+bool keep_freed_memory();
 // Parses "cpu", "cuda", "cuda:1"; throws t4t::Error when unknown or not available in this build.
 torch::Device parse_device(const std::string& name);
 
