@@ -109,18 +109,23 @@ int available_cpus() {
   return std::max(1u, std::thread::hardware_concurrency());
 }
 
+namespace {
+// A variable the user set (to anything but the empty string) is their choice: leave that setting alone.
+bool set_by_user(const char* name) {
+  const char* env = std::getenv(name);
+  return env != nullptr && *env != '\0';
+}
+}  // namespace
+
 void use_available_cpus() {
-  const char* env = std::getenv("OMP_NUM_THREADS");
-  if (env != nullptr && *env != '\0') return;  // the user's choice
+  if (set_by_user("OMP_NUM_THREADS")) return;
   torch::set_num_threads(available_cpus());
 }
 
 bool keep_freed_memory() {
 #if defined(__GLIBC__)
-  for (const char* name : {"MALLOC_MMAP_THRESHOLD_", "MALLOC_TRIM_THRESHOLD_", "MALLOC_TOP_PAD_", "GLIBC_TUNABLES"}) {
-    const char* env = std::getenv(name);
-    if (env != nullptr && *env != '\0') return false;  // the user's choice
-  }
+  for (const char* name : {"MALLOC_MMAP_THRESHOLD_", "MALLOC_TRIM_THRESHOLD_", "MALLOC_TOP_PAD_", "GLIBC_TUNABLES"})
+    if (set_by_user(name)) return false;
   constexpr int kMiB = 1 << 20;
   // setting any of these also turns off glibc's own threshold adjustment, which keeps trimming
   return mallopt(M_MMAP_THRESHOLD, 32 * kMiB) == 1 && mallopt(M_TRIM_THRESHOLD, 1024 * kMiB) == 1 &&
