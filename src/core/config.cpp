@@ -85,10 +85,14 @@ double parse_double(const YAML::Node& n, const Origin& o) {
   return v;
 }
 
+std::string lower_case(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return s;
+}
+
 bool parse_bool(const YAML::Node& n, const Origin& o) {
   if (n.IsScalar()) {
-    std::string s = n.Scalar();
-    std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    const std::string s = lower_case(n.Scalar());
     if (s == "true" || s == "yes" || s == "on" || s == "1") return true;
     if (s == "false" || s == "no" || s == "off" || s == "0") return false;
   }
@@ -303,9 +307,7 @@ const std::vector<Binding>& bindings() {
     // SOLVER
     b.push_back({"SOLVER.OPTIMIZER", true,
                  [](Config& c, const YAML::Node& n, const Origin& o) {
-                   std::string s = parse_string(n, o);
-                   std::transform(s.begin(), s.end(), s.begin(),
-                                  [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
+                   const std::string s = lower_case(parse_string(n, o));
                    if (s != "adamw" && s != "adam") o.fail("\"adamw\" or \"adam\" (the paper's optimiser)", n);
                    c.solver.optimizer = s;
                  },
@@ -339,7 +341,14 @@ const std::vector<Binding>& bindings() {
     b.push_back(T4T_INT("SOLVER.OHEM_MIN_KEPT", solver.ohem_min_kept, 0));
     b.push_back(T4T_IGNORED("SOLVER.AUX"));
     b.push_back(T4T_IGNORED("SOLVER.AUX_WEIGHT"));
-    b.push_back(T4T_IGNORED("SOLVER.LOSS_NAME"));
+    b.push_back({"SOLVER.LOSS_NAME", true,
+                 [](Config& c, const YAML::Node& n, const Origin& o) {
+                   const std::string s = lower_case(parse_string(n, o));
+                   if (!s.empty() && s != "lovasz")
+                     o.fail("\"\" (cross-entropy) or \"lovasz\" (SegmenTron's focal and dice losses are not here)", n);
+                   c.solver.loss_name = s;
+                 },
+                 [](const Config& c) { return YAML::Node(c.solver.loss_name); }});
     // TEST
     b.push_back(T4T_STRING("TEST.TEST_MODEL_PATH", test.test_model_path));
     b.push_back(T4T_INT("TEST.BATCH_SIZE", test.batch_size, 1));
@@ -603,8 +612,7 @@ std::vector<std::string> config_keys_without_effect() {
 }
 
 std::string model_architecture(const Config& config) {
-  std::string b = config.model.backbone;
-  std::transform(b.begin(), b.end(), b.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  std::string b = lower_case(config.model.backbone);
   for (const char* prefix : {"mit_b", "pvt_v2_b", "pvtv2_b"})
     if (b.rfind(prefix, 0) == 0) b = "pvtv2_b" + b.substr(std::string(prefix).size());
   for (const char* known : {"pvt_tiny", "pvt_small", "pvt_medium", "pvtv2_b1", "pvtv2_b2", "pvtv2_b3"})
@@ -622,8 +630,7 @@ bool is_dual_head(const Config& config) {
 
 bool uses_scale_crop(const Config& config) {
   if (config.aug.crop) return *config.aug.crop;
-  std::string n = config.dataset.name;
-  std::transform(n.begin(), n.end(), n.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  const std::string n = lower_case(config.dataset.name);
   // the driving datasets (training.md): Cityscapes, ACDC and their union
   return n.rfind("cityscape", 0) == 0 || n.rfind("acdc", 0) == 0 || n == "joint_cs_acdc" || n == "dadaseg" ||
          n == "dada";

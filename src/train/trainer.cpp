@@ -104,11 +104,13 @@ torch::Tensor batch_targets(const Batch& b) {
 
 // Cross-entropy summed over this process's labelled pixels, divided by the labelled pixels of all
 // processes: summing the gradients over processes then gives exactly the single-process mean.
-// With OHEM each process picks its own hard pixels (as SegmenTron does per GPU).
+// With OHEM each process picks its own hard pixels (as SegmenTron does per GPU). The Lovász loss is
+// each process's own batch's, averaged over the processes (also per GPU in SegmenTron).
 torch::Tensor head_loss(Trans4Trans& model, size_t head, const std::vector<torch::Tensor>& features,
                         const torch::Tensor& targets, DistributedContext& dist, int64_t H, int64_t W,
-                        const OhemOptions& ohem) {
+                        const OhemOptions& ohem, bool lovasz) {
   torch::Tensor logits = model->decode(head, features, H, W);
+  if (lovasz) return lovasz_softmax_loss(logits, targets) / static_cast<double>(dist.world_size());
   PixelLossSum l = cross_entropy_sum(logits, targets, ohem);
   dist.all_reduce_sum(l.count);
   const double n = l.count.item<double>();
@@ -266,6 +268,7 @@ TrainResult train(const TrainOptions& o) {
   check(cfg.solver.ohem_thresh > 0 && cfg.solver.ohem_thresh <= 1,
         fmt::format("SOLVER.OHEM_THRESH must be a probability in (0, 1], got {}", cfg.solver.ohem_thresh));
   const OhemOptions ohem{cfg.solver.ohem, cfg.solver.ohem_thresh, cfg.solver.ohem_min_kept};
+  const bool lovasz = cfg.solver.loss_name == "lovasz" && !ohem.enabled;  // SegmenTron: OHEM comes first
   DistributedContext dist(o.distributed);
   if (o.threads > 0) torch::set_num_threads(o.threads);
   ensure_directory(o.out_dir);
@@ -339,6 +342,9 @@ TrainResult train(const TrainOptions& o) {
             cfg.train.epochs, per_epoch, cfg.train.batch_size,
             heads.size() > 1 ? fmt::format(" + {}", heads[1].loader->options().batch_size) : "", dist.world_size(),
             encoder_lr, decoder_lr);
+  if (cfg.solver.loss_name == "lovasz" && ohem.enabled)
+    log->warn("SOLVER.LOSS_NAME 'lovasz' is not used: SOLVER.OHEM is on and comes first, as in SegmenTron");
+  if (lovasz) log->info("loss: Lovász-softmax over the classes present in each batch");
   if (ohem.enabled)
     log->info("loss: OHEM cross-entropy, the pixels with p(true class) <= {} and at least {} per batch", ohem.thresh,
               ohem.min_kept > 0 ? std::to_string(ohem.min_kept) + " pixels" : std::string("a sixteenth of the labelled pixels"));
@@ -389,7 +395,7 @@ TrainResult train(const TrainOptions& o) {
         const torch::Tensor x = batch_input(*batches[k]);
         const torch::Tensor y = batch_targets(*batches[k]);
         const std::vector<torch::Tensor> features = model->encoder->forward(x);
-        torch::Tensor l = head_loss(model, k, features, y, dist, x.size(2), x.size(3), ohem);
+        torch::Tensor l = head_loss(model, k, features, y, dist, x.size(2), x.size(3), ohem, lovasz);
         loss = loss.defined() ? loss + l : l;
       }
       opt.zero_grad();

@@ -114,7 +114,7 @@ TEST(ConfigTest, OverridesInTheReferenceStyle) {
   Config c;
   apply_overrides(c, std::vector<std::string>{"SOLVER.LR=0.0002", "TRAIN.CROP_SIZE=(768, 768)", "TEST.SCALES=[0.75, 1.0, 1.25]",
                                               "TEST.FLIP=True", "TEST.CROP_SIZE=None", "MODEL.BACKBONE=mit_b3",
-                                              "DATASET.ROOT=/data/city", "TRAIN.EPOCHS=3"});
+                                              "DATASET.ROOT=/data/city", "TRAIN.EPOCHS=3", "SOLVER.LOSS_NAME=Lovasz"});
   EXPECT_DOUBLE_EQ(c.solver.lr, 2e-4);
   EXPECT_EQ(c.train.crop_size, (ImageSize{768, 768}));
   EXPECT_EQ(c.test.scales, (std::vector<double>{0.75, 1.0, 1.25}));
@@ -123,6 +123,7 @@ TEST(ConfigTest, OverridesInTheReferenceStyle) {
   EXPECT_EQ(model_architecture(c), "pvtv2_b3");
   EXPECT_EQ(c.dataset.root, "/data/city");
   EXPECT_EQ(c.train.epochs, 3);
+  EXPECT_EQ(c.solver.loss_name, "lovasz");
   apply_overrides(c, std::map<std::string, std::string>{{"TRAIN.BATCH_SIZE", "2"}, {"AUG.CROP", "None"}});
   EXPECT_EQ(c.train.batch_size, 2);
   EXPECT_FALSE(c.aug.crop.has_value());
@@ -161,6 +162,9 @@ TEST(ConfigTest, UnknownKeysAndWrongTypesNameTheFileAndKey) {
   EXPECT_THAT(e, HasSubstr("SOLVER.LR=fast"));
   EXPECT_THAT(e, HasSubstr("number"));
   EXPECT_THAT(error_of([&] { apply_override(c, "SOLVER.LR"); }), HasSubstr("KEY=VALUE"));
+  e = error_of([&] { apply_override(c, "SOLVER.LOSS_NAME=focal"); });  // SegmenTron's, not implemented here
+  EXPECT_THAT(e, HasSubstr("focal"));
+  EXPECT_THAT(e, HasSubstr("lovasz"));
   EXPECT_THAT(error_of([&] { apply_override(c, "MODEL.BACKBONE=resnet50"); model_architecture(c); }), HasSubstr("resnet50"));
 }
 

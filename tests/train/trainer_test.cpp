@@ -154,6 +154,58 @@ TEST(Loss, OhemKeepsThePixelsBelowTheThresholdAndAtLeastMinKept) {
   }
 }
 
+// Lovász-softmax: on (nearly) one-hot probabilities it is 1 - the batch's IoU averaged over the classes
+// in the labels, counted here directly; ignored pixels neither count nor get a gradient.
+TEST(Loss, LovaszOnOneHotPredictionsIsOneMinusTheMeanIoUOfThePresentClasses) {
+  torch::manual_seed(3);
+  const int64_t C = 5;
+  torch::Tensor targets = torch::randint(0, C - 1, {2, 9, 7}, torch::kInt64);  // class 4 never labelled
+  targets.index_put_({0, 0}, -1);
+  const torch::Tensor predicted = torch::randint(0, C, {2, 9, 7}, torch::kInt64);
+  torch::Tensor logits = torch::one_hot(predicted, C).permute({0, 3, 1, 2}).to(torch::kFloat64) * 40.0;
+  logits.set_requires_grad(true);
+  const torch::Tensor loss = lovasz_softmax_loss(logits, targets);
+
+  double iou_sum = 0;
+  int present = 0;
+  for (int64_t c = 0; c < C; ++c) {
+    const torch::Tensor valid = targets >= 0, label = (targets == c) & valid, pred = (predicted == c) & valid;
+    if (label.sum().item<int64_t>() == 0) continue;
+    ++present;
+    iou_sum += (label & pred).sum().item<double>() / (label | pred).sum().item<double>();
+  }
+  ASSERT_EQ(present, 4);
+  EXPECT_NEAR(loss.item<double>(), 1.0 - iou_sum / present, 1e-9);
+
+  // the ignored row: other logits there change nothing, and it gets no gradient
+  torch::Tensor other = logits.detach().clone();
+  other.index_put_({0, torch::indexing::Slice(), 0}, torch::randn({C, 7}, torch::kFloat64));
+  EXPECT_NEAR(lovasz_softmax_loss(other, targets).item<double>(), loss.item<double>(), 1e-12);
+  loss.backward();
+  EXPECT_EQ(logits.grad().index({0, torch::indexing::Slice(), 0}).abs().sum().item<double>(), 0.0);
+  EXPECT_GT(logits.grad().abs().sum().item<double>(), 0.0);
+  // no labelled pixel at all: zero, still part of the graph
+  const torch::Tensor none = lovasz_softmax_loss(logits, torch::full({2, 9, 7}, -1, torch::kInt64));
+  EXPECT_EQ(none.item<double>(), 0.0);
+  EXPECT_TRUE(none.requires_grad());
+}
+
+// Gradient descent on free logits with the Lovász loss alone drives a random prediction to the labels.
+TEST(Loss, LovaszGradientStepsRaiseTheIoU) {
+  torch::manual_seed(4);
+  const torch::Tensor targets = torch::randint(0, 3, {1, 12, 12}, torch::kInt64);
+  torch::Tensor logits = torch::randn({1, 3, 12, 12}, torch::kFloat64).requires_grad_(true);
+  torch::optim::SGD sgd({logits}, torch::optim::SGDOptions(50.0));
+  const double first = lovasz_softmax_loss(logits, targets).item<double>();
+  for (int step = 0; step < 60; ++step) {
+    sgd.zero_grad();
+    lovasz_softmax_loss(logits, targets).backward();
+    sgd.step();
+  }
+  EXPECT_LT(lovasz_softmax_loss(logits, targets).item<double>(), first / 4);
+  EXPECT_GT((logits.argmax(1) == targets).to(torch::kFloat64).mean().item<double>(), 0.95);
+}
+
 // 8 images of one rectangle, validated on the same 8 (dir/data), run folder dir/run, no mirroring:
 // a small model must fit them within a few epochs.
 TrainOptions overfit_options(const fs::path& dir, int epochs) {
@@ -187,6 +239,17 @@ TEST(Trainer, LearnsWithTheOhemLoss) {
   std::ifstream log(dir.path() / "run" / "train.log");
   const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("OHEM"), std::string::npos);
+}
+
+TEST(Trainer, LearnsWithTheLovaszLoss) {
+  TempDir dir;
+  TrainOptions o = overfit_options(dir.path(), 12);
+  o.config.solver.loss_name = "lovasz";
+  const TrainResult r = train(o);
+  EXPECT_GT(r.best_miou, 0.9) << "the Lovász loss alone must fit 8 images";
+  std::ifstream log(dir.path() / "run" / "train.log");
+  const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("Lovász"), std::string::npos);
 }
 
 // Joint training: a 2-class dataset in dir/a for the first head, a 3-class one in dir/b for the

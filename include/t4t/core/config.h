@@ -90,6 +90,8 @@ struct SolverSection {
   bool ohem = false;                     // SOLVER.OHEM: hard pixels only (t4t/train/loss.h)
   double ohem_thresh = 0.7;              // SOLVER.OHEM_THRESH (ours; SegmenTron's fixed 0.7)
   int64_t ohem_min_kept = 0;             // SOLVER.OHEM_MIN_KEPT (ours): 0 = 1/16 of the labelled pixels
+  std::string loss_name;                 // SOLVER.LOSS_NAME: "" cross-entropy, "lovasz" Lovász-softmax
+                                         // (SOLVER.OHEM wins over it, as in SegmenTron)
 };
 
 struct TestSection {

@@ -28,4 +28,11 @@ struct PixelLossSum {
 // the labelled pixels, all of them count.
 PixelLossSum cross_entropy_sum(const torch::Tensor& logits, const torch::Tensor& targets, const OhemOptions& ohem);
 
+// Lovász-softmax (Berman et al. 2018; SegmenTron's SOLVER.LOSS_NAME "lovasz", per batch, classes present):
+// a convex surrogate of 1 - IoU of each class over the batch's labelled pixels, averaged over the classes
+// that occur in `targets`. It optimises mIoU itself, so classes of few pixels weigh as much as the
+// background. On one-hot probabilities it equals 1 - the batch's mean IoU over those classes.
+// logits [B, C, H, W] (softmax is taken here), targets [B, H, W] int64 with -1 = ignore; 0 without labels.
+torch::Tensor lovasz_softmax_loss(const torch::Tensor& logits, const torch::Tensor& targets);
+
 }  // namespace t4t
