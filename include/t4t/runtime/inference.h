@@ -50,6 +50,7 @@ void use_available_cpus();
 // Leaves glibc as it is when the user set MALLOC_MMAP_THRESHOLD_, MALLOC_TRIM_THRESHOLD_,
 // MALLOC_TOP_PAD_ or GLIBC_TUNABLES; returns whether it changed anything (false off glibc).
 bool keep_freed_memory();
+
 // Parses "cpu", "cuda", "cuda:1"; throws t4t::Error when unknown or not available in this build.
 torch::Device parse_device(const std::string& name);
 
