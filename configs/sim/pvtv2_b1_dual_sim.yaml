@@ -6,7 +6,7 @@
 #   t4t sim dataset --format stanford2d3d --out data/s2d  --train 4000 --val 100 --test 200 --size 128x128 --seed 12
 #   t4t train --config configs/sim/pvtv2_b1_dual_sim.yaml --data-root data/t10k --data-root2 data/s2d --out runs/demo
 # Then ship it (float16, about 27 MB):
-#   t4t convert runs/demo/best.pth models/demo/t4t_demo.pth --dtype float16 --state-dict-only
+#   t4t convert --checkpoint runs/demo/best.pth --out models/demo/t4t_demo.pth --model pvtv2_b1 --dtype float16 --state-dict-only
 DATASET:
     NAME: "trans10k"
     MEAN: [0.485, 0.456, 0.406]
