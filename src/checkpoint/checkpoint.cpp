@@ -208,6 +208,41 @@ const at::Tensor* StateDict::find(const std::string& key) const {
   return nullptr;
 }
 
+StateDict average_state_dicts(const std::vector<StateDict>& dicts, const std::vector<std::string>& sources) {
+  if (dicts.empty()) throw Error("average_state_dicts: no state dicts to average");
+  if (sources.size() != dicts.size()) throw Error("average_state_dicts: one source name per state dict is needed");
+  const StateDict& first = dicts.front();
+  for (size_t i = 1; i < dicts.size(); ++i) {
+    const StateDict& other = dicts[i];
+    for (const auto& [k, t] : other.entries)
+      if (!first.find(k))
+        throw Error("'" + sources[i] + "' has tensor '" + k + "', which '" + sources[0] +
+                    "' has not: only checkpoints of one model can be averaged");
+    for (const auto& [k, t] : first.entries) {
+      const at::Tensor* o = other.find(k);
+      if (!o)
+        throw Error("'" + sources[i] + "' lacks tensor '" + k + "' of '" + sources[0] +
+                    "': only checkpoints of one model can be averaged");
+      if (o->sizes() != t.sizes())
+        throw Error("tensor '" + k + "' is " + c10::str(o->sizes()) + " in '" + sources[i] + "' but " +
+                    c10::str(t.sizes()) + " in '" + sources[0] + "'");
+    }
+  }
+  StateDict mean;
+  mean.metadata = first.metadata;
+  const double n = static_cast<double>(dicts.size());
+  for (const auto& [k, t] : first.entries) {
+    if (!t.is_floating_point()) {
+      mean.entries.emplace_back(k, t.clone());
+      continue;
+    }
+    at::Tensor sum = t.to(at::kDouble);
+    for (size_t i = 1; i < dicts.size(); ++i) sum = sum + dicts[i].find(k)->to(at::kDouble);
+    mean.entries.emplace_back(k, (sum / n).to(t.scalar_type()).contiguous());
+  }
+  return mean;
+}
+
 void StateDict::insert(const std::string& key, at::Tensor t) {
   for (auto& [k, old] : entries)
     if (k == key) {

@@ -425,7 +425,7 @@ int SceneBuilder::window(const Placement& f, double w, double bottom, double top
   return obj;
 }
 
-int SceneBuilder::glass_wall(const Placement& f, double w, double h, double depth) {
+int SceneBuilder::glass_wall(const Placement& f, double w, double h, double depth, int door_panel) {
   const int obj = object(trans_id::glass_wall, gid::wall, "glass_wall");
   const int frame_mat = rng_.chance(0.7) ? metal_material() : paint_material(random_color(0, 1, 0, 0.2, 0.1, 0.9), 0.2);
   const int glass = pane_glass_material();
@@ -435,7 +435,7 @@ int SceneBuilder::glass_wall(const Placement& f, double w, double h, double dept
   box_at(obj, frame_mat, f, {0, h - 0.5 * rail_top, 0}, {0.5 * w, 0.5 * rail_top, 0.04});
   const int panels = std::max(1, static_cast<int>(std::round(w / rng_.uniform(0.9, 1.6))));
   const double pw = w / panels;
-  const int door_panel = (panels >= 3 && rng_.chance(0.35)) ? rng_.integer(0, panels - 1) : -1;
+  if (door_panel == kRandomDoorPanel) door_panel = (panels >= 3 && rng_.chance(0.35)) ? rng_.integer(0, panels - 1) : -1;
   const bool band = rng_.chance(0.4);
   const double band_y = rng_.uniform(0.9, 1.5), band_h = rng_.uniform(0.02, 0.06);
   const int band_mat = paint_material(random_color(0, 1, 0, 0.3, 0.6, 0.95), 0.1);
@@ -448,7 +448,14 @@ int SceneBuilder::glass_wall(const Placement& f, double w, double h, double dept
       const Vec3 c = f.at(cx, 0, 0);
       df.x = c.x;
       df.z = c.z;
-      glass_door(df, pw - mw, h - rail_top, 0.06);
+      const double pane_top = h - rail_top, door_h = std::min(pane_top, rng_.uniform(2.0, 2.3));
+      glass_door(df, pw - mw, door_h, 0.06);
+      const double transom = std::max(mw, 0.05);
+      if (pane_top - door_h > transom + 0.05) {  // the transom rail and the fixed pane above the door
+        box_at(obj, frame_mat, f, {cx, door_h + 0.5 * transom, 0}, {0.5 * (pw - mw), 0.5 * transom, 0.04});
+        const double g0 = door_h + transom;
+        box_at(obj, glass, f, {cx, 0.5 * (g0 + pane_top), 0}, {0.5 * (pw - mw) + 0.002, 0.5 * (pane_top - g0), 0.006});
+      }
       continue;
     }
     box_at(obj, glass, f, {cx, 0.5 * h, 0}, {0.5 * (pw - mw) + 0.002, 0.5 * h - rail_top, 0.006});

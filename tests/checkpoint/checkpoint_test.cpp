@@ -158,6 +158,48 @@ TEST(Checkpoint, HalfPrecisionCheckpointsLoadAsFloat32) {
   EXPECT_TRUE(model->heads[0]->pred->weight.equal(sd.find("fpt_head.pred.weight")->to(torch::kFloat32)));
 }
 
+TEST(Checkpoint, AveragingIsTheElementwiseMeanAndKeepsOrderDtypesAndCounters) {
+  StateDict a, b, c;
+  a.insert("w", torch::tensor({1.0f, 2.0f}));
+  a.insert("h", torch::tensor({1.0, 3.0}).to(torch::kFloat16));
+  a.insert("bn.num_batches_tracked", torch::tensor(int64_t{10}));
+  b.insert("bn.num_batches_tracked", torch::tensor(int64_t{20}));  // another order: keys, not positions
+  b.insert("w", torch::tensor({3.0f, 6.0f}));
+  b.insert("h", torch::tensor({2.0, 5.0}).to(torch::kFloat16));
+  c.insert("w", torch::tensor({5.0f, 1.0f}));
+  c.insert("h", torch::tensor({3.0, 4.0}).to(torch::kFloat16));
+  c.insert("bn.num_batches_tracked", torch::tensor(int64_t{30}));
+  const StateDict m = average_state_dicts({a, b, c}, {"a.pth", "b.pth", "c.pth"});
+  ASSERT_EQ(m.size(), 3u);
+  EXPECT_EQ(m.entries[0].first, "w");
+  EXPECT_EQ(m.entries[2].first, "bn.num_batches_tracked");
+  EXPECT_TRUE(m.find("w")->equal(torch::tensor({3.0f, 3.0f})));
+  EXPECT_EQ(m.find("h")->scalar_type(), torch::kFloat16);
+  EXPECT_TRUE(m.find("h")->equal(torch::tensor({2.0, 4.0}).to(torch::kFloat16)));
+  EXPECT_EQ(m.find("bn.num_batches_tracked")->item<int64_t>(), 10) << "integer tensors come from the first";
+  // one state dict averages to itself
+  EXPECT_TRUE(average_state_dicts({a}, {"a.pth"}).find("w")->equal(*a.find("w")));
+}
+
+TEST(CheckpointErrors, AveragingCheckpointsOfDifferentModels) {
+  StateDict a, b, c;
+  a.insert("w", torch::zeros({2, 3}));
+  b.insert("w", torch::zeros({3, 2}));
+  c.insert("w", torch::zeros({2, 3}));
+  c.insert("extra", torch::zeros({1}));
+  std::string msg = error_of([&] { average_state_dicts({a, b}, {"a.pth", "b.pth"}); });
+  EXPECT_NE(msg.find("'w'"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("b.pth"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("[3, 2]"), std::string::npos) << msg;
+  msg = error_of([&] { average_state_dicts({a, c}, {"a.pth", "c.pth"}); });
+  EXPECT_NE(msg.find("'extra'"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("c.pth"), std::string::npos) << msg;
+  msg = error_of([&] { average_state_dicts({c, a}, {"c.pth", "a.pth"}); });
+  EXPECT_NE(msg.find("lacks tensor 'extra'"), std::string::npos) << msg;
+  msg = error_of([&] { average_state_dicts({}, {}); });
+  EXPECT_NE(msg.find("no state dicts"), std::string::npos) << msg;
+}
+
 TEST(CheckpointErrors, TruncatedFile) {
   TempDir dir;
   const std::string bytes = read_file(fixture("pvtv2_b1_single_io_256x256.pth"));

@@ -77,6 +77,37 @@ TEST(Cli, ConvertWritesWhatWeReadBack) {
   EXPECT_FALSE(fs::exists(dst2));
 }
 
+TEST(Cli, ConvertAveragesCheckpointsOfOneModel) {
+  TempDir dir;
+  std::string out;
+  // a second checkpoint of the same model: the reference one with every floating tensor plus one
+  StateDict shifted = load_state_dict(ref("pvtv2_b1_single_e64_c19.pth"));
+  for (auto& [k, t] : shifted.entries)
+    if (t.is_floating_point()) t = t + 1;
+  const std::string other = (dir.path() / "shifted.pth").string(), dst = (dir.path() / "mean.pth").string();
+  save_state_dict(other, shifted, true);
+  ASSERT_EQ(t4t_run("convert --checkpoint " + ref("pvtv2_b1_single_e64_c19.pth") + " --average " + other + " --out " +
+                        dst + " --model pvtv2_b1 --classes 19",
+                    &out),
+            0)
+      << out;
+  EXPECT_NE(out.find("averaged 2 checkpoints"), std::string::npos) << out;
+  const StateDict original = load_state_dict(ref("pvtv2_b1_single_e64_c19.pth")), mean = load_state_dict(dst);
+  ASSERT_EQ(mean.size(), original.size());
+  for (size_t i = 0; i < mean.size(); ++i) {
+    const at::Tensor& o = original.entries[i].second;
+    if (o.is_floating_point()) EXPECT_TRUE(mean.entries[i].second.allclose(o + 0.5, 0, 1e-6)) << mean.entries[i].first;
+  }
+  // a checkpoint of another model is refused by name and nothing is written
+  const std::string dst2 = (dir.path() / "bad.pth").string();
+  EXPECT_EQ(t4t_run("convert --checkpoint " + ref("pvtv2_b1_single_e64_c19.pth") + " --average " +
+                        ref("pvt_tiny_dual_e64_c12_c13.pth") + " --out " + dst2,
+                    &out),
+            1);
+  EXPECT_NE(out.find("pvt_tiny_dual_e64_c12_c13.pth"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(dst2));
+}
+
 TEST(Cli, SegmentWritesMasksAtImageSizeAndOverlays) {
   TempDir dir;
   const fs::path in = dir.path() / "in";

@@ -108,6 +108,37 @@ TEST(SimWorld, GlassDoorPixelIsGlassDoorInBothHeads) {
   EXPECT_EQ(f.trans_ids.at<uint8_t>(static_cast<int>(v), static_cast<int>(u)), trans_id::background);
 }
 
+// A door panel in a glass partition is door only up to door height: glass wall above its transom,
+// glass wall in the panels beside it, and door through its own glass.
+TEST(SimWorld, DoorInAGlassWallStopsAtItsTransom) {
+  Rng rng(7);
+  SceneBuilder b(rng);
+  b.glass_wall(Placement{2.0, 3.0, 0.0}, 4.5, 3.0, 0.1, /*door_panel=*/1);
+  Scene scene = b.finish();
+  int door = -1;
+  for (size_t i = 0; i < scene.objects.size(); ++i)
+    if (scene.objects[i].trans == trans_id::glass_door) door = static_cast<int>(i);
+  ASSERT_GE(door, 0) << "the wall has no door panel";
+  const SceneObject& d = scene.objects[door];
+  const double door_top = d.center.y + 0.5 * d.size.y;
+  EXPECT_GE(door_top, 2.0 - 1e-6);
+  EXPECT_LE(door_top, 2.3 + 1e-6);
+  EXPECT_LT(d.center.x, 2.0) << "panel 1 of three or more lies left of the wall's middle";
+  auto label_at = [&](double x, double y) {
+    Hit hit;
+    EXPECT_TRUE(scene.intersect(Ray{{x, y, 1.0}, {0, 0, 1}}, 1e-4, 1e4, &hit)) << "no hit at x " << x << ", y " << y;
+    return static_cast<int>(scene.object_of(hit.primitive).trans);
+  };
+  EXPECT_EQ(label_at(d.center.x, 1.3), trans_id::glass_door);
+  EXPECT_EQ(label_at(d.center.x, 0.5 * (door_top + 2.9)), trans_id::glass_wall);  // the fixed pane over the door
+  EXPECT_EQ(label_at(d.center.x + 0.5 * d.size.x + 0.3, 1.3), trans_id::glass_wall);  // the next panel
+  // with door_panel -1 there is no door at all
+  Rng rng2(7);
+  SceneBuilder b2(rng2);
+  b2.glass_wall(Placement{2.0, 3.0, 0.0}, 4.5, 3.0, 0.1, -1);
+  for (const SceneObject& o : b2.finish().objects) EXPECT_NE(o.trans, trans_id::glass_door);
+}
+
 TEST(SimWorld, PixelLookingDownIsFloorAtTheRightDepth) {
   const DoorRoom d = door_room();
   Camera cam;

@@ -1,5 +1,6 @@
 // t4t convert: read a checkpoint and write it again in the zip format PyTorch's torch.load reads,
-// optionally validated against a model, reduced to the state dict, or stored in float16.
+// optionally averaged with further checkpoints of the same model, validated against a model, reduced
+// to the state dict, or stored in float16.
 #include <iostream>
 
 #include <torch/torch.h>
@@ -14,12 +15,23 @@ namespace {
 struct ConvertArgs {
   ModelArgs model;
   std::string checkpoint, out, dtype = "keep";
+  std::vector<std::string> average;
   bool validate = false, state_dict_only = false;
 };
 
 int run_convert(const ConvertArgs& a, bool model_given) {
   pickle::ValuePtr root = read_torch_file(a.checkpoint);
   StateDict sd = state_dict_from(root, a.checkpoint);
+  if (!a.average.empty()) {
+    std::vector<StateDict> dicts{std::move(sd)};
+    std::vector<std::string> sources{a.checkpoint};
+    for (const std::string& path : a.average) {
+      dicts.push_back(state_dict_from(read_torch_file(path), path));
+      sources.push_back(path);
+    }
+    sd = average_state_dicts(dicts, sources);
+    std::cout << "averaged " << dicts.size() << " checkpoints\n";
+  }
   if (model_given || a.validate) {
     Trans4Trans model(a.model.config());
     const LoadReport report = load_into(*model, sd, /*strict=*/true, a.checkpoint);
@@ -59,6 +71,9 @@ T4T_COMMAND(convert) {
   cmd->add_option("--emb", args.model.emb, "decoder embedding width for validation")->capture_default_str();
   cmd->add_option("--checkpoint", args.checkpoint, "input checkpoint (.pth, torch.save zip format)")->required();
   cmd->add_option("--out", args.out, "output checkpoint (.pth)")->required();
+  cmd->add_option("--average", args.average,
+                  "further checkpoints of the same model: write the element-wise mean of all of them "
+                  "(the first one's other contents are kept)");
   cmd->add_option("--dtype", args.dtype, "floating tensors as: keep, float32, float16, bfloat16")->capture_default_str();
   cmd->add_flag("--state-dict-only", args.state_dict_only, "write only the bare state dict");
   cmd->callback([model_opt] { exit_code() = run_convert(args, model_opt->count() > 0); });

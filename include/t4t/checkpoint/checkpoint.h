@@ -44,6 +44,13 @@ std::string state_dict_location(const pickle::ValuePtr& root, const std::string&
 void save_state_dict(const std::string& path, const StateDict& sd, bool wrap = true,
                      const std::vector<std::pair<std::string, pickle::ValuePtr>>& extra = {});
 
+// The element-wise mean of several state dicts of one model (checkpoint averaging, as fairseq's
+// average_checkpoints or a stochastic-weight-averaging endpoint): floating tensors are averaged in
+// float64 and stored in the first one's dtype; integer tensors (BatchNorm's num_batches_tracked) are
+// taken from the first. Keys, their order and metadata come from the first. Throws t4t::Error naming
+// the source and the key when the keys or shapes differ, or when `dicts` is empty.
+StateDict average_state_dicts(const std::vector<StateDict>& dicts, const std::vector<std::string>& sources);
+
 // The state dict of a module, in registration order (parameters, then buffers per module, as PyTorch).
 StateDict module_state_dict(const torch::nn::Module& module, const std::string& prefix = "");
 

@@ -117,7 +117,12 @@ class SceneBuilder {
   int glass_door(const Placement& f, double width, double height, double depth);
   int wooden_door(const Placement& f, double width, double height, double depth);
   int window(const Placement& f, double width, double bottom, double top, double depth);
-  int glass_wall(const Placement& f, double width, double height, double depth);
+  // A glass wall of framed panels. `door_panel`: which panel (from local -x, 0-based) is a glass door,
+  // -1 for none, kRandomDoorPanel to let the builder choose (about a third of the walls of three or
+  // more panels). A door stands door-high (2.0-2.3 m) under a transom rail and a fixed pane, as glass
+  // partitions are built, so that a door differs from the wall beside it by more than its handles.
+  static constexpr int kRandomDoorPanel = -2;
+  int glass_wall(const Placement& f, double width, double height, double depth, int door_panel = kRandomDoorPanel);
 
   // ---- furniture (Stanford2D3D classes); `f` at the floor centre, local +z = front
   Surface table(const Placement& f, double width, double depth, double height);
