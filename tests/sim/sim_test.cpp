@@ -126,8 +126,9 @@ TEST(SimWorld, DoorInAGlassWallStopsAtItsTransom) {
   EXPECT_LT(d.center.x, 2.0) << "panel 1 of three or more lies left of the wall's middle";
   auto label_at = [&](double x, double y) {
     Hit hit;
-    EXPECT_TRUE(scene.intersect(Ray{{x, y, 1.0}, {0, 0, 1}}, 1e-4, 1e4, &hit)) << "no hit at x " << x << ", y " << y;
-    return static_cast<int>(scene.object_of(hit.primitive).trans);
+    const bool hit_something = scene.intersect(Ray{{x, y, 1.0}, {0, 0, 1}}, 1e-4, 1e4, &hit);
+    EXPECT_TRUE(hit_something) << "no hit at x " << x << ", y " << y;
+    return hit_something ? static_cast<int>(scene.object_of(hit.primitive).trans) : -1;  // never index primitive -1
   };
   EXPECT_EQ(label_at(d.center.x, 1.3), trans_id::glass_door);
   EXPECT_EQ(label_at(d.center.x, 0.5 * (door_top + 2.9)), trans_id::glass_wall);  // the fixed pane over the door
