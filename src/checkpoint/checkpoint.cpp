@@ -288,6 +288,20 @@ StateDict state_dict_from(const pickle::ValuePtr& root, const std::string& sourc
   return out;
 }
 
+void save_state_dict_in_place(const std::string& path, const pickle::ValuePtr& root, const StateDict& sd,
+                              bool state_dict_only, const std::string& source) {
+  auto dict = pickle::Value::dictionary(true);
+  for (const auto& [k, t] : sd.entries) dict->dict.emplace_back(pickle::Value::string(k), pickle::Value::from_tensor(t));
+  dict->attributes = sd.metadata;
+  const std::string holder = state_dict_location(root, source);
+  if (state_dict_only || holder.empty()) {
+    write_torch_file(path, *dict);
+    return;
+  }
+  root->set(holder, dict);
+  write_torch_file(path, *root);
+}
+
 StateDict load_state_dict(const std::string& path) { return state_dict_from(read_torch_file(path), path); }
 
 void save_state_dict(const std::string& path, const StateDict& sd, bool wrap,

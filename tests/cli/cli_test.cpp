@@ -18,7 +18,7 @@ int t4t_run(const std::string& args, std::string* out) { return run_command(t4t_
 }  // namespace
 
 TEST(Cli, HelpOnEveryCommand) {
-  for (const char* cmd : {"info", "check", "convert", "segment"}) {
+  for (const char* cmd : {"info", "check", "convert", "segment", "eval", "calibrate"}) {
     std::string out;
     EXPECT_EQ(t4t_run(std::string(cmd) + " --help", &out), 0) << cmd;
     EXPECT_NE(out.find("--"), std::string::npos) << cmd;

@@ -112,3 +112,46 @@ TEST(TrainEvalCli, InterruptWritesASnapshot) {
   EXPECT_GT(root->get("iteration")->i, 0);
   EXPECT_LT(root->get("iteration")->i, 1000);
 }
+
+TEST(TrainEvalCli, CalibrateWritesTheOffsetsIntoTheHeadBias) {
+  TempDir dir;
+  const fs::path data = make_trans10k(dir.path() / "Trans10K_cls12");
+  const std::string ck = (reference_dir() / "pvt_tiny_dual_e64_c12_c13.pth").string();
+  const std::string out = (dir.path() / "calibrated.pth").string();
+  const std::string common = " --dataset trans10k --data-root " + data.string() +
+                             " --model pvt_tiny --classes 12,13 --size 64x64 --threads 2 --json";
+  std::string log;
+  ASSERT_EQ(run_command(t4t_bin() + " calibrate --split val --checkpoint " + ck + " --out " + out + common, &log), 0) << log;
+  const auto j = nlohmann::json::parse(log.substr(log.find('{')));
+  const std::vector<double> offsets = j["offsets"].get<std::vector<double>>();
+  ASSERT_EQ(offsets.size(), 12u);
+  EXPECT_EQ(offsets[0], 0.0);
+  EXPECT_EQ(j["tensor"], "fpt_head_1.pred.bias");
+  EXPECT_GT(j["mIoU_after"].get<double>(), j["mIoU_before"].get<double>());  // the reference weights are far from calibrated here
+  EXPECT_EQ(j["pixels"], 2 * 64 * 64);
+  // only the transparency head's last bias changed, by the reported offsets
+  const StateDict before = load_state_dict(ck), after = load_state_dict(out);
+  ASSERT_EQ(before.size(), after.size());
+  for (size_t i = 0; i < before.size(); ++i) {
+    ASSERT_EQ(before.entries[i].first, after.entries[i].first);
+    const at::Tensor& a = before.entries[i].second;
+    const at::Tensor& b = after.entries[i].second;
+    if (before.entries[i].first == "fpt_head_1.pred.bias") {
+      for (int c = 0; c < 12; ++c)
+        EXPECT_NEAR(b[c].item<double>() - a[c].item<double>(), offsets[c], 1e-6) << c;
+    } else {
+      EXPECT_TRUE(a.equal(b)) << before.entries[i].first;
+    }
+  }
+  // t4t eval of both checkpoints on the same split gives the reported scores
+  for (const auto& [checkpoint, field] : {std::pair{ck, "mIoU_before"}, std::pair{out, "mIoU_after"}}) {
+    ASSERT_EQ(run_command(t4t_bin() + " eval --split val --checkpoint " + checkpoint + common, &log), 0) << log;
+    const auto e = nlohmann::json::parse(log.substr(log.find('{')));
+    EXPECT_NEAR(e["mIoU"].get<double>(), j[field].get<double>(), 1e-9) << field;
+  }
+  // bad options: a clear error naming the value, nothing written
+  const std::string bad = (dir.path() / "bad.pth").string();
+  EXPECT_EQ(run_command(t4t_bin() + " calibrate --split val --checkpoint " + ck + " --out " + bad + common + " --step 0", &log), 1);
+  EXPECT_NE(log.find("--step"), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(bad));
+}

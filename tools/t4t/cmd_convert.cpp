@@ -46,18 +46,7 @@ int run_convert(const ConvertArgs& a, bool model_given) {
     for (auto& [k, t] : sd.entries)
       if (t.is_floating_point()) t = t.to(target).contiguous();
   }
-  auto sd_value = pickle::Value::dictionary(true);
-  for (const auto& [k, t] : sd.entries) sd_value->dict.emplace_back(pickle::Value::string(k), pickle::Value::from_tensor(t));
-  sd_value->attributes = sd.metadata;
-  // Keep everything else the file held (epoch, optimiser state...) unless asked for the bare state dict:
-  // replace the state dict where it was found.
-  const std::string holder = state_dict_location(root, a.checkpoint);
-  if (a.state_dict_only || holder.empty()) {
-    write_torch_file(a.out, *sd_value);
-  } else {
-    root->set(holder, sd_value);
-    write_torch_file(a.out, *root);
-  }
+  save_state_dict_in_place(a.out, root, sd, a.state_dict_only, a.checkpoint);
   std::cout << "wrote " << sd.size() << " tensors to '" << a.out << "'\n";
   return 0;
 }

@@ -1,6 +1,10 @@
 // t4t eval: the published metrics (pixel accuracy, per-class IoU, mIoU) on a split, with optional
 // multi-scale and flipped testing, a per-class table, JSON, prediction PNGs and a confusion-matrix image.
+// t4t calibrate: the same pass over a split, keeping the logits, then the per-class logit offsets that
+// maximise its mIoU (t4t/eval/calibrate.h), written into the head's last bias.
+#include <cmath>
 #include <iostream>
+#include <mutex>
 
 #include <fmt/format.h>
 
@@ -11,10 +15,13 @@
 #include "t4t/core/fs.h"
 #include "t4t/data/dataset.h"
 #include "t4t/data/from_config.h"
+#include "t4t/checkpoint/checkpoint.h"
+#include "t4t/eval/calibrate.h"
 #include "t4t/eval/evaluate.h"
 #include "t4t/eval/metrics.h"
 #include "t4t/eval/plot.h"
 #include "t4t/runtime/inference.h"
+#include "t4t/kernels/resize.h"
 #include "t4t/runtime/predict.h"
 
 namespace t4t::cli {
@@ -28,14 +35,29 @@ struct EvalArgs {
   std::vector<std::string> overrides;
 };
 
-int run_eval(const EvalArgs& a) {
-  Config cfg = a.config.empty() ? Config{} : load_config(a.config);
+// What eval and calibrate share: the split, the model with its checkpoint, the head, the options.
+struct EvalSetup {
+  Config cfg;
+  std::string checkpoint;
+  std::shared_ptr<const SegmentationDataset> ds;
+  ModelConfig mc;
+  Trans4Trans model{nullptr};
+  size_t head = 0;
+  EvalOptions eo;
+  PredictOptions po;
+};
+
+EvalSetup prepare_eval(const EvalArgs& a) {
+  EvalSetup e;
+  Config& cfg = e.cfg;
+  cfg = a.config.empty() ? Config{} : load_config(a.config);
   apply_overrides(cfg, a.overrides);
   if (!a.dataset.empty()) cfg.dataset.name = a.dataset;
   if (!a.data_root.empty()) cfg.dataset.root = a.data_root;
   if (cfg.dataset.name.empty()) throw Error("no dataset given (--dataset or DATASET.NAME)");
   if (cfg.dataset.root.empty()) throw Error("no data root given (--data-root or DATASET.ROOT)");
-  const std::string checkpoint = !a.checkpoint.empty() ? a.checkpoint : cfg.test.test_model_path;
+  std::string& checkpoint = e.checkpoint;
+  checkpoint = !a.checkpoint.empty() ? a.checkpoint : cfg.test.test_model_path;
   if (checkpoint.empty()) throw Error("no checkpoint given (--checkpoint or TEST.TEST_MODEL_PATH)");
   if (!a.confusion_plot.empty()) {  // fail before the evaluation, not after it
     const fs::path plot(a.confusion_plot);
@@ -43,15 +65,16 @@ int run_eval(const EvalArgs& a) {
     if (plot.has_parent_path()) ensure_directory(plot.parent_path());
   }
   if (a.threads > 0) torch::set_num_threads(a.threads);
-  std::shared_ptr<const SegmentationDataset> ds(make_dataset(cfg.dataset, a.split));
+  e.ds = make_dataset(cfg.dataset, a.split);
+  const auto& ds = e.ds;
 
-  ModelConfig mc;
+  ModelConfig& mc = e.mc;
   mc.encoder = encoder_from(a.model, cfg);
   mc.classes = !a.classes.empty() ? parse_int_list(a.classes, "--classes") : std::vector<int>{ds->num_classes()};
   mc.emb = a.emb > 0 ? a.emb : cfg.model.emb_channels;
-  Trans4Trans model = build_model(mc, checkpoint, torch::kCPU, /*strict=*/true);
+  e.model = build_model(mc, checkpoint, torch::kCPU, /*strict=*/true);
   // which head scores this dataset: --head, else the one with the dataset's class count
-  size_t head = 0;
+  size_t& head = e.head;
   if (a.head > 0) {
     head = static_cast<size_t>(a.head - 1);
     if (head >= mc.classes.size()) throw Error("--head " + std::to_string(a.head) + ": the model has " + std::to_string(mc.classes.size()) + " head(s)");
@@ -64,7 +87,7 @@ int run_eval(const EvalArgs& a) {
   if (mc.classes[head] != ds->num_classes())
     throw Error(fmt::format("head {} has {} classes, dataset '{}' has {}", head + 1, mc.classes[head], ds->name(), ds->num_classes()));
 
-  EvalOptions eo;
+  EvalOptions& eo = e.eo;
   if (!a.size.empty()) {
     const auto [h, w] = parse_size(a.size);
     check_input_size(h, w);
@@ -77,9 +100,15 @@ int run_eval(const EvalArgs& a) {
   eo.save_predictions_dir = a.save_predictions;
   eo.progress = !a.json;
   eo.normalization = normalization(cfg.dataset);
-  PredictOptions po;
+  PredictOptions& po = e.po;
   po.scales = parse_double_list(a.scales, "--scales");
   po.flip = a.flip || cfg.test.flip;
+  return e;
+}
+
+int run_eval(const EvalArgs& a) {
+  EvalSetup e = prepare_eval(a);
+  const auto& [cfg, checkpoint, ds, mc, model, head, eo, po] = e;
   const ConfusionMatrix m = evaluate(ds, make_batch_predictor(model, head, po), eo);
   const std::string protocol = protocol_name(eo);
   if (!a.confusion_plot.empty())
@@ -100,32 +129,169 @@ int run_eval(const EvalArgs& a) {
   }
   return 0;
 }
+
+struct CalibrateArgs {
+  EvalArgs eval;
+  std::string out;
+  OffsetSearchOptions search;
+  double max_pixels = 4e7;  // logits kept in memory: 4 bytes x classes each
+  bool state_dict_only = false;
+};
+
+// The entry of the head's last 1x1 convolution bias in a state dict (also under a prefix such as
+// "module."), or -1.
+long find_bias_entry(const StateDict& sd, const std::string& key) {
+  for (size_t i = 0; i < sd.entries.size(); ++i) {
+    const std::string& k = sd.entries[i].first;
+    if (k == key || (k.size() > key.size() && k.compare(k.size() - key.size(), key.size(), key) == 0 &&
+                     k[k.size() - key.size() - 1] == '.'))
+      return static_cast<long>(i);
+  }
+  return -1;
+}
+
+int run_calibrate(const CalibrateArgs& c) {
+  const EvalArgs& a = c.eval;
+  check(c.max_pixels >= 1, fmt::format("--max-pixels: {} is not a pixel count; expected >= 1", c.max_pixels));
+  check(c.search.step > 0, fmt::format("--step: {} is not a step; expected > 0", c.search.step));
+  check(c.search.max_offset >= 0 && c.search.max_offset <= 100,
+        fmt::format("--max-offset: {} is outside 0..100", c.search.max_offset));
+  EvalSetup e = prepare_eval(a);
+  const int C = e.ds->num_classes();
+  // find the tensor to change before the long part
+  pickle::ValuePtr root = read_torch_file(e.checkpoint);
+  StateDict sd = state_dict_from(root, e.checkpoint);
+  const std::string key = e.model->head_name(e.head) + ".pred.bias";
+  const long entry = find_bias_entry(sd, key);
+  if (entry < 0) throw Error("'" + e.checkpoint + "' has no tensor '" + key + "' (the bias of head " + std::to_string(e.head + 1) + "'s last convolution)");
+  const at::Tensor old_bias = sd.entries[static_cast<size_t>(entry)].second;
+  if (old_bias.dim() != 1 || old_bias.size(0) != C || !old_bias.is_floating_point())
+    throw Error(fmt::format("'{}': '{}' has shape {} ({}); expected {} floating values", e.checkpoint,
+                            sd.entries[static_cast<size_t>(entry)].first, fmt::join(old_bias.sizes(), "x"),
+                            c10::toString(old_bias.scalar_type()), C));
+
+  LogitSamples samples(C);
+  std::mutex samples_mutex;
+  Trans4Trans model = e.model;
+  model->eval();
+  const double images = static_cast<double>(e.ds->size());
+  const size_t head = e.head;
+  const PredictOptions po = e.po;
+  BatchPredictor predict = [&](const Batch& batch, const std::vector<cv::Size>& sizes) {
+    check(!batch.pixels.empty(), "the calibration needs batches of equal-sized images");
+    torch::InferenceMode guard;
+    const torch::Tensor input = torch::from_blob(const_cast<float*>(batch.pixels.data()),
+                                                 {batch.size(), 3, batch.height, batch.width}, torch::kFloat32);
+    const torch::Tensor logits = predict_logits(model, head, input, po);
+    std::vector<cv::Mat> ids;
+    for (int i = 0; i < batch.size(); ++i) {
+      const cv::Size size = sizes[i];
+      torch::Tensor l = logits[i];
+      if (l.size(1) != size.height || l.size(2) != size.width)
+        l = kernels::resize_bilinear(l.unsqueeze(0), size.height, size.width, /*align_corners=*/true).squeeze(0);
+      l = l.to(torch::kFloat32).contiguous();
+      const cv::Mat& label = batch.labels.at(i);
+      check(label.size() == size && label.type() == CV_32S, "the calibration needs each image's label at its output size");
+      const int64_t area = size.area();
+      std::vector<int64_t> labels(static_cast<size_t>(area));
+      for (int y = 0; y < size.height; ++y)
+        for (int x = 0; x < size.width; ++x) labels[static_cast<size_t>(y) * size.width + x] = label.at<int32_t>(y, x);
+      const int stride = static_cast<int>(std::max(1.0, std::ceil(images * static_cast<double>(area) / c.max_pixels)));
+      {
+        std::lock_guard<std::mutex> lock(samples_mutex);
+        samples.add_image(l.data_ptr<float>(), labels.data(), area, stride);
+      }
+      const torch::Tensor best = l.argmax(0).to(torch::kUInt8).contiguous();
+      cv::Mat m(size, CV_8UC1);
+      std::memcpy(m.data, best.data_ptr<uint8_t>(), static_cast<size_t>(area));
+      ids.push_back(m);
+    }
+    return ids;
+  };
+  evaluate(e.ds, predict, e.eo);
+  const OffsetSearchResult r = search_class_offsets(samples, c.search);
+
+  // the new bias in the file's dtype; the offsets it really holds (after rounding) are the ones scored
+  const at::Tensor offsets = torch::tensor(r.offsets, torch::kFloat64);
+  const at::Tensor new_bias = (old_bias.to(torch::kFloat64) + offsets).to(old_bias.scalar_type()).contiguous();
+  const at::Tensor held = new_bias.to(torch::kFloat64) - old_bias.to(torch::kFloat64);
+  std::vector<double> applied(held.data_ptr<double>(), held.data_ptr<double>() + C);
+  const ConfusionMatrix after = samples.confusion(applied);
+  sd.entries[static_cast<size_t>(entry)].second = new_bias;
+  save_state_dict_in_place(c.out, root, sd, c.state_dict_only, e.checkpoint);
+
+  const auto& names = e.ds->classes().class_names;
+  const std::vector<double> iou_before = r.before.iou(), iou_after = after.iou();
+  if (a.json) {
+    nlohmann::json classes = nlohmann::json::array();
+    for (int k = 0; k < C; ++k)
+      classes.push_back({{"name", k < static_cast<int>(names.size()) ? names[k] : "class " + std::to_string(k)},
+                         {"offset", applied[k]}, {"iou_before", iou_before[k]}, {"iou_after", iou_after[k]}});
+    const nlohmann::json j = {{"dataset", e.ds->name()}, {"split", a.split}, {"images", e.ds->size()},
+                              {"checkpoint", e.checkpoint}, {"out", c.out}, {"tensor", sd.entries[static_cast<size_t>(entry)].first},
+                              {"model", e.mc.encoder}, {"head", head + 1}, {"protocol", protocol_name(e.eo)},
+                              {"pixels", samples.size()}, {"rounds", r.rounds}, {"mIoU_before", r.miou_before},
+                              {"mIoU_after", after.mean_iou()}, {"offsets", applied}, {"classes", classes}};
+    std::cout << j.dump(2) << "\n";
+  } else {
+    std::cout << fmt::format("{} {} ({} images, {} labelled pixels kept), {} head {}, {}\n\n", e.ds->name(), a.split,
+                             e.ds->size(), samples.size(), e.mc.encoder, head + 1, protocol_name(e.eo));
+    std::cout << "| class | logit offset | IoU before (%) | IoU after (%) |\n|---|---|---|---|\n";
+    for (int k = 0; k < C; ++k)
+      std::cout << fmt::format("| {} | {:+.3f} | {:.2f} | {:.2f} |\n", k < static_cast<int>(names.size()) ? names[k] : "class " + std::to_string(k),
+                               applied[k], 100 * iou_before[k], 100 * iou_after[k]);
+    std::cout << fmt::format("| **mean** | | **{:.2f}** | **{:.2f}** |\n\n", 100 * r.miou_before, 100 * after.mean_iou());
+    std::cout << fmt::format("wrote '{}' ({} with the offsets added; {} search rounds). These scores are on the split "
+                             "the offsets were chosen on: score another split with t4t eval.\n",
+                             c.out, sd.entries[static_cast<size_t>(entry)].first, r.rounds);
+  }
+  return 0;
+}
 }  // namespace
 
-T4T_COMMAND(eval) {
-  static EvalArgs args;
-  CLI::App* cmd = app.add_subcommand("eval", "pixel accuracy, per-class IoU and mIoU of a checkpoint on a split");
+// The options eval and calibrate share (the split's and the head's help differ).
+static void add_eval_options(CLI::App* cmd, EvalArgs& args, const std::string& split_help, const std::string& head_help) {
   cmd->add_option("--config", args.config, "YAML settings (the reference project's config files are accepted)");
   cmd->add_option("--dataset", args.dataset, "dataset name (see t4t train --help)");
   cmd->add_option("--data-root", args.data_root, "the dataset's root folder");
-  cmd->add_option("--split", args.split, "val or test")->capture_default_str();
+  cmd->add_option("--split", args.split, split_help)->capture_default_str();
   cmd->add_option("--checkpoint", args.checkpoint, "model checkpoint (.pth)");
   cmd->add_option("--model", args.model, "encoder (default: the config's MODEL.BACKBONE, else pvt_tiny)");
   cmd->add_option("--classes", args.classes, "classes per head of the checkpoint (default: the dataset's, one head)");
   cmd->add_option("--emb", args.emb, "decoder embedding width");
-  cmd->add_option("--head", args.head, "which head (1-based) to score (default: the one with the dataset's classes)");
+  cmd->add_option("--head", args.head, head_help);
   cmd->add_option("--size", args.size, "evaluation size HEIGHTxWIDTH (reference protocol: 512x512)");
   cmd->add_option("--scales", args.scales, "test scales, e.g. 0.75,1,1.25")->capture_default_str();
   cmd->add_flag("--flip", args.flip, "also average the mirrored image");
   cmd->add_flag("--original-resolution", args.original_resolution, "score at the label's own resolution");
-  cmd->add_option("--save-predictions", args.save_predictions, "write prediction PNGs here");
-  cmd->add_option("--confusion-plot", args.confusion_plot,
-                  "write the confusion matrix as a PNG heat map (row: labelled class, column: predicted)");
   cmd->add_option("--workers", args.workers, "data-loading threads")->capture_default_str();
   cmd->add_option("--threads", args.threads, "intra-op threads (0: one per available core)");
   cmd->add_option("--set", args.overrides, "override a setting, e.g. --set TEST.FLIP=True");
   cmd->add_flag("--json", args.json, "print JSON");
+}
+
+T4T_COMMAND(eval) {
+  static EvalArgs args;
+  CLI::App* cmd = app.add_subcommand("eval", "pixel accuracy, per-class IoU and mIoU of a checkpoint on a split");
+  add_eval_options(cmd, args, "val or test", "which head (1-based) to score (default: the one with the dataset's classes)");
+  cmd->add_option("--save-predictions", args.save_predictions, "write prediction PNGs here");
+  cmd->add_option("--confusion-plot", args.confusion_plot,
+                  "write the confusion matrix as a PNG heat map (row: labelled class, column: predicted)");
   cmd->callback([] { exit_code() = run_eval(args); });
+}
+
+T4T_COMMAND(calibrate) {
+  static CalibrateArgs args;
+  CLI::App* cmd = app.add_subcommand(
+      "calibrate", "per-class logit offsets that maximise mIoU on a labelled split, written into the head's last bias");
+  add_eval_options(cmd, args.eval, "the split to choose the offsets on (val or test); score another one",
+                   "which head (1-based) to calibrate (default: the one with the dataset's classes)");
+  cmd->add_option("--out", args.out, "the calibrated checkpoint (.pth); the input's other contents are kept")->required();
+  cmd->add_option("--max-offset", args.search.max_offset, "largest offset tried, in logits")->capture_default_str();
+  cmd->add_option("--step", args.search.step, "spacing of the offsets tried")->capture_default_str();
+  cmd->add_option("--max-pixels", args.max_pixels, "labelled pixels kept (every n-th pixel of each image above this)")->capture_default_str();
+  cmd->add_flag("--state-dict-only", args.state_dict_only, "write only the bare state dict");
+  cmd->callback([] { exit_code() = run_calibrate(args); });
 }
 
 }  // namespace t4t::cli

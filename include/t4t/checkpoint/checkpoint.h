@@ -44,6 +44,12 @@ std::string state_dict_location(const pickle::ValuePtr& root, const std::string&
 void save_state_dict(const std::string& path, const StateDict& sd, bool wrap = true,
                      const std::vector<std::pair<std::string, pickle::ValuePtr>>& extra = {});
 
+// Writes `root` (a checkpoint read with read_torch_file) with its state dict replaced by `sd`, where
+// state_dict_from found it, keeping everything else the file held (epoch, optimiser state...); or
+// only `sd` when `state_dict_only`. Atomic, like write_torch_file.
+void save_state_dict_in_place(const std::string& path, const pickle::ValuePtr& root, const StateDict& sd,
+                              bool state_dict_only, const std::string& source);
+
 // The element-wise mean of several state dicts of one model (checkpoint averaging, as fairseq's
 // average_checkpoints or a stochastic-weight-averaging endpoint): floating tensors are averaged in
 // float64 and stored in the first one's dtype; integer tensors (BatchNorm's num_batches_tracked) are
