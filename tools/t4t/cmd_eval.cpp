@@ -138,20 +138,9 @@ struct CalibrateArgs {
   bool state_dict_only = false;
 };
 
-// The entry of the head's last 1x1 convolution bias in a state dict (also under a prefix such as
-// "module."), or -1.
-long find_bias_entry(const StateDict& sd, const std::string& key) {
-  for (size_t i = 0; i < sd.entries.size(); ++i) {
-    const std::string& k = sd.entries[i].first;
-    if (k == key || (k.size() > key.size() && k.compare(k.size() - key.size(), key.size(), key) == 0 &&
-                     k[k.size() - key.size() - 1] == '.'))
-      return static_cast<long>(i);
-  }
-  return -1;
-}
-
 int run_calibrate(const CalibrateArgs& c) {
   const EvalArgs& a = c.eval;
+  // the options before the long part, by their flags (search_class_offsets checks them again, unnamed)
   check(c.max_pixels >= 1, fmt::format("--max-pixels: {} is not a pixel count; expected >= 1", c.max_pixels));
   check(c.search.step > 0, fmt::format("--step: {} is not a step; expected > 0", c.search.step));
   check(c.search.max_offset >= 0 && c.search.max_offset <= 100,
@@ -161,19 +150,18 @@ int run_calibrate(const CalibrateArgs& c) {
   // find the tensor to change before the long part
   pickle::ValuePtr root = read_torch_file(e.checkpoint);
   StateDict sd = state_dict_from(root, e.checkpoint);
+  // the model loaded the file strictly, so the head's last bias is there under its own name
   const std::string key = e.model->head_name(e.head) + ".pred.bias";
-  const long entry = find_bias_entry(sd, key);
-  if (entry < 0) throw Error("'" + e.checkpoint + "' has no tensor '" + key + "' (the bias of head " + std::to_string(e.head + 1) + "'s last convolution)");
-  const at::Tensor old_bias = sd.entries[static_cast<size_t>(entry)].second;
+  const at::Tensor* found = sd.find(key);
+  if (!found) throw Error("'" + e.checkpoint + "' has no tensor '" + key + "' (the bias of head " + std::to_string(e.head + 1) + "'s last convolution)");
+  const at::Tensor old_bias = *found;
   if (old_bias.dim() != 1 || old_bias.size(0) != C || !old_bias.is_floating_point())
-    throw Error(fmt::format("'{}': '{}' has shape {} ({}); expected {} floating values", e.checkpoint,
-                            sd.entries[static_cast<size_t>(entry)].first, fmt::join(old_bias.sizes(), "x"),
-                            c10::toString(old_bias.scalar_type()), C));
+    throw Error(fmt::format("'{}': '{}' has shape {} ({}); expected {} floating values", e.checkpoint, key,
+                            fmt::join(old_bias.sizes(), "x"), c10::toString(old_bias.scalar_type()), C));
 
   LogitSamples samples(C);
   std::mutex samples_mutex;
-  Trans4Trans model = e.model;
-  model->eval();
+  Trans4Trans model = e.model;  // build_model left it in eval mode
   const double images = static_cast<double>(e.ds->size());
   const size_t head = e.head;
   const PredictOptions po = e.po;
@@ -201,10 +189,7 @@ int run_calibrate(const CalibrateArgs& c) {
         std::lock_guard<std::mutex> lock(samples_mutex);
         samples.add_image(l.data_ptr<float>(), labels.data(), area, stride);
       }
-      const torch::Tensor best = l.argmax(0).to(torch::kUInt8).contiguous();
-      cv::Mat m(size, CV_8UC1);
-      std::memcpy(m.data, best.data_ptr<uint8_t>(), static_cast<size_t>(area));
-      ids.push_back(m);
+      ids.push_back(logits_to_ids(l, size));  // the evaluator's own argmax
     }
     return ids;
   };
@@ -217,7 +202,7 @@ int run_calibrate(const CalibrateArgs& c) {
   const at::Tensor held = new_bias.to(torch::kFloat64) - old_bias.to(torch::kFloat64);
   std::vector<double> applied(held.data_ptr<double>(), held.data_ptr<double>() + C);
   const ConfusionMatrix after = samples.confusion(applied);
-  sd.entries[static_cast<size_t>(entry)].second = new_bias;
+  sd.insert(key, new_bias);
   save_state_dict_in_place(c.out, root, sd, c.state_dict_only, e.checkpoint);
 
   const auto& names = e.ds->classes().class_names;
@@ -228,7 +213,7 @@ int run_calibrate(const CalibrateArgs& c) {
       classes.push_back({{"name", k < static_cast<int>(names.size()) ? names[k] : "class " + std::to_string(k)},
                          {"offset", applied[k]}, {"iou_before", iou_before[k]}, {"iou_after", iou_after[k]}});
     const nlohmann::json j = {{"dataset", e.ds->name()}, {"split", a.split}, {"images", e.ds->size()},
-                              {"checkpoint", e.checkpoint}, {"out", c.out}, {"tensor", sd.entries[static_cast<size_t>(entry)].first},
+                              {"checkpoint", e.checkpoint}, {"out", c.out}, {"tensor", key},
                               {"model", e.mc.encoder}, {"head", head + 1}, {"protocol", protocol_name(e.eo)},
                               {"pixels", samples.size()}, {"rounds", r.rounds}, {"mIoU_before", r.miou_before},
                               {"mIoU_after", after.mean_iou()}, {"offsets", applied}, {"classes", classes}};
@@ -243,7 +228,7 @@ int run_calibrate(const CalibrateArgs& c) {
     std::cout << fmt::format("| **mean** | | **{:.2f}** | **{:.2f}** |\n\n", 100 * r.miou_before, 100 * after.mean_iou());
     std::cout << fmt::format("wrote '{}' ({} with the offsets added; {} search rounds). These scores are on the split "
                              "the offsets were chosen on: score another split with t4t eval.\n",
-                             c.out, sd.entries[static_cast<size_t>(entry)].first, r.rounds);
+                             c.out, key, r.rounds);
   }
   return 0;
 }
