@@ -1,4 +1,4 @@
-# The demo model's twenty-fourth stage (a try): the shipped stage 21 with the encoder's stochastic depth
+# The demo model's twenty-fourth stage: stage 21 (shipped until stage 27) with the encoder's stochastic depth
 # off (--drop-path 0; every earlier stage trained with the default 0.1). Stage 21 underfits: on 200 of
 # its own training close-ups (seed 121) it scores 86.4%, hardly more than the 84.5% of the unseen
 # close-up splits, and every pass here is over images it never saw, so the regularisation only costs
@@ -14,7 +14,8 @@
 #   for a in area_1 area_2 area_3 area_4 area_6; do mkdir -p data/s2d_mix24/$a; cp -rl data/s2d24/$a/. data/s2d_mix24/$a/; done
 #   cp -rl data/s2d24b/area_5a data/s2d_mix24/
 #   t4t train --config configs/sim/pvtv2_b1_dual_sim_stage24.yaml --data-root data/t10k_mix24 --data-root2 data/s2d_mix24 \
-#             --init models/demo/t4t_demo.pth --drop-path 0 --out runs/demo24
+#             --init runs/t4t_demo21.pth --drop-path 0 --out runs/demo24
+#   (stage 21's float16 weights, shipped until stage 27: git show 6f51407:models/demo/t4t_demo.pth > runs/t4t_demo21.pth)
 # (1 epoch = 781 iterations)
 _BASE_: pvtv2_b1_dual_sim_stage19.yaml
 SEED: 24
