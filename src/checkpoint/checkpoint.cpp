@@ -288,11 +288,19 @@ StateDict state_dict_from(const pickle::ValuePtr& root, const std::string& sourc
   return out;
 }
 
-void save_state_dict_in_place(const std::string& path, const pickle::ValuePtr& root, const StateDict& sd,
-                              bool state_dict_only, const std::string& source) {
+namespace {
+// A state dict as torch.save writes it: an OrderedDict of tensors with its _metadata.
+pickle::ValuePtr state_dict_value(const StateDict& sd) {
   auto dict = pickle::Value::dictionary(true);
   for (const auto& [k, t] : sd.entries) dict->dict.emplace_back(pickle::Value::string(k), pickle::Value::from_tensor(t));
   dict->attributes = sd.metadata;
+  return dict;
+}
+}  // namespace
+
+void save_state_dict_in_place(const std::string& path, const pickle::ValuePtr& root, const StateDict& sd,
+                              bool state_dict_only, const std::string& source) {
+  const pickle::ValuePtr dict = state_dict_value(sd);
   const std::string holder = state_dict_location(root, source);
   if (state_dict_only || holder.empty()) {
     write_torch_file(path, *dict);
@@ -306,9 +314,7 @@ StateDict load_state_dict(const std::string& path) { return state_dict_from(read
 
 void save_state_dict(const std::string& path, const StateDict& sd, bool wrap,
                      const std::vector<std::pair<std::string, pickle::ValuePtr>>& extra) {
-  auto dict = pickle::Value::dictionary(true);
-  for (const auto& [k, t] : sd.entries) dict->dict.emplace_back(pickle::Value::string(k), pickle::Value::from_tensor(t));
-  dict->attributes = sd.metadata;
+  const pickle::ValuePtr dict = state_dict_value(sd);
   if (!wrap) {
     write_torch_file(path, *dict);
     return;
