@@ -288,15 +288,12 @@ StateDict state_dict_from(const pickle::ValuePtr& root, const std::string& sourc
   return out;
 }
 
-namespace {
-// A state dict as torch.save writes it: an OrderedDict of tensors with its _metadata.
 pickle::ValuePtr state_dict_value(const StateDict& sd) {
   auto dict = pickle::Value::dictionary(true);
   for (const auto& [k, t] : sd.entries) dict->dict.emplace_back(pickle::Value::string(k), pickle::Value::from_tensor(t));
   dict->attributes = sd.metadata;
   return dict;
 }
-}  // namespace
 
 void save_state_dict_in_place(const std::string& path, const pickle::ValuePtr& root, const StateDict& sd,
                               bool state_dict_only, const std::string& source) {

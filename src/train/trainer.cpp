@@ -119,14 +119,8 @@ torch::Tensor head_loss(Trans4Trans& model, size_t head, const std::vector<torch
 
 // ---- snapshots: weights, optimiser, schedule position, RNG, history --------------------------
 
-ValuePtr tensor_dict(const std::vector<std::pair<std::string, torch::Tensor>>& entries) {
-  auto d = Value::dictionary(true);
-  for (const auto& [k, t] : entries) d->dict.emplace_back(Value::string(k), Value::from_tensor(t));
-  return d;
-}
-
 ValuePtr optimizer_state(torch::optim::AdamW& opt) {
-  std::vector<std::pair<std::string, torch::Tensor>> tensors;
+  StateDict tensors;  // "<index>.exp_avg" / "<index>.exp_avg_sq", read back with state_dict_from
   auto steps = Value::dictionary(true);
   int64_t index = 0;
   for (auto& group : opt.param_groups())
@@ -134,14 +128,14 @@ ValuePtr optimizer_state(torch::optim::AdamW& opt) {
       auto it = opt.state().find(c10::guts::to_string(p.unsafeGetTensorImpl()));
       if (it != opt.state().end()) {
         auto& s = static_cast<torch::optim::AdamWParamState&>(*it->second);
-        tensors.emplace_back(std::to_string(index) + ".exp_avg", s.exp_avg());
-        tensors.emplace_back(std::to_string(index) + ".exp_avg_sq", s.exp_avg_sq());
+        tensors.entries.emplace_back(std::to_string(index) + ".exp_avg", s.exp_avg());
+        tensors.entries.emplace_back(std::to_string(index) + ".exp_avg_sq", s.exp_avg_sq());
         steps->set(std::to_string(index), Value::integer(s.step()));
       }
       ++index;
     }
   auto o = Value::dictionary(false);
-  o->set("tensors", tensor_dict(tensors));
+  o->set("tensors", state_dict_value(tensors));
   o->set("steps", steps);
   return o;
 }
@@ -181,8 +175,7 @@ struct Progress {
 void save_snapshot(const std::string& path, Trans4Trans& model, torch::optim::AdamW& opt, const Progress& p,
                    const Config& cfg) {
   auto root = Value::dictionary(false);
-  StateDict sd = module_state_dict(*model);
-  root->set("state_dict", tensor_dict(sd.entries));
+  root->set("state_dict", state_dict_value(module_state_dict(*model)));
   root->set("optimizer", optimizer_state(opt));
   root->set("iteration", Value::integer(p.iteration));
   root->set("epoch", Value::integer(p.epoch));

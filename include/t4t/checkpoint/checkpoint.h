@@ -40,6 +40,10 @@ StateDict load_state_dict(const std::string& path);
 // Throws like state_dict_from when there is none.
 std::string state_dict_location(const pickle::ValuePtr& root, const std::string& source);
 
+// A state dict as the object torch.save writes for it: an OrderedDict of the tensors, with its
+// _metadata when `sd` has one. For callers that put a state dict inside a larger checkpoint object.
+pickle::ValuePtr state_dict_value(const StateDict& sd);
+
 // Saves {"state_dict": ..., extra...} (or the bare state dict when `wrap` is false).
 void save_state_dict(const std::string& path, const StateDict& sd, bool wrap = true,
                      const std::vector<std::pair<std::string, pickle::ValuePtr>>& extra = {});
