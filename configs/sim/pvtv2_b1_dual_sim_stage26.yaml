@@ -13,7 +13,7 @@
 #   t4t train --config configs/sim/pvtv2_b1_dual_sim_stage26.yaml --data-root data/t10k_mix26 --data-root2 data/s2d_mix26 \
 #             --init runs/demo25/t4t_demo25.pth --drop-path 0 --out runs/demo26
 # (1 epoch = 781 iterations)
-# Stage 27, the shipped weights, is no training run: the element-wise mean of stages 24, 25 and 26
+# Stage 27, the shipped weights until stage 32 (see stage 31's file), is no training run: the element-wise mean of stages 24, 25 and 26
 #   t4t convert --checkpoint runs/demo24/best.pth --average runs/demo25/best.pth runs/demo26/best.pth \
 #               --out models/demo/t4t_demo.pth --model pvtv2_b1 --classes 12,13 --dtype float16 --state-dict-only
 _BASE_: pvtv2_b1_dual_sim_stage25.yaml
