@@ -10,10 +10,10 @@
 #             --init runs/demo30/t4t_demo30.pth --drop-path 0 --out runs/demo31
 # (1 epoch = 781 iterations)
 # Stage 32, the shipped weights, is no training run: the element-wise mean of stages 24, 25, 26, 29, 30
-# and 31, made from stage 27 (the mean of the first three, models/demo/t4t_demo.pth before it) given three times:
-#   t4t convert --checkpoint models/demo/t4t_demo.pth --average models/demo/t4t_demo.pth models/demo/t4t_demo.pth \
+# and 31, made from stage 27 (the mean of the first three; runs/t4t_demo27.pth as in stage 29's file) given three times:
+#   t4t convert --checkpoint runs/t4t_demo27.pth --average runs/t4t_demo27.pth runs/t4t_demo27.pth \
 #               runs/demo29/best.pth runs/demo30/best.pth runs/demo31/best.pth \
-#               --out t4t_demo32.pth --model pvtv2_b1 --classes 12,13 --dtype float16 --state-dict-only
+#               --out models/demo/t4t_demo.pth --model pvtv2_b1 --classes 12,13 --dtype float16 --state-dict-only
 _BASE_: pvtv2_b1_dual_sim_stage26.yaml
 SEED: 31
 TRAIN:
