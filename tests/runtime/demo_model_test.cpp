@@ -78,8 +78,8 @@ TEST(DemoModel, LoadsStrictlyAsFloat32AndHasLearntTheSyntheticWorld) {
               100 * transparency, 100 * general);
   // random weights give a few per cent, stage 4 gave 65% / 68% here, stage 5 78% / 75%, stage 7 73% / 75%,
   // stage 8 76% / 73%, stage 9 77% / 76%, stage 10 77% / 77%, stage 11 78% / 78%, stage 12 86% / 80%,
-  // stage 13 78% / 79%, stage 16 (192x192) 84% / 85%, stage 19 (the shipped one, 256x256) 88% / 86%
-  // test-split numbers: README
+  // stage 13 78% / 79%, stage 16 (192x192) 84% / 85%, stage 19 (256x256) 88% / 86%
+  // (the shipped model's scores on the generated test splits: README; every stage's: docs/demo_model.md)
   EXPECT_GT(transparency, 0.55) << "transparency head mIoU " << transparency;
   EXPECT_GT(general, 0.55) << "general head mIoU " << general;
 }
