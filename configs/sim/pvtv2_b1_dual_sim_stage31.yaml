@@ -9,7 +9,7 @@
 #   t4t train --config configs/sim/pvtv2_b1_dual_sim_stage31.yaml --data-root data/t10k_mix31 --data-root2 data/s2d_mix31 \
 #             --init runs/demo30/t4t_demo30.pth --drop-path 0 --out runs/demo31
 # (1 epoch = 781 iterations)
-# Stage 32, the shipped weights, is no training run: the element-wise mean of stages 24, 25, 26, 29, 30
+# Stage 32, the shipped weights until stage 36, is no training run: the element-wise mean of stages 24, 25, 26, 29, 30
 # and 31, made from stage 27 (the mean of the first three; runs/t4t_demo27.pth as in stage 29's file) given three times:
 #   t4t convert --checkpoint runs/t4t_demo27.pth --average runs/t4t_demo27.pth runs/t4t_demo27.pth \
 #               runs/demo29/best.pth runs/demo30/best.pth runs/demo31/best.pth \

@@ -9,6 +9,13 @@
 #   t4t train --config configs/sim/pvtv2_b1_dual_sim_stage35.yaml --data-root data/t10k_mix35 --data-root2 data/s2d_mix35 \
 #             --init runs/demo34/t4t_demo34.pth --drop-path 0 --out runs/demo35
 # (1 epoch = 781 iterations)
+# Stage 36, the shipped weights, is no training run: the element-wise mean of stages 24-26, 29-31
+# and 33-35, made from stage 32 (the mean of the first six: the command at the end of stage 31's file,
+# with --out runs/t4t_demo32.pth) given six times:
+#   t4t convert --checkpoint runs/t4t_demo32.pth --average runs/t4t_demo32.pth runs/t4t_demo32.pth \
+#               runs/t4t_demo32.pth runs/t4t_demo32.pth runs/t4t_demo32.pth \
+#               runs/demo33/best.pth runs/demo34/best.pth runs/demo35/best.pth \
+#               --out models/demo/t4t_demo.pth --model pvtv2_b1 --classes 12,13 --dtype float16 --state-dict-only
 _BASE_: pvtv2_b1_dual_sim_stage26.yaml
 SEED: 35
 TRAIN:
