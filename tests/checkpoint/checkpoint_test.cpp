@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "t4t/checkpoint/checkpoint.h"
+#include "t4t/checkpoint/model_config.h"
 #include "t4t/core/error.h"
 #include "t4t/core/fs.h"
 #include "t4t/model/trans4trans.h"
@@ -285,4 +286,67 @@ TEST(CheckpointErrors, CorruptedBytesNeverCrash) {
     }
   }
   SUCCEED();
+}
+
+TEST(CheckpointModel, TheModelIsReadFromKeysAndShapes) {
+  // the reference's files: PVT v1 with two heads, PVT v2 with one
+  const ModelConfig dual = model_config_of(load_state_dict(fixture("pvt_tiny_dual_e64_c12_c13.pth")), "dual");
+  EXPECT_EQ(dual.encoder, "pvt_tiny");
+  EXPECT_EQ(dual.classes, (std::vector<int>{12, 13}));
+  EXPECT_EQ(dual.emb, 64);
+  const ModelConfig single = model_config_of(load_state_dict(fixture("pvtv2_b1_single_e64_c19.pth")), "single");
+  EXPECT_EQ(single.encoder, "pvtv2_b1");
+  EXPECT_EQ(single.classes, (std::vector<int>{19}));
+  EXPECT_EQ(single.emb, 64);
+  // every encoder of the zoo, other widths and head counts: what was built is what is read back
+  const std::vector<std::pair<std::vector<int>, int>> heads = {{{12, 13}, 64}, {{19}, 128}, {{2, 7, 11}, 32}};
+  size_t k = 0;
+  for (const std::string& name : encoder_names()) {
+    ModelConfig c;
+    c.encoder = name;
+    c.classes = heads[k % heads.size()].first;
+    c.emb = heads[k % heads.size()].second;
+    ++k;
+    Trans4Trans model(c);
+    const ModelConfig read = model_config_of(module_state_dict(*model), name);
+    EXPECT_EQ(read.encoder, name);
+    EXPECT_EQ(read.classes, c.classes) << name;
+    EXPECT_EQ(read.emb, c.emb) << name;
+  }
+}
+
+TEST(CheckpointModel, WhatIsNoKnownModelIsNamed) {
+  StateDict sd = load_state_dict(fixture("pvtv2_b1_single_e64_c19.pth"));
+  // no head
+  StateDict no_head;
+  for (const auto& [k, t] : sd.entries)
+    if (k.rfind("fpt_head", 0) != 0) no_head.insert(k, t);
+  EXPECT_NE(error_of([&] { model_config_of(no_head, "enc.pth"); }).find("'enc.pth' is no Trans4Trans state dict"), std::string::npos);
+  // an encoder with a block taken out of its first stage matches none of the zoo
+  StateDict shallow;
+  for (const auto& [k, t] : sd.entries)
+    if (k.rfind("encoder.block1.1.", 0) != 0) shallow.insert(k, t);
+  const std::string e = error_of([&] { model_config_of(shallow, "cut.pth"); });
+  EXPECT_NE(e.find("'cut.pth'"), std::string::npos) << e;
+  EXPECT_NE(e.find("blocks 1,2,2,2"), std::string::npos) << e;
+  EXPECT_NE(e.find("pvtv2_b1"), std::string::npos) << e;  // the known ones are listed
+  // numbered heads with a gap
+  StateDict gap = sd;
+  gap.insert("fpt_head_3.pred.weight", torch::zeros({5, 64, 1, 1}));
+  EXPECT_NE(error_of([&] { model_config_of(gap, "gap.pth"); }).find("gap.pth"), std::string::npos);
+}
+
+TEST(CheckpointModel, TheInputSizeBesideACheckpoint) {
+  TempDir dir;
+  const std::string ck = (dir.path() / "model.pth").string();
+  EXPECT_FALSE(input_size_beside(ck).has_value());
+  write_file_atomically(dir.path() / "size.txt", "192x256\n");
+  const auto size = input_size_beside(ck);
+  ASSERT_TRUE(size.has_value());
+  EXPECT_EQ(size->first, 192);
+  EXPECT_EQ(size->second, 256);
+  write_file_atomically(dir.path() / "size.txt", "big\n");
+  const std::string e = error_of([&] { input_size_beside(ck); });
+  EXPECT_NE(e.find("size.txt"), std::string::npos) << e;
+  EXPECT_NE(e.find("'big'"), std::string::npos) << e;
 }

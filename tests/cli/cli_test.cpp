@@ -10,6 +10,7 @@
 #include "test_util.h"
 
 using namespace t4t;
+namespace fs = std::filesystem;
 
 namespace {
 std::string t4t_bin() { return (build_dir() / "t4t").string(); }
@@ -56,6 +57,29 @@ TEST(Cli, CheckPassesOnReferenceAndFailsOnWrongModel) {
   EXPECT_NE(out.find("pvt_tiny_dual_e64_c12_c13.pth"), std::string::npos) << out;
 }
 
+TEST(Cli, TheModelAndItsInputSizeComeFromTheCheckpoint) {
+  TempDir dir;
+  const fs::path ck = dir.path() / "model.pth";
+  fs::copy_file(ref("pvtv2_b1_single_e64_c19.pth"), ck);
+  std::string out;
+  ASSERT_EQ(t4t_run("info --checkpoint " + ck.string() + " --json", &out), 0) << out;
+  auto j = nlohmann::json::parse(out.substr(out.find('{')));
+  EXPECT_EQ(j["model"], "pvtv2_b1");
+  EXPECT_EQ(j["classes"], (std::vector<int>{19}));
+  EXPECT_EQ(j["size"], (std::vector<int>{512, 512}));  // nothing beside it: the flag's default
+  write_file_atomically(dir.path() / "size.txt", "256x320\n");
+  ASSERT_EQ(t4t_run("info --checkpoint " + ck.string() + " --json", &out), 0) << out;
+  j = nlohmann::json::parse(out.substr(out.find('{')));
+  EXPECT_EQ(j["size"], (std::vector<int>{256, 320}));
+  ASSERT_EQ(t4t_run("info --checkpoint " + ck.string() + " --size 128x128 --json", &out), 0) << out;
+  EXPECT_EQ(nlohmann::json::parse(out.substr(out.find('{')))["size"], (std::vector<int>{128, 128}));  // the flag wins
+  // no model flags: the reference outputs are met
+  EXPECT_EQ(t4t_run("check --checkpoint " + ck.string() + " --io " + ref("pvtv2_b1_single_io_256x256.pth"), &out), 0) << out;
+  // a flag that disagrees with the file: one line naming the file, what it holds and the flag
+  EXPECT_EQ(t4t_run("check --classes 12 --checkpoint " + ck.string() + " --io " + ref("pvtv2_b1_single_io_256x256.pth"), &out), 1);
+  EXPECT_NE(out.find("model.pth' holds pvtv2_b1, E=64, heads 19, but --classes 12"), std::string::npos) << out;
+}
+
 TEST(Cli, ConvertWritesWhatWeReadBack) {
   TempDir dir;
   std::string out;
@@ -75,6 +99,10 @@ TEST(Cli, ConvertWritesWhatWeReadBack) {
                     &out),
             1);
   EXPECT_FALSE(fs::exists(dst2));
+  // --validate alone: against the model the file's keys and shapes describe
+  ASSERT_EQ(t4t_run("convert --checkpoint " + ref("pvt_tiny_dual_e64_c12_c13.pth") + " --out " + dst2 + " --validate", &out), 0)
+      << out;
+  EXPECT_NE(out.find("validated against pvt_tiny, E=64, heads 12,13: all 312 tensors loaded"), std::string::npos) << out;
 }
 
 TEST(Cli, ConvertAveragesCheckpointsOfOneModel) {

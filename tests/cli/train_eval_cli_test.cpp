@@ -149,6 +149,18 @@ TEST(TrainEvalCli, CalibrateWritesTheOffsetsIntoTheHeadBias) {
     const auto e = nlohmann::json::parse(log.substr(log.find('{')));
     EXPECT_NEAR(e["mIoU"].get<double>(), j[field].get<double>(), 1e-9) << field;
   }
+  // without --model / --classes the checkpoint's own model is scored, the same figure
+  ASSERT_EQ(run_command(t4t_bin() + " eval --split val --checkpoint " + out + " --dataset trans10k --data-root " + data.string() +
+                            " --size 64x64 --threads 2 --json",
+                        &log),
+            0)
+      << log;
+  EXPECT_NEAR(nlohmann::json::parse(log.substr(log.find('{')))["mIoU"].get<double>(), j["mIoU_after"].get<double>(), 1e-9);
+  EXPECT_EQ(run_command(t4t_bin() + " eval --split val --checkpoint " + out + " --dataset trans10k --data-root " + data.string() +
+                            " --model pvtv2_b1 --json",
+                        &log),
+            1);
+  EXPECT_NE(log.find("holds pvt_tiny, E=64, heads 12,13, but --model says pvtv2_b1"), std::string::npos) << log;
   // bad options: a clear error naming the value, nothing written
   const std::string bad = (dir.path() / "bad.pth").string();
   EXPECT_EQ(run_command(t4t_bin() + " calibrate --split val --checkpoint " + ck + " --out " + bad + common + " --step 0", &log), 1);

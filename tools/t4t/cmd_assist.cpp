@@ -23,6 +23,7 @@ namespace {
 struct AssistArgs {
   ModelArgs model;
   std::string source, checkpoint, size = "512x512", device = "cpu", dtype = "float32";
+  const CLI::Option* size_flag = nullptr;
   int threads = 0;
   std::string config, events, view = "off", speech = "auto", tones = "auto", haptic = "log";
   std::string commands_file, search;
@@ -66,7 +67,7 @@ int run_assist_command(const AssistArgs& a) {
   // The network runs only for sources without their own masks.
   std::unique_ptr<FrameSegmenter> segmenter;
   if (parse_source_spec(a.source).kind != "replay") {
-    segmenter = make_dual_head_segmenter(a.model, a.checkpoint, a.size, a.device, a.dtype, a.threads,
+    segmenter = make_dual_head_segmenter(a.model, a.checkpoint, input_size_for(a.size_flag, a.size, a.checkpoint), a.device, a.dtype, a.threads,
                                          "t4t assist: RANDOM weights (no --checkpoint): the messages mean nothing");
   }
 
@@ -92,7 +93,9 @@ T4T_COMMAND(assist) {
       ->required();
   add_model_options(cmd, args.model);
   cmd->add_option("--checkpoint", args.checkpoint, "model checkpoint (.pth); without it the weights are random");
-  cmd->add_option("--size", args.size, "model input size HEIGHTxWIDTH (multiples of 32)")->capture_default_str();
+  args.size_flag = cmd->add_option("--size", args.size,
+                                   "model input size HEIGHTxWIDTH, multiples of 32 (default: the size.txt beside the checkpoint, else this)")
+                       ->capture_default_str();
   cmd->add_option("--device", args.device, "cpu, cuda, cuda:N")->capture_default_str();
   cmd->add_option("--dtype", args.dtype, "float32 or bfloat16")->capture_default_str();
   cmd->add_option("--threads", args.threads, "CPU threads for the model (0: one per available core)");

@@ -25,6 +25,7 @@ namespace {
 struct BenchArgs {
   ModelArgs model;
   std::string size = "512x512", dtype = "float32", checkpoint;
+  const CLI::Option* size_flag = nullptr;
   int runs = 300, warmup = 10, threads = 0;
   bool json = false, stages = false, baseline = false;
 };
@@ -109,8 +110,8 @@ RunResult run_model(Trans4Trans& model, const torch::Tensor& input, const BenchA
 }
 
 int run_bench(const BenchArgs& a) {
-  const ModelConfig config = a.model.config();
-  const auto [h, w] = parse_size(a.size);
+  const ModelConfig config = a.model.config_for(a.checkpoint);
+  const auto [h, w] = parse_size(input_size_for(a.size_flag, a.size, a.checkpoint));
   check_input_size(h, w);
   if (a.runs < 1) throw Error("--runs must be at least 1");
   if (a.threads < 0) throw Error("--threads must be 0 (one per available core) or more");
@@ -204,7 +205,8 @@ T4T_COMMAND(bench) {
   static BenchArgs args;
   CLI::App* cmd = app.add_subcommand("bench", "latency per frame (batch 1, as the paper), frames/s and achieved GFLOP/s");
   add_model_options(cmd, args.model);
-  cmd->add_option("--size", args.size, "input size HEIGHTxWIDTH")->capture_default_str();
+  args.size_flag = cmd->add_option("--size", args.size, "input size HEIGHTxWIDTH (default: the size.txt beside the checkpoint, else this)")
+                       ->capture_default_str();
   cmd->add_option("--runs", args.runs, "timed frames")->capture_default_str();
   cmd->add_option("--warmup", args.warmup, "untimed frames first")->capture_default_str();
   cmd->add_option("--threads", args.threads, "intra-op threads (0: one per available core)")->capture_default_str();

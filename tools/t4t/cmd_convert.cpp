@@ -7,6 +7,7 @@
 
 #include "command.h"
 #include "model_args.h"
+#include "t4t/checkpoint/model_config.h"
 #include "t4t/core/error.h"
 #include "t4t/runtime/inference.h"
 
@@ -33,7 +34,8 @@ int run_convert(const ConvertArgs& a, bool model_given) {
     std::cout << "averaged " << dicts.size() << " checkpoints\n";
   }
   if (model_given || a.validate) {
-    Trans4Trans model(a.model.config());
+    // --validate alone checks the file against the model its own keys and shapes describe
+    Trans4Trans model(model_given ? a.model.config() : model_config_of(sd, a.checkpoint));
     const LoadReport report = load_into(*model, sd, /*strict=*/true, a.checkpoint);
     std::cout << "validated against " << model->config.describe() << ": " << report.summary();
   }
@@ -65,6 +67,8 @@ T4T_COMMAND(convert) {
                   "(the first one's other contents are kept)");
   cmd->add_option("--dtype", args.dtype, "floating tensors as: keep, float32, float16, bfloat16")->capture_default_str();
   cmd->add_flag("--state-dict-only", args.state_dict_only, "write only the bare state dict");
+  cmd->add_flag("--validate", args.validate,
+                "load the result into the model (--model/--classes/--emb, else the one its keys and shapes describe)");
   cmd->callback([model_opt] { exit_code() = run_convert(args, model_opt->count() > 0); });
 }
 

@@ -16,6 +16,7 @@
 #include "t4t/data/dataset.h"
 #include "t4t/data/from_config.h"
 #include "t4t/checkpoint/checkpoint.h"
+#include "t4t/checkpoint/model_config.h"
 #include "t4t/eval/calibrate.h"
 #include "t4t/eval/evaluate.h"
 #include "t4t/eval/metrics.h"
@@ -68,10 +69,21 @@ EvalSetup prepare_eval(const EvalArgs& a) {
   e.ds = make_dataset(cfg.dataset, a.split);
   const auto& ds = e.ds;
 
+  // The model is the checkpoint's (its keys and shapes); a flag or config that names another is an error
+  // here, before any weight is loaded.
   ModelConfig& mc = e.mc;
-  mc.encoder = encoder_from(a.model, cfg);
-  mc.classes = !a.classes.empty() ? parse_int_list(a.classes, "--classes") : std::vector<int>{ds->num_classes()};
-  mc.emb = a.emb > 0 ? a.emb : cfg.model.emb_channels;
+  const ModelConfig held = model_config_of(load_state_dict(checkpoint), checkpoint);
+  auto disagree = [&](const std::string& what, const std::string& value) {
+    throw Error("'" + checkpoint + "' holds " + held.describe() + ", but " + what + " says " + value +
+                ": leave it out to take the checkpoint's");
+  };
+  mc = held;
+  if (!a.model.empty() || !cfg.model.backbone.empty()) {
+    const std::string named = encoder_from(a.model, cfg);
+    if (named != held.encoder) disagree(!a.model.empty() ? "--model" : "the config's MODEL.BACKBONE", named);
+  }
+  if (!a.classes.empty() && parse_int_list(a.classes, "--classes") != held.classes) disagree("--classes", a.classes);
+  if (a.emb > 0 && a.emb != held.emb) disagree("--emb", std::to_string(a.emb));
   e.model = build_model(mc, checkpoint, torch::kCPU, /*strict=*/true);
   // which head scores this dataset: --head, else the one with the dataset's class count
   size_t& head = e.head;
@@ -94,6 +106,10 @@ EvalSetup prepare_eval(const EvalArgs& a) {
     eo.size = cv::Size(static_cast<int>(w), static_cast<int>(h));
   } else if (!cfg.test.crop_size.empty()) {
     eo.size = cv::Size(cfg.test.crop_size.width, cfg.test.crop_size.height);
+  } else if (const auto own = input_size_beside(checkpoint)) {  // the model's own input size
+    check_input_size(own->first, own->second);
+    eo.size = cv::Size(static_cast<int>(own->second), static_cast<int>(own->first));
+    if (!a.json) std::cerr << fmt::format("evaluation size {}x{} (the size.txt beside '{}')\n", own->first, own->second, checkpoint);
   }
   eo.original_resolution = a.original_resolution || cfg.test.original_resolution;
   eo.num_workers = a.workers;
@@ -241,11 +257,13 @@ static void add_eval_options(CLI::App* cmd, EvalArgs& args, const std::string& s
   cmd->add_option("--data-root", args.data_root, "the dataset's root folder");
   cmd->add_option("--split", args.split, split_help)->capture_default_str();
   cmd->add_option("--checkpoint", args.checkpoint, "model checkpoint (.pth)");
-  cmd->add_option("--model", args.model, "encoder (default: the config's MODEL.BACKBONE, else pvt_tiny)");
-  cmd->add_option("--classes", args.classes, "classes per head of the checkpoint (default: the dataset's, one head)");
-  cmd->add_option("--emb", args.emb, "decoder embedding width");
+  cmd->add_option("--model", args.model, "encoder (default: the checkpoint's; checked against it)");
+  cmd->add_option("--classes", args.classes, "classes per head (default: the checkpoint's; checked against it)");
+  cmd->add_option("--emb", args.emb, "decoder embedding width (default: the checkpoint's; checked against it)");
   cmd->add_option("--head", args.head, head_help);
-  cmd->add_option("--size", args.size, "evaluation size HEIGHTxWIDTH (reference protocol: 512x512)");
+  cmd->add_option("--size", args.size,
+                  "evaluation size HEIGHTxWIDTH (reference protocol: 512x512; default: the config's TEST.CROP_SIZE, "
+                  "else the size.txt beside the checkpoint, else each image's own)");
   cmd->add_option("--scales", args.scales, "test scales, e.g. 0.75,1,1.25")->capture_default_str();
   cmd->add_flag("--flip", args.flip, "also average the mirrored image");
   cmd->add_flag("--original-resolution", args.original_resolution, "score at the label's own resolution");

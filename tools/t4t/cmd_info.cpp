@@ -13,13 +13,15 @@ namespace t4t::cli {
 namespace {
 struct InfoArgs {
   ModelArgs model;
-  std::string size = "512x512";
+  std::string size = "512x512", checkpoint;
+  const CLI::Option* size_flag = nullptr;
   bool json = false;
 };
 
 int run_info(const InfoArgs& a) {
-  const ModelConfig config = a.model.config();
-  const auto [h, w] = parse_size(a.size);
+  const ModelConfig config = a.model.config_for(a.checkpoint);
+  const auto [h, w] = parse_size(input_size_for(a.size_flag, a.size, a.checkpoint));
+  check_input_size(h, w);
   const Complexity c = count_complexity(config, h, w);
   if (a.json) {
     nlohmann::json j;
@@ -54,7 +56,10 @@ T4T_COMMAND(info) {
   static InfoArgs args;
   CLI::App* cmd = app.add_subcommand("info", "parameters and multiply-accumulates of a model (paper convention and full)");
   add_model_options(cmd, args.model);
-  cmd->add_option("--size", args.size, "input size HEIGHTxWIDTH (multiples of 32)")->capture_default_str();
+  cmd->add_option("--checkpoint", args.checkpoint, "describe the model this checkpoint holds (read from its keys and shapes)");
+  args.size_flag = cmd->add_option("--size", args.size,
+                                   "input size HEIGHTxWIDTH, multiples of 32 (default: the size.txt beside the checkpoint, else this)")
+                       ->capture_default_str();
   cmd->add_flag("--json", args.json, "print JSON");
   cmd->callback([] { exit_code() = run_info(args); });
 }

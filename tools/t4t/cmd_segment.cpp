@@ -18,11 +18,12 @@ namespace {
 struct SegmentArgs {
   ModelArgs model;
   std::string checkpoint, input, out, size = "512x512", palette, device = "cpu", dtype = "float32";
+  const CLI::Option* size_flag = nullptr;
 };
 
 int run_segment(const SegmentArgs& a) {
-  const ModelConfig config = a.model.config();
-  const auto [h, w] = parse_size(a.size);
+  const ModelConfig config = a.model.config_for(a.checkpoint);
+  const auto [h, w] = parse_size(input_size_for(a.size_flag, a.size, a.checkpoint));
   check_input_size(h, w);
   std::vector<ClassSet> palettes;
   if (!a.palette.empty()) {
@@ -91,7 +92,9 @@ T4T_COMMAND(segment) {
   cmd->add_option("--checkpoint", args.checkpoint, "model checkpoint (.pth); without it the weights are random");
   cmd->add_option("--input", args.input, "an image or a folder of images")->required();
   cmd->add_option("--out", args.out, "output folder")->required();
-  cmd->add_option("--size", args.size, "model input size HEIGHTxWIDTH (multiples of 32)")->capture_default_str();
+  args.size_flag = cmd->add_option("--size", args.size,
+                                   "model input size HEIGHTxWIDTH, multiples of 32 (default: the size.txt beside the checkpoint, else this)")
+                       ->capture_default_str();
   cmd->add_option("--palette", args.palette, "class set per head: trans10k, stanford2d3d, cityscapes (default: by class count)");
   cmd->add_option("--device", args.device, "cpu, cuda, cuda:N")->capture_default_str();
   cmd->add_option("--dtype", args.dtype, "float32 or bfloat16")->capture_default_str();

@@ -24,6 +24,7 @@ struct SimBenchArgs {
   uint64_t seed = 0;
   double fps = 10;
   std::string size = "240x320", model_size = "512x512", checkpoint, device = "cpu", dtype = "float32";
+  const CLI::Option* model_size_flag = nullptr;
   std::string config, out;
   bool ground_truth = false, oracle_masks = false, json = false;
   double distance_tolerance = 0.5, approach = 5.0, clear = 3.0;
@@ -52,7 +53,7 @@ int run_sim_bench_command(const SimBenchArgs& a) {
 
   std::unique_ptr<FrameSegmenter> segmenter;
   if (!a.ground_truth && !a.oracle_masks) {
-    segmenter = make_dual_head_segmenter(a.model, a.checkpoint, a.model_size, a.device, a.dtype, a.model_threads,
+    segmenter = make_dual_head_segmenter(a.model, a.checkpoint, input_size_for(a.model_size_flag, a.model_size, a.checkpoint), a.device, a.dtype, a.model_threads,
                                          "t4t sim-bench: RANDOM weights (no --checkpoint): expect poor scores");
   }
 
@@ -81,7 +82,8 @@ T4T_COMMAND(sim_bench) {
   cmd->add_option("--threads", args.threads, "rendering threads (0 = all cores)")->capture_default_str();
   add_model_options(cmd, args.model);
   cmd->add_option("--checkpoint", args.checkpoint, "model checkpoint (.pth); without it the weights are random");
-  cmd->add_option("--model-size", args.model_size, "model input size HEIGHTxWIDTH (multiples of 32)")
+  args.model_size_flag = cmd->add_option("--model-size", args.model_size,
+                                         "model input size HEIGHTxWIDTH, multiples of 32 (default: the size.txt beside the checkpoint, else this)")
       ->capture_default_str();
   cmd->add_option("--device", args.device, "cpu, cuda, cuda:N")->capture_default_str();
   cmd->add_option("--dtype", args.dtype, "float32 or bfloat16")->capture_default_str();

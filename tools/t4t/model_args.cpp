@@ -3,17 +3,53 @@
 #include <iostream>
 
 #include "command.h"
+#include "t4t/checkpoint/model_config.h"
 #include "t4t/core/error.h"
 
 namespace t4t::cli {
 
 void add_model_options(CLI::App* cmd, ModelArgs& args) {
-  cmd->add_option("--model", args.model,
-                  "encoder: pvt_tiny, pvt_small, pvt_medium, pvt_large, pvtv2_b1, pvtv2_b2, pvtv2_b3")
-      ->capture_default_str();
-  cmd->add_option("--classes", args.classes, "classes per head, comma-separated (12,13 = Trans10K-v2 + Stanford2D3D)")
-      ->capture_default_str();
-  cmd->add_option("--emb", args.emb, "decoder embedding width")->capture_default_str();
+  args.model_flag = cmd->add_option("--model", args.model,
+                                    "encoder: pvt_tiny, pvt_small, pvt_medium, pvt_large, pvtv2_b1, pvtv2_b2, pvtv2_b3 "
+                                    "(default: the checkpoint's, else pvt_tiny)")
+                        ->capture_default_str();
+  args.classes_flag = cmd->add_option("--classes", args.classes,
+                                      "classes per head, comma-separated (12,13 = Trans10K-v2 + Stanford2D3D; "
+                                      "default: the checkpoint's)")
+                          ->capture_default_str();
+  args.emb_flag = cmd->add_option("--emb", args.emb, "decoder embedding width (default: the checkpoint's)")->capture_default_str();
+}
+
+bool ModelArgs::any_flag_given() const {
+  auto given = [](const CLI::Option* o) { return o && o->count() > 0; };
+  return given(model_flag) || given(classes_flag) || given(emb_flag);
+}
+
+ModelConfig ModelArgs::config_for(const std::string& checkpoint) const {
+  ModelConfig c = config();
+  if (checkpoint.empty()) return c;
+  const ModelConfig file = model_config_of(load_state_dict(checkpoint), checkpoint);
+  auto given = [](const CLI::Option* o) { return o && o->count() > 0; };
+  auto disagree = [&](const std::string& flag, const std::string& value, const std::string& held) {
+    throw Error("'" + checkpoint + "' holds " + file.describe() + ", but " + flag + " " + value + " asks for " + held +
+                ": leave " + flag + " out to take the checkpoint's");
+  };
+  if (!given(model_flag)) c.encoder = file.encoder;
+  else if (c.encoder != file.encoder) disagree("--model", model, "a " + c.encoder + " encoder");
+  if (!given(classes_flag)) c.classes = file.classes;
+  else if (c.classes != file.classes) disagree("--classes", classes, "heads of " + classes + " classes");
+  if (!given(emb_flag)) c.emb = file.emb;
+  else if (c.emb != file.emb) disagree("--emb", std::to_string(emb), "a decoder of width " + std::to_string(emb));
+  return c;
+}
+
+std::string input_size_for(const CLI::Option* size_flag, const std::string& size, const std::string& checkpoint) {
+  if ((size_flag && size_flag->count() > 0) || checkpoint.empty()) return size;
+  const auto beside = input_size_beside(checkpoint);
+  if (!beside) return size;
+  const std::string s = std::to_string(beside->first) + "x" + std::to_string(beside->second);
+  std::cerr << "model input size " << s << " (the size.txt beside '" << checkpoint << "'; --size overrides it)\n";
+  return s;
 }
 
 ModelConfig ModelArgs::config() const {
@@ -40,7 +76,7 @@ std::unique_ptr<FrameSegmenter> make_dual_head_segmenter(const ModelArgs& model,
                                                          const std::string& size, const std::string& device,
                                                          const std::string& dtype, int threads,
                                                          const std::string& random_note) {
-  const ModelConfig config = model.config();
+  const ModelConfig config = model.config_for(checkpoint);
   if (config.classes.size() != 2)
     throw Error("--classes: the assistance system needs a dual-head model (transparency, general), got " +
                 std::to_string(config.classes.size()) + " head(s)");

@@ -1,5 +1,6 @@
 #pragma once
-// The model options shared by commands: --model, --classes, --emb.
+// The model options shared by commands: --model, --classes, --emb, and the model input size. With a
+// checkpoint, what the flags leave out comes from the file (t4t/checkpoint/model_config.h).
 #include <CLI/CLI.hpp>
 
 #include <memory>
@@ -15,10 +16,22 @@ struct ModelArgs {
   std::string model = "pvt_tiny";
   std::string classes = "12,13";
   int emb = 64;
-  ModelConfig config() const;  // validates (throws t4t::Error)
+  // set by add_model_options, to tell a flag given from its default
+  const CLI::Option* model_flag = nullptr;
+  const CLI::Option* classes_flag = nullptr;
+  const CLI::Option* emb_flag = nullptr;
+  ModelConfig config() const;  // the flags as given or defaulted; validates (throws t4t::Error)
+  // The model `checkpoint` holds (its state dict's keys and shapes) where no flag was given; a given
+  // flag that disagrees with the file throws t4t::Error naming both. Without a checkpoint: config().
+  ModelConfig config_for(const std::string& checkpoint) const;
+  bool any_flag_given() const;
 };
 
 void add_model_options(CLI::App* cmd, ModelArgs& args);
+
+// The model input size HEIGHTxWIDTH: `size` when its flag was given (or there is no checkpoint),
+// else the size.txt beside the checkpoint (noted on stderr), else `size` (the flag's default).
+std::string input_size_for(const CLI::Option* size_flag, const std::string& size, const std::string& checkpoint);
 
 // The encoder of train/eval: --model when given, else the config's MODEL.BACKBONE, else pvt_tiny.
 std::string encoder_from(const std::string& model_flag, const Config& config);
