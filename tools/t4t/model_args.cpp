@@ -20,11 +20,6 @@ void add_model_options(CLI::App* cmd, ModelArgs& args) {
   args.emb_flag = cmd->add_option("--emb", args.emb, "decoder embedding width (default: the checkpoint's)")->capture_default_str();
 }
 
-bool ModelArgs::any_flag_given() const {
-  auto given = [](const CLI::Option* o) { return o && o->count() > 0; };
-  return given(model_flag) || given(classes_flag) || given(emb_flag);
-}
-
 ModelConfig ModelArgs::config_for(const std::string& checkpoint) const {
   ModelConfig c = config();
   if (checkpoint.empty()) return c;
@@ -48,7 +43,8 @@ std::string input_size_for(const CLI::Option* size_flag, const std::string& size
   const auto beside = input_size_beside(checkpoint);
   if (!beside) return size;
   const std::string s = std::to_string(beside->first) + "x" + std::to_string(beside->second);
-  std::cerr << "model input size " << s << " (the size.txt beside '" << checkpoint << "'; --size overrides it)\n";
+  std::cerr << "model input size " << s << " (the size.txt beside '" << checkpoint << "'; "
+            << (size_flag ? size_flag->get_name() : std::string("--size")) << " overrides it)\n";
   return s;
 }
 

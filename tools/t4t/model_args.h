@@ -24,7 +24,6 @@ struct ModelArgs {
   // The model `checkpoint` holds (its state dict's keys and shapes) where no flag was given; a given
   // flag that disagrees with the file throws t4t::Error naming both. Without a checkpoint: config().
   ModelConfig config_for(const std::string& checkpoint) const;
-  bool any_flag_given() const;
 };
 
 void add_model_options(CLI::App* cmd, ModelArgs& args);
