@@ -9,31 +9,34 @@ set -euo pipefail
 BUILD=${1:-build}
 OUT=${OUT:-out/demo}
 CHECKPOINT=${CHECKPOINT:-}
-# The shipped demo model (models/demo: float16 weights, its encoder and input size beside them) unless
-# CHECKPOINT (with MODEL and SIZE) names another one.
+# The shipped demo model (models/demo: float16 weights, its input size in size.txt beside them) unless
+# CHECKPOINT names another one. The encoder and heads come from the checkpoint itself and the input
+# size from the size.txt beside it; MODEL and SIZE override them.
 if [ -z "$CHECKPOINT" ] && [ -f models/demo/t4t_demo.pth ]; then
   CHECKPOINT=models/demo/t4t_demo.pth
-  MODEL=${MODEL:-$(cat models/demo/model.txt)}
-  SIZE=${SIZE:-$(cat models/demo/size.txt)}
 fi
-MODEL=${MODEL:-pvt_tiny}
-SIZE=${SIZE:-512x512}
+model=()
+size=()
+[ -n "${MODEL:-}" ] && model=(--model "$MODEL")
+[ -n "${SIZE:-}" ] && size=(--size "$SIZE")
 ck=()
 if [ -n "$CHECKPOINT" ]; then
   ck=(--checkpoint "$CHECKPOINT")
-  echo "model: $MODEL at $SIZE from $CHECKPOINT"
+  echo "model: $("$BUILD/t4t" info "${ck[@]}" "${model[@]}" "${size[@]}" 2>/dev/null | head -1) from $CHECKPOINT"
 else
+  model=(--model "${MODEL:-pvt_tiny}" --classes 12,13)
+  size=(--size "${SIZE:-512x512}")
   echo "NOTE: no checkpoint: the weights are RANDOM, so the masks and messages show the pipeline at"
-  echo "      work, not real segmentation. Give CHECKPOINT=path.pth (and MODEL, SIZE) to use your own."
+  echo "      work, not real segmentation. Give CHECKPOINT=path.pth (and SIZE) to use your own."
 fi
 mkdir -p "$OUT"
 echo "== 1/2 segmenting assets/samples"
-"$BUILD/t4t" segment --model "$MODEL" --classes 12,13 --size "$SIZE" --input assets/samples --out "$OUT/segment" \
+"$BUILD/t4t" segment "${model[@]}" "${size[@]}" --input assets/samples --out "$OUT/segment" \
   --palette trans10k,stanford2d3d "${ck[@]}"
 echo "== 2/2 a walk through the synthetic world, with the assistance system"
 rm -rf "$OUT/walk"
 "$BUILD/t4t" sim walk --out "$OUT/walk" --walks 1 --frames 60 --fps 10 --size 240x320 --seed 2026
-"$BUILD/t4t" assist --source "tum:$OUT/walk/walk_000" --model "$MODEL" --classes 12,13 --size "$SIZE" "${ck[@]}" \
+"$BUILD/t4t" assist --source "tum:$OUT/walk/walk_000" "${model[@]}" "${size[@]}" "${ck[@]}" \
   --depth-scale 1000 --events "$OUT/events.jsonl" --view "$OUT/view.avi" --speech "wav:$OUT/speech" --haptic log | tee "$OUT/timing.txt"
 echo
 echo "outputs:"
