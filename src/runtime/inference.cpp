@@ -16,12 +16,20 @@ namespace t4t {
 
 Trans4Trans build_model(const ModelConfig& config, const std::string& checkpoint, const torch::Device& device,
                         bool strict, LoadReport* report) {
+  if (!checkpoint.empty()) return build_model(config, load_state_dict(checkpoint), checkpoint, device, strict, report);
   Trans4Trans model(config);
   initialize_weights(model, /*seed=*/0);
-  if (!checkpoint.empty()) {
-    LoadReport r = load_into(*model, load_state_dict(checkpoint), strict, checkpoint);
-    if (report) *report = r;
-  }
+  model->to(device);
+  model->eval();
+  return model;
+}
+
+Trans4Trans build_model(const ModelConfig& config, const StateDict& weights, const std::string& source,
+                        const torch::Device& device, bool strict, LoadReport* report) {
+  Trans4Trans model(config);
+  initialize_weights(model, /*seed=*/0);  // what a non-strict load leaves out
+  LoadReport r = load_into(*model, weights, strict, source);
+  if (report) *report = r;
   model->to(device);
   model->eval();
   return model;

@@ -18,8 +18,9 @@ struct CheckArgs {
 };
 
 int run_check(const CheckArgs& a) {
-  const ModelConfig config = a.model.config_for(a.checkpoint);
-  Trans4Trans model = build_model(config, a.checkpoint, torch::kCPU, /*strict=*/true);
+  const StateDict weights = load_state_dict(a.checkpoint);
+  const ModelConfig config = a.model.config_for(weights, a.checkpoint);
+  Trans4Trans model = build_model(config, weights, a.checkpoint, torch::kCPU, /*strict=*/true);
   const StateDict io = state_dict_from(read_torch_file(a.io), a.io);
   const at::Tensor* input = io.find("input");
   if (!input) throw Error("'" + a.io + "' has no 'input' tensor");

@@ -72,7 +72,8 @@ EvalSetup prepare_eval(const EvalArgs& a) {
   // The model is the checkpoint's (its keys and shapes); a flag or config that names another is an error
   // here, before any weight is loaded.
   ModelConfig& mc = e.mc;
-  const ModelConfig held = model_config_of(load_state_dict(checkpoint), checkpoint);
+  const StateDict weights = load_state_dict(checkpoint);
+  const ModelConfig held = model_config_of(weights, checkpoint);
   auto disagree = [&](const std::string& what, const std::string& value) {
     throw Error("'" + checkpoint + "' holds " + held.describe() + ", but " + what + " says " + value +
                 ": leave it out to take the checkpoint's");
@@ -84,7 +85,7 @@ EvalSetup prepare_eval(const EvalArgs& a) {
   }
   if (!a.classes.empty() && parse_int_list(a.classes, "--classes") != held.classes) disagree("--classes", a.classes);
   if (a.emb > 0 && a.emb != held.emb) disagree("--emb", std::to_string(a.emb));
-  e.model = build_model(mc, checkpoint, torch::kCPU, /*strict=*/true);
+  e.model = build_model(mc, weights, checkpoint, torch::kCPU, /*strict=*/true);
   // which head scores this dataset: --head, else the one with the dataset's class count
   size_t& head = e.head;
   if (a.head > 0) {

@@ -21,9 +21,12 @@ void add_model_options(CLI::App* cmd, ModelArgs& args) {
 }
 
 ModelConfig ModelArgs::config_for(const std::string& checkpoint) const {
+  return checkpoint.empty() ? config() : config_for(load_state_dict(checkpoint), checkpoint);
+}
+
+ModelConfig ModelArgs::config_for(const StateDict& weights, const std::string& checkpoint) const {
   ModelConfig c = config();
-  if (checkpoint.empty()) return c;
-  const ModelConfig file = model_config_of(load_state_dict(checkpoint), checkpoint);
+  const ModelConfig file = model_config_of(weights, checkpoint);
   auto given = [](const CLI::Option* o) { return o && o->count() > 0; };
   auto disagree = [&](const std::string& flag, const std::string& value, const std::string& held) {
     throw Error("'" + checkpoint + "' holds " + file.describe() + ", but " + flag + " " + value + " asks for " + held +

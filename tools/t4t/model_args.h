@@ -10,6 +10,10 @@
 #include "t4t/model/config.h"
 #include "t4t/runtime/segmenter.h"
 
+namespace t4t {
+struct StateDict;
+}
+
 namespace t4t::cli {
 
 struct ModelArgs {
@@ -24,6 +28,8 @@ struct ModelArgs {
   // The model `checkpoint` holds (its state dict's keys and shapes) where no flag was given; a given
   // flag that disagrees with the file throws t4t::Error naming both. Without a checkpoint: config().
   ModelConfig config_for(const std::string& checkpoint) const;
+  // The same from the checkpoint's weights already read (`source` names them in messages).
+  ModelConfig config_for(const StateDict& weights, const std::string& source) const;
 };
 
 void add_model_options(CLI::App* cmd, ModelArgs& args);

@@ -16,6 +16,10 @@ namespace t4t {
 // The model is moved to `device` and put in eval mode.
 Trans4Trans build_model(const ModelConfig& config, const std::string& checkpoint, const torch::Device& device,
                         bool strict = true, LoadReport* report = nullptr);
+// The same from weights already read (`source` names them in messages), for callers that read the
+// checkpoint's state dict for something else first and need not read it twice.
+Trans4Trans build_model(const ModelConfig& config, const StateDict& weights, const std::string& source,
+                        const torch::Device& device, bool strict = true, LoadReport* report = nullptr);
 
 // Loads an ImageNet-pretrained PVT checkpoint into the encoder. Those name the encoder's parameters
 // without the "encoder." prefix and carry cls_token, norm.* and head.* (the classifier), which the
