@@ -26,7 +26,8 @@ ModelSegmenter::ModelSegmenter(const SegmenterOptions& options) : impl_(std::mak
   config.emb = options.emb;
   if (options.checkpoint.empty())
     spdlog::warn("no checkpoint given: {} runs with RANDOM weights, its masks mean nothing", config.describe());
-  impl_->model = build_model(config, options.checkpoint, impl_->device);
+  impl_->model = options.weights ? build_model(config, *options.weights, options.checkpoint, impl_->device)
+                                 : build_model(config, options.checkpoint, impl_->device);
   if (impl_->dtype != torch::kFloat32) impl_->model->to(impl_->dtype);
 }
 

@@ -22,7 +22,7 @@ struct SegmentArgs {
 };
 
 int run_segment(const SegmentArgs& a) {
-  const ModelConfig config = a.model.config_for(a.checkpoint);
+  const auto [config, weights] = a.model.model_of(a.checkpoint);
   const auto [h, w] = parse_size(input_size_for(a.size_flag, a.size, a.checkpoint));
   check_input_size(h, w);
   std::vector<ClassSet> palettes;
@@ -50,6 +50,7 @@ int run_segment(const SegmentArgs& a) {
   opts.classes = config.classes;
   opts.emb = config.emb;
   opts.checkpoint = a.checkpoint;
+  opts.weights = weights;
   opts.height = static_cast<int>(h);
   opts.width = static_cast<int>(w);
   opts.device = a.device;

@@ -20,8 +20,12 @@ void add_model_options(CLI::App* cmd, ModelArgs& args) {
   args.emb_flag = cmd->add_option("--emb", args.emb, "decoder embedding width (default: the checkpoint's)")->capture_default_str();
 }
 
-ModelConfig ModelArgs::config_for(const std::string& checkpoint) const {
-  return checkpoint.empty() ? config() : config_for(load_state_dict(checkpoint), checkpoint);
+ModelConfig ModelArgs::config_for(const std::string& checkpoint) const { return model_of(checkpoint).config; }
+
+CheckpointModel ModelArgs::model_of(const std::string& checkpoint) const {
+  if (checkpoint.empty()) return {config(), nullptr};
+  auto weights = std::make_shared<const StateDict>(load_state_dict(checkpoint));
+  return {config_for(*weights, checkpoint), weights};
 }
 
 ModelConfig ModelArgs::config_for(const StateDict& weights, const std::string& checkpoint) const {
@@ -75,7 +79,7 @@ std::unique_ptr<FrameSegmenter> make_dual_head_segmenter(const ModelArgs& model,
                                                          const std::string& size, const std::string& device,
                                                          const std::string& dtype, int threads,
                                                          const std::string& random_note) {
-  const ModelConfig config = model.config_for(checkpoint);
+  const auto [config, weights] = model.model_of(checkpoint);
   if (config.classes.size() != 2)
     throw Error("--classes: the assistance system needs a dual-head model (transparency, general), got " +
                 std::to_string(config.classes.size()) + " head(s)");
@@ -86,6 +90,7 @@ std::unique_ptr<FrameSegmenter> make_dual_head_segmenter(const ModelArgs& model,
   so.classes = config.classes;
   so.emb = config.emb;
   so.checkpoint = checkpoint;
+  so.weights = weights;
   so.height = h;
   so.width = w;
   so.device = device;

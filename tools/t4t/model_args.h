@@ -16,6 +16,13 @@ struct StateDict;
 
 namespace t4t::cli {
 
+// The model a command runs and the checkpoint's weights it was read from (null: no checkpoint),
+// handed on so that the checkpoint is read once.
+struct CheckpointModel {
+  ModelConfig config;
+  std::shared_ptr<const StateDict> weights;
+};
+
 struct ModelArgs {
   std::string model = "pvt_tiny";
   std::string classes = "12,13";
@@ -30,6 +37,8 @@ struct ModelArgs {
   ModelConfig config_for(const std::string& checkpoint) const;
   // The same from the checkpoint's weights already read (`source` names them in messages).
   ModelConfig config_for(const StateDict& weights, const std::string& source) const;
+  // config_for(checkpoint) with the weights it read.
+  CheckpointModel model_of(const std::string& checkpoint) const;
 };
 
 void add_model_options(CLI::App* cmd, ModelArgs& args);

@@ -12,11 +12,16 @@
 
 namespace t4t {
 
+struct StateDict;
+
 struct SegmenterOptions {
   std::string model = "pvt_tiny";      // encoder name (model zoo)
   std::vector<int> classes = {12, 13}; // classes per head
   int emb = 64;                        // decoder embedding width
   std::string checkpoint;              // empty: random weights (a warning is printed)
+  // `checkpoint`'s state dict when the caller has read it already (to take the model from it), so
+  // that it is not read twice; null: read here.
+  std::shared_ptr<const StateDict> weights;
   int height = 512, width = 512;       // model input size, multiples of 32
   std::string device = "cpu";          // torch device string
   std::string dtype = "float32";       // float32 | bfloat16
