@@ -1,6 +1,7 @@
 // Generated datasets in the Trans10K-v2 and Stanford2D3D layouts.
 #include "t4t/sim/dataset.h"
 
+#include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
 
@@ -63,6 +64,28 @@ bool is_room_view(double room_views, uint64_t i) {
   return std::floor(static_cast<double>(i + 1) * room_views) > std::floor(static_cast<double>(i) * room_views);
 }
 
+std::vector<int> select_preferred(const std::vector<bool>& shows_preferred, int keep) {
+  std::vector<int> preferred, others;
+  for (int i = 0; i < static_cast<int>(shows_preferred.size()); ++i) (shows_preferred[i] ? preferred : others).push_back(i);
+  std::vector<int> kept(preferred.begin(), preferred.begin() + std::min<int>(keep, static_cast<int>(preferred.size())));
+  for (size_t k = 0; k < others.size() && static_cast<int>(kept.size()) < keep; ++k) kept.push_back(others[k]);
+  std::sort(kept.begin(), kept.end());
+  return kept;
+}
+
+namespace {
+bool shows_any(const cv::Mat& ids, const std::vector<int>& classes) {
+  bool present[256] = {false};
+  for (int c : classes) present[c & 255] = true;
+  for (int y = 0; y < ids.rows; ++y) {
+    const uint8_t* p = ids.ptr<uint8_t>(y);
+    for (int x = 0; x < ids.cols; ++x)
+      if (present[p[x]]) return true;
+  }
+  return false;
+}
+}  // namespace
+
 void write_dataset(const DatasetOptions& o) {
   const bool trans10k = o.format == "trans10k";
   check(trans10k || o.format == "stanford2d3d",
@@ -77,15 +100,25 @@ void write_dataset(const DatasetOptions& o) {
   check(o.room_views >= 0.0 && o.room_views <= 1.0,
         "--room-views: " + std::to_string(o.room_views) + " is not a fraction; expected 0..1");
   check(trans10k || o.room_views == 0.0, "--room-views applies to --format trans10k only (stanford2d3d images are all room views)");
+  const bool select = !o.prefer_classes.empty();
+  check(trans10k || !select, "--prefer applies to --format trans10k only");
+  for (int c : o.prefer_classes)
+    check(c > 0 && c < 12, "--prefer: class id " + std::to_string(c) + " is not a transparent Trans10K-v2 class; expected 1..11");
+  check(!select || (o.candidates >= o.train && o.candidates < static_cast<int>(kSplitIndexStride)),
+        "--candidates: " + std::to_string(o.candidates) + " must be at least --train (" + std::to_string(o.train) +
+            ") and below 1000000 when --prefer is given");
+  check(select || o.candidates == 0, "--candidates needs --prefer (the classes whose scenes are kept first)");
   std::unique_ptr<StanfordEncoder> encoder;
   if (!trans10k)
     encoder = std::make_unique<StanfordEncoder>(o.stanford_label_maps_dir.empty() ? shared_dir() / "data" / "stanford2d3d"
                                                                                  : o.stanford_label_maps_dir);
   const std::vector<cv::Vec3b>& palette = class_set("trans10k").palette_rgb;
-  const int counts[3] = {o.train, o.val, o.test};
+  // with a selection the train split renders every candidate, then removes the ones not kept
+  const int counts[3] = {select ? o.candidates : o.train, o.val, o.test};
   const char* trans_split_dirs[3] = {"train", "validation", "test"};
   const char* train_areas[5] = {"area_1", "area_2", "area_3", "area_4", "area_6"};
-  const int total = o.train + o.val + o.test;
+  const int total = counts[0] + o.val + o.test;
+  std::vector<bool> shows_preferred;
   ensure_directory(o.out);
   int done = 0;
   for (int split = 0; split < 3; ++split) {
@@ -101,6 +134,7 @@ void write_dataset(const DatasetOptions& o) {
         ensure_directory(dir / "masks_12");
         write_image(dir / "images" / (name + ".jpg"), frame.bgr);
         write_palette_png(dir / "masks_12" / (name + "_mask.png"), frame.trans_ids, palette);
+        if (select && split == 0) shows_preferred.push_back(shows_any(frame.trans_ids, o.prefer_classes));
       } else {
         const std::string area = split == 0 ? train_areas[i % 5] : (split == 1 ? "area_5a" : "area_5b");
         const fs::path dir = o.out / area / "data";
@@ -111,6 +145,22 @@ void write_dataset(const DatasetOptions& o) {
       }
       ++done;
       if (o.progress) o.progress(done, total);
+    }
+  }
+  int preferred_kept = 0;
+  if (select) {
+    const std::vector<int> kept = select_preferred(shows_preferred, o.train);
+    std::vector<bool> keep(shows_preferred.size(), false);
+    for (int i : kept) {
+      keep[static_cast<size_t>(i)] = true;
+      preferred_kept += shows_preferred[static_cast<size_t>(i)] ? 1 : 0;
+    }
+    const fs::path dir = o.out / "train";
+    for (size_t i = 0; i < keep.size(); ++i) {
+      if (keep[i]) continue;
+      const std::string name = sim_image_name(o.seed, i);
+      fs::remove(dir / "images" / (name + ".jpg"));
+      fs::remove(dir / "masks_12" / (name + "_mask.png"));
     }
   }
   nlohmann::json info = {
@@ -125,6 +175,15 @@ void write_dataset(const DatasetOptions& o) {
                           : "semantic: G*256+B = index into semantic_labels.json; class via name2label.json"},
       {"general_label_of_glass", "glass door -> door, window -> window, glass wall -> wall, shelf -> bookcase, "
                                  "jar/tank, freezer, eyeglass, cup, bowl, bottle, storage box -> clutter"}};
+  if (select) {
+    std::vector<std::string> names;
+    for (int c : o.prefer_classes) names.push_back(class_set("trans10k").class_names[static_cast<size_t>(c)]);
+    info["train_selection"] = {{"candidates", o.candidates},
+                               {"prefer", names},
+                               {"kept_showing_preferred", preferred_kept},
+                               {"rule", "every candidate scene showing a preferred class first, then the others, "
+                                        "each in scene order; kept images keep their scene's name"}};
+  }
   write_file_atomically(o.out / (trans10k ? "sim_trans10k.json" : "sim_stanford2d3d.json"), info.dump(2) + "\n");
 }
 

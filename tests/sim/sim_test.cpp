@@ -2,6 +2,7 @@
 // and datasets / walks in the layouts the ordinary readers load.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
@@ -285,6 +286,60 @@ TEST(SimDataset, RoomViewFractionMixesRoomViewsIntoTheTrans10kLayout) {
   bad.room_views = 0.5;
   bad.format = "stanford2d3d";
   EXPECT_THROW(write_dataset(bad), t4t::Error);
+}
+
+TEST(SimDataset, SelectPreferredKeepsPreferredScenesFirstInSceneOrder) {
+  const std::vector<bool> shows = {false, true, false, true, true, false};
+  EXPECT_EQ(select_preferred(shows, 4), (std::vector<int>{0, 1, 3, 4}));  // all three preferred, then scene 0
+  EXPECT_EQ(select_preferred(shows, 2), (std::vector<int>{1, 3}));        // the first preferred ones only
+  EXPECT_EQ(select_preferred(shows, 6), (std::vector<int>{0, 1, 2, 3, 4, 5}));
+  EXPECT_TRUE(select_preferred(shows, 0).empty());
+}
+
+TEST(SimDataset, PreferredClassesChooseTheTrainScenesThatShowThem) {
+  TempDir tmp;
+  DatasetOptions o;
+  o.format = "trans10k";
+  o.out = tmp.path() / "preferred";
+  o.train = 3;
+  o.val = 1;
+  o.height = 24;
+  o.width = 32;
+  o.seed = 4;
+  o.prefer_classes = {trans_id::eyeglass, trans_id::cup};
+  o.candidates = 12;
+  write_dataset(o);
+  // what the selection should be, from the candidates rendered one by one
+  std::vector<bool> shows;
+  for (uint64_t i = 0; i < 12; ++i) {
+    const cv::Mat ids = render_view(generate_view(4, i, ViewStyle::closeup, 24, 32), 1).trans_ids;
+    shows.push_back(cv::countNonZero(ids == trans_id::eyeglass) + cv::countNonZero(ids == trans_id::cup) > 0);
+  }
+  ASSERT_GT(std::count(shows.begin(), shows.end(), true), 0) << "no candidate shows an eyeglass or a cup";
+  ASSERT_LT(std::count(shows.begin(), shows.end(), true), 12);
+  const std::vector<int> kept = select_preferred(shows, 3);
+  EXPECT_EQ(list_files(o.out / "train" / "images", {".jpg"}).size(), 3u);
+  EXPECT_EQ(list_files(o.out / "train" / "masks_12", {".png"}).size(), 3u);
+  for (int i : kept) {
+    const cv::Mat mask = read_label_png(o.out / "train" / "masks_12" / (sim_image_name(4, i) + "_mask.png"));
+    EXPECT_TRUE(same(mask, render_view(generate_view(4, i, ViewStyle::closeup, 24, 32), 1).trans_ids)) << "scene " << i;
+  }
+  EXPECT_EQ(list_files(o.out / "validation" / "images", {".jpg"}).size(), 1u);  // other splits as before
+  const auto info = nlohmann::json::parse(read_file(o.out / "sim_trans10k.json"));
+  EXPECT_EQ(info["train_selection"]["candidates"], 12);
+  EXPECT_EQ(info["train_selection"]["prefer"], (std::vector<std::string>{"eyeglass", "cup"}));
+  EXPECT_EQ(info["train_selection"]["kept_showing_preferred"], std::min<long>(3, std::count(shows.begin(), shows.end(), true)));
+  DatasetOptions bad = o;
+  bad.candidates = 2;  // fewer than --train
+  EXPECT_THROW(write_dataset(bad), Error);
+  bad.candidates = 12;
+  bad.prefer_classes = {0};  // background is not a preferred class
+  EXPECT_THROW(write_dataset(bad), Error);
+  bad.prefer_classes = {};
+  EXPECT_THROW(write_dataset(bad), Error);  // --candidates without --prefer
+  bad = o;
+  bad.format = "stanford2d3d";
+  EXPECT_THROW(write_dataset(bad), Error);
 }
 
 TEST(SimDataset, Stanford2d3dColoursDecodeToTheRightClass) {

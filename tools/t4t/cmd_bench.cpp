@@ -110,14 +110,21 @@ RunResult run_model(Trans4Trans& model, const torch::Tensor& input, const BenchA
 }
 
 int run_bench(const BenchArgs& a) {
-  const ModelConfig config = a.model.config_for(a.checkpoint);
+  // The checkpoint is read once: bench may build the model twice (the float32 reference of a lower
+  // precision), both times from the weights read here.
+  const CheckpointModel checkpoint_model = a.model.model_of(a.checkpoint);
+  const ModelConfig& config = checkpoint_model.config;
+  auto build = [&] {
+    return checkpoint_model.weights ? build_model(config, *checkpoint_model.weights, a.checkpoint, torch::kCPU)
+                                    : build_model(config, "", torch::kCPU);
+  };
   const auto [h, w] = parse_size(input_size_for(a.size_flag, a.size, a.checkpoint));
   check_input_size(h, w);
   if (a.runs < 1) throw Error("--runs must be at least 1");
   if (a.threads < 0) throw Error("--threads must be 0 (one per available core) or more");
   if (a.threads > 0) torch::set_num_threads(a.threads);
   const torch::ScalarType dtype = parse_dtype(a.dtype);
-  Trans4Trans model = build_model(config, a.checkpoint, torch::kCPU);
+  Trans4Trans model = build();
   if (dtype != torch::kFloat32) model->to(dtype);
   torch::manual_seed(0);
   const torch::Tensor input = torch::randn({1, 3, h, w}).to(dtype);
@@ -129,7 +136,7 @@ int run_bench(const BenchArgs& a) {
   // bfloat16: how often each head's arg-max agrees with float32 (the accuracy cost of the mode)
   std::vector<double> agreement;
   if (dtype != torch::kFloat32) {
-    Trans4Trans reference = build_model(config, a.checkpoint, torch::kCPU);
+    Trans4Trans reference = build();
     torch::InferenceMode guard;
     const torch::Tensor x32 = input.to(torch::kFloat32);
     const ModelOutput r32 = reference->forward(x32), rlow = model->forward(input);

@@ -3,7 +3,9 @@
 //   t4t sim walk --out DIR --walks N --frames F --fps 10 --seed S --size HxW
 //   t4t sim preview --seed S --out PNG [--size HxW]
 #include <cstdint>
+#include <algorithm>
 #include <iostream>
+#include <sstream>
 #include <string>
 
 #include <fmt/format.h>
@@ -12,6 +14,7 @@
 #include "t4t/core/error.h"
 #include "t4t/core/image_io.h"
 #include "t4t/core/progress.h"
+#include "t4t/data/classes.h"
 #include "t4t/sim/dataset.h"
 #include "t4t/sim/walk.h"
 #include "t4t/sim/world.h"
@@ -24,7 +27,35 @@ struct SimDatasetArgs {
   int train = 100, val = 20, test = 20, threads = 0;
   double room_views = 0.0;
   uint64_t seed = 0;
+  std::string prefer;  // comma-separated Trans10K-v2 class names or ids
+  int candidates = 0;
 };
+
+// "--prefer eyeglass,cup,shelf" (names as in t4t/data/classes.h, or ids) -> Trans10K-v2 ids
+std::vector<int> parse_preferred_classes(const std::string& list) {
+  const ClassSet& trans = class_set("trans10k");
+  std::vector<int> ids;
+  std::stringstream in(list);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    const size_t b = item.find_first_not_of(' '), e = item.find_last_not_of(' ');
+    if (b == std::string::npos) continue;
+    item = item.substr(b, e - b + 1);
+    int id = -1;
+    for (size_t c = 0; c < trans.class_names.size(); ++c)
+      if (trans.class_names[c] == item) id = static_cast<int>(c);
+    if (id < 0 && item.find_first_not_of("0123456789") == std::string::npos && item.size() < 4) id = std::stoi(item);
+    if (id < 1 || id > 11) {
+      std::string known;
+      for (size_t c = 1; c < trans.class_names.size(); ++c) known += (c > 1 ? ", " : "") + trans.class_names[c];
+      throw Error("--prefer: '" + item + "' is not a transparent Trans10K-v2 class; expected a name (" + known +
+                  ") or an id 1..11");
+    }
+    ids.push_back(id);
+  }
+  check(!ids.empty(), "--prefer: no class given in '" + list + "'");
+  return ids;
+}
 
 struct SimWalkArgs {
   std::string out, size = "240x320";
@@ -53,16 +84,22 @@ int run_sim_dataset(const SimDatasetArgs& a) {
   o.threads = a.threads;
   o.stanford_label_maps_dir = a.label_maps;
   o.room_views = a.room_views;
+  if (!a.prefer.empty()) o.prefer_classes = parse_preferred_classes(a.prefer);
+  o.candidates = a.candidates;
   check(a.format == "trans10k" || a.format == "stanford2d3d",
         "--format: '" + a.format + "' is not a generated dataset format; expected trans10k or stanford2d3d");
   check(a.train >= 0 && a.val >= 0 && a.test >= 0, "--train/--val/--test must be >= 0");
   check(a.train + a.val + a.test > 0, "nothing to generate: --train, --val and --test are all 0");
-  ProgressBar bar("sim dataset " + a.format, a.train + a.val + a.test, "img");
+  const int rendered = (o.prefer_classes.empty() ? a.train : std::max(a.train, a.candidates)) + a.val + a.test;
+  ProgressBar bar("sim dataset " + a.format, rendered, "img");
   o.progress = [&bar](int, int) { bar.advance(1); };
   sim::write_dataset(o);
   bar.finish();
   std::cout << fmt::format("wrote {} {} images ({} train, {} val, {} test, {}x{}) to {}\n", a.train + a.val + a.test,
                            a.format, a.train, a.val, a.test, h, w, a.out);
+  if (!o.prefer_classes.empty())
+    std::cout << fmt::format("the {} train images were chosen from {} rendered scenes, those showing '{}' first\n", a.train,
+                             a.candidates, a.prefer);
   return 0;
 }
 
@@ -121,6 +158,11 @@ T4T_COMMAND(sim) {
   ds->add_option("--threads", dataset_args.threads, "rendering threads (0 = all cores)")->capture_default_str();
   ds->add_option("--room-views", dataset_args.room_views,
                  "trans10k: fraction 0..1 of images that are whole-room views instead of close-ups")
+      ->capture_default_str();
+  ds->add_option("--prefer", dataset_args.prefer,
+                 "trans10k: keep first the train scenes that show any of these classes (names or ids, "
+                 "comma-separated, e.g. eyeglass,cup,shelf), chosen from --candidates rendered scenes");
+  ds->add_option("--candidates", dataset_args.candidates, "with --prefer: how many train scenes to render and choose from")
       ->capture_default_str();
   ds->add_option("--label-maps", dataset_args.label_maps,
                  "folder with semantic_labels.json and name2label.json (default: shared/data/stanford2d3d)");

@@ -37,6 +37,13 @@ struct DatasetOptions {
   // trans10k only: the fraction (0..1) of images that are whole-room views (ViewStyle::room) instead of
   // close-ups, spread evenly over each split; the transparency head then also learns glass as a walker sees it
   double room_views = 0.0;
+  // trans10k only, the train split: render `candidates` scenes (>= train) and keep `train` of them,
+  // every scene that shows a pixel of a class in `prefer_classes` (Trans10K-v2 ids) first, the rest
+  // filled with the other scenes, each group in scene order. The thin and small glass things
+  // (eyeglasses, cups, shelves) cover few pixels, so a model meets them more often this way.
+  // Kept images keep their scene's name. Empty prefer_classes: no selection.
+  std::vector<int> prefer_classes;
+  int candidates = 0;
   // folder with semantic_labels.json and name2label.json; empty = shared_dir()/data/stanford2d3d
   fs::path stanford_label_maps_dir;
   // called after each written image with (done, total)
@@ -58,6 +65,10 @@ class StanfordEncoder {
  private:
   std::vector<int> index_of_class_;
 };
+
+// The preferred-class selection of DatasetOptions: given, in scene order, whether each candidate
+// shows a preferred class, the candidates kept (indices into the list, ascending), `keep` at most.
+std::vector<int> select_preferred(const std::vector<bool>& shows_preferred, int keep);
 
 // Whether image i of a split is a room view when a fraction `room_views` of them are (evenly spread).
 bool is_room_view(double room_views, uint64_t i);
