@@ -227,17 +227,23 @@ TEST(SimWorld, CloseupViewsCoverEveryTransparentClass) {
   }
 }
 
-TEST(SimDataset, Trans10kLayoutLoadsThroughTheReader) {
-  TempDir tmp;
+// A generated Trans10K-layout dataset's options: `train` / `val` / `test` images of HxW, world `seed`.
+DatasetOptions trans10k_options(const fs::path& out, int train, int val, int test, int h, int w, uint64_t seed) {
   DatasetOptions o;
   o.format = "trans10k";
-  o.out = tmp.path() / "Trans10K_cls12";
-  o.train = 3;
-  o.val = 1;
-  o.test = 2;
-  o.height = 32;
-  o.width = 40;
-  o.seed = 9;
+  o.out = out;
+  o.train = train;
+  o.val = val;
+  o.test = test;
+  o.height = h;
+  o.width = w;
+  o.seed = seed;
+  return o;
+}
+
+TEST(SimDataset, Trans10kLayoutLoadsThroughTheReader) {
+  TempDir tmp;
+  const DatasetOptions o = trans10k_options(tmp.path() / "Trans10K_cls12", 3, 1, 2, 32, 40, 9);
   write_dataset(o);
   EXPECT_EQ(list_files(o.out / "train" / "images", {".jpg"}).size(), 3u);
   EXPECT_EQ(list_files(o.out / "train" / "masks_12", {".png"}).size(), 3u);
@@ -265,13 +271,7 @@ TEST(SimDataset, RoomViewFractionMixesRoomViewsIntoTheTrans10kLayout) {
   EXPECT_FALSE(is_room_view(0.0, 5));
   EXPECT_TRUE(is_room_view(1.0, 5));
   TempDir tmp;
-  DatasetOptions o;
-  o.format = "trans10k";
-  o.out = tmp.path() / "mixed";
-  o.train = 4;
-  o.height = 24;
-  o.width = 32;
-  o.seed = 5;
+  DatasetOptions o = trans10k_options(tmp.path() / "mixed", 4, 0, 0, 24, 32, 5);
   o.room_views = 0.5;  // train images 1 and 3 are room views
   write_dataset(o);
   for (uint64_t i = 0; i < 4; ++i) {
@@ -298,14 +298,7 @@ TEST(SimDataset, SelectPreferredKeepsPreferredScenesFirstInSceneOrder) {
 
 TEST(SimDataset, PreferredClassesChooseTheTrainScenesThatShowThem) {
   TempDir tmp;
-  DatasetOptions o;
-  o.format = "trans10k";
-  o.out = tmp.path() / "preferred";
-  o.train = 3;
-  o.val = 1;
-  o.height = 24;
-  o.width = 32;
-  o.seed = 4;
+  DatasetOptions o = trans10k_options(tmp.path() / "preferred", 3, 1, 0, 24, 32, 4);
   o.prefer_classes = {trans_id::eyeglass, trans_id::cup};
   o.candidates = 12;
   write_dataset(o);
