@@ -86,6 +86,10 @@ bool shows_any(const cv::Mat& ids, const std::vector<int>& classes) {
 }
 }  // namespace
 
+int rendered_images(const DatasetOptions& o) {
+  return (o.prefer_classes.empty() ? o.train : o.candidates) + o.val + o.test;
+}
+
 void write_dataset(const DatasetOptions& o) {
   const bool trans10k = o.format == "trans10k";
   check(trans10k || o.format == "stanford2d3d",
@@ -117,7 +121,7 @@ void write_dataset(const DatasetOptions& o) {
   const int counts[3] = {select ? o.candidates : o.train, o.val, o.test};
   const char* trans_split_dirs[3] = {"train", "validation", "test"};
   const char* train_areas[5] = {"area_1", "area_2", "area_3", "area_4", "area_6"};
-  const int total = counts[0] + o.val + o.test;
+  const int total = rendered_images(o);
   std::vector<bool> shows_preferred;
   ensure_directory(o.out);
   int done = 0;

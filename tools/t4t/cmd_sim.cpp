@@ -3,9 +3,7 @@
 //   t4t sim walk --out DIR --walks N --frames F --fps 10 --seed S --size HxW
 //   t4t sim preview --seed S --out PNG [--size HxW]
 #include <cstdint>
-#include <algorithm>
 #include <iostream>
-#include <sstream>
 #include <string>
 
 #include <fmt/format.h>
@@ -35,9 +33,7 @@ struct SimDatasetArgs {
 std::vector<int> parse_preferred_classes(const std::string& list) {
   const ClassSet& trans = class_set("trans10k");
   std::vector<int> ids;
-  std::stringstream in(list);
-  std::string item;
-  while (std::getline(in, item, ',')) {
+  for (std::string item : split(list, ',')) {
     const size_t b = item.find_first_not_of(' '), e = item.find_last_not_of(' ');
     if (b == std::string::npos) continue;
     item = item.substr(b, e - b + 1);
@@ -90,8 +86,7 @@ int run_sim_dataset(const SimDatasetArgs& a) {
         "--format: '" + a.format + "' is not a generated dataset format; expected trans10k or stanford2d3d");
   check(a.train >= 0 && a.val >= 0 && a.test >= 0, "--train/--val/--test must be >= 0");
   check(a.train + a.val + a.test > 0, "nothing to generate: --train, --val and --test are all 0");
-  const int rendered = (o.prefer_classes.empty() ? a.train : std::max(a.train, a.candidates)) + a.val + a.test;
-  ProgressBar bar("sim dataset " + a.format, rendered, "img");
+  ProgressBar bar("sim dataset " + a.format, sim::rendered_images(o), "img");
   o.progress = [&bar](int, int) { bar.advance(1); };
   sim::write_dataset(o);
   bar.finish();

@@ -50,6 +50,10 @@ struct DatasetOptions {
   std::function<void(int, int)> progress;
 };
 
+// How many images write_dataset renders: every split's, the train split's `candidates` with a
+// preferred-class selection.
+int rendered_images(const DatasetOptions& options);
+
 // Writes the dataset; throws t4t::Error naming the format or folder on bad options.
 void write_dataset(const DatasetOptions& options);
 
