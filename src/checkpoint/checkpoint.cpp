@@ -4,6 +4,7 @@
 #include <caffe2/serialize/read_adapter_interface.h>
 #include <torch/torch.h>
 
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <map>
@@ -208,9 +209,17 @@ const at::Tensor* StateDict::find(const std::string& key) const {
   return nullptr;
 }
 
-StateDict average_state_dicts(const std::vector<StateDict>& dicts, const std::vector<std::string>& sources) {
+StateDict average_state_dicts(const std::vector<StateDict>& dicts, const std::vector<std::string>& sources,
+                              const std::vector<double>& weights) {
   if (dicts.empty()) throw Error("average_state_dicts: no state dicts to average");
   if (sources.size() != dicts.size()) throw Error("average_state_dicts: one source name per state dict is needed");
+  if (!weights.empty() && weights.size() != dicts.size())
+    throw Error("averaging weights: " + std::to_string(weights.size()) + " given for " +
+                std::to_string(dicts.size()) + " checkpoints, expected one per checkpoint");
+  for (size_t i = 0; i < weights.size(); ++i)
+    if (!std::isfinite(weights[i]) || weights[i] <= 0)
+      throw Error("averaging weight " + c10::str(weights[i]) + " for '" + sources[i] +
+                  "' is not a positive finite number");
   const StateDict& first = dicts.front();
   for (size_t i = 1; i < dicts.size(); ++i) {
     const StateDict& other = dicts[i];
@@ -230,15 +239,17 @@ StateDict average_state_dicts(const std::vector<StateDict>& dicts, const std::ve
   }
   StateDict mean;
   mean.metadata = first.metadata;
-  const double n = static_cast<double>(dicts.size());
+  std::vector<double> w = weights.empty() ? std::vector<double>(dicts.size(), 1.0) : weights;
+  double total = 0;
+  for (double x : w) total += x;
   for (const auto& [k, t] : first.entries) {
     if (!t.is_floating_point()) {
       mean.entries.emplace_back(k, t.clone());
       continue;
     }
-    at::Tensor sum = t.to(at::kDouble);
-    for (size_t i = 1; i < dicts.size(); ++i) sum = sum + dicts[i].find(k)->to(at::kDouble);
-    mean.entries.emplace_back(k, (sum / n).to(t.scalar_type()).contiguous());
+    at::Tensor sum = t.to(at::kDouble) * w[0];
+    for (size_t i = 1; i < dicts.size(); ++i) sum = sum + dicts[i].find(k)->to(at::kDouble) * w[i];
+    mean.entries.emplace_back(k, (sum / total).to(t.scalar_type()).contiguous());
   }
   return mean;
 }

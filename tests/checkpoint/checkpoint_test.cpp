@@ -4,6 +4,7 @@
 
 #include <caffe2/serialize/inline_container.h>
 
+#include <cmath>
 #include <fstream>
 
 #include "t4t/checkpoint/checkpoint.h"
@@ -180,6 +181,30 @@ TEST(Checkpoint, AveragingIsTheElementwiseMeanAndKeepsOrderDtypesAndCounters) {
   EXPECT_EQ(m.find("bn.num_batches_tracked")->item<int64_t>(), 10) << "integer tensors come from the first";
   // one state dict averages to itself
   EXPECT_TRUE(average_state_dicts({a}, {"a.pth"}).find("w")->equal(*a.find("w")));
+}
+
+TEST(Checkpoint, WeightedAveragingCountsEachDictByItsWeight) {
+  StateDict a, b;
+  a.insert("w", torch::tensor({1.0f, 2.0f}));
+  a.insert("n", torch::tensor(int64_t{7}));
+  b.insert("w", torch::tensor({5.0f, 10.0f}));
+  b.insert("n", torch::tensor(int64_t{9}));
+  // a counts three times: (3 * a + b) / 4, the same as listing a three times
+  const StateDict m = average_state_dicts({a, b}, {"a.pth", "b.pth"}, {3.0, 1.0});
+  EXPECT_TRUE(m.find("w")->equal(torch::tensor({2.0f, 4.0f})));
+  EXPECT_TRUE(m.find("w")->equal(*average_state_dicts({a, a, a, b}, {"a", "a", "a", "b"}).find("w")));
+  EXPECT_EQ(m.find("n")->item<int64_t>(), 7);
+  // only the ratio matters
+  EXPECT_TRUE(average_state_dicts({a, b}, {"a.pth", "b.pth"}, {0.75, 0.25}).find("w")->equal(*m.find("w")));
+  std::string msg = error_of([&] { average_state_dicts({a, b}, {"a.pth", "b.pth"}, {1.0}); });
+  EXPECT_NE(msg.find("1 given for 2 checkpoints"), std::string::npos) << msg;
+  msg = error_of([&] { average_state_dicts({a, b}, {"a.pth", "b.pth"}, {1.0, 0.0}); });
+  EXPECT_NE(msg.find("'b.pth'"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("positive"), std::string::npos) << msg;
+  msg = error_of([&] { average_state_dicts({a, b}, {"a.pth", "b.pth"}, {-1.0, 1.0}); });
+  EXPECT_NE(msg.find("'a.pth'"), std::string::npos) << msg;
+  msg = error_of([&] { average_state_dicts({a, b}, {"a.pth", "b.pth"}, {NAN, 1.0}); });
+  EXPECT_NE(msg.find("not a positive finite number"), std::string::npos) << msg;
 }
 
 TEST(CheckpointErrors, AveragingCheckpointsOfDifferentModels) {

@@ -126,6 +126,30 @@ TEST(Cli, ConvertAveragesCheckpointsOfOneModel) {
     const at::Tensor& o = original.entries[i].second;
     if (o.is_floating_point()) EXPECT_TRUE(mean.entries[i].second.allclose(o + 0.5, 0, 1e-6)) << mean.entries[i].first;
   }
+  // weighted: the first counts three times, (3 * x + (x + 1)) / 4 = x + 0.25
+  const std::string dst3 = (dir.path() / "weighted.pth").string();
+  ASSERT_EQ(t4t_run("convert --checkpoint " + ref("pvtv2_b1_single_e64_c19.pth") + " --average " + other +
+                        " --weights 3,1 --out " + dst3,
+                    &out),
+            0)
+      << out;
+  EXPECT_NE(out.find("averaged 2 checkpoints, weighted"), std::string::npos) << out;
+  const StateDict weighted = load_state_dict(dst3);
+  for (size_t i = 0; i < weighted.size(); ++i) {
+    const at::Tensor& o = original.entries[i].second;
+    if (o.is_floating_point())
+      EXPECT_TRUE(weighted.entries[i].second.allclose(o + 0.25, 0, 1e-6)) << weighted.entries[i].first;
+  }
+  // weights that do not fit are refused before anything is written
+  const std::string dst4 = (dir.path() / "w.pth").string();
+  EXPECT_EQ(t4t_run("convert --checkpoint " + ref("pvtv2_b1_single_e64_c19.pth") + " --average " + other +
+                        " --weights 3 --out " + dst4,
+                    &out),
+            1);
+  EXPECT_NE(out.find("1 given for 2 checkpoints"), std::string::npos) << out;
+  EXPECT_EQ(t4t_run("convert --checkpoint " + other + " --weights 2 --out " + dst4, &out), 1);
+  EXPECT_NE(out.find("no --average"), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(dst4));
   // a checkpoint of another model is refused by name and nothing is written
   const std::string dst2 = (dir.path() / "bad.pth").string();
   EXPECT_EQ(t4t_run("convert --checkpoint " + ref("pvtv2_b1_single_e64_c19.pth") + " --average " +

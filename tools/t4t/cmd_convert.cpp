@@ -17,6 +17,7 @@ struct ConvertArgs {
   ModelArgs model;
   std::string checkpoint, out, dtype = "keep";
   std::vector<std::string> average;
+  std::vector<double> weights;
   bool validate = false, state_dict_only = false;
 };
 
@@ -30,8 +31,11 @@ int run_convert(const ConvertArgs& a, bool model_given) {
       dicts.push_back(state_dict_from(read_torch_file(path), path));
       sources.push_back(path);
     }
-    sd = average_state_dicts(dicts, sources);
-    std::cout << "averaged " << dicts.size() << " checkpoints\n";
+    sd = average_state_dicts(dicts, sources, a.weights);
+    std::cout << "averaged " << dicts.size() << " checkpoints" << (a.weights.empty() ? "" : ", weighted") << "\n";
+  } else if (!a.weights.empty()) {
+    throw Error("--weights: " + std::to_string(a.weights.size()) +
+                " given but no --average: weights are for averaging checkpoints");
   }
   if (model_given || a.validate) {
     // --validate alone checks the file against the model its own keys and shapes describe
@@ -65,6 +69,10 @@ T4T_COMMAND(convert) {
   cmd->add_option("--average", args.average,
                   "further checkpoints of the same model: write the element-wise mean of all of them "
                   "(the first one's other contents are kept)");
+  cmd->add_option("--weights", args.weights,
+                  "with --average: one weight per checkpoint, --checkpoint's first (a weighted mean; "
+                  "e.g. an average of n endpoints counts as n)")
+      ->delimiter(',');
   cmd->add_option("--dtype", args.dtype, "floating tensors as: keep, float32, float16, bfloat16")->capture_default_str();
   cmd->add_flag("--state-dict-only", args.state_dict_only, "write only the bare state dict");
   cmd->add_flag("--validate", args.validate,
