@@ -216,10 +216,16 @@ StateDict average_state_dicts(const std::vector<StateDict>& dicts, const std::ve
   if (!weights.empty() && weights.size() != dicts.size())
     throw Error("averaging weights: " + std::to_string(weights.size()) + " given for " +
                 std::to_string(dicts.size()) + " checkpoints, expected one per checkpoint");
-  for (size_t i = 0; i < weights.size(); ++i)
-    if (!std::isfinite(weights[i]) || weights[i] <= 0)
-      throw Error("averaging weight " + c10::str(weights[i]) + " for '" + sources[i] +
-                  "' is not a positive finite number");
+  double weight_sum = 0;
+  for (size_t i = 0; i < weights.size(); ++i) {
+    if (!std::isfinite(weights[i]))
+      throw Error("averaging weight " + c10::str(weights[i]) + " for '" + sources[i] + "' is not a finite number");
+    weight_sum += weights[i];
+  }
+  // negative weights extrapolate (w = 1.5, -0.5: half a step beyond the first, away from the second);
+  // only a sum near zero has no meaning as a mean
+  if (!weights.empty() && !(weight_sum > 1e-9))
+    throw Error("averaging weights sum to " + c10::str(weight_sum) + ", expected a positive sum");
   const StateDict& first = dicts.front();
   for (size_t i = 1; i < dicts.size(); ++i) {
     const StateDict& other = dicts[i];

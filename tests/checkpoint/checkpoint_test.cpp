@@ -198,13 +198,19 @@ TEST(Checkpoint, WeightedAveragingCountsEachDictByItsWeight) {
   EXPECT_TRUE(average_state_dicts({a, b}, {"a.pth", "b.pth"}, {0.75, 0.25}).find("w")->equal(*m.find("w")));
   std::string msg = error_of([&] { average_state_dicts({a, b}, {"a.pth", "b.pth"}, {1.0}); });
   EXPECT_NE(msg.find("1 given for 2 checkpoints"), std::string::npos) << msg;
-  msg = error_of([&] { average_state_dicts({a, b}, {"a.pth", "b.pth"}, {1.0, 0.0}); });
-  EXPECT_NE(msg.find("'b.pth'"), std::string::npos) << msg;
-  EXPECT_NE(msg.find("positive"), std::string::npos) << msg;
+  // a negative weight extrapolates: 1.5 a - 0.5 b, half a step beyond a, away from b
+  EXPECT_TRUE(average_state_dicts({a, b}, {"a.pth", "b.pth"}, {1.5, -0.5}).find("w")->equal(torch::tensor({-1.0f, -2.0f})));
+  // a zero weight leaves that dict out
+  EXPECT_TRUE(average_state_dicts({a, b}, {"a.pth", "b.pth"}, {1.0, 0.0}).find("w")->equal(*a.find("w")));
+  // weights summing to zero or less have no mean
   msg = error_of([&] { average_state_dicts({a, b}, {"a.pth", "b.pth"}, {-1.0, 1.0}); });
-  EXPECT_NE(msg.find("'a.pth'"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("sum to 0"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("positive sum"), std::string::npos) << msg;
+  msg = error_of([&] { average_state_dicts({a, b}, {"a.pth", "b.pth"}, {-2.0, 1.0}); });
+  EXPECT_NE(msg.find("sum to -1"), std::string::npos) << msg;
   msg = error_of([&] { average_state_dicts({a, b}, {"a.pth", "b.pth"}, {NAN, 1.0}); });
-  EXPECT_NE(msg.find("not a positive finite number"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("'a.pth'"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("not a finite number"), std::string::npos) << msg;
 }
 
 TEST(CheckpointErrors, AveragingCheckpointsOfDifferentModels) {

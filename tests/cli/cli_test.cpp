@@ -140,6 +140,17 @@ TEST(Cli, ConvertAveragesCheckpointsOfOneModel) {
     if (o.is_floating_point())
       EXPECT_TRUE(weighted.entries[i].second.allclose(o + 0.25, 0, 1e-6)) << weighted.entries[i].first;
   }
+  // a negative weight extrapolates: 1.5 x - 0.5 (x + 1) = x - 0.5
+  ASSERT_EQ(t4t_run("convert --checkpoint " + ref("pvtv2_b1_single_e64_c19.pth") + " --average " + other +
+                        " --weights=1.5,-0.5 --out " + dst3,
+                    &out),
+            0)
+      << out;
+  const StateDict beyond = load_state_dict(dst3);
+  for (size_t i = 0; i < beyond.size(); ++i) {
+    const at::Tensor& o = original.entries[i].second;
+    if (o.is_floating_point()) EXPECT_TRUE(beyond.entries[i].second.allclose(o - 0.5, 0, 1e-6)) << beyond.entries[i].first;
+  }
   // weights that do not fit are refused before anything is written
   const std::string dst4 = (dir.path() / "w.pth").string();
   EXPECT_EQ(t4t_run("convert --checkpoint " + ref("pvtv2_b1_single_e64_c19.pth") + " --average " + other +

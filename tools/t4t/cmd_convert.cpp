@@ -70,8 +70,8 @@ T4T_COMMAND(convert) {
                   "further checkpoints of the same model: write the element-wise mean of all of them "
                   "(the first one's other contents are kept)");
   cmd->add_option("--weights", args.weights,
-                  "with --average: one weight per checkpoint, --checkpoint's first (a weighted mean; "
-                  "e.g. an average of n endpoints counts as n)")
+                  "with --average: one weight per checkpoint, --checkpoint's first (a weighted mean: an "
+                  "average of n endpoints can count as n; a negative weight extrapolates, e.g. --weights=1.5,-0.5)")
       ->delimiter(',');
   cmd->add_option("--dtype", args.dtype, "floating tensors as: keep, float32, float16, bfloat16")->capture_default_str();
   cmd->add_flag("--state-dict-only", args.state_dict_only, "write only the bare state dict");

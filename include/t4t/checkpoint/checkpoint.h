@@ -58,9 +58,11 @@ void save_state_dict_in_place(const std::string& path, const pickle::ValuePtr& r
 // average_checkpoints or a stochastic-weight-averaging endpoint): floating tensors are averaged in
 // float64 and stored in the first one's dtype; integer tensors (BatchNorm's num_batches_tracked) are
 // taken from the first. Keys, their order and metadata come from the first. `weights`, when given
-// (one positive finite number per dict), makes it the weighted mean sum(w_i x_i) / sum(w_i), so that
-// an average already taken of n endpoints can count as n of them. Throws t4t::Error naming the
-// source and the key when the keys or shapes differ, when `dicts` is empty or a weight is invalid.
+// (one finite number per dict, a positive sum), makes it the weighted mean sum(w_i x_i) / sum(w_i):
+// an average already taken of n endpoints can count as n of them, and a negative weight
+// extrapolates (1.5, -0.5: half a step beyond the first, away from the second). Throws t4t::Error
+// naming the source and the key when the keys or shapes differ, when `dicts` is empty or a weight
+// is invalid.
 StateDict average_state_dicts(const std::vector<StateDict>& dicts, const std::vector<std::string>& sources,
                               const std::vector<double>& weights = {});
 
