@@ -216,16 +216,16 @@ StateDict average_state_dicts(const std::vector<StateDict>& dicts, const std::ve
   if (!weights.empty() && weights.size() != dicts.size())
     throw Error("averaging weights: " + std::to_string(weights.size()) + " given for " +
                 std::to_string(dicts.size()) + " checkpoints, expected one per checkpoint");
-  double weight_sum = 0;
-  for (size_t i = 0; i < weights.size(); ++i) {
-    if (!std::isfinite(weights[i]))
-      throw Error("averaging weight " + c10::str(weights[i]) + " for '" + sources[i] + "' is not a finite number");
-    weight_sum += weights[i];
+  const std::vector<double> w = weights.empty() ? std::vector<double>(dicts.size(), 1.0) : weights;
+  double total = 0;
+  for (size_t i = 0; i < w.size(); ++i) {
+    if (!std::isfinite(w[i]))
+      throw Error("averaging weight " + c10::str(w[i]) + " for '" + sources[i] + "' is not a finite number");
+    total += w[i];
   }
   // negative weights extrapolate (w = 1.5, -0.5: half a step beyond the first, away from the second);
   // only a sum near zero has no meaning as a mean
-  if (!weights.empty() && !(weight_sum > 1e-9))
-    throw Error("averaging weights sum to " + c10::str(weight_sum) + ", expected a positive sum");
+  if (!(total > 1e-9)) throw Error("averaging weights sum to " + c10::str(total) + ", expected a positive sum");
   const StateDict& first = dicts.front();
   for (size_t i = 1; i < dicts.size(); ++i) {
     const StateDict& other = dicts[i];
@@ -245,9 +245,6 @@ StateDict average_state_dicts(const std::vector<StateDict>& dicts, const std::ve
   }
   StateDict mean;
   mean.metadata = first.metadata;
-  std::vector<double> w = weights.empty() ? std::vector<double>(dicts.size(), 1.0) : weights;
-  double total = 0;
-  for (double x : w) total += x;
   for (const auto& [k, t] : first.entries) {
     if (!t.is_floating_point()) {
       mean.entries.emplace_back(k, t.clone());

@@ -84,11 +84,12 @@ bool shows_any(const cv::Mat& ids, const std::vector<int>& classes) {
   }
   return false;
 }
+
+// with a selection the train split renders every candidate, then removes the ones not kept
+int rendered_train_images(const DatasetOptions& o) { return o.prefer_classes.empty() ? o.train : o.candidates; }
 }  // namespace
 
-int rendered_images(const DatasetOptions& o) {
-  return (o.prefer_classes.empty() ? o.train : o.candidates) + o.val + o.test;
-}
+int rendered_images(const DatasetOptions& o) { return rendered_train_images(o) + o.val + o.test; }
 
 void write_dataset(const DatasetOptions& o) {
   const bool trans10k = o.format == "trans10k";
@@ -117,8 +118,7 @@ void write_dataset(const DatasetOptions& o) {
     encoder = std::make_unique<StanfordEncoder>(o.stanford_label_maps_dir.empty() ? shared_dir() / "data" / "stanford2d3d"
                                                                                  : o.stanford_label_maps_dir);
   const std::vector<cv::Vec3b>& palette = class_set("trans10k").palette_rgb;
-  // with a selection the train split renders every candidate, then removes the ones not kept
-  const int counts[3] = {select ? o.candidates : o.train, o.val, o.test};
+  const int counts[3] = {rendered_train_images(o), o.val, o.test};
   const char* trans_split_dirs[3] = {"train", "validation", "test"};
   const char* train_areas[5] = {"area_1", "area_2", "area_3", "area_4", "area_6"};
   const int total = rendered_images(o);

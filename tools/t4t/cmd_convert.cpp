@@ -22,6 +22,9 @@ struct ConvertArgs {
 };
 
 int run_convert(const ConvertArgs& a, bool model_given) {
+  if (!a.weights.empty() && a.average.empty())
+    throw Error("--weights: " + std::to_string(a.weights.size()) +
+                " given but no --average: weights are for averaging checkpoints");
   pickle::ValuePtr root = read_torch_file(a.checkpoint);
   StateDict sd = state_dict_from(root, a.checkpoint);
   if (!a.average.empty()) {
@@ -33,9 +36,6 @@ int run_convert(const ConvertArgs& a, bool model_given) {
     }
     sd = average_state_dicts(dicts, sources, a.weights);
     std::cout << "averaged " << dicts.size() << " checkpoints" << (a.weights.empty() ? "" : ", weighted") << "\n";
-  } else if (!a.weights.empty()) {
-    throw Error("--weights: " + std::to_string(a.weights.size()) +
-                " given but no --average: weights are for averaging checkpoints");
   }
   if (model_given || a.validate) {
     // --validate alone checks the file against the model its own keys and shapes describe
