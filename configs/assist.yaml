@@ -65,3 +65,11 @@ audio:
 source:
   fps: 10               # frame spacing for sources without timestamps
   tum_max_difference_s: 0.02  # TUM colour/depth association (associate.py's default)
+
+faults:                 # silence must never mean "broken": each fault is said at once, repeated, and its end too
+  after_s: 0.5          # a condition (no frames, no depth, black frames, ...) that lasts this long is a fault
+  repeat_s: 10          # said again this often while it lasts; 0 = only at its start
+  slow_ms: 500          # "system slow" when the p95 frame processing time over the last second is above this
+  dark_level: 8         # "camera blocked" when the mean brightness (0..255) of the frames stays below this
+  dropped_ratio: 0.5    # "frames dropped" when this share of the last second's frames could not be read
+  thermal_c: 85         # "overheating" above this CPU temperature (thermal zones); 0 = not watched

@@ -338,16 +338,8 @@ void DecisionEngine::close_due(double t, bool force, std::vector<Message>& out,
 std::vector<Message> DecisionEngine::add_frame(double t, const FrameMeasures& measures) {
   std::vector<Message> out;
   std::array<bool, kNumAssistFunctions> fired{};
-  if (!has_depth_ && settings_.obstacle_on && !said_obstacle_off_) {
-    said_obstacle_off_ = true;
-    Message m;
-    m.t = t;
-    m.function = AssistFunction::obstacle;
-    m.channel = FeedbackChannel::speech;  // a vibration cannot say that it is off
-    m.text = "obstacle warning off, no depth";
-    m.detail = {{"reason", "the source has no depth"}};
-    emit(std::move(m), out);
-  }
+  // A source without depth: the obstacle function is off, and the pipeline says so as a standing
+  // fault (no_depth, t4t/assist/faults.h), repeated like every fault.
 
   // Early warning: consecutive close frames warn now, not at the end of the cycle.
   Cycle& oc = cycles_[static_cast<int>(AssistFunction::obstacle)];

@@ -4,6 +4,9 @@
 #include <chrono>
 #include <cstdio>
 #include <sstream>
+#include <thread>
+
+#include <opencv2/core.hpp>
 
 #include <spdlog/spdlog.h>
 
@@ -110,7 +113,24 @@ nlohmann::json AssistSummary::to_json() const {
           {"muted", muted},
           {"timing_ms", timing_json},
           {"total_mean_ms", total_mean_ms},
-          {"paper_total_ms", 176.11}};
+          {"paper_total_ms", 176.11},
+          {"live", live},
+          {"frames_dropped", frames_dropped},
+          {"heartbeats", heartbeats},
+          {"faults_started", std::count_if(faults.begin(), faults.end(),
+                                           [](const FaultEvent& e) { return e.state == FaultState::start; })},
+          {"faults_at_end", faults_at_end},
+          {"delivery",
+           {{"started", started}, {"vibrated", vibrated}, {"interrupted", interrupted}, {"dropped", dropped},
+            {"replaced", replaced}, {"failed", failed}, {"late", late}}},
+          {"latency_ms", {{"median", latency_median_ms}, {"p95", latency_p95_ms}, {"n", latency_n}, {"paper", 176.11}}},
+          {"stopped", stopped}};
+}
+
+bool AssistSummary::ended_on_fault() const {
+  for (const auto& f : faults_at_end)
+    if (f != fault_name(FaultKind::no_depth)) return true;
+  return false;
 }
 
 std::string AssistSummary::timing_table() const {
@@ -127,6 +147,16 @@ std::string AssistSummary::timing_table() const {
   s += buf;
   s += "(paper: acquisition 0.14, segmentation 101.5, assistance logic 74.47 ms on its laptop; "
        "here decision = measures + aggregation + Algorithm 1, feedback = speech/tone/vibration output)\n";
+  std::snprintf(buf, sizeof buf,
+                "\nlatency, capture to feedback start: median %.1f ms, p95 %.1f ms over %d messages (paper: 176 ms "
+                "per frame); frames dropped while busy: %d\n",
+                latency_median_ms, latency_p95_ms, latency_n, frames_dropped);
+  s += buf;
+  std::snprintf(buf, sizeof buf,
+                "feedback: %d sounds started, %d vibrations, %d interrupted by a warning, %d dropped (too old), "
+                "%d replaced by a newer one, %d failed, %d late\n",
+                started, vibrated, interrupted, dropped, replaced, failed, late);
+  s += buf;
   return s;
 }
 
@@ -138,7 +168,13 @@ AssistPipeline::AssistPipeline(const AssistOptions& options, FrameSegmenter* seg
   if (!source_->has_masks() && !segmenter_)
     throw Error("source '" + options_.source +
                 "' needs a segmentation model (--model/--checkpoint); only replay:DIR brings its own masks");
+  if (!options_.faults.empty())
+    source_ = make_fault_injecting_source(std::move(source_), parse_fault_plan(options_.faults));
+  // Live sources (and recordings played in real time) run on a capture thread, newest frame winning.
+  live_ = options_.realtime || source_->clock().has_value();
+  if (live_) source_ = make_latest_frame_source(std::move(source_), !source_->clock().has_value(), options_.heartbeat_s);
   engine_ = std::make_unique<DecisionEngine>(options_.settings, source_->has_depth());
+  monitor_ = std::make_unique<FaultMonitor>(options_.settings, source_->has_depth());
   std::stable_sort(options_.commands.begin(), options_.commands.end(),
                    [](const UserCommand& a, const UserCommand& b) { return a.t < b.t; });
   stage_ms_.assign(kNumStages, {});
@@ -149,16 +185,91 @@ void AssistPipeline::set_haptic(std::unique_ptr<HapticSink> haptic) {
   haptic_overridden_ = true;
 }
 
+// The pipeline's clock: a live source's own clock, else the time of the frames worked through.
+double AssistPipeline::now(const Frame* frame) {
+  if (live_) {
+    if (auto c = source_->clock()) return *c;
+  }
+  if (frame) virtual_now_ = std::max(virtual_now_, frame->t);
+  return virtual_now_;
+}
+
+void AssistPipeline::faults(const std::vector<FaultEvent>& events, AssistSummary& summary) {
+  for (const FaultEvent& e : events) {
+    const bool muted = engine_->settings().mute;
+    const std::string text = fault_text(e.kind, e.state);
+    if (e.state == FaultState::start) spdlog::warn("assist: fault {}: {} ({})", fault_name(e.kind), text, e.reason);
+    else if (e.state == FaultState::end) spdlog::info("assist: fault {} ended: {}", fault_name(e.kind), text);
+    if (log_)
+      log_->write({{"t", e.t},
+                   {"fault", fault_name(e.kind)},
+                   {"state", fault_state_name(e.state)},
+                   {"since", e.since},
+                   {"text", text},
+                   {"reason", e.reason}});
+    summary.faults.push_back(e);
+    // Muted, a fault's start and end are still said (silence must not hide a broken system); its
+    // repeats wait for unmute.
+    if (!(muted && e.state == FaultState::repeat)) feedback_->announce(e, e.t);
+  }
+}
+
+void AssistPipeline::deliveries(AssistSummary& summary) {
+  for (Delivery& d : feedback_->take_deliveries()) {
+    if (log_) {
+      nlohmann::ordered_json line = {{"t", d.t}, {"delivery", d.what}, {"key", d.key}, {"text", d.text},
+                                     {"decided_t", d.decided_t}};
+      if (d.latency_ms >= 0) line["latency_ms"] = d.latency_ms;
+      if (!d.output.is_null()) line["output"] = nlohmann::ordered_json(d.output);
+      log_->write(line);
+    }
+    if (d.what == "started" || d.what == "vibrated") {
+      (d.what == "started" ? summary.started : summary.vibrated) += 1;
+      if (d.latency_ms >= 0 && d.key.rfind("fault:", 0) != 0) latencies_ms_.push_back(d.latency_ms);
+      // said later than its cycle after its decision: must never happen (such a sound is dropped)
+      if (d.key.rfind("fault:", 0) != 0) {
+        AssistFunction f = AssistFunction::object;
+        try {
+          f = parse_function(d.key);
+        } catch (const Error&) {
+        }
+        if (d.t - d.decided_t > options_.settings.cycle_s(f) + 1e-6) ++summary.late;
+      }
+    }
+    if (d.what == "interrupted") ++summary.interrupted;
+    if (d.what == "dropped") ++summary.dropped;
+    if (d.what == "replaced") ++summary.replaced;
+    if (d.what == "failed") ++summary.failed;
+    // An output that fails is a fault too; one that plays again ends it.
+    if (d.what == "failed" || d.what == "started" || d.what == "vibrated") {
+      std::string why;
+      if (d.what == "failed" && d.output.contains("error") && d.output["error"].is_string()) why = d.output["error"];
+      faults(monitor_->output(std::max(d.t, now(nullptr)), d.what == "failed", why), summary);
+    }
+    summary.deliveries.push_back(std::move(d));
+  }
+}
+
 AssistSummary AssistPipeline::run() {
   const AssistSettings& s = options_.settings;
   std::string tones = options_.tones;
   if (tones == "auto") tones = options_.speech;
+  const bool want_vibration = uses_channel(s, FeedbackChannel::vibration);
   auto haptic = haptic_overridden_ ? std::move(haptic_override_)
-                                   : (uses_channel(s, FeedbackChannel::vibration) ? make_haptic_sink(options_.haptic)
-                                                                                  : nullptr);
-  feedback_ = std::make_unique<Feedback>(s, make_audio_out(options_.speech),
-                                         uses_channel(s, FeedbackChannel::tone) ? make_audio_out(tones) : nullptr,
-                                         std::move(haptic));
+                                   : (want_vibration ? make_haptic_sink(options_.haptic) : nullptr);
+  // auto without a rumble device: the vibration patterns become tones on the audio output.
+  const bool as_tone = !haptic_overridden_ && want_vibration && options_.haptic == "auto" && !haptic;
+  auto tone_out = uses_channel(s, FeedbackChannel::tone) || as_tone ? make_audio_out(tones) : nullptr;
+  feedback_ = std::make_unique<Feedback>(s, make_audio_out(options_.speech), std::move(tone_out), std::move(haptic),
+                                         as_tone);
+  if (want_vibration && !feedback_->haptic() && options_.haptic != "off") {
+    if (feedback_->vibration_as_tone() && feedback_->has_audio())
+      spdlog::info("assist: no rumble device: obstacle warnings are played as tones");
+    else
+      spdlog::warn("assist: obstacle warnings reach no device (haptic '{}', no audio): only the event log has them",
+                   options_.haptic);
+  }
+  if (live_) feedback_->start_worker([this] { return now(nullptr); });
   if (!options_.events_path.empty()) log_ = std::make_unique<EventLog>(options_.events_path);
   view_ = make_view_sink(options_.view, s.source_fps);
   spdlog::info("assist: {}", source_->describe());
@@ -168,30 +279,68 @@ AssistSummary AssistPipeline::run() {
                    {"describe", source_->describe()},
                    {"has_depth", source_->has_depth()},
                    {"depth_scale", source_->depth_scale()},
-                   {"timestamps", source_->has_timestamps() ? "source" : "clock"}}}});
+                   {"timestamps", source_->has_timestamps() ? "source" : "clock"},
+                   {"live", live_},
+                   {"faults_injected", options_.faults}}}});
 
   AssistSummary summary;
+  summary.live = live_;
   for (;;) {
+    if (options_.stop && options_.stop->load()) {
+      summary.stopped = true;
+      spdlog::info("assist: stop requested; finishing");
+      break;
+    }
     if (options_.max_frames > 0 && summary.frames >= options_.max_frames) break;
     const auto t0 = Clock::now();
     std::optional<Frame> frame = source_->next();
     const double acquisition_ms = ms_since(t0);
     if (!frame) break;
+    if (!summary.first_t) summary.first_t = frame->t;
+    if (frame->heartbeat) {
+      // Nothing came: the silence itself is what the monitor must see.
+      ++summary.heartbeats;
+      FaultObservation o;
+      o.error = frame->error;
+      const double t = live_ ? now(nullptr) : now(&*frame);
+      faults(monitor_->observe(t, o), summary);
+      feedback_->advance(t);
+      deliveries(summary);
+      continue;
+    }
     ++summary.frames;
+    summary.frames_dropped += frame->dropped_before;
     stage_ms_[kAcquisition].push_back(acquisition_ms);
     process(*frame, summary);
+    if (live_ && !options_.thermal_dir.empty() && s.fault_thermal_c > 0) {
+      const double t = now(nullptr);
+      if (t - last_thermal_t_ >= 5.0) {
+        last_thermal_t_ = t;
+        if (auto c = read_max_temperature_c(options_.thermal_dir)) faults(monitor_->temperature(t, *c), summary);
+      }
+    }
   }
 
   // End of stream: the open cycles close at the last frame's time.
   if (have_last_t_) {
     for (Message& m : engine_->flush(last_t_)) {
-      m.detail["output"] = feedback_->deliver(m);
       if (log_) log_->write(EventLog::message_line(m));
       ++summary.messages_per_function[function_name(m.function)];
+      feedback_->submit(m, now(nullptr), m.t);
       summary.messages.push_back(std::move(m));
     }
   }
+  feedback_->finish(now(nullptr));
+  deliveries(summary);
+  for (FaultKind k : monitor_->active_faults()) summary.faults_at_end.push_back(fault_name(k));
   summary.muted = engine_->muted_messages();
+  std::sort(latencies_ms_.begin(), latencies_ms_.end());
+  summary.latency_n = static_cast<int>(latencies_ms_.size());
+  if (!latencies_ms_.empty()) {
+    summary.latency_median_ms = latencies_ms_[latencies_ms_.size() / 2];
+    summary.latency_p95_ms =
+        latencies_ms_[std::min(latencies_ms_.size() - 1, static_cast<size_t>(0.95 * (latencies_ms_.size() - 1) + 0.5))];
+  }
   // acquisition counts every frame; the later stages only the frames that got that far
   for (int i = 0; i < kNumStages; ++i) {
     summary.timing.push_back(stats(kStageNames[i], stage_ms_[i], kPaperMs[i]));
@@ -206,12 +355,21 @@ AssistSummary AssistPipeline::run() {
 }
 
 void AssistPipeline::process(Frame& frame, AssistSummary& summary) {
+  const auto frame_start = Clock::now();
+  const double t_now = now(&frame);
+  FaultObservation obs;
+  obs.frame = true;
   auto fail = [&](const std::string& why) {
     ++summary.frames_failed;
     summary.errors.push_back(why);
     spdlog::warn("assist: frame {} skipped: {}", frame.name, why);
     if (log_ && options_.log_frames)
       log_->write({{"t", frame.t}, {"frame", frame.index}, {"name", frame.name}, {"error", why}});
+    obs.usable = false;
+    obs.error = why;
+    faults(monitor_->observe(t_now, obs), summary);
+    feedback_->advance(t_now);
+    deliveries(summary);
   };
   if (!frame.ok()) return fail(frame.error);
   if (have_last_t_ && frame.t < last_t_) {
@@ -225,7 +383,7 @@ void AssistPipeline::process(Frame& frame, AssistSummary& summary) {
     const UserCommand& c = options_.commands[next_command_++];
     try {
       apply_user_command(*engine_, c.command);
-      if (log_) log_->write({{"t", frame.t}, {"command", c.command}});
+      if (log_) log_->write({{"t", frame.t}, {"command", c.command}, {"source", "file"}});
     } catch (const Error& e) {
       spdlog::warn("assist: {}", e.what());
     }
@@ -235,17 +393,24 @@ void AssistPipeline::process(Frame& frame, AssistSummary& summary) {
   auto t0 = Clock::now();
   FrameSegmentation seg;
   try {
+    if (!frame.masks) segmenter_->seek(frame.index);
     seg = frame.masks ? *frame.masks : segmenter_->segment(frame.bgr);
   } catch (const std::exception& e) {
     return fail("segmentation failed: " + std::string(e.what()));
   }
-  const double segmentation_ms = frame.masks ? 0.0 : ms_since(t0);
+  if (frame.injected_delay_ms > 0 && live_)
+    std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(frame.injected_delay_ms));
+  const double segmentation_ms =
+      (frame.masks ? 0.0 : ms_since(t0)) + (live_ || frame.injected_delay_ms <= 0 ? 0.0 : frame.injected_delay_ms);
   const cv::Size size = frame.size();
   if (seg.transparency.size() != size || seg.general.size() != size)
     return fail("segmentation is " + std::to_string(seg.general.cols) + "x" + std::to_string(seg.general.rows) +
                 " but the frame is " + std::to_string(size.width) + "x" + std::to_string(size.height));
+  if (!frame.depth_error.empty() && log_ && options_.log_frames)
+    log_->write({{"t", frame.t}, {"frame", frame.index}, {"name", frame.name}, {"depth_error", frame.depth_error}});
 
-  // Per-frame measures, cycle aggregation and Algorithm 1.
+  // Per-frame measures, cycle aggregation and Algorithm 1. A frame without depth still counts:
+  // only the obstacle function waits for depth.
   t0 = Clock::now();
   std::vector<Message> messages;
   FrameMeasures measures;
@@ -261,15 +426,30 @@ void AssistPipeline::process(Frame& frame, AssistSummary& summary) {
   have_last_t_ = true;
   ++summary.frames_ok;
 
-  // Feedback and the event log.
+  // What the fault monitor sees of this frame.
+  obs.usable = true;
+  obs.depth = !frame.depth_m.empty() && cv::countNonZero(frame.depth_m > 0) > 0;
+  if (!frame.bgr.empty()) obs.dark = cv::mean(frame.bgr)[0] < options_.settings.fault_dark_level + 1e-9 &&
+                                     cv::mean(frame.bgr)[1] < options_.settings.fault_dark_level + 1e-9 &&
+                                     cv::mean(frame.bgr)[2] < options_.settings.fault_dark_level + 1e-9;
+  const double processing_ms = ms_since(frame_start) + (live_ ? 0.0 : std::max(0.0, frame.injected_delay_ms));
+  obs.processing_ms = processing_ms;
+  const double t_after = live_ ? now(nullptr) : t_now;
+  faults(monitor_->observe(t_after, obs), summary);
+
+  // Feedback and the event log. A recording's clock stands still while a frame is worked on, so
+  // its capture time is moved back by the real processing time: the latency counts it.
   t0 = Clock::now();
+  const double captured_t = live_ ? frame.t : frame.t - processing_ms / 1000.0;
   for (Message& m : messages) {
-    m.detail["output"] = feedback_->deliver(m);
     if (log_) log_->write(EventLog::message_line(m));
     ++summary.messages_per_function[function_name(m.function)];
     last_text_ = m.text;
+    feedback_->submit(m, t_after, captured_t);
     summary.messages.push_back(std::move(m));
   }
+  feedback_->advance(t_after);
+  deliveries(summary);
   const double feedback_ms = ms_since(t0);
 
   // The view.
@@ -305,6 +485,7 @@ void AssistPipeline::process(Frame& frame, AssistSummary& summary) {
          {{"glass door", measures.stuff_ratio(kTransGlassDoor)},
           {"glass wall", measures.stuff_ratio(kTransGlassWall)},
           {"glass window", measures.stuff_ratio(kTransWindow)}}},
+        {"dropped_before", frame.dropped_before},
         {"messages", messages.size()}};
     log_->write(line);
   }

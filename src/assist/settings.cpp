@@ -169,6 +169,14 @@ void AssistSettings::validate() const {
   need(audio_sample_rate >= 8000 && audio_sample_rate <= 96000, "audio.sample_rate", "must be in 8000..96000");
   need(source_fps > 0, "source.fps", "must be > 0");
   need(tum_max_difference_s > 0, "source.tum_max_difference_s", "must be > 0");
+  need(fault_after_s > 0 && fault_after_s <= 1, "faults.after_s", "must be in (0, 1] seconds (a fault is said within 1 s)");
+  need(fault_repeat_s == 0 || (fault_repeat_s >= 1 && fault_repeat_s <= 3600), "faults.repeat_s",
+       "must be 0 (say only the start) or in 1..3600 seconds");
+  need(fault_slow_ms > 0, "faults.slow_ms", "must be > 0 milliseconds");
+  need(fault_dark_level >= 0 && fault_dark_level < 255, "faults.dark_level", "must be in 0..254");
+  need(fault_dropped_ratio > 0 && fault_dropped_ratio <= 1, "faults.dropped_ratio", "must be in (0, 1]");
+  need(fault_thermal_c == 0 || (fault_thermal_c >= 40 && fault_thermal_c <= 150), "faults.thermal_c",
+       "must be 0 (off) or in 40..150 degrees Celsius");
 }
 
 AssistSettings parse_assist_settings(const std::string& yaml_text, const std::string& origin) {
@@ -229,7 +237,13 @@ AssistSettings parse_assist_settings(const std::string& yaml_text, const std::st
              sub("speech", {{"voice", text(s.speech_voice)}, {"rate_wpm", integer(s.speech_rate_wpm)}}),
              sub("tone", {{"frequency_hz", num(s.tone_frequency_hz)}, {"volume", num(s.tone_volume)}}),
              sub("audio", {{"sample_rate", integer(s.audio_sample_rate)}}),
-             sub("source", {{"fps", num(s.source_fps)}, {"tum_max_difference_s", num(s.tum_max_difference_s)}})});
+             sub("source", {{"fps", num(s.source_fps)}, {"tum_max_difference_s", num(s.tum_max_difference_s)}}),
+             sub("faults", {{"after_s", num(s.fault_after_s)},
+                            {"repeat_s", num(s.fault_repeat_s)},
+                            {"slow_ms", num(s.fault_slow_ms)},
+                            {"dark_level", num(s.fault_dark_level)},
+                            {"dropped_ratio", num(s.fault_dropped_ratio)},
+                            {"thermal_c", num(s.fault_thermal_c)}})});
   try {
     s.validate();
   } catch (const Error& e) {
@@ -298,6 +312,12 @@ std::string assist_settings_to_yaml(const AssistSettings& s) {
   map("source", [&] {
     e << YAML::Key << "fps" << YAML::Value << s.source_fps << YAML::Key << "tum_max_difference_s" << YAML::Value
       << s.tum_max_difference_s;
+  });
+  map("faults", [&] {
+    e << YAML::Key << "after_s" << YAML::Value << s.fault_after_s << YAML::Key << "repeat_s" << YAML::Value
+      << s.fault_repeat_s << YAML::Key << "slow_ms" << YAML::Value << s.fault_slow_ms << YAML::Key << "dark_level"
+      << YAML::Value << s.fault_dark_level << YAML::Key << "dropped_ratio" << YAML::Value << s.fault_dropped_ratio
+      << YAML::Key << "thermal_c" << YAML::Value << s.fault_thermal_c;
   });
   e << YAML::EndMap;
   return std::string(e.c_str()) + "\n";

@@ -156,7 +156,7 @@ nlohmann::json function_json(const FunctionScore& f) {
 }
 
 // The exact masks of a walk, frame after frame, as a segmenter: the pipeline segments the frames of
-// a TUM sequence in order (a generated walk has no unreadable frame, so none is skipped).
+// a TUM sequence in order, and says which frame it is (seek) when some are skipped (injected faults).
 class GroundTruthMasks : public FrameSegmenter {
  public:
   explicit GroundTruthMasks(fs::path gt_dir) : dir_(std::move(gt_dir)) {}
@@ -168,6 +168,9 @@ class GroundTruthMasks : public FrameSegmenter {
     check(s.transparency.size() == bgr.size(), "oracle masks: '" + (dir_ / "t" / name).string() +
                                                    "' is not the size of the colour frame");
     return s;
+  }
+  void seek(int frame_index) override {
+    if (frame_index >= 0) next_ = frame_index;
   }
 
  private:
@@ -225,7 +228,21 @@ double SimBenchResult::mean_delay_cycles() const {
   return s / delays_cycles.size();
 }
 
+void FaultScore::add(const FaultScore& o) {
+  injected += o.injected, said_within_1s += o.said_within_1s, ends_said += o.ends_said;
+  max_delay_s = std::max(max_delay_s, o.max_delay_s);
+  started += o.started, late += o.late, dropped += o.dropped, interrupted += o.interrupted;
+}
+
+nlohmann::json FaultScore::to_json() const {
+  return {{"injected", injected},       {"said_within_1s", said_within_1s}, {"ends_said", ends_said},
+          {"max_delay_s", max_delay_s}, {"sounds_started", started},       {"said_late", late},
+          {"dropped_too_old", dropped}, {"interrupted", interrupted}};
+}
+
 void SimBenchResult::summarize() {
+  faults = FaultScore{};
+  for (const WalkScore& w : walks) faults.add(w.faults);
   functions.clear();
   cycles = agree = exact = all_cycles = all_agree = 0;
   glass_obstacles = glass_warned = glass_named = gt_glass_warned = false_glass_warnings = 0;
@@ -277,6 +294,8 @@ nlohmann::json SimBenchResult::to_json() const {
             {"delays_cycles", delays_cycles},
             {"mean_delay_cycles", delays_cycles.empty() ? nlohmann::json(nullptr) : nlohmann::json(mean_delay_cycles())},
             {"max_delay_cycles", delays_cycles.empty() ? nlohmann::json(nullptr) : nlohmann::json(max_delay)}}},
+          {"faults", fault_plan.empty() ? nlohmann::json(nullptr) : faults.to_json()},
+          {"fault_plan", fault_plan},
           {"per_walk", wj}};
 }
 
@@ -302,6 +321,16 @@ std::string SimBenchResult::table() const {
                    false_glass_warnings, false_warnings_per_minute(),
                    delays_cycles.empty() ? "-" : fmt::format("{:.2f}", mean_delay_cycles()),
                    delays_cycles.empty() ? "-" : fmt::format("{:.2f}", max_delay));
+  if (!fault_plan.empty()) {
+    s += fmt::format("\ninjected faults ({}):\n\n", fault_plan);
+    s += "| faults injected | said within 1 s | ends said | max delay (s) | sounds | said late | dropped (too old) | "
+         "interrupted by a warning |\n|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+    s += fmt::format("| {} | **{}** | {} | {:.2f} | {} | **{}** | {} | {} |\n", faults.injected,
+                     fmt::format("{} = {}", faults.said_within_1s,
+                                 percent(faults.injected ? double(faults.said_within_1s) / faults.injected : 1.0)),
+                     faults.ends_said, faults.max_delay_s, faults.started, faults.late, faults.dropped,
+                     faults.interrupted);
+  }
   if (walks.size() > 1) {
     s += "\n| walk | frames | agreement | all functions | glass warned | false glass warnings |\n";
     s += "|---|---:|---:|---:|---:|---:|\n";
@@ -448,6 +477,50 @@ SimBenchResult merge_results(const std::vector<SimBenchResult>& results) {
 }
 
 // ---------------------------------------------------------------------------------------------
+namespace {
+// The fault the pipeline must say for an injected one.
+FaultKind expected_fault(const std::string& injected) {
+  if (injected == "black") return FaultKind::camera_blocked;
+  if (injected == "nodepth") return FaultKind::depth_lost;
+  if (injected == "slow") return FaultKind::system_slow;
+  if (injected == "drop") return FaultKind::frames_dropped;
+  return FaultKind::camera_lost;  // stall, gone
+}
+}  // namespace
+
+FaultScore score_faults(const AssistSummary& s, const std::vector<InjectedFault>& plan, double walk_s) {
+  FaultScore f;
+  const double t0 = s.first_t.value_or(0);
+  for (const InjectedFault& p : plan) {
+    if (p.from_s + 1.0 > walk_s) continue;  // starts too close to the walk's end to be judged
+    ++f.injected;
+    const FaultKind k = expected_fault(p.kind);
+    const double from = t0 + p.from_s, to = t0 + p.to_s;
+    std::optional<double> said, ended;
+    for (const FaultEvent& e : s.faults) {
+      if (e.kind != k) continue;
+      // said: started by then, or already active since before (a fault injected into a lasting one)
+      if (!said && (e.state == FaultState::start || e.state == FaultState::repeat) && e.t >= from - 1e-6 &&
+          e.t <= to + 1.0)
+        said = e.t;
+      if (said && !ended && e.state == FaultState::end && e.t >= *said) ended = e.t;
+    }
+    if (said) {
+      const double delay = *said - from;
+      f.max_delay_s = std::max(f.max_delay_s, delay);
+      if (delay <= 1.0 + 1e-6) ++f.said_within_1s;
+    } else {
+      f.max_delay_s = std::max(f.max_delay_s, std::min(walk_s, p.to_s + 1.0) - p.from_s);
+    }
+    f.ends_said += ended.has_value();
+  }
+  f.started = s.started;
+  f.late = s.late;
+  f.dropped = s.dropped;
+  f.interrupted = s.interrupted;
+  return f;
+}
+
 SimBenchResult run_sim_bench(const SimBenchOptions& o, FrameSegmenter* segmenter) {
   check(o.walks >= 1 && o.walks <= 10000, "--walks must be in 1..10000, got " + std::to_string(o.walks));
   check(o.frames >= 2 && o.frames <= 100000, "--frames must be in 2..100000, got " + std::to_string(o.frames));
@@ -484,8 +557,9 @@ SimBenchResult run_sim_bench(const SimBenchOptions& o, FrameSegmenter* segmenter
 
     std::vector<Message> system;
     int failed = 0;
+    FaultScore fault_score;
     std::unique_ptr<FrameSegmenter> oracle;
-    if (!segmenter && o.oracle_masks) oracle = std::make_unique<GroundTruthMasks>(dir / "gt");
+    if (!segmenter && (o.oracle_masks || !o.faults.empty())) oracle = std::make_unique<GroundTruthMasks>(dir / "gt");
     FrameSegmenter* seg = segmenter ? segmenter : oracle.get();
     if (seg) {
       AssistOptions ao;
@@ -493,6 +567,11 @@ SimBenchResult run_sim_bench(const SimBenchOptions& o, FrameSegmenter* segmenter
       ao.settings = settings;
       ao.speech = ao.tones = ao.haptic = ao.view = "off";
       ao.log_frames = false;
+      if (!o.faults.empty()) {
+        ao.faults = o.faults;
+        ao.speech = "wav:" + (dir / "speech").string();  // the audio track runs, so its order is measured
+        ao.haptic = "log";
+      }
       const auto level = spdlog::get_level();
       if (level < spdlog::level::warn) spdlog::set_level(spdlog::level::warn);
       AssistSummary summary;
@@ -503,6 +582,7 @@ SimBenchResult run_sim_bench(const SimBenchOptions& o, FrameSegmenter* segmenter
         throw;
       }
       spdlog::set_level(level);
+      if (!o.faults.empty()) fault_score = score_faults(summary, parse_fault_plan(o.faults), o.frames / o.fps);
       system = std::move(summary.messages);
       failed = summary.frames_failed;
       for (Message& m : system)
@@ -515,6 +595,7 @@ SimBenchResult run_sim_bench(const SimBenchOptions& o, FrameSegmenter* segmenter
     const auto walk_json = nlohmann::json::parse(read_file(dir / "walk.json"));
     SimBenchResult r = score_walk(dir, system, gt, walk_json, o.score);
     r.walks.front().frames_failed = failed;
+    r.walks.front().faults = fault_score;
     per_walk.push_back(std::move(r));
     if (o.progress) {
       const SimBenchResult so_far = merge_results(per_walk);
@@ -525,7 +606,8 @@ SimBenchResult run_sim_bench(const SimBenchOptions& o, FrameSegmenter* segmenter
   if (bar) bar->finish();
 
   SimBenchResult result = merge_results(per_walk);
-  result.mode = segmenter ? "model" : o.oracle_masks ? "oracle-masks" : "ground-truth";
+  result.mode = segmenter ? "model" : (o.oracle_masks || !o.faults.empty()) ? "oracle-masks" : "ground-truth";
+  result.fault_plan = o.faults;
   if (!o.out.empty()) {
     write_file_atomically(root / "sim_bench.json", result.to_json().dump(1) + "\n");
     write_file_atomically(root / "sim_bench.md", result.table());

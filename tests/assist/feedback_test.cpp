@@ -55,14 +55,18 @@ TEST(AssistSpeech, FeedbackWritesOneWavPerSpokenMessage) {
   Feedback fb(s, make_audio_out("wav:" + dir.path().string()), nullptr, nullptr);
   Message m = message(AssistFunction::walkable, {{"direction", "left"}}, "left");
   m.channel = FeedbackChannel::speech;
-  const auto done = fb.deliver(m);
-  ASSERT_TRUE(done.contains("audio")) << done.dump();
-  const Pcm pcm = read_wav(done["audio"].get<std::string>());
+  fb.submit(m, m.t, m.t);
+  const auto done = fb.take_deliveries();
+  ASSERT_EQ(done.size(), 1u);
+  EXPECT_EQ(done[0].what, "started");
+  ASSERT_TRUE(done[0].output.contains("audio")) << done[0].output.dump();
+  const Pcm pcm = read_wav(done[0].output["audio"].get<std::string>());
   EXPECT_GT(pcm.duration_s(), 0.2);
   EXPECT_GT(fraction_loud(pcm), 0.05);
   // speech off: nothing happens, nothing fails
   Feedback silent(s, nullptr, nullptr, nullptr);
-  EXPECT_TRUE(silent.deliver(m).empty());
+  silent.submit(m, m.t, m.t);
+  EXPECT_TRUE(silent.take_deliveries().empty());
 }
 
 // Onsets of beeps in one channel (sample index where the signal starts after silence).
@@ -142,9 +146,12 @@ TEST(AssistHaptics, PatternsAndLogSink) {
   Feedback fb(s, nullptr, nullptr, std::move(sink));
   Message m = message(AssistFunction::obstacle, {{"distance_m", 0.5}}, "obstacle, 0.5 metres");
   m.channel = FeedbackChannel::vibration;
-  const auto done = fb.deliver(m);
+  fb.submit(m, m.t, m.t);
+  const auto done = fb.take_deliveries();
   ASSERT_EQ(log->patterns().size(), 1u);
-  EXPECT_EQ(done["pattern"].size(), log->patterns()[0].size());
+  ASSERT_EQ(done.size(), 1u);
+  EXPECT_EQ(done[0].what, "vibrated");
+  EXPECT_EQ(done[0].output["pattern"].size(), log->patterns()[0].size());
 }
 
 TEST(AssistHaptics, EvdevErrorsAreClear) {

@@ -79,7 +79,13 @@ TEST(AssistPipeline, EventLogHasOneJsonLinePerMessageWithSourceTimes) {
   });
   ASSERT_NE(obstacle_line, lines.end());
   EXPECT_EQ((*obstacle_line)["channel"], "vibration");
-  EXPECT_TRUE((*obstacle_line)["detail"]["output"].contains("pattern"));  // the haptic log sink got it
+  // what became of it: a delivery line, the haptic log sink got the pattern
+  const auto delivered = std::find_if(lines.begin(), lines.end(), [](const nlohmann::json& j) {
+    return j.value("delivery", "") == "vibrated" && j.value("key", "") == "obstacle";
+  });
+  ASSERT_NE(delivered, lines.end());
+  EXPECT_TRUE((*delivered)["output"].contains("pattern"));
+  EXPECT_GE((*delivered)["latency_ms"].get<double>(), 0.0);
 }
 
 TEST(AssistPipeline, TimingSummaryStandsBesideThePaper) {
@@ -174,16 +180,18 @@ TEST(AssistPipeline, BadFramesAreReportedSkippedAndNeverAnnounced) {
   const auto events = dir.path() / "e.jsonl";
   const auto s = testing::run_replay(dir.path(), testing::cycle_settings(), {}, events.string());
   EXPECT_EQ(s.frames, 22);
-  EXPECT_EQ(s.frames_failed, 12);
-  EXPECT_EQ(s.frames_ok, 10);
+  // the four frames whose depth alone is broken still count (from their masks); the rest fail
+  EXPECT_EQ(s.frames_failed, 8);
+  EXPECT_EQ(s.frames_ok, 14);
   int backwards = 0;
   for (const auto& e : s.errors) backwards += e.find("timestamp goes backwards") != std::string::npos;
   EXPECT_EQ(backwards, 2);
   for (const auto& m : s.messages) EXPECT_EQ(m.text.find("glass"), std::string::npos) << m.text;
   ASSERT_FALSE(s.messages.empty());  // the good frames still speak
-  int error_lines = 0;
-  for (const auto& j : read_jsonl(events)) error_lines += j.contains("error");
-  EXPECT_EQ(error_lines, 12);
+  int error_lines = 0, depth_lines = 0;
+  for (const auto& j : read_jsonl(events)) error_lines += j.contains("error"), depth_lines += j.contains("depth_error");
+  EXPECT_EQ(error_lines, 8);
+  EXPECT_EQ(depth_lines, 4);
 }
 
 TEST(AssistPipeline, SourceWithoutMasksNeedsASegmenter) {
@@ -201,12 +209,13 @@ TEST(AssistPipeline, SourceWithoutMasksNeedsASegmenter) {
   FakeSegmenter seg;
   const auto s = run_assist(o, &seg);
   EXPECT_EQ(seg.calls, 25);
-  ASSERT_GE(s.messages.size(), 2u) << testing::texts(s);
-  // colour only: the obstacle function says once that it is off, then the others work
-  EXPECT_EQ(s.messages[0].function, AssistFunction::obstacle);
-  EXPECT_EQ(s.messages[0].text, "obstacle warning off, no depth");
-  EXPECT_EQ(s.messages[0].channel, FeedbackChannel::speech);
-  EXPECT_EQ(s.messages[1].text, "forward");
+  ASSERT_GE(s.messages.size(), 1u) << testing::texts(s);
+  // colour only: a standing fault says that obstacle warnings are off, then the others work
+  ASSERT_FALSE(s.faults.empty());
+  EXPECT_EQ(s.faults[0].kind, FaultKind::no_depth);
+  EXPECT_EQ(s.faults[0].state, FaultState::start);
+  EXPECT_EQ(fault_text(s.faults[0].kind, s.faults[0].state), "no depth, no obstacle warnings");
+  EXPECT_EQ(s.messages[0].text, "forward");
   EXPECT_GT(s.timing[1].mean_ms, 0.0);  // segmentation was timed
 }
 
@@ -226,6 +235,14 @@ TEST(AssistPipeline, UserCommandFile) {
   }
 }
 
+// The WAV the first sound of `key` was written to.
+std::string first_audio(const AssistSummary& s, const std::string& key) {
+  for (const auto& d : s.deliveries)
+    if (d.key == key && d.what == "started") return d.output["audio"].get<std::string>();
+  ADD_FAILURE() << "no sound of " << key;
+  return "";
+}
+
 TEST(AssistPipeline, SpeechToWavThroughThePipeline) {
   TempDir dir;
   ReplayWriter w(dir.path() / "seq");
@@ -237,7 +254,7 @@ TEST(AssistPipeline, SpeechToWavThroughThePipeline) {
   const auto s = run_assist(o, nullptr);
   ASSERT_EQ(s.messages.size(), 1u);
   EXPECT_EQ(s.messages[0].text, "right");
-  const std::string wav = s.messages[0].detail["output"]["audio"];
+  const std::string wav = first_audio(s, "walkable");
   const Pcm pcm = read_wav(wav);
   EXPECT_GT(pcm.duration_s(), 0.2);
   EXPECT_LT(pcm.duration_s(), 5.0);
@@ -256,7 +273,7 @@ TEST(AssistPipeline, ToneChannelWritesStereoWavs) {
   const auto s = run_assist(o, nullptr);
   ASSERT_EQ(s.messages.size(), 1u);
   EXPECT_EQ(s.messages[0].channel, FeedbackChannel::tone);
-  const Pcm pcm = read_wav(s.messages[0].detail["output"]["audio"].get<std::string>());
+  const Pcm pcm = read_wav(first_audio(s, "walkable"));
   EXPECT_EQ(pcm.channels, 2);
   double left = 0, right = 0;
   for (size_t i = 0; i + 1 < pcm.samples.size(); i += 2) left += std::abs(pcm.samples[i]), right += std::abs(pcm.samples[i + 1]);

@@ -72,9 +72,11 @@ TEST(AssistSources, TumLayoutAssociatesByTimestampAndScales5000) {
   EXPECT_NEAR(frames[0].t, 1305031102.0, 1e-5);  // the source's own timestamps
   EXPECT_NEAR(frames[0].depth_m.at<float>(0, 0), 1.0, 1e-6);
   EXPECT_NEAR(frames[1].depth_m.at<float>(5, 5), 1.1, 1e-6);
-  EXPECT_FALSE(frames[2].ok());  // the stream goes on after it
-  EXPECT_THAT(frames[2].error, HasSubstr("no depth image within"));
-  EXPECT_TRUE(frames[2].bgr.empty());
+  // no depth near frame 2: the frame keeps its colour (glass, path and objects still come from it)
+  EXPECT_TRUE(frames[2].ok()) << frames[2].error;
+  EXPECT_THAT(frames[2].depth_error, HasSubstr("no depth image within"));
+  EXPECT_FALSE(frames[2].bgr.empty());
+  EXPECT_TRUE(frames[2].depth_m.empty());
   EXPECT_TRUE(frames[3].ok());
 
   AssistSettings mm;
@@ -117,8 +119,9 @@ TEST(AssistSources, PairsFolderInBothLayouts) {
     EXPECT_NEAR(f0->depth_m.at<float>(0, 0), 1.5, 1e-6);  // millimetres
     auto f1 = src->next();
     ASSERT_TRUE(f1);
-    EXPECT_FALSE(f1->ok());  // depth 21x10 beside colour 20x10
-    EXPECT_THAT(f1->error, HasSubstr("21x10"));
+    EXPECT_TRUE(f1->ok());  // depth 21x10 beside colour 20x10: the colour frame still counts
+    EXPECT_THAT(f1->depth_error, HasSubstr("21x10"));
+    EXPECT_TRUE(f1->depth_m.empty());
     EXPECT_TRUE(src->next()->ok());
     EXPECT_FALSE(src->next());
   }
@@ -184,15 +187,18 @@ TEST(AssistSources, ReplayBadFramesCarryTheirErrorAndTheStreamGoesOn) {
   EXPECT_THAT(f[4].error, ::testing::IsEmpty());
 }
 
-TEST(AssistSources, ReplayDepthOfAnotherSizeFails) {
+TEST(AssistSources, ReplayDepthOfAnotherSizeKeepsTheMasks) {
   TempDir dir;
   testing::ReplayWriter w(dir.path());
   w.add(testing::Scene(30, 20), 0.0);
   cv::imwrite((dir.path() / "depth" / "000000.png").string(), depth16(31, 20, 1000));
   auto f = open_source("replay:" + dir.path().string(), AssistSettings{})->next();
   ASSERT_TRUE(f);
-  EXPECT_THAT(f->error, HasSubstr("31x20"));
-  EXPECT_THAT(f->error, HasSubstr("30x20"));
+  EXPECT_TRUE(f->ok()) << f->error;
+  EXPECT_TRUE(f->masks.has_value());
+  EXPECT_TRUE(f->depth_m.empty());
+  EXPECT_THAT(f->depth_error, HasSubstr("31x20"));
+  EXPECT_THAT(f->depth_error, HasSubstr("30x20"));
 }
 
 TEST(AssistSources, ReplayMissingFramesListIsAnError) {

@@ -66,3 +66,133 @@ TEST(AssistEndToEnd, TumWalkThroughTheModel) {
   for (const auto& e : fs::directory_iterator(view)) pngs += e.path().extension() == ".png";
   EXPECT_EQ(pngs, 36);
 }
+
+// ---------------------------------------------------------------------------------------------
+// Clean stop and crash safety: SIGTERM/SIGINT finish the event log under its name, a kill -9
+// leaves valid JSON lines up to the last complete one, and a run that ends on a fault exits non-zero.
+#include <csignal>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "assist/replay_util.h"
+
+namespace {
+
+// Starts `t4t assist` on a replay played in real time; returns its pid.
+pid_t start_assist(const fs::path& replay, const fs::path& events, const fs::path& speech) {
+  const std::string t4t = (build_dir() / "t4t").string();
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const std::string src = "replay:" + replay.string(), ev = events.string(), sp = "wav:" + speech.string();
+    freopen("/dev/null", "w", stdout);
+    execl(t4t.c_str(), t4t.c_str(), "assist", "--source", src.c_str(), "--realtime", "--events", ev.c_str(),
+          "--speech", sp.c_str(), "--haptic", "log", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  return pid;
+}
+
+fs::path long_replay(const fs::path& dir) {
+  testing::ReplayWriter w(dir);
+  w.add_span([](double t) { return testing::Scene().floor_in_third(static_cast<int>(t) % 3, 40); }, 0.0, 60.0);
+  return dir;
+}
+
+int wait_exit(pid_t pid) {
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return status;
+}
+
+std::vector<nlohmann::json> complete_lines(const fs::path& p, bool* all_valid) {
+  std::ifstream in(p);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::vector<nlohmann::json> out;
+  *all_valid = true;
+  size_t start = 0;
+  for (size_t nl; (nl = text.find('\n', start)) != std::string::npos; start = nl + 1) {
+    try {
+      out.push_back(nlohmann::json::parse(text.substr(start, nl - start)));
+    } catch (const std::exception&) {
+      *all_valid = false;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST(AssistStop, SigtermAndSigintFinishTheEventLogUnderItsName) {
+  TempDir dir;
+  const fs::path replay = long_replay(dir.path() / "seq");
+  for (int sig : {SIGTERM, SIGINT}) {
+    const fs::path events = dir.path() / ("events_" + std::to_string(sig) + ".jsonl");
+    const pid_t pid = start_assist(replay, events, dir.path() / "speech");
+    ASSERT_GT(pid, 0);
+    // wait until it runs (its log exists), then stop it
+    for (int i = 0; i < 200 && !fs::exists(events.string() + ".partial"); ++i) usleep(50000);
+    usleep(1500000);
+    kill(pid, sig);
+    const int status = wait_exit(pid);
+    ASSERT_TRUE(WIFEXITED(status)) << "signal " << sig << " must end it cleanly, not kill it";
+    EXPECT_EQ(WEXITSTATUS(status), 0);
+    ASSERT_TRUE(fs::exists(events)) << "the event log under its final name";
+    EXPECT_FALSE(fs::exists(events.string() + ".partial"));
+    bool valid = false;
+    const auto lines = complete_lines(events, &valid);
+    EXPECT_TRUE(valid);
+    ASSERT_FALSE(lines.empty());
+    ASSERT_TRUE(lines.back().contains("summary"));
+    EXPECT_TRUE(lines.back()["summary"]["stopped"].get<bool>());
+    EXPECT_LT(lines.back()["summary"]["frames"].get<int>(), 600) << "stopped before the end";
+  }
+  // the WAVs under their final names, no temporary files left
+  for (const auto& e : fs::directory_iterator(dir.path() / "speech"))
+    EXPECT_EQ(e.path().extension(), ".wav") << e.path();
+}
+
+TEST(AssistStop, KillNineLeavesValidJsonLines) {
+  TempDir dir;
+  const fs::path replay = long_replay(dir.path() / "seq");
+  const fs::path events = dir.path() / "events.jsonl";
+  const pid_t pid = start_assist(replay, events, dir.path() / "speech");
+  for (int i = 0; i < 200 && !fs::exists(events.string() + ".partial"); ++i) usleep(50000);
+  usleep(2000000);
+  kill(pid, SIGKILL);
+  wait_exit(pid);
+  bool valid = false;
+  const auto lines = complete_lines(events.string() + ".partial", &valid);
+  EXPECT_TRUE(valid) << "every complete line is JSON";
+  EXPECT_GT(lines.size(), 5u);
+  EXPECT_TRUE(lines.front().contains("session"));
+}
+
+TEST(AssistStop, RunEndingOnAFaultExitsNonZero) {
+  TempDir dir;
+  testing::ReplayWriter w(dir.path() / "seq");
+  w.add_span([](double) { return testing::Scene().floor_everywhere(30); }, 0.0, 4.0);
+  const std::string t4t = (build_dir() / "t4t").string();
+  std::string out;
+  const std::string base = t4t + " assist --source replay:" + (dir.path() / "seq").string() + " --speech off";
+  EXPECT_EQ(run_command(base + " --faults stall:1-2", &out), 0) << out;
+  EXPECT_EQ(run_command(base + " --faults gone:3-9 2>&1", &out), 3) << out;
+  EXPECT_NE(out.find("ended on a fault: camera_lost"), std::string::npos) << out;
+  EXPECT_NE(run_command(base + " --faults melt:1-2 2>&1", &out), 0);
+  EXPECT_NE(out.find("unknown fault kind 'melt'"), std::string::npos) << out;
+}
+
+TEST(AssistStop, SimBenchFaultsAreSaidWithinOneSecond) {
+  const std::string t4t = (build_dir() / "t4t").string();
+  std::string out;
+  ASSERT_EQ(run_command(t4t + " sim-bench --ground-truth --walks 2 --frames 120 --size 60x80 --json "
+                              "--faults stall:1-2.5,nodepth:4-6,gone:7-9,black:10-11",
+                        &out),
+            0)
+      << out;
+  const auto j = nlohmann::json::parse(out.substr(out.find('{')));
+  ASSERT_TRUE(j["faults"].is_object()) << j.dump();
+  EXPECT_EQ(j["faults"]["injected"].get<int>(), 8);
+  EXPECT_EQ(j["faults"]["said_within_1s"].get<int>(), 8);
+  EXPECT_EQ(j["faults"]["said_late"].get<int>(), 0);
+  EXPECT_LE(j["faults"]["max_delay_s"].get<double>(), 1.0);
+}

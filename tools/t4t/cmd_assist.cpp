@@ -4,7 +4,11 @@
 // nearest object (speech), plus search and count requests.
 //   t4t assist --source tum:DIR --checkpoint ck.pth --events run.jsonl --view view.mp4 --speech wav:out/speech
 //   t4t assist --source replay:DIR --config configs/assist.yaml --events run.jsonl
+#include <atomic>
+#include <csignal>
 #include <iostream>
+
+#include <signal.h>
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
@@ -20,16 +24,39 @@
 namespace t4t::cli {
 namespace {
 
+std::atomic<bool>& stop_requested() {
+  static std::atomic<bool> flag{false};
+  return flag;
+}
+extern "C" void on_stop_signal(int) { stop_requested().store(true); }
+
+// SIGINT and SIGTERM ask the pipeline to finish (a second one ends the process at once).
+struct StopSignals {
+  StopSignals() {
+    struct sigaction sa {};
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESETHAND;  // the second signal has its default effect
+    sigaction(SIGINT, &sa, &old_int);
+    sigaction(SIGTERM, &sa, &old_term);
+  }
+  ~StopSignals() {
+    sigaction(SIGINT, &old_int, nullptr);
+    sigaction(SIGTERM, &old_term, nullptr);
+  }
+  struct sigaction old_int {}, old_term {};
+};
+
 struct AssistArgs {
   ModelArgs model;
   std::string source, checkpoint, size = "512x512", device = "cpu", dtype = "float32";
   const CLI::Option* size_flag = nullptr;
   int threads = 0;
-  std::string config, events, view = "off", speech = "auto", tones = "auto", haptic = "log";
+  std::string config, events, view = "off", speech = "auto", tones = "auto", haptic = "auto", faults;
   std::string commands_file, search;
   std::vector<std::string> off;
   double depth_scale = -1;
-  bool mute = false, no_frame_log = false;
+  bool mute = false, no_frame_log = false, realtime = false;
   int max_frames = 0;
 };
 
@@ -62,6 +89,9 @@ int run_assist_command(const AssistArgs& a) {
   o.haptic = a.haptic;
   o.max_frames = a.max_frames;
   o.log_frames = !a.no_frame_log;
+  o.faults = a.faults;
+  o.realtime = a.realtime;
+  o.stop = &stop_requested();
   if (!a.commands_file.empty()) o.commands = load_user_commands(a.commands_file);
 
   // The network runs only for sources without their own masks.
@@ -71,6 +101,8 @@ int run_assist_command(const AssistArgs& a) {
                                          "t4t assist: RANDOM weights (no --checkpoint): the messages mean nothing");
   }
 
+  // SIGINT/SIGTERM finish the run: the event log, the video and the WAVs end under their names.
+  StopSignals signals;
   const AssistSummary s = run_assist(o, segmenter.get());
   std::cout << fmt::format("frames: {} ({} used, {} failed), messages: {}", s.frames, s.frames_ok, s.frames_failed,
                            s.messages.size());
@@ -80,6 +112,12 @@ int run_assist_command(const AssistArgs& a) {
   if (!a.events.empty()) std::cout << "event log: " << a.events << "\n";
   if (s.frames > 0 && s.frames_ok == 0)
     throw Error("no frame of '" + a.source + "' could be used; first problem: " + s.errors.front());
+  if (s.ended_on_fault()) {
+    std::string names;
+    for (const auto& f : s.faults_at_end) names += (names.empty() ? "" : ", ") + f;
+    spdlog::error("assist: the run ended on a fault: {}", names);
+    return 3;
+  }
   return 0;
 }
 
@@ -105,7 +143,13 @@ T4T_COMMAND(assist) {
   cmd->add_option("--speech", args.speech, "audio | wav:DIR | off | auto (audio when a device exists)")
       ->capture_default_str();
   cmd->add_option("--tones", args.tones, "audio | wav:DIR | off | auto (where speech goes)")->capture_default_str();
-  cmd->add_option("--haptic", args.haptic, "evdev:/dev/input/eventN | log | off")->capture_default_str();
+  cmd->add_option("--haptic", args.haptic,
+                  "auto (a rumble device, else the vibrations as tones) | evdev:/dev/input/eventN | log | off")
+      ->capture_default_str();
+  cmd->add_option("--faults", args.faults,
+                  "inject faults for a test: KIND:FROM-TO[,...] (drop, stall, gone, black, nodepth, slow; seconds)");
+  cmd->add_flag("--realtime", args.realtime,
+                "play a recording in real time on a capture thread, newest frame winning (live sources always do)");
   cmd->add_option("--commands", args.commands_file,
                   "user requests, lines 'SECONDS COMMAND': mute, unmute, on|off FUNCTION, search CLASS, count [CLASS]");
   cmd->add_option("--search", args.search, "search mode from the start: announce only this class (e.g. chair)");

@@ -25,7 +25,7 @@ struct SimBenchArgs {
   double fps = 10;
   std::string size = "240x320", model_size = "512x512", checkpoint, device = "cpu", dtype = "float32";
   const CLI::Option* model_size_flag = nullptr;
-  std::string config, out;
+  std::string config, out, faults;
   bool ground_truth = false, oracle_masks = false, json = false;
   double distance_tolerance = 0.5, approach = 5.0, clear = 3.0;
 };
@@ -50,6 +50,8 @@ int run_sim_bench_command(const SimBenchArgs& a) {
   check(a.approach > 1.0, "--approach must be > 1 m (warnings count from there to 1 m)");
   check(a.clear > 0, "--clear must be > 0");
   o.oracle_masks = a.oracle_masks;
+  o.faults = a.faults;
+  if (!a.faults.empty()) parse_fault_plan(a.faults);  // a bad plan fails before any walk is rendered
 
   std::unique_ptr<FrameSegmenter> segmenter;
   if (!a.ground_truth && !a.oracle_masks) {
@@ -93,6 +95,9 @@ T4T_COMMAND(sim_bench) {
   cmd->add_flag("--oracle-masks", args.oracle_masks,
                 "no model: the exact masks with the sensor depth of the TUM sequence (what depth alone changes)");
   cmd->add_option("--config", args.config, "assistance settings (YAML, see configs/assist.yaml); default: its defaults");
+  cmd->add_option("--faults", args.faults,
+                  "inject faults into every walk, KIND:FROM-TO[,...] (drop, stall, gone, black, nodepth, slow; seconds), "
+                  "and report whether each was said within 1 s (with --ground-truth or no model: the exact masks)");
   cmd->add_option("--distance-tolerance", args.distance_tolerance,
                   "metres a spoken distance may differ and still agree")
       ->capture_default_str();

@@ -7,7 +7,14 @@
 //   vibration  a pattern of pulses (strength, on, off) to a pluggable haptic sink: the Linux
 //              force-feedback rumble of an input device (/dev/input/eventN) or a log.
 // Every message also goes to the JSON-lines event log, with the source's time.
+#include <chrono>
+#include <condition_variable>
 #include <cstdint>
+#include <deque>
+#include <functional>
+#include <map>
+#include <mutex>
+#include <thread>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -17,6 +24,8 @@
 #include <nlohmann/json.hpp>
 
 #include "t4t/assist/decision.h"
+#include "t4t/assist/faults.h"
+#include "t4t/assist/scheduler.h"
 #include "t4t/assist/settings.h"
 
 namespace t4t {
@@ -43,12 +52,18 @@ class SpeechSynth {
   int rate_wpm_;
 };
 
-// Where PCM goes: the audio device or WAV files.
+// Where PCM goes: the audio device or WAV files. The feedback's audio track decides when a sound
+// starts; play() never waits for it to end.
 class AudioOut {
  public:
   virtual ~AudioOut() = default;
-  // Plays (or writes) the sound; returns the WAV path written, or "" for the device.
+  // Starts the sound (or writes it); returns the WAV path written, or "" for the device. Throws
+  // t4t::Error when the output cannot take it.
   virtual std::string play(const Pcm& pcm, const std::string& name) = 0;
+  // Cuts the sound in progress after `played_s` seconds (a WAV file is rewritten to what was heard).
+  virtual void stop(double played_s) {}
+  // An error of the device since the last call ("" = none): a player that failed asynchronously.
+  virtual std::string take_error() { return ""; }
   virtual std::string describe() const = 0;
 };
 // "audio" (an audio player program, asynchronous, one sound after the other) | "wav:DIR" | "off"
@@ -75,6 +90,7 @@ class HapticSink {
   virtual ~HapticSink() = default;
   virtual void vibrate(const VibrationPattern& pattern, const Message& message) = 0;
   virtual std::string describe() const = 0;
+  virtual bool is_device() const { return true; }  // false: only a record (the log)
 };
 
 // Linux force feedback (FF_RUMBLE) of an input device, e.g. a gamepad: /dev/input/eventN.
@@ -98,14 +114,29 @@ class LogHapticSink : public HapticSink {
  public:
   void vibrate(const VibrationPattern& pattern, const Message& message) override;
   std::string describe() const override { return "haptic log"; }
+  bool is_device() const override { return false; }
   const std::vector<VibrationPattern>& patterns() const { return patterns_; }
 
  private:
   std::vector<VibrationPattern> patterns_;
 };
 
-// "evdev:/dev/input/eventN" | "log" | "off" (nullptr).
+// "evdev:/dev/input/eventN" | "log" | "off" (nullptr) | "auto": the first input device with rumble
+// (/dev/input/event*), or nullptr when there is none; the pipeline then plays the vibration
+// patterns as tones (render_vibration_tone), so that no warning goes only to a log by default.
 std::unique_ptr<HapticSink> make_haptic_sink(const std::string& spec);
+// The first /dev/input/event* (under `dir`) with FF_RUMBLE, or "".
+std::string find_rumble_device(const std::string& dir = "/dev/input");
+
+// A vibration pattern as sound: each pulse a tone burst of the pulse's strength and length.
+Pcm render_vibration_tone(const VibrationPattern& pattern, const AssistSettings& settings);
+
+// Earcons: short sounds of their own that mark a fault's start (falling) and end (rising).
+enum class Earcon { fault_start, fault_end };
+Pcm render_earcon(Earcon e, int sample_rate, double volume);
+
+// The words of a fault announcement ("camera lost", "camera back", ...): made here only.
+std::string fault_text(FaultKind kind, FaultState state);
 
 // The JSON-lines event log. Message lines:
 //   {"t": SECONDS, "function": "...", "channel": "...", "text": "...", "detail": {...}}
@@ -127,22 +158,86 @@ class EventLog {
   bool closed_ = false;
 };
 
-// Routes each message to its channel's sink. A null sink means that channel is off (the message
-// still reaches the event log). Returns what was done, for the log's detail ("wav": path, ...).
+// What became of a message or fault announcement on its way to the walker (an event-log line each).
+struct Delivery {
+  double t = 0;             // when, on the pipeline's clock
+  std::string what;         // started | interrupted | dropped | replaced | vibrated | failed
+  std::string key;          // the function ("transparency") or "fault:KIND"
+  std::string text;
+  double decided_t = 0;     // when it was decided
+  double latency_ms = -1;   // started, vibrated: from the frame's capture to the start of the feedback
+  nlohmann::json output;    // the WAV written, "device", the vibration pattern, the error
+};
+
+// Routes each message to its channel. Vibration goes to the haptic device at once; speech, tones
+// and earcons share one audio track (t4t/assist/scheduler.h): obstacle, glass and fault sounds
+// interrupt a sentence in progress and go before queued object/search/count/walkable sentences; a
+// sound that cannot start within its cycle is dropped, not said late. A null sink means that
+// channel is off (the message still reaches the event log).
+//
+// Two ways to run: on the caller's thread at the clock times it passes in (a recording worked
+// through faster than real time: everything happens in the recording's time, deterministically), or
+// with start_worker(): synthesis and playing on a worker thread, on the clock given, so the frame
+// loop never waits for espeak-ng or a device.
 class Feedback {
  public:
+  // haptic null and vibration_as_tone: vibration patterns are played as tones on the audio track.
   Feedback(const AssistSettings& settings, std::unique_ptr<AudioOut> speech, std::unique_ptr<AudioOut> tones,
-           std::unique_ptr<HapticSink> haptic);
+           std::unique_ptr<HapticSink> haptic, bool vibration_as_tone = false);
   ~Feedback();
-  nlohmann::json deliver(const Message& message);
+  void start_worker(std::function<double()> clock);
+  // A decided message at clock time `now`, from a frame captured at `captured_t`.
+  void submit(const Message& message, double now, double captured_t);
+  // A fault's start, repeat or end: earcon and phrase, urgent (and a vibration on a rumble device).
+  void announce(const FaultEvent& event, double now);
+  void advance(double now);
+  // The end of the run: lets what is queued play out (in recording time), or waits for the worker
+  // to finish the sound in progress (at most `max_wait_s`), then stops it.
+  void finish(double now, double max_wait_s = 3);
+  std::vector<Delivery> take_deliveries();
   HapticSink* haptic() const { return haptic_.get(); }
+  bool vibration_as_tone() const { return vibration_as_tone_; }
+  bool has_audio() const { return speech_out_ || tone_out_; }
 
  private:
+  struct Request {
+    bool fault = false;
+    Message message;
+    FaultEvent event;
+    double now = 0, captured_t = 0;
+  };
+  struct Sound {
+    Pcm pcm;
+    AudioOut* out = nullptr;
+    std::string name, key, text;
+    double decided_t = 0, captured_t = 0, started_t = 0;
+  };
+  void run(const Request& r, double now);  // prepares the sound (synthesis) and hands it to the track
+  void queue_sound(Sound sound, bool urgent, double deadline_t, double now);
+  void vibrate(const VibrationPattern& p, const Message& m, const std::string& key, double decided_t,
+               double captured_t, double now);
+  void handle(const std::vector<TrackEvent>& events);
+  void record(Delivery d);
+  void worker_loop();
+
   AssistSettings settings_;
   std::unique_ptr<AudioOut> speech_out_, tone_out_;
   std::unique_ptr<HapticSink> haptic_;
+  bool vibration_as_tone_ = false;
   std::unique_ptr<SpeechSynth> synth_;
+  AudioTrack track_;
+  std::map<int, Sound> sounds_;  // by track id: queued or playing
+  int next_id_ = 0;
   int count_ = 0;
+
+  std::mutex mu_;  // deliveries_, inbox_, stop_
+  std::condition_variable cv_;
+  std::vector<Delivery> deliveries_;
+  std::deque<Request> inbox_;
+  bool stop_ = false, draining_ = false;
+  std::chrono::steady_clock::time_point drain_deadline_;
+  std::function<double()> clock_;
+  std::thread worker_;
 };
 
 }  // namespace t4t

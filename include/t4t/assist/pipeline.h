@@ -3,14 +3,17 @@
 //   source -> (segmenter) -> per-frame measures -> cycle aggregation and decision -> feedback, view
 // with the time of each stage (acquisition, segmentation, decision, feedback) measured per frame,
 // written to the event log and summarised at the end beside the paper's numbers.
+#include <atomic>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "t4t/assist/decision.h"
+#include "t4t/assist/faults.h"
 #include "t4t/assist/feedback.h"
 #include "t4t/assist/segmenter.h"
 #include "t4t/assist/settings.h"
@@ -36,10 +39,18 @@ struct AssistOptions {
   std::string view = "off";      // window | DIR | FILE.mp4 | FILE.avi | off
   std::string speech = "off";    // audio | wav:DIR | off
   std::string tones = "auto";    // audio | wav:DIR | off | auto (= where speech goes)
-  std::string haptic = "log";    // evdev:/dev/input/eventN | log | off
+  std::string haptic = "auto";   // auto | evdev:/dev/input/eventN | log | off (auto: a rumble
+                                 // device, else the vibration patterns as tones on the audio)
   std::vector<UserCommand> commands;
   int max_frames = 0;            // 0 = the whole stream
   bool log_frames = true;        // one event-log line per frame (timing, measures, errors)
+  std::string faults;            // fault injection plan (parse_fault_plan), "" = none
+  // Play a recording in real time on a capture thread, newest frame winning (live sources always
+  // run so). Off: a recording is worked through frame by frame, on its own timestamps.
+  bool realtime = false;
+  double heartbeat_s = 0.1;      // live: how long without a frame before a heartbeat
+  const std::atomic<bool>* stop = nullptr;  // set (e.g. by SIGINT/SIGTERM) to finish cleanly
+  std::string thermal_dir = "/sys/class/thermal";  // live only; "" = not watched
 };
 
 struct StageTiming {
@@ -50,12 +61,27 @@ struct StageTiming {
 
 struct AssistSummary {
   int frames = 0, frames_ok = 0, frames_failed = 0;
+  std::optional<double> first_t;            // the stream's first time (frame or heartbeat)
   std::vector<std::string> errors;          // one per failed frame
   std::vector<Message> messages;            // every message given, in order
   std::map<std::string, int> messages_per_function;
   int muted = 0;
   std::vector<StageTiming> timing;
   double total_mean_ms = 0;
+  // Safety: faults, what became of each message, and the end-to-end latency.
+  int frames_dropped = 0;                   // replaced by a newer frame while the pipeline was busy
+  int heartbeats = 0;                       // moments without any frame (a stalled or lost source)
+  std::vector<FaultEvent> faults;           // every start, repeat and end
+  std::vector<std::string> faults_at_end;   // still active when the run ended
+  std::vector<Delivery> deliveries;
+  int started = 0, vibrated = 0, interrupted = 0, dropped = 0, replaced = 0, failed = 0;
+  int late = 0;                             // started later than its cycle after its decision (0 by design)
+  double latency_median_ms = 0, latency_p95_ms = 0;  // capture to feedback start, per message
+  int latency_n = 0;
+  bool stopped = false;                     // ended by a stop request (signal)
+  bool live = false;                        // ran on a capture thread in real time
+  // The faults that make the run end on a fault (a colour-only source's no_depth is not one).
+  bool ended_on_fault() const;
   nlohmann::json to_json() const;
   // A Markdown table of the stage timings beside the paper's 0.14 / 101.5 / 74.47 ms.
   std::string timing_table() const;
@@ -72,6 +98,9 @@ class AssistPipeline {
 
  private:
   void process(Frame& frame, AssistSummary& summary);
+  double now(const Frame* frame);
+  void faults(const std::vector<FaultEvent>& events, AssistSummary& summary);
+  void deliveries(AssistSummary& summary);
 
   AssistOptions options_;
   FrameSegmenter* segmenter_;
@@ -87,6 +116,11 @@ class AssistPipeline {
   bool have_last_t_ = false;
   size_t next_command_ = 0;
   std::string last_text_;
+  std::unique_ptr<FaultMonitor> monitor_;
+  bool live_ = false;
+  double virtual_now_ = 0;
+  double last_thermal_t_ = -1e9;
+  std::vector<double> latencies_ms_;
 };
 
 // Opens the source and sinks, runs the whole stream, returns counts and the timing summary.

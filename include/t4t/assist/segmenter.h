@@ -17,6 +17,9 @@ class FrameSegmenter {
   virtual ~FrameSegmenter() = default;
   // `bgr`: CV_8UC3 colour frame as OpenCV reads it.
   virtual FrameSegmentation segment(const cv::Mat& bgr) = 0;
+  // Called before segment() with the frame's position in its stream: a segmenter that replays
+  // recorded results (the sim-bench oracle) follows it when frames are skipped or dropped.
+  virtual void seek(int frame_index) {}
 };
 
 }  // namespace t4t

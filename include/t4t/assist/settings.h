@@ -95,6 +95,15 @@ struct AssistSettings {
   // TUM RGB-D association: the largest colour/depth timestamp difference accepted (associate.py).
   double tum_max_difference_s = 0.02;
 
+  // Faults: every way the system can stop seeing is said (earcon + phrase) within a second of its
+  // start, repeated while it lasts, and its end is said too (see t4t/assist/faults.h).
+  double fault_after_s = 0.5;     // a condition that lasts this long is a fault
+  double fault_repeat_s = 10;     // said again this often while it lasts; 0 = only at its start
+  double fault_slow_ms = 500;     // p95 of the frame processing time over the last second above this
+  double fault_dark_level = 8;    // mean brightness (0..255) below which a colour frame is black
+  double fault_dropped_ratio = 0.5;  // share of unreadable frames over the last second
+  double fault_thermal_c = 85;    // a thermal zone above this many degrees Celsius; 0 = not watched
+
   double cycle_s(AssistFunction f) const;
   bool enabled(AssistFunction f) const;  // for search/count: true (they follow the request)
   FeedbackChannel channel(AssistFunction f) const { return channels[static_cast<int>(f)]; }

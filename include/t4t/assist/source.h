@@ -10,11 +10,18 @@
 //                 (Stanford2D3D ids), DIR/depth/NNNNNN.png (16-bit, mm), DIR/frames.txt
 //                 "NNNNNN SECONDS"; optional DIR/rgb/NNNNNN.png for the view
 //   realsense[:SERIAL]  an Intel RealSense camera (only when built with librealsense2)
-// A frame that cannot be read (missing file, corrupt PNG, depth of another size) comes back with
-// `error` set: the stream goes on, and nothing is announced from that frame.
+// A frame whose colour (or masks) cannot be read comes back with `error` set: the stream goes on,
+// nothing is decided from that frame, and a run of them is a fault ("camera lost"). A frame whose
+// depth alone cannot be read (missing, corrupt, another size) keeps its colour: `depth_error` says
+// why, and glass, path and objects still come from it (only the obstacle function waits for depth).
+//
+// Live sources (camera, realsense) run on their own capture thread with the newest frame winning
+// (make_latest_frame_source); a camera that goes away is reopened with back-off, never the end of
+// the stream. Only a file source ends.
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -31,6 +38,10 @@ struct Frame {
   cv::Mat depth_m;         // CV_32FC1 metres, 0 = no measurement; empty when the source has no depth
   std::optional<FrameSegmentation> masks;  // replay only: the segmentation comes with the frame
   std::string error;       // non-empty: this frame failed (the message says why)
+  std::string depth_error; // non-empty: the frame has colour but its depth could not be read
+  bool heartbeat = false;  // no frame at all by time t (a stalled or lost source): error says why
+  int dropped_before = 0;  // frames the capture thread replaced by this newer one (inference busy)
+  double injected_delay_ms = 0;  // fault injection only ("slow"): processing time to add
   bool ok() const { return error.empty(); }
   cv::Size size() const;   // of whatever image the frame holds
 };
@@ -57,7 +68,32 @@ class FrameSource {
   virtual std::string describe() const = 0;
   // Frames in the stream when known (-1: live or unknown).
   virtual int size() const { return -1; }
+  // Live sources: the source's time now (the clock its frames are stamped with). nullopt: frames
+  // are worked through as fast as they come, and the pipeline's clock is the frames' time.
+  virtual std::optional<double> clock() const { return std::nullopt; }
 };
+
+// Runs `inner` on its own capture thread. next() gives the newest frame (the ones it replaced are
+// counted in dropped_before), a heartbeat frame when none came for `heartbeat_s`, or nullopt when
+// the inner stream has ended and its last frame was given. With `pace`, a recording is released at
+// its own timestamps (played in real time), so a slow pipeline drops frames as with a camera.
+std::unique_ptr<FrameSource> make_latest_frame_source(std::unique_ptr<FrameSource> inner, bool pace,
+                                                      double heartbeat_s = 0.1);
+
+// Fault injection, for tests and `t4t sim-bench --faults`: a comma-separated list of
+// KIND:FROM-TO[:ARG] with seconds from the stream's first frame:
+//   drop     two frames in three unreadable         stall   no frames at all (heartbeats only)
+//   gone     every frame unreadable (source lost)   black   colour frames black
+//   nodepth  frames without depth                   slow    processing takes ARG ms more (default 800)
+// e.g. "stall:2-3.5,nodepth:5-7,gone:9-12". Throws t4t::Error naming the part that is wrong.
+struct InjectedFault {
+  std::string kind;
+  double from_s = 0, to_s = 0;
+  double arg = 0;
+};
+std::vector<InjectedFault> parse_fault_plan(const std::string& text);
+std::unique_ptr<FrameSource> make_fault_injecting_source(std::unique_ptr<FrameSource> inner,
+                                                         std::vector<InjectedFault> plan);
 
 // Opens a source; throws t4t::Error when it cannot be opened at all (a folder or index file that is
 // missing, a camera that does not open).

@@ -43,6 +43,7 @@
 #include <nlohmann/json.hpp>
 
 #include "t4t/assist/decision.h"
+#include "t4t/assist/pipeline.h"
 #include "t4t/assist/segmenter.h"
 #include "t4t/assist/settings.h"
 #include "t4t/core/fs.h"
@@ -93,8 +94,19 @@ struct GlassObstacleScore {
   std::optional<double> delay_cycles;  // both first warnings known
 };
 
+// Injected faults (sim-bench --faults): whether each was said within 1 s of its start, and what
+// became of the messages on the audio track.
+struct FaultScore {
+  int injected = 0, said_within_1s = 0, ends_said = 0;
+  double max_delay_s = 0;         // from an injected fault's start to its announcement
+  int started = 0, late = 0, dropped = 0, interrupted = 0;  // sounds; late: after its cycle (must be 0)
+  void add(const FaultScore& o);
+  nlohmann::json to_json() const;
+};
+
 struct WalkScore {
   std::string walk;
+  FaultScore faults;
   int frames = 0, frames_failed = 0;  // frames the system could not use
   double minutes = 0;
   std::vector<FunctionScore> functions;  // active functions, priority order
@@ -107,6 +119,8 @@ struct WalkScore {
 struct SimBenchResult {
   std::string mode;  // "model" | "ground-truth"
   std::vector<WalkScore> walks;
+  std::string fault_plan;  // sim-bench --faults; "" = none
+  FaultScore faults;
   // Summed over walks (summarize()).
   std::vector<FunctionScore> functions;
   int cycles = 0, agree = 0, exact = 0, all_cycles = 0, all_agree = 0;
@@ -153,6 +167,10 @@ struct SimBenchOptions {
   // sensor alone changes (glass gives no depth), with perfect segmentation.
   bool oracle_masks = false;
   bool progress = true;   // a ProgressBar over walks on stderr
+  // Fault injection over every walk (parse_fault_plan, seconds from the walk's first frame): the
+  // system then runs with the exact masks (oracle) unless a segmenter is given, and speaks to WAV
+  // files, so that the announcements and the audio track's order are measured.
+  std::string faults;
 };
 
 // Generates the walks (seed `seed`, walk indices kSimBenchFirstWalk + 0..walks-1), runs the assistance
@@ -161,5 +179,8 @@ struct SimBenchOptions {
 // "ground-truth" or "oracle-masks". With `out` set, also writes OUT/sim_bench.json,
 // OUT/sim_bench.md and per walk WALK/system_messages.jsonl.
 SimBenchResult run_sim_bench(const SimBenchOptions& options, FrameSegmenter* segmenter);
+
+// How one run met an injected fault plan (walk_s: the walk's length in seconds).
+FaultScore score_faults(const AssistSummary& summary, const std::vector<InjectedFault>& plan, double walk_s);
 
 }  // namespace t4t::sim

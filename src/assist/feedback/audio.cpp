@@ -1,9 +1,14 @@
 // PCM and WAV files, espeak-ng speech synthesis, and where the sound goes (device or WAV files).
+#include <atomic>
 #include <condition_variable>
+#include <csignal>
+#include <optional>
 #include <cstring>
 #include <deque>
 #include <mutex>
 #include <thread>
+
+#include <signal.h>
 
 #include <spdlog/spdlog.h>
 
@@ -172,12 +177,26 @@ class WavDirOut : public AudioOut {
   std::string play(const Pcm& pcm, const std::string& name) override {
     const fs::path p = dir_ / (name + ".wav");
     write_wav(p, pcm);
+    last_path_ = p;
+    last_ = pcm;
     return p.string();
+  }
+  // The file keeps what the walker heard: a sound cut short is rewritten to its played part.
+  void stop(double played_s) override {
+    if (last_path_.empty()) return;
+    const size_t frames = static_cast<size_t>(std::max(0.0, played_s) * last_.sample_rate);
+    const size_t keep = std::min(last_.samples.size(), frames * static_cast<size_t>(std::max(1, last_.channels)));
+    if (keep < last_.samples.size()) {
+      last_.samples.resize(keep);
+      write_wav(last_path_, last_);
+    }
+    last_path_.clear();
   }
   std::string describe() const override { return "WAV files in '" + dir_.string() + "'"; }
 
  private:
-  fs::path dir_;
+  fs::path dir_, last_path_;
+  Pcm last_;
 };
 
 bool audio_device_present() {
@@ -188,8 +207,9 @@ bool audio_device_present() {
   return fs::is_directory("/dev/snd", ec) && !fs::is_empty("/dev/snd", ec);
 }
 
-// Plays through a player program (PulseAudio/PipeWire paplay, ALSA aplay or sox's play), one sound
-// after the other on a worker thread, so the assistance loop never waits for a sound to end.
+// Plays through a player program (PulseAudio/PipeWire paplay, ALSA aplay or sox's play) on a worker
+// thread, so the assistance loop never waits for a sound to end. The audio track decides when a
+// sound starts; a new sound or stop() cuts the one in progress (the player is killed).
 class DeviceOut : public AudioOut {
  public:
   DeviceOut() {
@@ -205,31 +225,50 @@ class DeviceOut : public AudioOut {
     {
       std::lock_guard<std::mutex> lock(mu_);
       stop_ = true;
+      next_.reset();
     }
+    kill_current();
     cv_.notify_all();
     worker_.join();
   }
   std::string play(const Pcm& pcm, const std::string&) override {
+    kill_current();
     {
       std::lock_guard<std::mutex> lock(mu_);
-      if (queue_.size() > 4) queue_.pop_front();  // drop stale sounds rather than fall behind
-      queue_.push_back(pcm);
+      next_ = pcm;
     }
     cv_.notify_one();
     return "";
   }
+  void stop(double) override {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      next_.reset();
+    }
+    kill_current();
+  }
+  std::string take_error() override {
+    std::lock_guard<std::mutex> lock(mu_);
+    std::string e;
+    e.swap(error_);
+    return e;
+  }
   std::string describe() const override { return "audio device (" + player_ + ")"; }
 
  private:
+  void kill_current() {
+    const int pid = pid_.load();
+    if (pid > 0) ::kill(pid, SIGTERM);
+  }
   void loop() {
     for (;;) {
       Pcm pcm;
       {
         std::unique_lock<std::mutex> lock(mu_);
-        cv_.wait(lock, [this] { return stop_ || !queue_.empty(); });
-        if (queue_.empty()) return;  // stop requested and nothing left
-        pcm = std::move(queue_.front());
-        queue_.pop_front();
+        cv_.wait(lock, [this] { return stop_ || next_.has_value(); });
+        if (stop_) return;
+        pcm = std::move(*next_);
+        next_.reset();
       }
       const std::string rate = std::to_string(pcm.sample_rate), ch = std::to_string(pcm.channels);
       std::vector<std::string> argv;
@@ -237,14 +276,21 @@ class DeviceOut : public AudioOut {
       else if (player_ == "aplay") argv = {"aplay", "-q", "-t", "raw", "-f", "S16_LE", "-r", rate, "-c", ch};
       else argv = {"play", "-q", "-t", "raw", "-r", rate, "-e", "signed", "-b", "16", "-c", ch, "-"};
       const std::string bytes(reinterpret_cast<const char*>(pcm.samples.data()), pcm.samples.size() * 2);
-      if (detail::run_with_stdin(argv, bytes) != 0) spdlog::warn("audio: '{}' could not play a sound", player_);
+      const int rc = detail::run_with_stdin(argv, bytes, &pid_);
+      if (rc != 0 && rc != 128 + SIGTERM && rc != -SIGTERM) {
+        spdlog::warn("audio: '{}' could not play a sound (status {})", player_, rc);
+        std::lock_guard<std::mutex> lock(mu_);
+        error_ = "the audio player '" + player_ + "' failed (status " + std::to_string(rc) + ")";
+      }
     }
   }
   std::string player_;
   std::thread worker_;
   std::mutex mu_;
   std::condition_variable cv_;
-  std::deque<Pcm> queue_;
+  std::optional<Pcm> next_;
+  std::atomic<int> pid_{0};
+  std::string error_;
   bool stop_ = false;
 };
 

@@ -1,5 +1,7 @@
 // Haptic sinks: Linux force-feedback rumble (evdev) and a log.
+#include <algorithm>
 #include <cerrno>
+#include <filesystem>
 #include <cstring>
 #include <fcntl.h>
 #include <linux/input.h>
@@ -92,11 +94,34 @@ void LogHapticSink::vibrate(const VibrationPattern& pattern, const Message& mess
   spdlog::info("vibration at t={:.3f}: {} ({})", message.t, pattern_text(pattern), message.text);
 }
 
+std::string find_rumble_device(const std::string& dir) {
+  std::error_code ec;
+  if (!std::filesystem::is_directory(dir, ec)) return "";
+  std::vector<std::string> paths;
+  for (const auto& e : std::filesystem::directory_iterator(dir, ec))
+    if (e.path().filename().string().rfind("event", 0) == 0) paths.push_back(e.path().string());
+  std::sort(paths.begin(), paths.end());
+  for (const auto& p : paths) {
+    try {
+      EvdevRumbleSink probe(p);
+      return p;
+    } catch (const Error&) {
+    }
+  }
+  return "";
+}
+
 std::unique_ptr<HapticSink> make_haptic_sink(const std::string& spec) {
   if (spec.empty() || spec == "off") return nullptr;
   if (spec == "log") return std::make_unique<LogHapticSink>();
+  if (spec == "auto") {
+    const std::string dev = find_rumble_device();
+    if (dev.empty()) return nullptr;
+    spdlog::info("haptic: rumble device {}", dev);
+    return std::make_unique<EvdevRumbleSink>(dev);
+  }
   if (spec.rfind("evdev:", 0) == 0 && spec.size() > 6) return std::make_unique<EvdevRumbleSink>(spec.substr(6));
-  throw Error("haptic output '" + spec + "' is not one of: evdev:/dev/input/eventN, log, off");
+  throw Error("haptic output '" + spec + "' is not one of: auto, evdev:/dev/input/eventN, log, off");
 }
 
 }  // namespace t4t

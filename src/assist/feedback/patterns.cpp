@@ -109,4 +109,56 @@ VibrationPattern vibration_pattern(const Message& m, const AssistSettings& s) {
   }
 }
 
+Pcm render_vibration_tone(const VibrationPattern& pattern, const AssistSettings& s) {
+  Pcm pcm;
+  pcm.sample_rate = s.audio_sample_rate;
+  pcm.channels = 1;
+  const double sr = pcm.sample_rate, ramp = 0.005 * sr, two_pi_f = 2.0 * M_PI * s.tone_frequency_hz;
+  for (const VibrationPulse& p : pattern) {
+    const int on = static_cast<int>(p.on_ms * sr / 1000.0), off = static_cast<int>(p.off_ms * sr / 1000.0);
+    const double amp = 32767.0 * 0.9 * s.tone_volume * std::clamp(p.strength, 0.0, 1.0);
+    for (int i = 0; i < on; ++i) {
+      const double env = std::min({1.0, i / ramp, (on - 1 - i) / ramp});
+      pcm.samples.push_back(static_cast<int16_t>(std::lround(amp * env * std::sin(two_pi_f * i / sr))));
+    }
+    pcm.samples.insert(pcm.samples.end(), static_cast<size_t>(off), 0);
+  }
+  return pcm;
+}
+
+Pcm render_earcon(Earcon e, int sample_rate, double volume) {
+  // Two notes a fifth apart, unlike every message tone (one fixed pitch): falling for "something
+  // stopped working", rising for "it works again".
+  Pcm pcm;
+  pcm.sample_rate = sample_rate;
+  pcm.channels = 1;
+  const double sr = sample_rate, ramp = 0.005 * sr;
+  const double notes[2] = {e == Earcon::fault_start ? 990.0 : 660.0, e == Earcon::fault_start ? 660.0 : 990.0};
+  for (double f : notes) {
+    const int on = static_cast<int>(0.14 * sr), off = static_cast<int>(0.04 * sr);
+    const double amp = 32767.0 * 0.9 * std::clamp(volume, 0.0, 1.0);
+    for (int i = 0; i < on; ++i) {
+      const double env = std::min({1.0, i / ramp, (on - 1 - i) / ramp});
+      pcm.samples.push_back(static_cast<int16_t>(std::lround(amp * env * std::sin(2.0 * M_PI * f * i / sr))));
+    }
+    pcm.samples.insert(pcm.samples.end(), static_cast<size_t>(off), 0);
+  }
+  return pcm;
+}
+
+std::string fault_text(FaultKind kind, FaultState state) {
+  const bool end = state == FaultState::end;
+  switch (kind) {
+    case FaultKind::camera_lost: return end ? "camera back" : "camera lost";
+    case FaultKind::camera_blocked: return end ? "camera clear" : "camera blocked";
+    case FaultKind::depth_lost: return end ? "depth back" : "depth lost, no obstacle warnings";
+    case FaultKind::no_depth: return end ? "depth available" : "no depth, no obstacle warnings";
+    case FaultKind::system_slow: return end ? "system normal" : "system slow";
+    case FaultKind::frames_dropped: return end ? "frames normal" : "frames dropped";
+    case FaultKind::output_lost: return end ? "sound back" : "sound output lost";
+    case FaultKind::overheating: return end ? "temperature normal" : "overheating";
+  }
+  return "system fault";
+}
+
 }  // namespace t4t

@@ -72,7 +72,7 @@ std::string run_capture_stdout(const std::vector<std::string>& argv) {
   return out;
 }
 
-int run_with_stdin(const std::vector<std::string>& argv, const std::string& input) {
+int run_with_stdin(const std::vector<std::string>& argv, const std::string& input, std::atomic<int>* pid_out) {
   int fds[2];
   if (::pipe(fds) != 0) return -1;
   posix_spawn_file_actions_t actions;
@@ -88,6 +88,7 @@ int run_with_stdin(const std::vector<std::string>& argv, const std::string& inpu
     ::close(fds[1]);
     return -1;
   }
+  if (pid_out) pid_out->store(pid);
   // A player that dies early must not kill us with SIGPIPE: block it in this thread while writing.
   sigset_t pipe_set, old_set;
   sigemptyset(&pipe_set);
@@ -113,6 +114,8 @@ int run_with_stdin(const std::vector<std::string>& argv, const std::string& inpu
   int status = 0;
   while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
   }
+  if (pid_out) pid_out->store(0);
+  if (WIFSIGNALED(status)) return -WTERMSIG(status);
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 

@@ -1,6 +1,8 @@
 // OpenCV capture sources: a live camera and a video file. Both are colour only, so the obstacle
-// function says that it is off.
+// function is off (a standing fault, said). A camera that goes away is reopened with back-off.
+#include <algorithm>
 #include <chrono>
+#include <thread>
 
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
@@ -17,6 +19,7 @@ class CaptureSource : public FrameSource {
   // camera: index >= 0; video: path
   CaptureSource(int camera_index, std::string path, const AssistSettings& s)
       : camera_(camera_index >= 0), path_(std::move(path)), fps_(s.source_fps) {
+    index_arg_ = camera_index;
     bool opened = false;
     try {
       opened = camera_ ? cap_.open(camera_index) : cap_.open(path_);
@@ -48,14 +51,18 @@ class CaptureSource : public FrameSource {
       ok = false;
     }
     if (camera_) {
-      f.t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+      f.t = now();
       if (!ok || bgr.empty()) {
-        // A live camera may drop a frame; give up only after a run of failures.
-        if (++failures_ >= 30) return std::nullopt;
-        f.error = "camera frame " + f.name + " could not be read";
+        // A live camera may drop a frame; after a run of failures it is gone: reopen it with
+        // back-off (0.25 s doubling to 4 s) for as long as it takes. A camera never ends the stream.
+        if (++failures_ >= 10) reopen();
+        f.t = now();
+        f.error = "camera " + std::to_string(index_arg_) + " frame " + f.name + " could not be read" +
+                  (failures_ >= 10 ? " (camera lost; reopening)" : "");
         return f;
       }
       failures_ = 0;
+      backoff_s_ = 0.25;
     } else {
       if (!ok || bgr.empty()) return std::nullopt;  // end of the video
       f.t = f.index / fps_;
@@ -70,8 +77,24 @@ class CaptureSource : public FrameSource {
     return camera_ ? "camera (colour only: no obstacle warning)" : "video '" + path_ + "' (colour only)";
   }
   int size() const override { return camera_ ? -1 : frames_; }
+  std::optional<double> clock() const override {
+    if (!camera_) return std::nullopt;
+    return now();
+  }
 
  private:
+  double now() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
+  void reopen() {
+    std::this_thread::sleep_for(std::chrono::duration<double>(backoff_s_));
+    backoff_s_ = std::min(4.0, backoff_s_ * 2);
+    try {
+      cap_.release();
+      if (cap_.open(index_arg_) && cap_.isOpened()) failures_ = 5;  // a few more tries before the next reopen
+    } catch (const cv::Exception&) {
+    }
+  }
+  int index_arg_ = -1;
+  double backoff_s_ = 0.25;
   bool camera_;
   std::string path_;
   double fps_;

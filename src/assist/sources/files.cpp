@@ -41,6 +41,19 @@ void guarded(Frame& frame, F&& read) {
   }
 }
 
+// Depth alone failing keeps the frame: glass, path and objects come from colour (or masks).
+template <typename F>
+void guarded_depth(Frame& frame, F&& read) {
+  try {
+    read();
+  } catch (const Error& e) {
+    frame.depth_error = e.what();
+  } catch (const cv::Exception& e) {
+    frame.depth_error = "frame " + frame.name + ": depth: " + e.what();
+  }
+  if (!frame.depth_error.empty()) frame.depth_m.release();
+}
+
 cv::Mat read_ids(const fs::path& path, int num_classes) {
   cv::Mat ids = read_label_png(path);
   if (ids.type() == CV_16UC1) {
@@ -84,10 +97,11 @@ class ReplaySource : public FrameSource {
       seg.transparency = read_ids(dir_ / "t" / (name + ".png"), 12);
       seg.general = read_ids(dir_ / "g" / (name + ".png"), 13);
       detail::check_same_size(seg.transparency, "transparency mask " + name, seg.general, "general mask " + name);
-      if (has_depth_) {
-        f.depth_m = detail::read_depth_metres(dir_ / "depth" / (name + ".png"), scale_);
-        detail::check_same_size(f.depth_m, "depth " + name, seg.transparency, "the masks");
-      }
+      if (has_depth_)
+        guarded_depth(f, [&] {
+          f.depth_m = detail::read_depth_metres(dir_ / "depth" / (name + ".png"), scale_);
+          detail::check_same_size(f.depth_m, "depth " + name, seg.transparency, "the masks");
+        });
       if (!colour_dir_.empty()) {
         const fs::path c = colour_dir_ / (name + ".png");
         if (is_file(c)) {
@@ -150,12 +164,14 @@ class TumSource : public FrameSource {
       if (it != depth_.end()) best = &*it;
       if (it != depth_.begin() && (!best || std::fabs(std::prev(it)->first - t) <= std::fabs(best->first - t)))
         best = &*std::prev(it);
-      if (!best || std::fabs(best->first - t) > max_dt_)
-        throw Error("tum frame " + f.name + ": no depth image within " + std::to_string(max_dt_) +
-                    " s of colour timestamp " + std::to_string(t));
       f.bgr = detail::read_colour(dir_ / file);
-      f.depth_m = detail::read_depth_metres(dir_ / best->second, scale_);
-      detail::check_same_size(f.depth_m, "depth '" + best->second + "'", f.bgr, "colour '" + file + "'");
+      guarded_depth(f, [&] {
+        if (!best || std::fabs(best->first - t) > max_dt_)
+          throw Error("tum frame " + f.name + ": no depth image within " + std::to_string(max_dt_) +
+                      " s of colour timestamp " + std::to_string(t));
+        f.depth_m = detail::read_depth_metres(dir_ / best->second, scale_);
+        detail::check_same_size(f.depth_m, "depth '" + best->second + "'", f.bgr, "colour '" + file + "'");
+      });
     });
     return f;
   }
@@ -222,8 +238,11 @@ class PairsSource : public FrameSource {
         f.t = it->second;
       }
       f.bgr = detail::read_colour(p.colour);
-      f.depth_m = detail::read_depth_metres(p.depth, scale_);
-      detail::check_same_size(f.depth_m, "depth '" + p.depth.string() + "'", f.bgr, "colour '" + p.colour.string() + "'");
+      guarded_depth(f, [&] {
+        f.depth_m = detail::read_depth_metres(p.depth, scale_);
+        detail::check_same_size(f.depth_m, "depth '" + p.depth.string() + "'", f.bgr,
+                                "colour '" + p.colour.string() + "'");
+      });
     });
     return f;
   }
