@@ -212,6 +212,7 @@ class Feedback {
     std::string name, key, text;
     double decided_t = 0, captured_t = 0, started_t = 0;
   };
+  void enqueue(Request r);
   void run(const Request& r, double now);  // prepares the sound (synthesis) and hands it to the track
   void queue_sound(Sound sound, bool urgent, double deadline_t, double now);
   void vibrate(const VibrationPattern& p, const Message& m, const std::string& key, double decided_t,

@@ -92,15 +92,7 @@ void Feedback::submit(const Message& message, double now, double captured_t) {
   r.message = message;
   r.now = now;
   r.captured_t = captured_t;
-  if (worker_.joinable()) {
-    {
-      std::lock_guard<std::mutex> lock(mu_);
-      inbox_.push_back(std::move(r));
-    }
-    cv_.notify_all();
-    return;
-  }
-  run(r, now);
+  enqueue(std::move(r));
 }
 
 void Feedback::announce(const FaultEvent& event, double now) {
@@ -109,15 +101,17 @@ void Feedback::announce(const FaultEvent& event, double now) {
   r.event = event;
   r.now = now;
   r.captured_t = event.t;
-  if (worker_.joinable()) {
-    {
-      std::lock_guard<std::mutex> lock(mu_);
-      inbox_.push_back(std::move(r));
-    }
-    cv_.notify_all();
-    return;
+  enqueue(std::move(r));
+}
+
+// The worker's inbox, or at once on the caller's thread.
+void Feedback::enqueue(Request r) {
+  if (!worker_.joinable()) return run(r, r.now);
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    inbox_.push_back(std::move(r));
   }
-  run(r, now);
+  cv_.notify_all();
 }
 
 void Feedback::advance(double now) {
