@@ -93,8 +93,8 @@ pid_t start_assist(const fs::path& replay, const fs::path& events, const fs::pat
 }
 
 fs::path long_replay(const fs::path& dir) {
-  testing::ReplayWriter w(dir);
-  w.add_span([](double t) { return testing::Scene().floor_in_third(static_cast<int>(t) % 3, 40); }, 0.0, 60.0);
+  t4t::testing::ReplayWriter w(dir);
+  w.add_span([](double t) { return t4t::testing::Scene().floor_in_third(static_cast<int>(t) % 3, 40); }, 0.0, 60.0);
   return dir;
 }
 
@@ -169,8 +169,8 @@ TEST(AssistStop, KillNineLeavesValidJsonLines) {
 
 TEST(AssistStop, RunEndingOnAFaultExitsNonZero) {
   TempDir dir;
-  testing::ReplayWriter w(dir.path() / "seq");
-  w.add_span([](double) { return testing::Scene().floor_everywhere(30); }, 0.0, 4.0);
+  t4t::testing::ReplayWriter w(dir.path() / "seq");
+  w.add_span([](double) { return t4t::testing::Scene().floor_everywhere(30); }, 0.0, 4.0);
   const std::string t4t = (build_dir() / "t4t").string();
   std::string out;
   const std::string base = t4t + " assist --source replay:" + (dir.path() / "seq").string() + " --speech off";
