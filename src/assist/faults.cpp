@@ -111,6 +111,16 @@ std::vector<FaultEvent> FaultMonitor::observe(double t, const FaultObservation& 
   return out;
 }
 
+void FaultMonitor::mark_said(FaultKind k, double since, double t, const std::string& reason) {
+  State& s = faults_[static_cast<int>(k)];
+  if (s.active) return;
+  s.active = true;
+  s.condition_since = since;
+  s.last_said = t;
+  s.reason = reason;
+  ++started_;
+}
+
 std::vector<FaultEvent> FaultMonitor::output(double t, bool failed, const std::string& reason) {
   std::vector<FaultEvent> out;
   update(FaultKind::output_lost, t, failed, reason, t, out);

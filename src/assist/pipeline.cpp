@@ -269,7 +269,10 @@ AssistSummary AssistPipeline::run() {
       spdlog::warn("assist: obstacle warnings reach no device (haptic '{}', no audio): only the event log has them",
                    options_.haptic);
   }
-  if (live_) feedback_->start_worker([this] { return now(nullptr); });
+  if (live_) {
+    feedback_->start_worker([this] { return now(nullptr); });
+    watchdog_ = std::thread([this] { watchdog_loop(); });
+  }
   if (!options_.events_path.empty()) log_ = std::make_unique<EventLog>(options_.events_path);
   view_ = make_view_sink(options_.view, s.source_fps);
   spdlog::info("assist: {}", source_->describe());
@@ -330,6 +333,8 @@ AssistSummary AssistPipeline::run() {
       summary.messages.push_back(std::move(m));
     }
   }
+  done_ = true;
+  if (watchdog_.joinable()) watchdog_.join();
   feedback_->finish(now(nullptr));
   deliveries(summary);
   for (FaultKind k : monitor_->active_faults()) summary.faults_at_end.push_back(fault_name(k));
@@ -352,6 +357,27 @@ AssistSummary AssistPipeline::run() {
   }
   view_.reset();  // finishes a video file
   return summary;
+}
+
+void AssistPipeline::watchdog_loop() {
+  bool said = false;
+  double said_for = -1;
+  while (!done_) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    const double since = busy_since_.load();
+    if (since < 0 || since != said_for) said = false;
+    if (since < 0 || said || slow_active_) continue;  // (already said: the monitor has it)
+    const double t = now(nullptr);
+    const double limit_s = options_.settings.fault_slow_ms / 1000.0;
+    if (t - since <= limit_s) continue;
+    FaultEvent e{t, FaultKind::system_slow, FaultState::start, since,
+                 "one frame has taken " + std::to_string(static_cast<int>((t - since) * 1000)) + " ms so far"};
+    feedback_->announce(e, t);  // thread-safe: the feedback's worker takes it
+    said = true;
+    said_for = since;
+    std::lock_guard<std::mutex> lock(watchdog_mu_);
+    watchdog_said_.push_back(e);
+  }
 }
 
 void AssistPipeline::process(Frame& frame, AssistSummary& summary) {
@@ -392,14 +418,34 @@ void AssistPipeline::process(Frame& frame, AssistSummary& summary) {
   // Segmentation (the replay source brings its masks).
   auto t0 = Clock::now();
   FrameSegmentation seg;
+  if (live_) busy_since_ = now(nullptr);
   try {
     if (!frame.masks) segmenter_->seek(frame.index);
     seg = frame.masks ? *frame.masks : segmenter_->segment(frame.bgr);
   } catch (const std::exception& e) {
+    busy_since_ = -1;
     return fail("segmentation failed: " + std::string(e.what()));
   }
   if (frame.injected_delay_ms > 0 && live_)
     std::this_thread::sleep_for(std::chrono::duration<double, std::milli>(frame.injected_delay_ms));
+  busy_since_ = -1;
+  {
+    // what the watchdog said while the model ran: logged now, and the monitor knows it was said
+    std::vector<FaultEvent> said;
+    {
+      std::lock_guard<std::mutex> lock(watchdog_mu_);
+      said.swap(watchdog_said_);
+    }
+    for (const FaultEvent& e : said) {
+      monitor_->mark_said(e.kind, e.since, e.t, e.reason);
+      slow_active_ = true;
+      spdlog::warn("assist: fault {}: {} ({})", fault_name(e.kind), fault_text(e.kind, e.state), e.reason);
+      if (log_)
+        log_->write({{"t", e.t}, {"fault", fault_name(e.kind)}, {"state", "start"}, {"since", e.since},
+                     {"text", fault_text(e.kind, e.state)}, {"reason", e.reason}});
+      summary.faults.push_back(e);
+    }
+  }
   const double segmentation_ms =
       (frame.masks ? 0.0 : ms_since(t0)) + (live_ || frame.injected_delay_ms <= 0 ? 0.0 : frame.injected_delay_ms);
   const cv::Size size = frame.size();
@@ -433,9 +479,12 @@ void AssistPipeline::process(Frame& frame, AssistSummary& summary) {
                                      cv::mean(frame.bgr)[1] < options_.settings.fault_dark_level + 1e-9 &&
                                      cv::mean(frame.bgr)[2] < options_.settings.fault_dark_level + 1e-9;
   const double processing_ms = ms_since(frame_start) + (live_ ? 0.0 : std::max(0.0, frame.injected_delay_ms));
-  obs.processing_ms = processing_ms;
+  // A recording worked through offline waits for the model, so its speed is no fault there: only a
+  // live run's processing time counts (and, offline, injected slowness alone, deterministically).
+  obs.processing_ms = live_ ? processing_ms : std::max(0.0, frame.injected_delay_ms);
   const double t_after = live_ ? now(nullptr) : t_now;
   faults(monitor_->observe(t_after, obs), summary);
+  slow_active_ = monitor_->active(FaultKind::system_slow);
 
   // Feedback and the event log. A recording's clock stands still while a frame is worked on, so
   // its capture time is moved back by the real processing time: the latency counts it.

@@ -481,6 +481,32 @@ TEST(AssistCapture, RealTimeNewestFrameWinsAndDropsAreCounted) {
   EXPECT_THAT(s.timing_table(), HasSubstr("frames dropped while busy"));
 }
 
+TEST(AssistCapture, AModelStuckOnOneFrameIsSaidWhileItIsStuck) {
+  TempDir dir;
+  const auto d = dir.path() / "pairs";
+  std::filesystem::create_directories(d / "color");
+  std::filesystem::create_directories(d / "depth");
+  std::ofstream times(d / "frames.txt");
+  for (int i = 0; i < 3; ++i) {
+    const std::string name = "f" + std::to_string(i);
+    cv::imwrite((d / "color" / (name + ".png")).string(), cv::Mat(24, 32, CV_8UC3, cv::Scalar(90, 90, 90)));
+    cv::imwrite((d / "depth" / (name + ".png")).string(), cv::Mat(24, 32, CV_16UC1, cv::Scalar(3000)));
+    times << name << " " << i * 0.1 << "\n";
+  }
+  times.close();
+  AssistOptions o;
+  o.source = "pairs:" + d.string();
+  o.speech = "off";
+  o.haptic = "log";
+  o.realtime = true;
+  SlowSegmenter seg(1600);  // each frame takes 1.6 s
+  const auto s = run_assist(o, &seg);
+  const auto slow = started(s, FaultKind::system_slow);
+  ASSERT_EQ(slow.size(), 1u) << "said once, not again when the frame finally ends";
+  EXPECT_LE(slow[0].t - slow[0].since, 1.0) << "said while the model was still busy";
+  EXPECT_THAT(slow[0].reason, HasSubstr("so far"));
+}
+
 TEST(AssistCapture, StalledLiveSourceGivesHeartbeats) {
   TempDir dir;
   ReplayWriter w(dir.path() / "seq");

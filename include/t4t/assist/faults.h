@@ -69,6 +69,8 @@ class FaultMonitor {
   std::vector<FaultEvent> output(double t, bool failed, const std::string& reason = "");
   // A temperature reading (degrees Celsius) at time t.
   std::vector<FaultEvent> temperature(double t, double celsius);
+  // A fault already said by someone else (the pipeline's watchdog): active from now on, not said again.
+  void mark_said(FaultKind k, double since, double t, const std::string& reason);
   bool active(FaultKind k) const { return faults_[static_cast<int>(k)].active; }
   std::vector<FaultKind> active_faults() const;
   // Faults started so far (each start counts once).

@@ -5,6 +5,8 @@
 // written to the event log and summarised at the end beside the paper's numbers.
 #include <atomic>
 #include <map>
+#include <mutex>
+#include <thread>
 #include <memory>
 #include <optional>
 #include <string>
@@ -121,6 +123,14 @@ class AssistPipeline {
   double virtual_now_ = 0;
   double last_thermal_t_ = -1e9;
   std::vector<double> latencies_ms_;
+  // Live: a watchdog thread says "system slow" while one frame takes too long (the frame loop is
+  // stuck in the model then, and cannot say it itself).
+  void watchdog_loop();
+  std::atomic<double> busy_since_{-1};
+  std::atomic<bool> done_{false}, slow_active_{false};
+  std::mutex watchdog_mu_;
+  std::vector<FaultEvent> watchdog_said_;
+  std::thread watchdog_;
 };
 
 // Opens the source and sinks, runs the whole stream, returns counts and the timing summary.
