@@ -33,23 +33,31 @@ class StringReadAdapter : public caffe2::serialize::ReadAdapterInterface {
   const std::string& data_;
 };
 
-uint32_t rd32(const std::string& d, size_t p) {
-  uint32_t v = 0;
-  for (int k = 0; k < 4; ++k) v |= static_cast<uint32_t>(static_cast<uint8_t>(d[p + k])) << (8 * k);
+// Little-endian fields; every caller has checked that the bytes lie inside `d`.
+uint64_t rd_le(const std::string& d, size_t p, int n) {
+  uint64_t v = 0;
+  for (int k = 0; k < n; ++k) v |= static_cast<uint64_t>(static_cast<uint8_t>(d[p + k])) << (8 * k);
   return v;
 }
-uint16_t rd16(const std::string& d, size_t p) {
-  return static_cast<uint16_t>(static_cast<uint8_t>(d[p]) | (static_cast<uint8_t>(d[p + 1]) << 8));
-}
+uint32_t rd32(const std::string& d, size_t p) { return static_cast<uint32_t>(rd_le(d, p, 4)); }
+uint16_t rd16(const std::string& d, size_t p) { return static_cast<uint16_t>(rd_le(d, p, 2)); }
+uint64_t rd64(const std::string& d, size_t p) { return rd_le(d, p, 8); }
+
+// Whether [off, off + len) lies inside [0, size): written so that no sum can wrap around, whatever
+// a crafted file puts in `off` and `len`.
+bool inside(uint64_t off, uint64_t len, uint64_t size) { return off <= size && len <= size - off; }
 
 // Walks the zip central directory: every record must lie inside the file, and no record may claim
 // to expand beyond the file (torch.save stores records uncompressed). This rejects truncated files
-// and zip bombs with a clear message before any large allocation.
+// and zip bombs with a clear message before any large allocation. Offsets and sizes come from the
+// file, so all arithmetic on them goes through inside().
 void check_zip_directory(const std::string& d, const std::string& source) {
   const auto fail = [&](const std::string& what) {
     throw Error("'" + source + "' is not a valid checkpoint: " + what);
   };
-  if (d.size() < 22) fail("the file is too short to be a zip archive (" + std::to_string(d.size()) + " bytes)");
+  const uint64_t size = d.size();
+  const auto bytes = [](uint64_t n) { return std::to_string(n) + " bytes"; };
+  if (size < 22) fail("the file is too short to be a zip archive (" + bytes(size) + ")");
   // End of central directory: within the last 64 KiB + 22 bytes
   size_t eocd = std::string::npos;
   const size_t lo = d.size() > 65557 ? d.size() - 65557 : 0;
@@ -61,42 +69,50 @@ void check_zip_directory(const std::string& d, const std::string& source) {
   if (eocd == std::string::npos) fail("no zip directory found (truncated, or not a torch.save zip file)");
   uint64_t entries = rd16(d, eocd + 10);
   uint64_t cd_size = rd32(d, eocd + 12), cd_offset = rd32(d, eocd + 16);
-  // zip64: torch writes it for large files
+  // zip64: torch writes it for large files. The locator (20 bytes) sits just before the end record
+  // and points at the zip64 end record (56 bytes), which must lie before the locator.
   if (cd_offset == 0xffffffffu || entries == 0xffff || cd_size == 0xffffffffu) {
     if (eocd < 20 || rd32(d, eocd - 20) != 0x07064b50) fail("malformed zip64 locator");
-    uint64_t z64 = 0;
-    for (int k = 0; k < 8; ++k) z64 |= static_cast<uint64_t>(static_cast<uint8_t>(d[eocd - 20 + 8 + k])) << (8 * k);
-    if (z64 + 56 > d.size() || rd32(d, static_cast<size_t>(z64)) != 0x06064b50) fail("malformed zip64 directory");
-    auto rd64 = [&](size_t p) {
-      uint64_t v = 0;
-      for (int k = 0; k < 8; ++k) v |= static_cast<uint64_t>(static_cast<uint8_t>(d[p + k])) << (8 * k);
-      return v;
-    };
-    entries = rd64(z64 + 32);
-    cd_size = rd64(z64 + 40);
-    cd_offset = rd64(z64 + 48);
+    const uint64_t z64 = rd64(d, eocd - 20 + 8);
+    if (!inside(z64, 56, eocd - 20))
+      fail("the zip64 locator points at offset " + std::to_string(z64) + ", outside the " + bytes(eocd - 20) +
+           " before it (expected the zip64 directory record there)");
+    if (rd32(d, static_cast<size_t>(z64)) != 0x06064b50)
+      fail("malformed zip64 directory: no zip64 record at offset " + std::to_string(z64));
+    entries = rd64(d, z64 + 32);
+    cd_size = rd64(d, z64 + 40);
+    cd_offset = rd64(d, z64 + 48);
   }
-  if (cd_offset > d.size() || cd_size > d.size() - cd_offset) fail("the zip directory lies outside the file (truncated?)");
+  if (!inside(cd_offset, cd_size, size))
+    fail("the zip directory (" + bytes(cd_size) + " at offset " + std::to_string(cd_offset) +
+         ") lies outside the file of " + bytes(size) + " (truncated?)");
+  constexpr uint64_t kEntryBytes = 46;  // the fixed part of a central directory entry
+  if (entries > cd_size / kEntryBytes)
+    fail("the zip directory claims " + std::to_string(entries) + " records, more than its " + bytes(cd_size) +
+         " can hold (at most " + std::to_string(cd_size / kEntryBytes) + ")");
   size_t p = static_cast<size_t>(cd_offset);
   const size_t end = static_cast<size_t>(cd_offset + cd_size);
   for (uint64_t e = 0; e < entries; ++e) {
-    if (p + 46 > end || rd32(d, p) != 0x02014b50) fail("corrupt zip directory entry");
+    if (!inside(p, kEntryBytes, end) || rd32(d, p) != 0x02014b50)
+      fail("corrupt zip directory entry " + std::to_string(e) + " at offset " + std::to_string(p));
     uint64_t comp = rd32(d, p + 20), uncomp = rd32(d, p + 24);
     const uint16_t name_len = rd16(d, p + 28), extra_len = rd16(d, p + 30), comment_len = rd16(d, p + 32);
     uint64_t local = rd32(d, p + 42);
+    const size_t x_begin = p + kEntryBytes + name_len;  // p + 46 <= end: no wrap-around
+    if (!inside(p + kEntryBytes, uint64_t(name_len) + extra_len + comment_len, end))
+      fail("zip directory entry " + std::to_string(e) + " runs past the end of the directory");
     // zip64 extra field carries the real sizes and offset
-    size_t x = p + 46 + name_len;
-    const size_t x_end = x + extra_len;
-    if (x_end > end) fail("corrupt zip directory entry");
-    while (x + 4 <= x_end) {
+    size_t x = x_begin;
+    const size_t x_end = x_begin + extra_len;
+    while (x_end - x >= 4) {
       const uint16_t id = rd16(d, x), len = rd16(d, x + 2);
-      if (x + 4 + len > x_end) break;
+      if (len > x_end - x - 4) break;
       if (id == 0x0001) {
         size_t q = x + 4;
+        const size_t field_end = x + 4 + len;
         auto take = [&](uint64_t& field) {
-          if (field == 0xffffffffu && q + 8 <= x + 4 + len) {
-            field = 0;
-            for (int k = 0; k < 8; ++k) field |= static_cast<uint64_t>(static_cast<uint8_t>(d[q + k])) << (8 * k);
+          if (field == 0xffffffffu && field_end - q >= 8) {
+            field = rd64(d, q);
             q += 8;
           }
         };
@@ -106,9 +122,17 @@ void check_zip_directory(const std::string& d, const std::string& source) {
       }
       x += 4 + len;
     }
-    if (local > d.size() || comp > d.size() - local) fail("a record runs past the end of the file (truncated?)");
-    if (uncomp > d.size()) fail("a record claims more data than the file holds");
-    p += 46 + name_len + extra_len + comment_len;
+    // the record's local header (30 bytes, its own name and extra field), then its data
+    if (!inside(local, 30, size) || rd32(d, static_cast<size_t>(local)) != 0x04034b50)
+      fail("zip record " + std::to_string(e) + " has no local header at offset " + std::to_string(local) +
+           " (the file has " + bytes(size) + "; truncated?)");
+    const uint64_t data = local + 30 + rd16(d, static_cast<size_t>(local) + 26) + rd16(d, static_cast<size_t>(local) + 28);
+    if (!inside(data, comp, size))
+      fail("a record of " + bytes(comp) + " at offset " + std::to_string(data) + " runs past the end of the file of " +
+           bytes(size) + " (truncated?)");
+    if (uncomp > size)
+      fail("a record claims " + bytes(uncomp) + " of data, more than the file's " + bytes(size));
+    p += kEntryBytes + name_len + extra_len + comment_len;
   }
 }
 

@@ -5,9 +5,12 @@
 
 #include <ATen/ATen.h>
 
+#include <algorithm>
 #include <cstring>
 #include <map>
+#include <memory>
 #include <unordered_map>
+#include <vector>
 
 #include "t4t/core/error.h"
 
@@ -15,6 +18,42 @@ namespace t4t::pickle {
 
 // ---------------------------------------------------------------------------------------------
 // Value helpers
+
+namespace {
+// Moves the children of `v` onto `pending`; should memory run out, a child is released on the spot
+// (recursively, the only fallback left).
+void take_children(Value& v, std::vector<ValuePtr>& pending) noexcept {
+  const auto keep = [&pending](ValuePtr& x) {
+    if (!x) return;
+    try {
+      pending.push_back(std::move(x));
+    } catch (...) {
+      x.reset();
+    }
+  };
+  for (auto& x : v.items) keep(x);
+  v.items.clear();
+  for (auto& [k, x] : v.dict) {
+    keep(k);
+    keep(x);
+  }
+  v.dict.clear();
+  keep(v.attributes);
+}
+}  // namespace
+
+Value::~Value() {
+  if (items.empty() && dict.empty() && !attributes) return;
+  // A child whose last reference this is gets emptied before it goes, so its own destructor finds
+  // nothing to release: the depth of the tree costs heap, not stack.
+  std::vector<ValuePtr> pending;
+  take_children(*this, pending);
+  while (!pending.empty()) {
+    ValuePtr p = std::move(pending.back());
+    pending.pop_back();
+    if (p.use_count() == 1) take_children(*p, pending);
+  }
+}
 
 ValuePtr Value::none() { return std::make_shared<Value>(); }
 ValuePtr Value::boolean(bool v) {
@@ -141,7 +180,7 @@ at::ScalarType dtype_for_storage_type(const std::string& storage_type, const std
 
 namespace {
 
-constexpr size_t kMaxStack = 1 << 20;   // values on the stack: far beyond any real checkpoint
+constexpr size_t kMaxStack = 1 << 20;   // values (and marks) on the stack: far beyond any real checkpoint
 constexpr size_t kMaxMemo = 1 << 24;    // memo slots
 constexpr size_t kMaxDims = 64;
 
@@ -149,6 +188,22 @@ class Reader {
  public:
   Reader(const std::string& bytes, const StorageLoader& loader, const std::string& source)
       : data_(bytes), loader_(loader), source_(source) {}
+  Reader(const Reader&) = delete;
+  Reader& operator=(const Reader&) = delete;
+
+  // A rejected pickle may have tied its lists and dicts into cycles (DUP, APPEND; memo entries),
+  // which reference counting never frees: empty every container it built, so nothing leaks.
+  ~Reader() {
+    if (accepted_) return;
+    for (const auto& weak : containers_)
+      if (const ValuePtr v = weak.lock()) {
+        const std::vector<ValuePtr> items = std::move(v->items);
+        const std::vector<std::pair<ValuePtr, ValuePtr>> dict = std::move(v->dict);
+        const ValuePtr attributes = std::move(v->attributes);
+        v->items.clear();
+        v->dict.clear();
+      }
+  }
 
   ValuePtr run() {
     while (true) {
@@ -162,13 +217,19 @@ class Reader {
         case 0x95: skip(8); break;  // FRAME: a length hint only
         case '.': {                 // STOP
           if (stack_.size() != 1 || !marks_.empty()) fail("pickle ended with a malformed stack");
+          check_shape(stack_.back());
+          accepted_ = true;
           return stack_.back();
         }
-        case '(': marks_.push_back(stack_.size()); break;  // MARK
-        case '}': push(Value::dictionary(false)); break;    // EMPTY_DICT
-        case ']': push(Value::list()); break;               // EMPTY_LIST
-        case ')': push(Value::tuple()); break;              // EMPTY_TUPLE
-        case 0x8f: push(Value::list()); break;              // EMPTY_SET (kept as a list)
+        case '(': {  // MARK
+          if (marks_.size() >= kMaxStack) fail("pickle has more than " + std::to_string(kMaxStack) + " open MARKs");
+          marks_.push_back(stack_.size());
+          break;
+        }
+        case '}': push(track(Value::dictionary(false))); break;  // EMPTY_DICT
+        case ']': push(track(Value::list())); break;             // EMPTY_LIST
+        case ')': push(Value::tuple()); break;                   // EMPTY_TUPLE
+        case 0x8f: push(track(Value::list())); break;            // EMPTY_SET (kept as a list)
         case 't': push(Value::tuple(pop_mark())); break;    // TUPLE
         case 0x85: {                                        // TUPLE1
           auto a = pop();
@@ -185,10 +246,10 @@ class Reader {
           push(Value::tuple({a, b, c}));
           break;
         }
-        case 'l': push(Value::list(pop_mark())); break;  // LIST
-        case 'd': {                                      // DICT
+        case 'l': push(track(Value::list(pop_mark()))); break;  // LIST
+        case 'd': {                                             // DICT
           auto items = pop_mark();
-          auto d = Value::dictionary(false);
+          auto d = track(Value::dictionary(false));
           set_items(*d, items);
           push(d);
           break;
@@ -311,18 +372,20 @@ class Reader {
   }
   template <typename T>
   T le() {
-    if (data_.size() - pos_ < sizeof(T) || pos_ > data_.size()) fail("pickle data ends early");
+    if (pos_ > data_.size() || data_.size() - pos_ < sizeof(T)) fail("pickle data ends early");
     T v = 0;
     for (size_t k = 0; k < sizeof(T); ++k) v |= static_cast<T>(static_cast<uint8_t>(data_[pos_ + k])) << (8 * k);
     pos_ += sizeof(T);
     return v;
   }
   void skip(size_t n) {
-    if (data_.size() - pos_ < n) fail("pickle data ends early");
+    if (pos_ > data_.size() || data_.size() - pos_ < n) fail("pickle data ends early");
     pos_ += n;
   }
   std::string bytes(uint64_t n) {
-    if (n > data_.size() - pos_) fail("pickle string runs past the end of the data");
+    if (pos_ > data_.size() || n > data_.size() - pos_)
+      fail("pickle string of " + std::to_string(n) + " bytes runs past the end of the data (" +
+           std::to_string(data_.size() - std::min(pos_, data_.size())) + " bytes left)");
     std::string s = data_.substr(pos_, static_cast<size_t>(n));
     pos_ += static_cast<size_t>(n);
     return s;
@@ -363,7 +426,7 @@ class Reader {
   }
 
   void push(ValuePtr v) {
-    if (stack_.size() >= kMaxStack) fail("pickle stack too deep");
+    if (stack_.size() >= kMaxStack) fail("pickle stack holds more than " + std::to_string(kMaxStack) + " values");
     stack_.push_back(std::move(v));
   }
   ValuePtr pop() {
@@ -388,7 +451,8 @@ class Reader {
 
   void memo_put(uint64_t index) {
     if (stack_.empty()) fail("pickle memo store on an empty stack");
-    if (index >= kMaxMemo) fail("pickle memo index too large");
+    if (index >= kMaxMemo)
+      fail("pickle memo index " + std::to_string(index) + " is beyond the limit of " + std::to_string(kMaxMemo));
     memo_[index] = stack_.back();
     memo_next_ = std::max<uint64_t>(memo_next_, index + 1);
   }
@@ -396,6 +460,74 @@ class Reader {
     auto it = memo_.find(index);
     if (it == memo_.end()) fail("pickle refers to a memo entry that was never stored");
     return it->second;
+  }
+
+  // Lists and dicts can be changed after they are made, so only they can close a cycle; the
+  // destructor empties them when the pickle is rejected.
+  ValuePtr track(ValuePtr v) {
+    containers_.push_back(v);
+    return v;
+  }
+
+  // The result must be a tree (shared values allowed) that code may walk recursively: no cycle, at
+  // most kMaxNesting levels, at most kMaxValueCount values when written out. One pass, no recursion.
+  void check_shape(const ValuePtr& root) const {
+    struct Done {
+      bool open;       // on the current path: meeting it again is a cycle
+      size_t height;   // values on the longest path down from it, itself included
+      size_t count;    // values below it, itself included, a shared one counted at each use
+    };
+    struct Frame {
+      const Value* v;
+      size_t next;  // the next child to visit
+      size_t height;
+      size_t count;
+    };
+    const auto child_count = [](const Value& v) { return v.items.size() + 2 * v.dict.size() + (v.attributes ? 1 : 0); };
+    const auto child = [](const Value& v, size_t i) -> const Value* {
+      if (i < v.items.size()) return v.items[i].get();
+      i -= v.items.size();
+      if (i < 2 * v.dict.size()) return (i % 2 == 0 ? v.dict[i / 2].first : v.dict[i / 2].second).get();
+      return v.attributes.get();
+    };
+    const auto too_deep = [&]() {
+      fail("the pickle nests lists, tuples or dicts more than " + std::to_string(kMaxNesting) +
+           " levels deep (the limit of t4t; a state dict nests a few)");
+    };
+    const auto add = [&](Frame& parent, size_t height, size_t count) {
+      parent.height = std::max(parent.height, height + 1);
+      parent.count += count;
+      if (parent.count > kMaxValueCount)
+        fail("the pickle's value holds more than " + std::to_string(kMaxValueCount) +
+             " values when its shared parts are counted at each use (a limit of t4t)");
+    };
+    std::unordered_map<const Value*, Done> seen;
+    std::vector<Frame> path{{root.get(), 0, 1, 1}};
+    seen[root.get()] = {true, 0, 0};
+    while (!path.empty()) {
+      Frame& f = path.back();
+      if (f.next == child_count(*f.v)) {
+        const Frame done = f;
+        path.pop_back();
+        seen[done.v] = {false, done.height, done.count};
+        if (!path.empty()) add(path.back(), done.height, done.count);
+        continue;
+      }
+      const Value* c = child(*f.v, f.next++);
+      if (!c) continue;
+      const auto it = seen.find(c);
+      if (it != seen.end()) {
+        if (it->second.open)
+          fail("the pickle's value contains itself (a " + c->kind_name() +
+               " inside its own items), which no checkpoint holds");
+        if (path.size() + it->second.height > kMaxNesting) too_deep();
+        add(f, it->second.height, it->second.count);
+        continue;
+      }
+      if (path.size() >= kMaxNesting) too_deep();
+      seen[c] = {true, 0, 0};
+      path.push_back({c, 0, 1, 1});
+    }
   }
 
   void append_to(const ValuePtr& target, const std::vector<ValuePtr>& items) {
@@ -460,7 +592,7 @@ class Reader {
     const auto& a = args->items;
     const std::string& name = fn->s;
     if (name == "collections.OrderedDict" || name == "builtins.dict") {
-      auto d = Value::dictionary(name == "collections.OrderedDict");
+      auto d = track(Value::dictionary(name == "collections.OrderedDict"));
       if (!a.empty()) {
         // OrderedDict([(k, v), ...])
         if (a[0]->kind != Kind::List && a[0]->kind != Kind::Tuple) fail("OrderedDict(...) with a " + a[0]->kind_name());
@@ -473,7 +605,7 @@ class Reader {
       return d;
     }
     if (name == "builtins.list" || name == "builtins.set" || name == "__builtin__.set" || name == "builtins.tuple") {
-      auto l = name == "builtins.tuple" ? Value::tuple() : Value::list();
+      auto l = name == "builtins.tuple" ? Value::tuple() : track(Value::list());
       if (!a.empty()) {
         if (a[0]->kind != Kind::List && a[0]->kind != Kind::Tuple) fail(name + "(...) with a " + a[0]->kind_name());
         l->items = a[0]->items;
@@ -504,19 +636,29 @@ class Reader {
     if (sizes.size() != strides.size()) fail("tensor size and stride differ in length");
     const int64_t storage_numel = storage->tensor.numel();
     if (offset < 0) fail("negative storage offset");
-    // The view must stay inside its storage: otherwise as_strided would read out of bounds.
-    int64_t numel = 1, last = offset;
+    // The view must stay inside its storage: otherwise as_strided would read out of bounds. Crafted
+    // sizes and strides can make (size - 1) * stride overflow into a small number, so every product
+    // and sum is checked.
+    constexpr int64_t kMaxElements = int64_t(1) << 40;
+    int64_t numel = 1, nonzero_numel = 1, last = offset;
+    bool wrapped = false;
     for (size_t k = 0; k < sizes.size(); ++k) {
       if (sizes[k] < 0 || strides[k] < 0) fail("negative tensor size or stride");
-      if (sizes[k] == 0) numel = 0;
-      else if (numel != 0) {
-        if (sizes[k] > (int64_t(1) << 40) || strides[k] > (int64_t(1) << 40)) fail("tensor size out of range");
-        numel = (numel > (int64_t(1) << 40) / sizes[k]) ? (int64_t(1) << 41) : numel * sizes[k];
-        last += (sizes[k] - 1) * strides[k];
+      if (sizes[k] == 0) {
+        numel = 0;
+        continue;
       }
+      if (__builtin_mul_overflow(nonzero_numel, sizes[k], &nonzero_numel) || nonzero_numel > kMaxElements)
+        fail("tensor of size " + c10::str(c10::IntArrayRef(sizes)) + " has more than 2^40 elements");
+      int64_t step = 0;
+      wrapped = wrapped || __builtin_mul_overflow(sizes[k] - 1, strides[k], &step) ||
+                __builtin_add_overflow(last, step, &last);
     }
-    if (numel > 0 && last >= storage_numel)
-      fail("tensor of size " + c10::str(c10::IntArrayRef(sizes)) + " reaches element " + std::to_string(last) +
+    if (numel != 0) numel = nonzero_numel;
+    if (numel > 0 && (wrapped || last >= storage_numel))
+      fail("tensor of size " + c10::str(c10::IntArrayRef(sizes)) + " and stride " +
+           c10::str(c10::IntArrayRef(strides)) + " at offset " + std::to_string(offset) + " reaches " +
+           (wrapped ? std::string("beyond element 2^63") : "element " + std::to_string(last)) +
            " of a storage of " + std::to_string(storage_numel) + " elements");
     at::Tensor t = numel == 0 ? at::empty(sizes, storage->tensor.options())
                               : storage->tensor.as_strided(sizes, strides, offset);
@@ -564,6 +706,8 @@ class Reader {
   std::unordered_map<uint64_t, ValuePtr> memo_;
   uint64_t memo_next_ = 0;
   std::map<std::string, ValuePtr> storages_;
+  std::vector<std::weak_ptr<Value>> containers_;  // every list and dict made, see track()
+  bool accepted_ = false;                         // STOP reached and the result checked
 };
 
 }  // namespace

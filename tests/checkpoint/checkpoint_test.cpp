@@ -319,6 +319,181 @@ TEST(CheckpointErrors, CorruptedBytesNeverCrash) {
   SUCCEED();
 }
 
+// ---------------------------------------------------------------------------------------------
+// Crafted files (issue 38): whatever a file holds, reading it ends in a value or a t4t::Error.
+
+namespace {
+std::string repeat(const std::string& s, size_t n) {
+  std::string out;
+  out.reserve(s.size() * n);
+  for (size_t k = 0; k < n; ++k) out += s;
+  return out;
+}
+std::string le(uint64_t v, int n) {
+  std::string out;
+  for (int k = 0; k < n; ++k) out += static_cast<char>((v >> (8 * k)) & 0xff);
+  return out;
+}
+// Writes `pkl` as the data.pkl of an archive in `dir` and returns the reader's error for it.
+std::string pickle_error(const TempDir& dir, const std::string& name, const std::string& pkl,
+                         const std::vector<std::pair<std::string, std::string>>& records = {}) {
+  const std::string path = (dir.path() / name).string();
+  write_archive(path, pkl, records);
+  return error_of([&] { read_torch_file(path); });
+}
+// A zip that ends in a zip64 locator pointing at `z64`, after `body` (which starts at byte 30, behind a
+// local header), and an end record whose 0xffff/0xffffffff fields send the reader to zip64.
+std::string zip64_file(uint64_t z64, const std::string& body = "") {
+  std::string d = "PK\x03\x04"s + std::string(26, '\0') + body;
+  d += le(0x07064b50, 4) + le(0, 4) + le(z64, 8) + le(1, 4);                              // locator
+  d += le(0x06054b50, 4) + le(0, 4) + le(0xffff, 2) + le(0xffff, 2) + le(0xffffffff, 4) +  // end record
+       le(0xffffffff, 4) + le(0, 2);
+  return d;
+}
+// A zip64 end record (56 bytes) with the given directory fields.
+std::string zip64_record(uint64_t entries, uint64_t cd_size, uint64_t cd_offset) {
+  return le(0x06064b50, 4) + le(44, 8) + le(45, 2) + le(45, 2) + le(0, 4) + le(0, 4) + le(entries, 8) +
+         le(entries, 8) + le(cd_size, 8) + le(cd_offset, 8);
+}
+}  // namespace
+
+TEST(CheckpointErrors, DeeplyNestedPicklesAreRefusedNotACrash) {
+  TempDir dir;
+  const size_t million = 1000000;
+  // each builds a million levels with a stack of constant size (the ones with memo entries build a
+  // list and then grow it, so its depth is not known when it is made), or a growing one (APPENDS)
+  const std::vector<std::pair<std::string, std::string>> deep = {
+      {"tuples.pth", "\x80\x02)"s + repeat("\x85", million) + "."},
+      {"lists.pth", "\x80\x02]q\x00"s + repeat("]q\x01" "a0h\x01", million) + "0h\x00."s},
+      {"dicts.pth", "\x80\x02}q\x00"s + repeat("K\x00}q\x01s0h\x01"s, million) + "0h\x00."s},
+      {"appends.pth", "\x80\x02]"s + repeat("(]", million) + repeat("e", million) + "."},
+  };
+  for (const auto& [name, pkl] : deep) {
+    const std::string msg = pickle_error(dir, name, pkl);
+    EXPECT_NE(msg.find(name), std::string::npos) << msg;
+    EXPECT_NE(msg.find("more than 1000 levels deep"), std::string::npos) << name << ": " << msg;
+  }
+  // rejected before STOP, and dropped by a POP: the deep value is freed without recursion
+  std::string msg = pickle_error(dir, "unfinished.pth", "\x80\x02)"s + repeat("\x85", million));
+  EXPECT_NE(msg.find("ends early"), std::string::npos) << msg;
+  const std::string popped = (dir.path() / "popped.pth").string();
+  write_archive(popped, "\x80\x02)"s + repeat("\x85", million) + "0N.");
+  EXPECT_EQ(read_torch_file(popped)->kind, pickle::Kind::None);
+  // the limit is 1000 values on a path from the root: 1000 are read (and written back), 1001 are not
+  const std::string ok = (dir.path() / "deep1000.pth").string();
+  write_archive(ok, "\x80\x02N"s + repeat("\x85", 999) + ".");
+  const auto root = read_torch_file(ok);
+  EXPECT_EQ(root->kind, pickle::Kind::Tuple);
+  write_torch_file((dir.path() / "again.pth").string(), *root);
+  EXPECT_EQ(read_torch_file((dir.path() / "again.pth").string())->kind, pickle::Kind::Tuple);
+  msg = pickle_error(dir, "deep1001.pth", "\x80\x02N"s + repeat("\x85", 1000) + ".");
+  EXPECT_NE(msg.find("more than 1000 levels deep"), std::string::npos) << msg;
+  // what `t4t info --checkpoint` says about such a file: an error naming the file and the limit
+  std::string out;
+  const std::string cmd = (build_dir() / "t4t").string() + " info --checkpoint " + (dir.path() / "lists.pth").string();
+  EXPECT_EQ(run_command(cmd, &out), 1) << out;
+  EXPECT_NE(out.find("lists.pth"), std::string::npos) << out;
+  EXPECT_NE(out.find("1000 levels"), std::string::npos) << out;
+}
+
+TEST(CheckpointErrors, CyclicAndExplodingPicklesAreRefused) {
+  TempDir dir;
+  // a list appended to itself (DUP, APPEND), a dict that is its own BUILD state
+  for (const auto& [name, pkl] : std::vector<std::pair<std::string, std::string>>{
+           {"cycle_list.pth", "\x80\x02]2a."s}, {"cycle_dict.pth", "\x80\x02}2b."s},
+           {"cycle_memo.pth", "\x80\x02]q\x00K\x01h\x00\x86" "a."s}}) {
+    const std::string msg = pickle_error(dir, name, pkl);
+    EXPECT_NE(msg.find(name), std::string::npos) << msg;
+    EXPECT_NE(msg.find("contains itself"), std::string::npos) << name << ": " << msg;
+  }
+  // 100 levels of pairs of one shared value: 2^100 values written out ("billion laughs")
+  const std::string msg = pickle_error(dir, "laughs.pth", "\x80\x02N"s + repeat("2\x86", 100) + ".");
+  EXPECT_NE(msg.find("laughs.pth"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("more than 16777216 values"), std::string::npos) << msg;
+}
+
+TEST(CheckpointErrors, Zip64OffsetsNearTwoToThe64AreRefused) {
+  TempDir dir;
+  const auto error_for = [&](const std::string& bytes) {
+    const std::string path = (dir.path() / "z64.pth").string();
+    write_file_atomically(path, bytes);
+    return error_of([&] { read_torch_file(path); });
+  };
+  // the locator's offset is where z64 + 56 wraps around to a small number, or just below 2^64
+  for (uint64_t z64 : {~uint64_t(0) - 55, ~uint64_t(0) - 19, ~uint64_t(0), uint64_t(1) << 63}) {
+    const std::string msg = error_for(zip64_file(z64));
+    EXPECT_NE(msg.find("z64.pth"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("zip64 locator points at offset " + std::to_string(z64)), std::string::npos) << msg;
+  }
+  // a zip64 record at byte 30 whose directory offset plus size wraps around
+  std::string msg = error_for(zip64_file(30, zip64_record(1, 64, ~uint64_t(0) - 15)));
+  EXPECT_NE(msg.find("lies outside the file"), std::string::npos) << msg;
+  msg = error_for(zip64_file(30, zip64_record(1, ~uint64_t(0), 30)));
+  EXPECT_NE(msg.find("lies outside the file"), std::string::npos) << msg;
+  // billions of directory entries claimed in an empty directory
+  msg = error_for(zip64_file(30, zip64_record(uint64_t(1) << 62, 0, 30)));
+  EXPECT_NE(msg.find("claims 4611686018427387904 records"), std::string::npos) << msg;
+  // a real archive (PyTorch writes a zip64 end record too) read through its zip64 record; then
+  // with 2^62 entries there, and with 65534 in its plain end record, in a directory of eight
+  const std::string real = read_file(fixture("pvtv2_b1_single_io_256x256.pth"));
+  const size_t eocd = real.rfind("PK\x05\x06"s), z64 = real.rfind("PK\x06\x06"s);
+  ASSERT_NE(eocd, std::string::npos);
+  ASSERT_NE(z64, std::string::npos);
+  std::string via64 = real;
+  via64.replace(eocd + 8, 12, "\xff\xff\xff\xff\xff\xff\xff\xff\xff\xff\xff\xff"s);
+  EXPECT_EQ(state_dict_from(read_torch_bytes(via64, "via64"), "via64").size(),
+            state_dict_from(read_torch_bytes(real, "real"), "real").size());
+  via64.replace(z64 + 24, 16, le(uint64_t(1) << 62, 8) + le(uint64_t(1) << 62, 8));
+  msg = error_for(via64);
+  EXPECT_NE(msg.find("claims 4611686018427387904 records"), std::string::npos) << msg;
+  std::string many = real;
+  many.replace(eocd + 8, 4, "\xfe\xff\xfe\xff"s);
+  msg = error_for(many);
+  EXPECT_NE(msg.find("claims 65534 records, more than"), std::string::npos) << msg;
+}
+
+TEST(CheckpointErrors, HugeCountsInThePickleAreRefusedBeforeAllocating) {
+  TempDir dir;
+  // strings and bytes claiming 2^63 and 2^64 - 1 bytes
+  std::string msg = pickle_error(dir, "str8.pth", "\x80\x04\x8d"s + le(uint64_t(1) << 63, 8) + "abc.");
+  EXPECT_NE(msg.find("str8.pth"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("string of 9223372036854775808 bytes runs past the end"), std::string::npos) << msg;
+  msg = pickle_error(dir, "bytes8.pth", "\x80\x04\x8e"s + le(~uint64_t(0), 8) + "abc.");
+  EXPECT_NE(msg.find("runs past the end"), std::string::npos) << msg;
+  msg = pickle_error(dir, "str4.pth", "\x80\x02X\xff\xff\xff\xff"s + "abc.");
+  EXPECT_NE(msg.find("string of 4294967295 bytes"), std::string::npos) << msg;
+  // a memo slot 4 billion
+  msg = pickle_error(dir, "memo.pth", "\x80\x02Nr\xff\xff\xff\xff."s);
+  EXPECT_NE(msg.find("memo index 4294967295 is beyond the limit"), std::string::npos) << msg;
+  // more values or MARKs than the stack may hold
+  msg = pickle_error(dir, "stack.pth", "\x80\x02"s + repeat("N", (1 << 20) + 1) + ".");
+  EXPECT_NE(msg.find("more than 1048576 values"), std::string::npos) << msg;
+  msg = pickle_error(dir, "marks.pth", "\x80\x02"s + repeat("(", (1 << 20) + 1) + ".");
+  EXPECT_NE(msg.find("more than 1048576 open MARKs"), std::string::npos) << msg;
+  // a storage of 2^62 floats in a record of 16 bytes
+  const auto tensor_pickle = [](const std::string& numel, const std::string& size, const std::string& stride) {
+    return "\x80\x02}(X\x01\x00\x00\x00w"s + "ctorch._utils\n_rebuild_tensor_v2\n("s +
+           "(X\x07\x00\x00\x00storagectorch\nFloatStorage\nX\x01\x00\x00\x00"s + "0"s + "X\x03\x00\x00\x00"s +
+           "cpu"s + numel + "tQK\x00"s + size + stride + "\x89)tRu."s;
+  };
+  msg = pickle_error(dir, "numel.pth", tensor_pickle("\x8a\x08"s + le(uint64_t(1) << 62, 8), "K\x04\x85", "K\x01\x85"),
+                     {{"data/0", std::string(16, '\0')}});
+  EXPECT_NE(msg.find("fewer than the 4611686018427387904 elements"), std::string::npos) << msg;
+  // a view whose (size - 1) * stride is 2^64, which wraps around to 0: element 0 of the storage
+  // would pass an unchecked bound
+  const std::string two32 = "\x8a\x05"s + le(uint64_t(1) << 32, 5), two32_plus1 = "\x8a\x05"s + le((uint64_t(1) << 32) + 1, 5);
+  msg = pickle_error(dir, "wrap.pth", tensor_pickle("K\x04", two32_plus1 + "\x85", two32 + "\x85"),
+                     {{"data/0", std::string(16, '\0')}});
+  EXPECT_NE(msg.find("wrap.pth"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("reaches beyond element 2^63 of a storage of 4 elements"), std::string::npos) << msg;
+  // a view of 2^60 elements (stride 0, inside the storage) is more than any checkpoint holds
+  msg = pickle_error(dir, "numel_view.pth",
+                     tensor_pickle("K\x04", "\x8a\x08"s + le(uint64_t(1) << 30, 8) + "\x8a\x08"s + le(uint64_t(1) << 30, 8) + "\x86",
+                                   "K\x00K\x00\x86"s),
+                     {{"data/0", std::string(16, '\0')}});
+  EXPECT_NE(msg.find("more than 2^40 elements"), std::string::npos) << msg;
+}
+
 TEST(CheckpointModel, TheModelIsReadFromKeysAndShapes) {
   // the reference's files: PVT v1 with two heads, PVT v2 with one
   const ModelConfig dual = model_config_of(load_state_dict(fixture("pvt_tiny_dual_e64_c12_c13.pth")), "dual");

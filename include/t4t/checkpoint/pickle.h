@@ -32,6 +32,15 @@ struct Value {
   at::Tensor tensor;                                // Tensor; Storage: 1-D tensor holding the storage
   std::string storage_key;                          // Storage: the archive record key
 
+  Value() = default;
+  Value(const Value&) = default;
+  Value(Value&&) = default;
+  Value& operator=(const Value&) = default;
+  Value& operator=(Value&&) = default;
+  // Releases the children without recursion: a value nested a million levels deep (a crafted
+  // pickle) must not overflow the stack when its last reference goes.
+  ~Value();
+
   static ValuePtr none();
   static ValuePtr boolean(bool v);
   static ValuePtr integer(int64_t v);
@@ -52,7 +61,14 @@ struct Value {
 // Loads the storage with the given record key and dtype ("torch.FloatStorage", ...) and element count.
 using StorageLoader = std::function<at::Tensor(const std::string& key, const std::string& storage_type, int64_t numel)>;
 
-// Parses a pickle stream. `source` names the file in error messages.
+// Limits on what a pickle may build. A state dict nests a few levels and holds thousands of values;
+// deeper or larger values come only from crafted files and are refused with a t4t::Error.
+constexpr size_t kMaxNesting = 1000;        // values on a path from the root: containers inside containers
+constexpr size_t kMaxValueCount = 1 << 24;  // values of the result, a shared one counted at each use
+
+// Parses a pickle stream. `source` names the file in error messages. The result is acyclic, nested
+// at most kMaxNesting levels and, written out in full, at most kMaxValueCount values, so code
+// walking it recursively (the writer) stays within bounds.
 ValuePtr read(const std::string& bytes, const StorageLoader& load_storage, const std::string& source);
 
 // A storage that the writer must put into the archive as record data/<key>.
