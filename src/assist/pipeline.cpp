@@ -10,6 +10,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "t4t/assist/measures.h"
 #include "t4t/core/error.h"
 #include "t4t/core/fs.h"
 
@@ -190,7 +191,7 @@ double AssistPipeline::now(const Frame* frame) {
   if (live_) {
     if (auto c = source_->clock()) return *c;
   }
-  if (frame) virtual_now_ = std::max(virtual_now_, frame->t);
+  if (frame && frame->t > virtual_now_) virtual_now_ = frame->t;
   return virtual_now_;
 }
 
@@ -275,6 +276,13 @@ AssistSummary AssistPipeline::run() {
   }
   if (!options_.events_path.empty()) log_ = std::make_unique<EventLog>(options_.events_path);
   view_ = make_view_sink(options_.view, s.source_fps);
+  speech_rate_wpm_ = s.speech_rate_wpm;
+  tone_volume_ = s.tone_volume;
+  for (const auto& spec : options_.controls) {
+    inputs_.push_back(make_control_input(spec, s));
+    spdlog::info("assist: control: {}", inputs_.back()->describe());
+  }
+  for (auto& in : inputs_) in->start(queue_, [this] { return now(nullptr); });
   spdlog::info("assist: {}", source_->describe());
   if (log_)
     log_->write({{"session",
@@ -306,6 +314,7 @@ AssistSummary AssistPipeline::run() {
       FaultObservation o;
       o.error = frame->error;
       const double t = live_ ? now(nullptr) : now(&*frame);
+      apply_commands(t, summary);
       faults(monitor_->observe(t, o), summary);
       feedback_->advance(t);
       deliveries(summary);
@@ -335,6 +344,7 @@ AssistSummary AssistPipeline::run() {
   }
   done_ = true;
   if (watchdog_.joinable()) watchdog_.join();
+  for (auto& in : inputs_) in->stop();
   feedback_->finish(now(nullptr));
   deliveries(summary);
   for (FaultKind k : monitor_->active_faults()) summary.faults_at_end.push_back(fault_name(k));
@@ -357,6 +367,86 @@ AssistSummary AssistPipeline::run() {
   }
   view_.reset();  // finishes a video file
   return summary;
+}
+
+void AssistPipeline::apply_commands(double t, AssistSummary& summary) {
+  std::vector<ControlCommand> due = queue_.drain();
+  if (options_.extra_commands)
+    for (auto& c : options_.extra_commands->drain()) due.push_back(std::move(c));
+  while (next_command_ < options_.commands.size() && options_.commands[next_command_].t <= t) {
+    const UserCommand& c = options_.commands[next_command_++];
+    due.push_back({c.t, c.command, "file", ""});
+  }
+  for (const ControlCommand& c : due) apply_control(c, t, summary);
+}
+
+void AssistPipeline::apply_control(const ControlCommand& c, double t, AssistSummary& summary) {
+  if (!c.say.empty()) {  // a prompt of an input: "controller lost", "glass warnings off? say yes"
+    if (log_) log_->write({{"t", t}, {"prompt", c.say}, {"source", c.source}});
+    spdlog::info("assist: {}: {}", c.source, c.say);
+    feedback_->acknowledge(c.say, false, t);
+    return;
+  }
+  const AssistSettings& st = engine_->settings();
+  std::string cmd = trim(c.command);
+  // toggles and cycling become plain commands
+  if (cmd == "toggle mute") cmd = st.mute ? "unmute" : "mute";
+  else if (cmd.rfind("toggle ", 0) == 0) {
+    const std::string f = trim(cmd.substr(7));
+    try {
+      cmd = (st.enabled(parse_function(f)) ? "off " : "on ") + f;
+    } catch (const Error&) {
+    }
+  } else if (cmd == "search next") {
+    const auto names = object_names();
+    auto it = std::find(names.begin(), names.end(), st.search_target);
+    if (st.search_target.empty()) cmd = "search " + names.front();
+    else if (it == names.end() || it + 1 == names.end()) cmd = "search off";
+    else cmd = "search " + *(it + 1);
+  }
+  const std::string why = check_command(cmd);
+  if (!why.empty()) {
+    ++summary.commands_refused;
+    spdlog::warn("assist: command '{}' from {}: {}", c.command, c.source, why);
+    if (log_) log_->write({{"t", t}, {"command", c.command}, {"source", c.source}, {"refused", why}});
+    feedback_->acknowledge(command_refusal_text(c.command), true, t);
+    return;
+  }
+  std::string words;
+  const std::string verb = cmd.substr(0, cmd.find(' '));
+  if (verb == "repeat") {
+    words = last_text_.empty() ? "nothing said yet" : last_text_;
+  } else if (verb == "status") {
+    StatusReport r;
+    r.obstacle = st.obstacle_on, r.transparency = st.transparency_on, r.walkable = st.walkable_on;
+    r.object = st.object_on, r.muted = st.mute, r.search = st.search_target, r.has_depth = source_->has_depth();
+    for (FaultKind k : monitor_->active_faults()) r.faults.push_back(fault_name(k));
+    words = status_text(r);
+  } else if (verb == "louder" || verb == "quieter" || verb == "faster" || verb == "slower") {
+    if (verb == "louder") speech_gain_ = std::min(4.0, speech_gain_ * 1.25), tone_volume_ = std::min(1.0, tone_volume_ + 0.1);
+    if (verb == "quieter") speech_gain_ = std::max(0.25, speech_gain_ * 0.8), tone_volume_ = std::max(0.1, tone_volume_ - 0.1);
+    if (verb == "faster") speech_rate_wpm_ = std::min(450, speech_rate_wpm_ + 25);
+    if (verb == "slower") speech_rate_wpm_ = std::max(80, speech_rate_wpm_ - 25);
+    feedback_->set_voice(speech_gain_, speech_rate_wpm_, tone_volume_);
+  } else {
+    try {
+      apply_user_command(*engine_, cmd);
+    } catch (const Error& e) {
+      ++summary.commands_refused;
+      if (log_) log_->write({{"t", t}, {"command", c.command}, {"source", c.source}, {"refused", e.what()}});
+      feedback_->acknowledge(command_refusal_text(c.command), true, t);
+      return;
+    }
+  }
+  ++summary.commands;
+  nlohmann::ordered_json line = {{"t", t}, {"command", cmd}, {"source", c.source}};
+  if (cmd != trim(c.command)) line["as"] = c.command;
+  if (c.t > 0 && c.source != "file") line["arrived"] = c.t;
+  if (log_) log_->write(line);
+  spdlog::info("assist: command '{}' from {}", cmd, c.source);
+  // Muted, a command is answered by its earcon alone; what was asked for (repeat, status) is said.
+  if (words.empty() && !engine_->settings().mute) words = command_ack_text(cmd);
+  feedback_->acknowledge(words, false, t);
 }
 
 void AssistPipeline::watchdog_loop() {
@@ -404,16 +494,8 @@ void AssistPipeline::process(Frame& frame, AssistSummary& summary) {
     return fail(std::string("frame ") + frame.name + ": " + buf);
   }
 
-  // User requests due by this frame's time.
-  while (next_command_ < options_.commands.size() && options_.commands[next_command_].t <= frame.t) {
-    const UserCommand& c = options_.commands[next_command_++];
-    try {
-      apply_user_command(*engine_, c.command);
-      if (log_) log_->write({{"t", frame.t}, {"command", c.command}, {"source", "file"}});
-    } catch (const Error& e) {
-      spdlog::warn("assist: {}", e.what());
-    }
-  }
+  // The wearer's commands: what arrived since the last frame, and the --commands lines due by now.
+  apply_commands(t_now, summary);
 
   // Segmentation (the replay source brings its masks).
   auto t0 = Clock::now();

@@ -1,5 +1,7 @@
 #include "t4t/assist/settings.h"
 
+#include "t4t/assist/control.h"
+
 #include <functional>
 #include <map>
 #include <sstream>
@@ -177,6 +179,26 @@ void AssistSettings::validate() const {
   need(fault_dropped_ratio > 0 && fault_dropped_ratio <= 1, "faults.dropped_ratio", "must be in (0, 1]");
   need(fault_thermal_c == 0 || (fault_thermal_c >= 40 && fault_thermal_c <= 150), "faults.thermal_c",
        "must be 0 (off) or in 40..150 degrees Celsius");
+  need(control_long_press_s >= 0.2 && control_long_press_s <= 5, "control.long_press_s", "must be in 0.2..5 seconds");
+  need(control_double_press_s >= 0.1 && control_double_press_s <= 1, "control.double_press_s",
+       "must be in 0.1..1 seconds");
+  for (const auto& [key, command] : control_keys) {
+    need(key.size() == 1 && key[0] > ' ' && key[0] < 127, "control.keys." + key,
+         "a terminal key is one printable character (e.g. m, 1, +)");
+    const std::string why = check_command(command);
+    need(why.empty(), "control.keys." + key, "command '" + command + "': " + why);
+  }
+  for (const auto& [key, command] : control_buttons) {
+    const auto slash = key.find('/');
+    const std::string name = key.substr(0, slash), press = slash == std::string::npos ? "" : key.substr(slash + 1);
+    need(evdev_key_code(name) >= 0, "control.buttons." + name,
+         "unknown key name '" + name + "' (expected a Linux input key name such as BTN_SOUTH, BTN_TL, KEY_PAGEDOWN, "
+         "KEY_VOLUMEUP, or CODE_N)");
+    need(press == "short" || press == "long" || press == "double", "control.buttons." + name,
+         "press '" + press + "' must be short, long or double");
+    const std::string why = check_command(command);
+    need(why.empty(), "control.buttons." + name + "." + press, "command '" + command + "': " + why);
+  }
 }
 
 AssistSettings parse_assist_settings(const std::string& yaml_text, const std::string& origin) {
@@ -243,7 +265,38 @@ AssistSettings parse_assist_settings(const std::string& yaml_text, const std::st
                             {"slow_ms", num(s.fault_slow_ms)},
                             {"dark_level", num(s.fault_dark_level)},
                             {"dropped_ratio", num(s.fault_dropped_ratio)},
-                            {"thermal_c", num(s.fault_thermal_c)}})});
+                            {"thermal_c", num(s.fault_thermal_c)}}),
+             sub("control",
+                 {{"long_press_s", num(s.control_long_press_s)},
+                  {"double_press_s", num(s.control_double_press_s)},
+                  {"keys",
+                   [&r, &s](const YAML::Node& n, const std::string& k) {
+                     if (!n.IsMap()) r.fail(k, "expected a mapping KEY: COMMAND, e.g. {m: toggle mute}");
+                     s.control_keys.clear();
+                     for (const auto& item : n) {
+                       const std::string key = item.first.as<std::string>();
+                       s.control_keys[key] = r.text(item.second, k + "." + key);
+                     }
+                   }},
+                  {"buttons", [&r, &s](const YAML::Node& n, const std::string& k) {
+                     if (!n.IsMap())
+                       r.fail(k, "expected a mapping KEY_NAME: COMMAND or KEY_NAME: {short: C, long: C, double: C}");
+                     s.control_buttons.clear();
+                     for (const auto& item : n) {
+                       const std::string key = item.first.as<std::string>(), full = k + "." + key;
+                       if (item.second.IsScalar()) {
+                         s.control_buttons[key + "/short"] = r.text(item.second, full);
+                         continue;
+                       }
+                       if (!item.second.IsMap()) r.fail(full, "expected a command or {short: C, long: C, double: C}");
+                       for (const auto& press : item.second) {
+                         const std::string p = press.first.as<std::string>();
+                         if (p != "short" && p != "long" && p != "double")
+                           r.fail(full + "." + p, "unknown press '" + p + "'; expected short, long or double");
+                         s.control_buttons[key + "/" + p] = r.text(press.second, full + "." + p);
+                       }
+                     }
+                   }}})});
   try {
     s.validate();
   } catch (const Error& e) {
@@ -312,6 +365,24 @@ std::string assist_settings_to_yaml(const AssistSettings& s) {
   map("source", [&] {
     e << YAML::Key << "fps" << YAML::Value << s.source_fps << YAML::Key << "tum_max_difference_s" << YAML::Value
       << s.tum_max_difference_s;
+  });
+  map("control", [&] {
+    e << YAML::Key << "long_press_s" << YAML::Value << s.control_long_press_s << YAML::Key << "double_press_s"
+      << YAML::Value << s.control_double_press_s;
+    e << YAML::Key << "keys" << YAML::Value << YAML::BeginMap;
+    for (const auto& [k, c] : s.control_keys) e << YAML::Key << k << YAML::Value << c;
+    e << YAML::EndMap << YAML::Key << "buttons" << YAML::Value << YAML::BeginMap;
+    std::map<std::string, std::map<std::string, std::string>> by_key;
+    for (const auto& [k, c] : s.control_buttons) {
+      const auto slash = k.find('/');
+      by_key[k.substr(0, slash)][slash == std::string::npos ? "short" : k.substr(slash + 1)] = c;
+    }
+    for (const auto& [k, presses] : by_key) {
+      e << YAML::Key << k << YAML::Value << YAML::Flow << YAML::BeginMap;
+      for (const auto& [p, c] : presses) e << YAML::Key << p << YAML::Value << c;
+      e << YAML::EndMap;
+    }
+    e << YAML::EndMap;
   });
   map("faults", [&] {
     e << YAML::Key << "after_s" << YAML::Value << s.fault_after_s << YAML::Key << "repeat_s" << YAML::Value

@@ -397,7 +397,11 @@ TEST(AssistFaults, HapticAutoPlaysObstacleWarningsAsTonesWithoutARumbleDevice) {
       ++tones;
       const Pcm pcm = read_wav(d.output["audio"].get<std::string>());
       const auto pattern = vibration_pattern(testing::of_function(s, AssistFunction::obstacle)[0], AssistSettings{});
-      EXPECT_EQ(pcm.samples.size(), render_vibration_tone(pattern, AssistSettings{}).samples.size());
+      const Pcm full = render_vibration_tone(pattern, AssistSettings{});
+      // the pattern as sound (cut short where a newer warning took over)
+      ASSERT_LE(pcm.samples.size(), full.samples.size());
+      EXPECT_GT(pcm.duration_s(), 0.5);
+      EXPECT_TRUE(std::equal(pcm.samples.begin(), pcm.samples.end(), full.samples.begin()));
     }
   EXPECT_GT(tones, 0) << "an obstacle warning must reach the walker, not only the log";
 }

@@ -196,3 +196,86 @@ TEST(AssistStop, SimBenchFaultsAreSaidWithinOneSecond) {
   EXPECT_EQ(j["faults"]["said_late"].get<int>(), 0);
   EXPECT_LE(j["faults"]["max_delay_s"].get<double>(), 1.0);
 }
+
+// ---------------------------------------------------------------------------------------------
+// Live control through the real binary: command lines on standard input, and single keys on a
+// terminal (a pseudo-terminal, as under tmux or ssh).
+#include <pty.h>
+#include <cstring>
+#include <thread>
+
+namespace {
+std::vector<nlohmann::json> command_lines(const fs::path& events) {
+  std::vector<nlohmann::json> out;
+  std::ifstream in(events);
+  std::string line;
+  while (std::getline(in, line)) {
+    const auto j = nlohmann::json::parse(line);
+    if (j.contains("command")) out.push_back(j);
+  }
+  return out;
+}
+}  // namespace
+
+TEST(AssistControl, CommandLinesOnStandardInput) {
+  TempDir dir;
+  t4t::testing::ReplayWriter w(dir.path() / "seq");
+  w.add_span([](double) { return t4t::testing::Scene().floor_everywhere(30); }, 0.0, 3.0);
+  const fs::path events = dir.path() / "e.jsonl";
+  std::string out;
+  const std::string cmd = "printf 'mute\\n# a comment\\nsearch chair\\nsearch chiar\\n' | " +
+                          (build_dir() / "t4t").string() + " assist --source replay:" + (dir.path() / "seq").string() +
+                          " --realtime --control stdin --speech off --events " + events.string();
+  ASSERT_EQ(run_command(cmd, &out), 0) << out;
+  const auto lines = command_lines(events);
+  ASSERT_EQ(lines.size(), 3u) << out;
+  EXPECT_EQ(lines[0]["command"], "mute");
+  EXPECT_EQ(lines[0]["source"], "stdin");
+  EXPECT_EQ(lines[1]["command"], "search chair");
+  EXPECT_TRUE(lines[2].contains("refused"));
+  EXPECT_LT(lines[0]["t"].get<double>(), 1.0) << "applied within a frame of its arrival";
+}
+
+TEST(AssistControl, SingleKeysOnATerminal) {
+  TempDir dir;
+  t4t::testing::ReplayWriter w(dir.path() / "seq");
+  w.add_span([](double) { return t4t::testing::Scene().floor_everywhere(30); }, 0.0, 4.0);
+  const fs::path events = dir.path() / "e.jsonl";
+  const std::string t4t = (build_dir() / "t4t").string(), src = "replay:" + (dir.path() / "seq").string(),
+                    ev = events.string();
+  int master = -1;
+  const pid_t pid = forkpty(&master, nullptr, nullptr, nullptr);
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    execl(t4t.c_str(), t4t.c_str(), "assist", "--source", src.c_str(), "--realtime", "--control", "stdin",
+          "--speech", "off", "--events", ev.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // read what it prints (so it never blocks on a full terminal) while typing keys
+  std::thread reader([master] {
+    char buf[512];
+    while (::read(master, buf, sizeof buf) > 0) {
+    }
+  });
+  usleep(1200000);
+  for (const char* keys : {"m", "1", "i", ":search chair\r", "z"}) {
+    ASSERT_GT(::write(master, keys, std::strlen(keys)), 0);
+    usleep(300000);
+  }
+  const int status = wait_exit(pid);
+  ::close(master);
+  reader.join();
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << status;
+  const auto lines = command_lines(events);
+  ASSERT_EQ(lines.size(), 4u);
+  EXPECT_EQ(lines[0]["command"], "mute");
+  EXPECT_EQ(lines[0]["as"], "toggle mute");
+  EXPECT_EQ(lines[0]["source"], "tty");
+  EXPECT_EQ(lines[1]["command"], "off obstacle");
+  EXPECT_EQ(lines[2]["command"], "status");
+  EXPECT_EQ(lines[3]["command"], "search chair");
+  // a key without a command is answered, not ignored
+  std::ifstream in(events);
+  std::string all((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(all.find("key z has no command"), std::string::npos);
+}

@@ -54,7 +54,7 @@ struct AssistArgs {
   int threads = 0;
   std::string config, events, view = "off", speech = "auto", tones = "auto", haptic = "auto", faults;
   std::string commands_file, search;
-  std::vector<std::string> off;
+  std::vector<std::string> off, controls;
   double depth_scale = -1;
   bool mute = false, no_frame_log = false, realtime = false;
   int max_frames = 0;
@@ -91,6 +91,7 @@ int run_assist_command(const AssistArgs& a) {
   o.log_frames = !a.no_frame_log;
   o.faults = a.faults;
   o.realtime = a.realtime;
+  o.controls = a.controls;
   o.stop = &stop_requested();
   if (!a.commands_file.empty()) o.commands = load_user_commands(a.commands_file);
 
@@ -148,6 +149,9 @@ T4T_COMMAND(assist) {
       ->capture_default_str();
   cmd->add_option("--faults", args.faults,
                   "inject faults for a test: KIND:FROM-TO[,...] (drop, stall, gone, black, nodepth, slow; seconds)");
+  cmd->add_option("--control", args.controls,
+                  "live commands from: stdin (lines; single keys on a terminal), evdev:/dev/input/eventN (buttons), "
+                  "voice[:FILE.wav|alsa[:DEVICE]] (repeatable; key maps in configs/assist.yaml)");
   cmd->add_flag("--realtime", args.realtime,
                 "play a recording in real time on a capture thread, newest frame winning (live sources always do)");
   cmd->add_option("--commands", args.commands_file,

@@ -45,6 +45,7 @@ class SpeechSynth {
  public:
   SpeechSynth(std::string voice = "en", int rate_wpm = 175);
   Pcm synthesize(const std::string& text);
+  void set_rate(int rate_wpm) { rate_wpm_ = rate_wpm; }
   static std::string backend();  // "libespeak-ng" or "espeak-ng program"
 
  private:
@@ -132,11 +133,24 @@ std::string find_rumble_device(const std::string& dir = "/dev/input");
 Pcm render_vibration_tone(const VibrationPattern& pattern, const AssistSettings& settings);
 
 // Earcons: short sounds of their own that mark a fault's start (falling) and end (rising).
-enum class Earcon { fault_start, fault_end };
+enum class Earcon { fault_start, fault_end, ack, refused };
 Pcm render_earcon(Earcon e, int sample_rate, double volume);
 
 // The words of a fault announcement ("camera lost", "camera back", ...): made here only.
 std::string fault_text(FaultKind kind, FaultState state);
+// The word that acknowledges an applied command ("unmuted", "glass warnings off", "searching chair");
+// "" for mute (an earcon only).
+std::string command_ack_text(const std::string& command);
+// A short spoken answer for a command that cannot be applied ("not understood: search chiar").
+std::string command_refusal_text(const std::string& command);
+// "obstacle on, glass on, path on, objects on, not muted, search off, camera ok, depth ok".
+struct StatusReport {
+  bool obstacle = true, transparency = true, walkable = true, object = true, muted = false;
+  std::string search;                 // "" = off
+  std::vector<std::string> faults;    // active fault names
+  bool has_depth = true;
+};
+std::string status_text(const StatusReport& s);
 
 // The JSON-lines event log. Message lines:
 //   {"t": SECONDS, "function": "...", "channel": "...", "text": "...", "detail": {...}}
@@ -190,6 +204,10 @@ class Feedback {
   void submit(const Message& message, double now, double captured_t);
   // A fault's start, repeat or end: earcon and phrase, urgent (and a vibration on a rumble device).
   void announce(const FaultEvent& event, double now);
+  // The answer to a live command, at once: its earcon (ack or refused) and `words` ("" = earcon only).
+  void acknowledge(const std::string& words, bool refused, double now);
+  // louder / quieter / faster / slower: speech gain (1 = as synthesised), rate, tone volume.
+  void set_voice(double speech_gain, int rate_wpm, double tone_volume);
   void advance(double now);
   // The end of the run: lets what is queued play out (in recording time), or waits for the worker
   // to finish the sound in progress (at most `max_wait_s`), then stops it.
@@ -202,6 +220,10 @@ class Feedback {
  private:
   struct Request {
     bool fault = false;
+    bool ack = false, refused = false, voice = false;
+    std::string words;
+    double gain = 1, tone_volume = 0.8;
+    int rate = 175;
     Message message;
     FaultEvent event;
     double now = 0, captured_t = 0;
@@ -226,6 +248,7 @@ class Feedback {
   std::unique_ptr<HapticSink> haptic_;
   bool vibration_as_tone_ = false;
   std::unique_ptr<SpeechSynth> synth_;
+  double speech_gain_ = 1;
   AudioTrack track_;
   std::map<int, Sound> sounds_;  // by track id: queued or playing
   int next_id_ = 0;

@@ -14,6 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "t4t/assist/control.h"
 #include "t4t/assist/decision.h"
 #include "t4t/assist/faults.h"
 #include "t4t/assist/feedback.h"
@@ -53,6 +54,10 @@ struct AssistOptions {
   double heartbeat_s = 0.1;      // live: how long without a frame before a heartbeat
   const std::atomic<bool>* stop = nullptr;  // set (e.g. by SIGINT/SIGTERM) to finish cleanly
   std::string thermal_dir = "/sys/class/thermal";  // live only; "" = not watched
+  // Live control inputs (make_control_input): "stdin", "evdev:/dev/input/eventN", "voice[:...]".
+  std::vector<std::string> controls;
+  // More commands from outside (an embedding program, the web page): drained like the inputs'.
+  CommandQueue* extra_commands = nullptr;
 };
 
 struct StageTiming {
@@ -68,6 +73,7 @@ struct AssistSummary {
   std::vector<Message> messages;            // every message given, in order
   std::map<std::string, int> messages_per_function;
   int muted = 0;
+  int commands = 0, commands_refused = 0;   // live and file commands applied / answered as impossible
   std::vector<StageTiming> timing;
   double total_mean_ms = 0;
   // Safety: faults, what became of each message, and the end-to-end latency.
@@ -103,6 +109,9 @@ class AssistPipeline {
   double now(const Frame* frame);
   void faults(const std::vector<FaultEvent>& events, AssistSummary& summary);
   void deliveries(AssistSummary& summary);
+  // Live commands: the inputs' queue, the due --commands lines; each applied and answered at once.
+  void apply_commands(double t, AssistSummary& summary);
+  void apply_control(const ControlCommand& c, double t, AssistSummary& summary);
 
   AssistOptions options_;
   FrameSegmenter* segmenter_;
@@ -120,7 +129,12 @@ class AssistPipeline {
   std::string last_text_;
   std::unique_ptr<FaultMonitor> monitor_;
   bool live_ = false;
-  double virtual_now_ = 0;
+  std::atomic<double> virtual_now_{0};
+  CommandQueue queue_;
+  std::vector<std::unique_ptr<ControlInput>> inputs_;
+  double speech_gain_ = 1;
+  int speech_rate_wpm_ = 175;
+  double tone_volume_ = 0.8;
   double last_thermal_t_ = -1e9;
   std::vector<double> latencies_ms_;
   // Live: a watchdog thread says "system slow" while one frame takes too long (the frame loop is

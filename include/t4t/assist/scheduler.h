@@ -4,7 +4,8 @@
 //   - urgent sounds (faults, obstacle and glass warnings) interrupt a normal sound in progress and
 //     go before every queued normal sound; among themselves they keep their order;
 //   - a new sound of a function replaces a queued, not yet started sound of the same function
-//     (the newer decision wins);
+//     (the newer decision wins); an urgent one also cuts its own kind in progress (a newer
+//     command's answer, a closer obstacle);
 //   - a sound that has not started by its deadline (its decision time plus its cycle) is dropped,
 //     never said late.
 #include <deque>

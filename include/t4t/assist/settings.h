@@ -6,6 +6,7 @@
 // an error naming the key, so a typo never silently falls back to a default.
 #include <array>
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -103,6 +104,29 @@ struct AssistSettings {
   double fault_dark_level = 8;    // mean brightness (0..255) below which a colour frame is black
   double fault_dropped_ratio = 0.5;  // share of unreadable frames over the last second
   double fault_thermal_c = 85;    // a thermal zone above this many degrees Celsius; 0 = not watched
+
+  // Live control (t4t/assist/control.h). Terminal single keys (a TTY on --control stdin): key -> command.
+  std::map<std::string, std::string> control_keys = {
+      {"m", "toggle mute"},        {"s", "search next"},       {"c", "count"},
+      {"r", "repeat"},             {"i", "status"},            {"1", "toggle obstacle"},
+      {"2", "toggle transparency"}, {"3", "toggle walkable"},  {"4", "toggle object"},
+      {"+", "louder"},             {"-", "quieter"},           {">", "faster"},
+      {"<", "slower"}};
+  // Input-device buttons (--control evdev:/dev/input/eventN): "KEY_NAME/press" -> command, press
+  // one of short, long, double. Defaults: a common gamepad (A/B/X/Y, shoulder buttons) and a
+  // 3-button presenter clicker (page up, page down, the "blank screen" key B).
+  std::map<std::string, std::string> control_buttons = {
+      {"BTN_SOUTH/short", "repeat"},        {"BTN_SOUTH/long", "status"},
+      {"BTN_EAST/short", "toggle mute"},    {"BTN_NORTH/short", "count"},
+      {"BTN_WEST/short", "search next"},    {"BTN_WEST/long", "search off"},
+      {"BTN_TL/short", "quieter"},          {"BTN_TR/short", "louder"},
+      {"BTN_TL/long", "slower"},            {"BTN_TR/long", "faster"},
+      {"BTN_SELECT/long", "toggle transparency"}, {"BTN_START/long", "toggle obstacle"},
+      {"KEY_PAGEDOWN/short", "repeat"},     {"KEY_PAGEDOWN/long", "status"},
+      {"KEY_PAGEDOWN/double", "count"},     {"KEY_PAGEUP/short", "search next"},
+      {"KEY_PAGEUP/long", "search off"},    {"KEY_B/short", "toggle mute"}};
+  double control_long_press_s = 0.6;     // held this long: a long press
+  double control_double_press_s = 0.35;  // a second press within this after the first: a double press
 
   double cycle_s(AssistFunction f) const;
   bool enabled(AssistFunction f) const;  // for search/count: true (they follow the request)

@@ -1,4 +1,5 @@
 // The event log and the routing of messages to their channels.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 
@@ -104,6 +105,25 @@ void Feedback::announce(const FaultEvent& event, double now) {
   enqueue(std::move(r));
 }
 
+void Feedback::acknowledge(const std::string& words, bool refused, double now) {
+  Request r;
+  r.ack = true;
+  r.refused = refused;
+  r.words = words;
+  r.now = now;
+  r.captured_t = now;
+  enqueue(std::move(r));
+}
+
+void Feedback::set_voice(double speech_gain, int rate_wpm, double tone_volume) {
+  Request r;
+  r.voice = true;
+  r.gain = speech_gain;
+  r.rate = rate_wpm;
+  r.tone_volume = tone_volume;
+  enqueue(std::move(r));
+}
+
 // The worker's inbox, or at once on the caller's thread.
 void Feedback::enqueue(Request r) {
   if (!worker_.joinable()) return run(r, r.now);
@@ -201,8 +221,54 @@ void Feedback::queue_sound(Sound sound, bool urgent, double deadline_t, double n
   handle(track_.submit(item, now));
 }
 
+namespace {
+void apply_gain(Pcm& pcm, double gain) {
+  if (gain == 1) return;
+  for (auto& v : pcm.samples) v = static_cast<int16_t>(std::clamp(v * gain, -32768.0, 32767.0));
+}
+}  // namespace
+
 void Feedback::run(const Request& r, double now) {
   char name[96];
+  if (r.voice) {
+    speech_gain_ = r.gain;
+    settings_.speech_rate_wpm = r.rate;
+    settings_.tone_volume = r.tone_volume;
+    if (synth_) synth_->set_rate(r.rate);
+    return;
+  }
+  if (r.ack) {
+    std::snprintf(name, sizeof name, "%06d_%s", count_++, r.refused ? "refused" : "ack");
+    Sound s;
+    s.key = "ack";
+    s.text = r.words;
+    s.name = name;
+    s.decided_t = r.now;
+    s.captured_t = r.now;
+    const Earcon earcon = r.refused ? Earcon::refused : Earcon::ack;
+    try {
+      if (synth_) {
+        Pcm words;
+        if (!r.words.empty()) {
+          words = synth_->synthesize(r.words);
+          apply_gain(words, speech_gain_);
+        }
+        s.pcm = render_earcon(earcon, words.samples.empty() ? settings_.audio_sample_rate : words.sample_rate,
+                              settings_.tone_volume);
+        s.pcm.samples.insert(s.pcm.samples.end(), words.samples.begin(), words.samples.end());
+        s.out = speech_out_.get();
+      } else if (tone_out_) {
+        s.pcm = render_earcon(earcon, settings_.audio_sample_rate, settings_.tone_volume);
+        s.out = tone_out_.get();
+      }
+    } catch (const std::exception& ex) {
+      record({now, "failed", "ack", r.words, r.now, -1, {{"error", ex.what()}}});
+      return;
+    }
+    if (!s.out) return;
+    queue_sound(std::move(s), true, r.now + 2.0, now);
+    return;
+  }
   if (r.fault) {
     const FaultEvent& e = r.event;
     const std::string key = std::string("fault:") + fault_name(e.kind) + (e.state == FaultState::end ? ":end" : "");
@@ -224,7 +290,8 @@ void Feedback::run(const Request& r, double now) {
     s.captured_t = r.captured_t;
     try {
       if (synth_) {
-        const Pcm words = synth_->synthesize(text);
+        Pcm words = synth_->synthesize(text);
+        apply_gain(words, speech_gain_);
         s.pcm = render_earcon(earcon, words.sample_rate, settings_.tone_volume);
         s.pcm.samples.insert(s.pcm.samples.end(), words.samples.begin(), words.samples.end());
         s.out = speech_out_.get();
@@ -257,6 +324,7 @@ void Feedback::run(const Request& r, double now) {
       case FeedbackChannel::speech:
         if (!speech_out_) return;
         s.pcm = synth_->synthesize(m.text);
+        apply_gain(s.pcm, speech_gain_);
         s.out = speech_out_.get();
         break;
       case FeedbackChannel::tone:

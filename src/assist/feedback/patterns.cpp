@@ -2,6 +2,8 @@
 // pitch (the user study: pitch changes are hard to judge and tiring).
 #include <algorithm>
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include "t4t/assist/feedback.h"
 
@@ -133,9 +135,13 @@ Pcm render_earcon(Earcon e, int sample_rate, double volume) {
   pcm.sample_rate = sample_rate;
   pcm.channels = 1;
   const double sr = sample_rate, ramp = 0.005 * sr;
-  const double notes[2] = {e == Earcon::fault_start ? 990.0 : 660.0, e == Earcon::fault_start ? 660.0 : 990.0};
+  // A command's acknowledgement: one short high blip; a refusal: two short low ones.
+  std::vector<double> notes = {e == Earcon::fault_start ? 990.0 : 660.0, e == Earcon::fault_start ? 660.0 : 990.0};
+  double on_s = 0.14;
+  if (e == Earcon::ack) notes = {1320.0}, on_s = 0.06;
+  if (e == Earcon::refused) notes = {330.0, 330.0}, on_s = 0.08;
   for (double f : notes) {
-    const int on = static_cast<int>(0.14 * sr), off = static_cast<int>(0.04 * sr);
+    const int on = static_cast<int>(on_s * sr), off = static_cast<int>(0.04 * sr);
     const double amp = 32767.0 * 0.9 * std::clamp(volume, 0.0, 1.0);
     for (int i = 0; i < on; ++i) {
       const double env = std::min({1.0, i / ramp, (on - 1 - i) / ramp});
@@ -159,6 +165,48 @@ std::string fault_text(FaultKind kind, FaultState state) {
     case FaultKind::overheating: return end ? "temperature normal" : "overheating";
   }
   return "system fault";
+}
+
+namespace {
+std::string function_words(const std::string& f) {
+  if (f == "obstacle") return "obstacle warnings";
+  if (f == "transparency") return "glass warnings";
+  if (f == "walkable") return "path";
+  if (f == "object") return "objects";
+  return f;
+}
+}  // namespace
+
+std::string command_ack_text(const std::string& command) {
+  const auto sp = command.find(' ');
+  const std::string verb = command.substr(0, sp), arg = sp == std::string::npos ? "" : command.substr(sp + 1);
+  if (verb == "mute") return "";
+  if (verb == "unmute") return "unmuted";
+  if (verb == "on" || verb == "off") return function_words(arg) + " " + verb;
+  if (verb == "search") return arg == "off" ? "search off" : "searching " + arg;
+  if (verb == "count") return arg.empty() || arg == "objects" || arg == "all" ? "counting" : "counting " + arg;
+  return verb;  // louder, quieter, faster, slower
+}
+
+std::string command_refusal_text(const std::string& command) { return "not understood: " + command; }
+
+std::string status_text(const StatusReport& s) {
+  auto onoff = [](bool b) { return b ? std::string(" on") : std::string(" off"); };
+  std::string t = "obstacle" + onoff(s.obstacle && s.has_depth) + ", glass" + onoff(s.transparency) + ", path" +
+                  onoff(s.walkable) + ", objects" + onoff(s.object) + (s.muted ? ", muted" : ", not muted") +
+                  (s.search.empty() ? ", search off" : ", searching " + s.search);
+  bool camera_ok = true, depth_ok = s.has_depth;
+  for (const auto& f : s.faults) {
+    if (f == "camera_lost" || f == "camera_blocked" || f == "frames_dropped") camera_ok = false;
+    if (f == "depth_lost" || f == "no_depth") depth_ok = false;
+  }
+  t += camera_ok ? ", camera ok" : ", camera fault";
+  t += depth_ok ? ", depth ok" : ", no depth";
+  for (const auto& f : s.faults)
+    if (f == "system_slow" || f == "output_lost" || f == "overheating") t += ", " + fault_text(
+        f == "system_slow" ? FaultKind::system_slow : f == "output_lost" ? FaultKind::output_lost : FaultKind::overheating,
+        FaultState::start);
+  return t;
 }
 
 }  // namespace t4t

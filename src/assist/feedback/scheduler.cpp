@@ -80,7 +80,8 @@ std::vector<TrackEvent> AudioTrack::submit(const TrackItem& item, double now) {
     start_next(now, now, out);
     return out;
   }
-  if (item.urgent && !playing_->urgent) {
+  // An urgent sound cuts a normal one; a newer sound of the same kind (key) cuts the older one.
+  if ((item.urgent && !playing_->urgent) || (item.urgent && playing_->key == item.key)) {
     out.push_back({TrackEvent::interrupted, playing_->id, now});
     playing_.reset();
     queue_.push_front(item);

@@ -1,0 +1,109 @@
+#pragma once
+// Live control of a running `t4t assist`: the wearer's commands from the terminal (lines and single
+// keys), the buttons of a Linux input device (gamepad, clicker, media remote) and the voice, all
+// feeding one CommandQueue that the pipeline drains between frames (a command takes effect within
+// one frame of its arrival). Every command is acknowledged at once (earcon + word, "muted" an earcon
+// only) and logged {"t", "command", "source"}; one that cannot be applied is answered, not ignored.
+//
+// Commands (the words of the --commands file, without the time):
+//   mute | unmute | on FUNCTION | off FUNCTION | search CLASS | search off | count [CLASS]
+//   repeat (the last message again) | status (what is on, muted, search target, camera and depth)
+//   louder | quieter (speech and tone volume) | faster | slower (speech rate)
+//   toggle mute | toggle FUNCTION | search next (cycle the search target through the object classes)
+#include <atomic>
+#include <condition_variable>
+#include <deque>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "t4t/assist/settings.h"
+
+namespace t4t {
+
+struct ControlCommand {
+  double t = 0;             // arrival, on the pipeline's clock
+  std::string command;      // e.g. "mute", "search chair", "off transparency"
+  std::string source;       // stdin | tty | evdev | voice | file | web
+  // A prompt instead of a command: text the system must say (a voice confirmation question,
+  // "controller lost"). Empty for a command.
+  std::string say;
+};
+
+// Thread-safe: inputs push from their own threads, the pipeline drains.
+class CommandQueue {
+ public:
+  void push(ControlCommand c);
+  std::vector<ControlCommand> drain();
+  size_t size() const;
+
+ private:
+  mutable std::mutex mu_;
+  std::deque<ControlCommand> queue_;
+};
+
+// The pipeline's clock, for stamping arrivals.
+using ControlClock = std::function<double()>;
+
+// One live input. start() runs it on its own thread until stop() (or its end: a WAV file read to
+// its end, stdin closed); it never throws from the thread (an error becomes a prompt and a log).
+class ControlInput {
+ public:
+  virtual ~ControlInput() = default;
+  virtual void start(CommandQueue& queue, ControlClock clock) = 0;
+  virtual void stop() = 0;
+  virtual std::string describe() const = 0;
+};
+
+// Whether `command` is a command the engine knows (syntax and names): "" if so, else the answer to
+// give ("unknown class 'chiar'; say a class like chair").
+std::string check_command(const std::string& command);
+
+// Linux input key names (linux/input-event-codes.h: BTN_SOUTH, KEY_PAGEDOWN, ..., or CODE_N) and back.
+int evdev_key_code(const std::string& name);  // -1: unknown
+std::string evdev_key_name(int code);         // "CODE_N" for one without a name here
+
+// Short, long and double presses from key down/up events (pure logic over the events' own times).
+// A long press is given as soon as the key has been held long_s; a short one at the release, or,
+// when the key also has a double-press command, once double_s has passed without a second press.
+class PressDetector {
+ public:
+  struct Press {
+    double t = 0;
+    int code = 0;
+    std::string kind;  // short | long | double
+  };
+  PressDetector(double long_s, double double_s, std::function<bool(int code)> has_double);
+  // value: 1 down, 0 up, 2 autorepeat (ignored).
+  std::vector<Press> key(double t, int code, int value);
+  std::vector<Press> poll(double t);  // presses that are due by time t (long holds, single presses)
+
+ private:
+  struct Key {
+    bool down = false;
+    double down_t = 0;
+    bool long_given = false;
+    bool pending_short = false;  // released once, waiting for a second press
+    double released_t = 0;
+    bool second = false;  // this press is the second of a pair
+  };
+  double long_s_, double_s_;
+  std::function<bool(int)> has_double_;
+  std::map<int, Key> keys_;
+};
+
+// The live inputs:
+//   "stdin"                 lines of commands; on a terminal, single keys (settings.control_keys;
+//                           ':' then a command and Enter types a whole command)
+//   "evdev:PATH"            EV_KEY events of an input device (settings.control_buttons); PATH may be a
+//                           recorded file of struct input_event records, replayed at its own times.
+//                           Unplugged: "controller lost" is said once, it is reopened when it returns.
+//   "voice[:FILE.wav|alsa[:DEVICE]]"  offline speech recognition (t4t/assist/voice.h)
+// Throws t4t::Error naming the spec on anything else.
+std::unique_ptr<ControlInput> make_control_input(const std::string& spec, const AssistSettings& settings);
+
+}  // namespace t4t

@@ -1,0 +1,218 @@
+// The wearer in control: the command grammar, press detection, the key maps of configs/assist.yaml,
+// an input device replayed from recorded input_event records (short, long and double presses,
+// unplug and replug), and commands driving the real pipeline, acknowledged at once.
+#include <chrono>
+#include <fstream>
+#include <linux/input.h>
+#include <thread>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "replay_util.h"
+#include "t4t/assist/control.h"
+#include "t4t/assist/feedback.h"
+#include "t4t/assist/pipeline.h"
+#include "t4t/core/error.h"
+
+namespace t4t {
+namespace {
+
+using ::testing::HasSubstr;
+
+TEST(Control, CommandGrammar) {
+  for (const char* ok : {"mute", "unmute", "on obstacle", "off transparency", "toggle walkable", "toggle mute",
+                         "search chair", "search off", "search next", "count", "count chair", "repeat", "status",
+                         "louder", "quieter", "faster", "slower"})
+    EXPECT_EQ(check_command(ok), "") << ok;
+  EXPECT_THAT(check_command("search chiar"), HasSubstr("unknown class 'chiar'"));
+  EXPECT_THAT(check_command("off glass"), HasSubstr("unknown function 'glass'"));
+  EXPECT_THAT(check_command("dance"), HasSubstr("unknown command 'dance'"));
+  EXPECT_THAT(check_command("repeat twice"), HasSubstr("takes nothing"));
+  EXPECT_EQ(evdev_key_code("BTN_SOUTH"), BTN_SOUTH);
+  EXPECT_EQ(evdev_key_code("KEY_PAGEDOWN"), KEY_PAGEDOWN);
+  EXPECT_EQ(evdev_key_code("CODE_300"), 300);
+  EXPECT_EQ(evdev_key_code("BTN_NOPE"), -1);
+  EXPECT_EQ(evdev_key_name(BTN_EAST), "BTN_EAST");
+}
+
+TEST(Control, ShortLongAndDoublePresses) {
+  PressDetector d(0.6, 0.35, [](int code) { return code == 2; });
+  std::vector<PressDetector::Press> all;
+  auto add = [&](std::vector<PressDetector::Press> v) { all.insert(all.end(), v.begin(), v.end()); };
+  add(d.key(0.0, 1, 1));
+  add(d.key(0.1, 1, 0));  // short, at once (key 1 has no double command)
+  add(d.key(1.0, 1, 1));
+  add(d.key(1.2, 1, 2));  // autorepeat: ignored
+  add(d.poll(1.7));       // held 0.7 s: long, while still held
+  add(d.key(2.0, 1, 0));  // its release gives nothing more
+  add(d.key(3.0, 2, 1));
+  add(d.key(3.05, 2, 0));
+  add(d.key(3.2, 2, 1));
+  add(d.key(3.25, 2, 0));  // double
+  add(d.key(4.0, 2, 1));
+  add(d.key(4.05, 2, 0));
+  add(d.poll(4.3));        // not yet: a second press may come
+  add(d.poll(4.5));        // single
+  ASSERT_EQ(all.size(), 4u);
+  EXPECT_EQ(all[0].kind, "short");
+  EXPECT_NEAR(all[0].t, 0.1, 1e-9);
+  EXPECT_EQ(all[1].kind, "long");
+  EXPECT_NEAR(all[1].t, 1.6, 1e-9);
+  EXPECT_EQ(all[2].kind, "double");
+  EXPECT_EQ(all[2].code, 2);
+  EXPECT_EQ(all[3].kind, "short");
+  EXPECT_NEAR(all[3].t, 4.4, 1e-9);
+}
+
+TEST(Control, KeyMapsInTheConfigAreCheckedByName) {
+  const auto s = parse_assist_settings(
+      "control:\n  keys: {m: toggle mute, x: status}\n  buttons:\n    BTN_SOUTH: {short: repeat, long: status}\n"
+      "    KEY_VOLUMEUP: louder\n  long_press_s: 0.8\n");
+  EXPECT_EQ(s.control_keys.size(), 2u);
+  EXPECT_EQ(s.control_keys.at("x"), "status");
+  EXPECT_EQ(s.control_buttons.at("BTN_SOUTH/long"), "status");
+  EXPECT_EQ(s.control_buttons.at("KEY_VOLUMEUP/short"), "louder");
+  EXPECT_DOUBLE_EQ(s.control_long_press_s, 0.8);
+  // written back and read again: the same maps
+  const auto again = parse_assist_settings(assist_settings_to_yaml(s));
+  EXPECT_EQ(again.control_buttons, s.control_buttons);
+  EXPECT_EQ(again.control_keys, s.control_keys);
+  struct Bad {
+    const char* yaml;
+    const char* names;
+  };
+  for (const Bad& b : {Bad{"control:\n  buttons:\n    BTN_FOO: repeat\n", "BTN_FOO"},
+                       Bad{"control:\n  buttons:\n    BTN_SOUTH: dance\n", "control.buttons.BTN_SOUTH.short"},
+                       Bad{"control:\n  buttons:\n    BTN_SOUTH: {triple: repeat}\n", "triple"},
+                       Bad{"control:\n  keys: {mm: mute}\n", "control.keys.mm"},
+                       Bad{"control:\n  keys: {q: search chiar}\n", "control.keys.q"}}) {
+    try {
+      parse_assist_settings(b.yaml, "cfg.yaml");
+      ADD_FAILURE() << b.yaml;
+    } catch (const Error& e) {
+      EXPECT_THAT(e.what(), HasSubstr(b.names)) << b.yaml;
+      EXPECT_THAT(e.what(), HasSubstr("cfg.yaml")) << b.yaml;
+    }
+  }
+  // the shipped config is valid, with its default maps
+  const auto shipped = load_assist_settings(std::filesystem::path(T4T_SOURCE_DIR) / "configs" / "assist.yaml");
+  EXPECT_EQ(shipped.control_buttons, AssistSettings{}.control_buttons);
+  EXPECT_EQ(shipped.control_keys, AssistSettings{}.control_keys);
+}
+
+// A recording of input_event records: (seconds, code, value 1 down / 0 up).
+void write_events(const std::filesystem::path& p, const std::vector<std::tuple<double, int, int>>& events) {
+  std::ofstream out(p, std::ios::binary);
+  for (const auto& [t, code, value] : events) {
+    input_event ev{};
+    ev.input_event_sec = 1000 + static_cast<long>(t);
+    ev.input_event_usec = static_cast<long>((t - static_cast<long>(t)) * 1e6 + 0.5);
+    ev.type = EV_KEY;
+    ev.code = static_cast<uint16_t>(code);
+    ev.value = value;
+    out.write(reinterpret_cast<const char*>(&ev), sizeof ev);
+    input_event syn{};
+    syn.input_event_sec = ev.input_event_sec;
+    syn.input_event_usec = ev.input_event_usec;
+    syn.type = EV_SYN;
+    out.write(reinterpret_cast<const char*>(&syn), sizeof syn);
+  }
+}
+
+TEST(Control, InputDeviceFromARecordingWithUnplugAndReplug) {
+  TempDir dir;
+  const auto dev = dir.path() / "event7";
+  write_events(dev, {{0.0, BTN_EAST, 1}, {0.1, BTN_EAST, 0},                // short: toggle mute
+                     {0.3, BTN_SOUTH, 1}, {1.1, BTN_SOUTH, 0},              // long: status
+                     {1.3, KEY_PAGEDOWN, 1}, {1.35, KEY_PAGEDOWN, 0},       // double: count
+                     {1.5, KEY_PAGEDOWN, 1}, {1.55, KEY_PAGEDOWN, 0},
+                     {1.7, BTN_MODE, 1}, {1.75, BTN_MODE, 0}});             // no command on it
+  CommandQueue q;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto clock = [t0] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  auto in = make_control_input("evdev:" + dev.string(), AssistSettings{});
+  in->start(q, clock);
+  std::this_thread::sleep_for(std::chrono::milliseconds(2300));
+  std::filesystem::remove(dev);  // unplugged
+  std::this_thread::sleep_for(std::chrono::milliseconds(400));
+  write_events(dev, {{0.0, BTN_NORTH, 1}, {0.05, BTN_NORTH, 0}});  // plugged in again: count
+  std::this_thread::sleep_for(std::chrono::milliseconds(1200));
+  in->stop();
+  std::vector<std::string> got;
+  for (const auto& c : q.drain()) {
+    EXPECT_EQ(c.source, "evdev");
+    got.push_back(c.say.empty() ? c.command : "say: " + c.say);
+  }
+  EXPECT_THAT(got, ::testing::ElementsAre("toggle mute", "status", "count", "say: controller lost",
+                                          "say: controller back", "count"));
+}
+
+// ---------------------------------------------------------------------------------------------
+TEST(Control, CommandsDriveTheRealEngineAndAreAcknowledgedAtOnce) {
+  TempDir dir;
+  testing::ReplayWriter w(dir.path() / "seq");
+  w.add_span([](double) {
+    testing::Scene sc(90, 60, 11, 3000);
+    return sc.general(cv::Rect(30, 10, 30, 40), 4 /* chair */).depth(cv::Rect(30, 10, 30, 40), 2000);
+  }, 0.0, 9.0);
+  CommandQueue extra;  // an embedding program's queue, as a phone page would use it
+  AssistOptions o;
+  o.source = "replay:" + (dir.path() / "seq").string();
+  o.speech = "wav:" + (dir.path() / "speech").string();
+  o.haptic = "log";
+  o.events_path = (dir.path() / "e.jsonl").string();
+  o.extra_commands = &extra;
+  o.commands = {{0.5, "search chiar"}, {1.0, "search chair"}, {4.0, "mute"}, {4.5, "status"}, {6.0, "unmute"},
+                {6.5, "repeat"}, {7.0, "toggle object"}, {7.2, "louder"}};
+  extra.push({0, "count chair", "web", ""});
+  const auto s = run_assist(o, nullptr);
+  EXPECT_EQ(s.commands, 8);
+  EXPECT_EQ(s.commands_refused, 1);
+  // search took effect: the chair is announced by the search function
+  EXPECT_FALSE(testing::of_function(s, AssistFunction::search).empty()) << testing::texts(s);
+  EXPECT_FALSE(testing::of_function(s, AssistFunction::count).empty()) << testing::texts(s);
+  // acknowledgements: each at its command's time
+  std::map<std::string, const Delivery*> acks;
+  for (const auto& d : s.deliveries)
+    if (d.key == "ack" && d.what == "started") acks[d.text] = &d;
+  ASSERT_TRUE(acks.count("not understood: search chiar"));
+  ASSERT_TRUE(acks.count("searching chair"));
+  EXPECT_NEAR(acks["searching chair"]->t, 1.0, 1e-6) << "at once";
+  ASSERT_TRUE(acks.count("")) << "mute: an earcon only";
+  ASSERT_TRUE(acks.count("unmuted"));
+  ASSERT_TRUE(acks.count("objects off"));
+  ASSERT_TRUE(acks.count("louder"));
+  bool status = false, repeated = false;
+  for (const auto& [text, d] : acks) {
+    status |= text.rfind("obstacle on, glass on, path on, objects on, muted, searching chair", 0) == 0;
+    repeated |= text.find("chair") != std::string::npos && text.find("metre") != std::string::npos;
+  }
+  EXPECT_TRUE(status) << "status is said even when muted";
+  EXPECT_TRUE(repeated) << "repeat says the last message again";
+  const Pcm mute_ack = read_wav(acks[""]->output["audio"].get<std::string>());
+  EXPECT_LT(mute_ack.duration_s(), 0.2);
+  // the log: commands with their source
+  std::ifstream in(o.events_path);
+  std::string line;
+  std::map<std::string, int> sources;
+  while (std::getline(in, line)) {
+    const auto j = nlohmann::json::parse(line);
+    if (j.contains("command")) ++sources[j["source"].get<std::string>()];
+  }
+  EXPECT_EQ(sources["file"], 8);
+  EXPECT_EQ(sources["web"], 1);
+}
+
+TEST(Control, BadControlSpecIsAClearError) {
+  EXPECT_THROW(make_control_input("joystick", AssistSettings{}), Error);
+  try {
+    make_control_input("evdev:", AssistSettings{});
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("--control"));
+  }
+}
+
+}  // namespace
+}  // namespace t4t
