@@ -73,3 +73,33 @@ faults:                 # silence must never mean "broken": each fault is said a
   dark_level: 8         # "camera blocked" when the mean brightness (0..255) of the frames stays below this
   dropped_ratio: 0.5    # "frames dropped" when this share of the last second's frames could not be read
   thermal_c: 85         # "overheating" above this CPU temperature (thermal zones); 0 = not watched
+
+control:                # live commands (t4t assist --control stdin | evdev:/dev/input/eventN | voice)
+  long_press_s: 0.6     # held this long: a long press
+  double_press_s: 0.35  # a second press within this: a double press
+  keys:                 # terminal single keys (':' then a command and Enter types a whole command)
+    m: toggle mute
+    s: search next      # cycles the search target through the object classes, then off
+    c: count
+    r: repeat           # the last message again
+    i: status           # what is on, muted, search target, camera and depth
+    "1": toggle obstacle
+    "2": toggle transparency
+    "3": toggle walkable
+    "4": toggle object
+    "+": louder
+    "-": quieter
+    ">": faster
+    "<": slower
+  buttons:              # Linux input key names (evtest shows them): a command, or {short, long, double}
+    BTN_SOUTH: {short: repeat, long: status}          # gamepad A
+    BTN_EAST: {short: toggle mute}                     # gamepad B
+    BTN_NORTH: {short: count}                          # gamepad Y
+    BTN_WEST: {short: search next, long: search off}   # gamepad X
+    BTN_TL: {short: quieter, long: slower}             # left shoulder
+    BTN_TR: {short: louder, long: faster}              # right shoulder
+    BTN_SELECT: {long: toggle transparency}            # held, so that it is never switched by accident
+    BTN_START: {long: toggle obstacle}
+    KEY_PAGEDOWN: {short: repeat, long: status, double: count}  # 3-button presenter clicker: forward
+    KEY_PAGEUP: {short: search next, long: search off}          # back
+    KEY_B: {short: toggle mute}                                  # "blank screen"

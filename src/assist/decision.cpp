@@ -67,6 +67,13 @@ DecisionEngine::DecisionEngine(const AssistSettings& settings, bool has_depth)
   if (!settings_.search_target.empty()) set_search(settings_.search_target);
 }
 
+void DecisionEngine::update_settings(const AssistSettings& settings) {
+  settings.validate();
+  const std::string search = settings.search_target;
+  settings_ = settings;
+  set_search(search);
+}
+
 void DecisionEngine::set_enabled(AssistFunction f, bool on) {
   switch (f) {
     case AssistFunction::obstacle: settings_.obstacle_on = on; break;

@@ -201,8 +201,7 @@ void AssistPipeline::faults(const std::vector<FaultEvent>& events, AssistSummary
     const std::string text = fault_text(e.kind, e.state);
     if (e.state == FaultState::start) spdlog::warn("assist: fault {}: {} ({})", fault_name(e.kind), text, e.reason);
     else if (e.state == FaultState::end) spdlog::info("assist: fault {} ended: {}", fault_name(e.kind), text);
-    if (log_)
-      log_->write({{"t", e.t},
+    emit({{"t", e.t},
                    {"fault", fault_name(e.kind)},
                    {"state", fault_state_name(e.state)},
                    {"since", e.since},
@@ -217,12 +216,12 @@ void AssistPipeline::faults(const std::vector<FaultEvent>& events, AssistSummary
 
 void AssistPipeline::deliveries(AssistSummary& summary) {
   for (Delivery& d : feedback_->take_deliveries()) {
-    if (log_) {
+    {
       nlohmann::ordered_json line = {{"t", d.t}, {"delivery", d.what}, {"key", d.key}, {"text", d.text},
                                      {"decided_t", d.decided_t}};
       if (d.latency_ms >= 0) line["latency_ms"] = d.latency_ms;
       if (!d.output.is_null()) line["output"] = nlohmann::ordered_json(d.output);
-      log_->write(line);
+      emit(line);
     }
     if (d.what == "started" || d.what == "vibrated") {
       (d.what == "started" ? summary.started : summary.vibrated) += 1;
@@ -283,9 +282,9 @@ AssistSummary AssistPipeline::run() {
     spdlog::info("assist: control: {}", inputs_.back()->describe());
   }
   for (auto& in : inputs_) in->start(queue_, [this] { return now(nullptr); });
+  if (options_.observer) options_.observer->on_settings(engine_->settings());
   spdlog::info("assist: {}", source_->describe());
-  if (log_)
-    log_->write({{"session",
+  emit({{"session",
                   {{"source", options_.source},
                    {"describe", source_->describe()},
                    {"has_depth", source_->has_depth()},
@@ -336,7 +335,7 @@ AssistSummary AssistPipeline::run() {
   // End of stream: the open cycles close at the last frame's time.
   if (have_last_t_) {
     for (Message& m : engine_->flush(last_t_)) {
-      if (log_) log_->write(EventLog::message_line(m));
+      emit(EventLog::message_line(m));
       ++summary.messages_per_function[function_name(m.function)];
       feedback_->submit(m, now(nullptr), m.t);
       summary.messages.push_back(std::move(m));
@@ -361,10 +360,8 @@ AssistSummary AssistPipeline::run() {
     summary.timing.push_back(stats(kStageNames[i], stage_ms_[i], kPaperMs[i]));
     summary.total_mean_ms += summary.timing.back().mean_ms;
   }
-  if (log_) {
-    log_->write({{"summary", nlohmann::ordered_json(summary.to_json())}});
-    log_->close();
-  }
+  emit({{"summary", nlohmann::ordered_json(summary.to_json())}});
+  if (log_) log_->close();
   view_.reset();  // finishes a video file
   return summary;
 }
@@ -381,8 +378,26 @@ void AssistPipeline::apply_commands(double t, AssistSummary& summary) {
 }
 
 void AssistPipeline::apply_control(const ControlCommand& c, double t, AssistSummary& summary) {
+  if (trim(c.command) == "settings") {  // new settings for the session, as YAML (the phone page)
+    try {
+      AssistSettings next = parse_assist_settings(c.say, "settings from " + c.source);
+      next.mute = engine_->settings().mute;  // mute and search stay as the commands set them
+      next.search_target = engine_->settings().search_target;
+      engine_->update_settings(next);
+      options_.settings = next;
+      ++summary.commands;
+      emit({{"t", t}, {"command", "settings"}, {"source", c.source}});
+      feedback_->acknowledge("settings changed", false, t);
+      if (options_.observer) options_.observer->on_settings(engine_->settings());
+    } catch (const Error& e) {
+      ++summary.commands_refused;
+      emit({{"t", t}, {"command", "settings"}, {"source", c.source}, {"refused", e.what()}});
+      feedback_->acknowledge("settings not changed", true, t);
+    }
+    return;
+  }
   if (!c.say.empty()) {  // a prompt of an input: "controller lost", "glass warnings off? say yes"
-    if (log_) log_->write({{"t", t}, {"prompt", c.say}, {"source", c.source}});
+    emit({{"t", t}, {"prompt", c.say}, {"source", c.source}});
     spdlog::info("assist: {}: {}", c.source, c.say);
     feedback_->acknowledge(c.say, false, t);
     return;
@@ -408,7 +423,7 @@ void AssistPipeline::apply_control(const ControlCommand& c, double t, AssistSumm
   if (!why.empty()) {
     ++summary.commands_refused;
     spdlog::warn("assist: command '{}' from {}: {}", c.command, c.source, why);
-    if (log_) log_->write({{"t", t}, {"command", c.command}, {"source", c.source}, {"refused", why}});
+    emit({{"t", t}, {"command", c.command}, {"source", c.source}, {"refused", why}});
     feedback_->acknowledge(command_refusal_text(c.command), true, t);
     return;
   }
@@ -433,7 +448,7 @@ void AssistPipeline::apply_control(const ControlCommand& c, double t, AssistSumm
       apply_user_command(*engine_, cmd);
     } catch (const Error& e) {
       ++summary.commands_refused;
-      if (log_) log_->write({{"t", t}, {"command", c.command}, {"source", c.source}, {"refused", e.what()}});
+      emit({{"t", t}, {"command", c.command}, {"source", c.source}, {"refused", e.what()}});
       feedback_->acknowledge(command_refusal_text(c.command), true, t);
       return;
     }
@@ -442,7 +457,7 @@ void AssistPipeline::apply_control(const ControlCommand& c, double t, AssistSumm
   nlohmann::ordered_json line = {{"t", t}, {"command", cmd}, {"source", c.source}};
   if (cmd != trim(c.command)) line["as"] = c.command;
   if (c.t > 0 && c.source != "file") line["arrived"] = c.t;
-  if (log_) log_->write(line);
+  emit(line);
   spdlog::info("assist: command '{}' from {}", cmd, c.source);
   // Muted, a command is answered by its earcon alone; what was asked for (repeat, status) is said.
   if (words.empty() && !engine_->settings().mute) words = command_ack_text(cmd);
@@ -479,8 +494,7 @@ void AssistPipeline::process(Frame& frame, AssistSummary& summary) {
     ++summary.frames_failed;
     summary.errors.push_back(why);
     spdlog::warn("assist: frame {} skipped: {}", frame.name, why);
-    if (log_ && options_.log_frames)
-      log_->write({{"t", frame.t}, {"frame", frame.index}, {"name", frame.name}, {"error", why}});
+    if (options_.log_frames) emit({{"t", frame.t}, {"frame", frame.index}, {"name", frame.name}, {"error", why}});
     obs.usable = false;
     obs.error = why;
     faults(monitor_->observe(t_now, obs), summary);
@@ -522,8 +536,7 @@ void AssistPipeline::process(Frame& frame, AssistSummary& summary) {
       monitor_->mark_said(e.kind, e.since, e.t, e.reason);
       slow_active_ = true;
       spdlog::warn("assist: fault {}: {} ({})", fault_name(e.kind), fault_text(e.kind, e.state), e.reason);
-      if (log_)
-        log_->write({{"t", e.t}, {"fault", fault_name(e.kind)}, {"state", "start"}, {"since", e.since},
+      emit({{"t", e.t}, {"fault", fault_name(e.kind)}, {"state", "start"}, {"since", e.since},
                      {"text", fault_text(e.kind, e.state)}, {"reason", e.reason}});
       summary.faults.push_back(e);
     }
@@ -534,8 +547,8 @@ void AssistPipeline::process(Frame& frame, AssistSummary& summary) {
   if (seg.transparency.size() != size || seg.general.size() != size)
     return fail("segmentation is " + std::to_string(seg.general.cols) + "x" + std::to_string(seg.general.rows) +
                 " but the frame is " + std::to_string(size.width) + "x" + std::to_string(size.height));
-  if (!frame.depth_error.empty() && log_ && options_.log_frames)
-    log_->write({{"t", frame.t}, {"frame", frame.index}, {"name", frame.name}, {"depth_error", frame.depth_error}});
+  if (!frame.depth_error.empty() && options_.log_frames)
+    emit({{"t", frame.t}, {"frame", frame.index}, {"name", frame.name}, {"depth_error", frame.depth_error}});
 
   // Per-frame measures, cycle aggregation and Algorithm 1. A frame without depth still counts:
   // only the obstacle function waits for depth.
@@ -573,7 +586,7 @@ void AssistPipeline::process(Frame& frame, AssistSummary& summary) {
   t0 = Clock::now();
   const double captured_t = live_ ? frame.t : frame.t - processing_ms / 1000.0;
   for (Message& m : messages) {
-    if (log_) log_->write(EventLog::message_line(m));
+    emit(EventLog::message_line(m));
     ++summary.messages_per_function[function_name(m.function)];
     last_text_ = m.text;
     feedback_->submit(m, t_after, captured_t);
@@ -620,6 +633,28 @@ void AssistPipeline::process(Frame& frame, AssistSummary& summary) {
         {"messages", messages.size()}};
     log_->write(line);
   }
+  if (options_.observer) {
+    // live figures for a watcher: frames per second over the last second of frames, the latency so far
+    recent_t_.push_back(frame.t);
+    while (recent_t_.size() > 1 && recent_t_.front() < frame.t - 1.0) recent_t_.pop_front();
+    const double span = recent_t_.back() - recent_t_.front();
+    std::vector<double> lat(latencies_ms_.end() - std::min<size_t>(latencies_ms_.size(), 200), latencies_ms_.end());
+    std::sort(lat.begin(), lat.end());
+    const nlohmann::json stats = {
+        {"t", frame.t},
+        {"fps", span > 0 ? (recent_t_.size() - 1) / span : 0.0},
+        {"latency_median_ms", lat.empty() ? 0.0 : lat[lat.size() / 2]},
+        {"latency_p95_ms", lat.empty() ? 0.0 : lat[std::min(lat.size() - 1, static_cast<size_t>(0.95 * (lat.size() - 1) + 0.5))]},
+        {"frames_dropped", summary.frames_dropped},
+        {"frames", summary.frames},
+        {"muted", engine_->settings().mute}};
+    options_.observer->on_frame(frame, seg, measures, last_text_, stats);
+  }
+}
+
+void AssistPipeline::emit(const nlohmann::ordered_json& line) {
+  if (log_) log_->write(line);
+  if (options_.observer) options_.observer->on_event(line);
 }
 
 AssistSummary run_assist(const AssistOptions& options, FrameSegmenter* segmenter) {

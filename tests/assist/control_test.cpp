@@ -204,6 +204,68 @@ TEST(Control, CommandsDriveTheRealEngineAndAreAcknowledgedAtOnce) {
   EXPECT_EQ(sources["web"], 1);
 }
 
+// A watcher like the phone page: sees every frame and event, changes settings through the queue.
+class Watcher : public AssistObserver {
+ public:
+  void on_frame(const Frame& f, const FrameSegmentation& m, const FrameMeasures&, const std::string& last,
+                const nlohmann::json& stats) override {
+    ++frames;
+    EXPECT_EQ(m.general.size(), f.size());
+    last_stats = stats;
+    last_message = last;
+  }
+  void on_event(const nlohmann::ordered_json& line) override { events.push_back(line); }
+  void on_settings(const AssistSettings& s) override { cycles.push_back(s.cycle_walkable_s); }
+  int frames = 0;
+  nlohmann::json last_stats;
+  std::string last_message;
+  std::vector<nlohmann::ordered_json> events;
+  std::vector<double> cycles;
+};
+
+TEST(Control, ObserverSeesFramesAndEventsAndSettingsChangeForTheSession) {
+  TempDir dir;
+  testing::ReplayWriter w(dir.path() / "seq");
+  w.add_span([](double) { return testing::Scene().floor_in_third(kLeft, 60); }, 0.0, 10.0);
+  CommandQueue extra;
+  Watcher watcher;
+  AssistOptions o;
+  o.source = "replay:" + (dir.path() / "seq").string();
+  o.speech = "off";
+  o.haptic = "log";
+  o.settings = testing::cycle_settings();
+  o.extra_commands = &extra;
+  o.observer = &watcher;
+  o.commands = {{4.0, "repeat"}};
+  // settings for the session: a bad value is refused with its reason, a good one applies at once
+  AssistSettings faster = o.settings;
+  faster.cycle_walkable_s = 1.0;
+  extra.push({0, "settings", "web", "cycles: {walkable: -1}\n"});
+  extra.push({0, "settings", "web", assist_settings_to_yaml(faster)});
+  const auto s = run_assist(o, nullptr);
+  EXPECT_EQ(watcher.frames, 100);
+  EXPECT_EQ(watcher.last_message, "left");
+  EXPECT_GT(watcher.last_stats["fps"].get<double>(), 5.0);
+  ASSERT_EQ(watcher.cycles.size(), 2u);  // the start, and the one change
+  EXPECT_DOUBLE_EQ(watcher.cycles[1], 1.0);
+  // walkable now every second: about ten "left" messages in 10 s instead of five
+  EXPECT_GE(testing::of_function(s, AssistFunction::walkable).size(), 8u) << testing::texts(s);
+  int refused = 0, messages = 0, session = 0, summary = 0;
+  for (const auto& e : watcher.events) {
+    if (e.contains("refused")) {
+      ++refused;
+      EXPECT_THAT(e["refused"].get<std::string>(), HasSubstr("cycles.walkable"));
+    }
+    messages += e.contains("function");
+    session += e.contains("session");
+    summary += e.contains("summary");
+  }
+  EXPECT_EQ(refused, 1);
+  EXPECT_EQ(messages, static_cast<int>(s.messages.size()));
+  EXPECT_EQ(session, 1);
+  EXPECT_EQ(summary, 1);
+}
+
 TEST(Control, BadControlSpecIsAClearError) {
   EXPECT_THROW(make_control_input("joystick", AssistSettings{}), Error);
   try {

@@ -90,6 +90,9 @@ class DecisionEngine {
   std::vector<int> count_keys() const;
 
   const AssistSettings& settings() const { return settings_; }
+  // New settings for the rest of the run (cycles, thresholds, switches, search target); the open
+  // cycles go on with the new lengths. Throws t4t::Error on an invalid one.
+  void update_settings(const AssistSettings& settings);
   int muted_messages() const { return muted_; }
 
  private:

@@ -4,6 +4,7 @@
 // with the time of each stage (acquisition, segmentation, decision, feedback) measured per frame,
 // written to the event log and summarised at the end beside the paper's numbers.
 #include <atomic>
+#include <deque>
 #include <map>
 #include <mutex>
 #include <thread>
@@ -35,6 +36,23 @@ struct UserCommand {
 std::vector<UserCommand> load_user_commands(const std::filesystem::path& path);
 void apply_user_command(DecisionEngine& engine, const std::string& command);  // throws on a bad one
 
+// Watches a running pipeline (the phone page of `t4t assist --serve`, an embedding program). Called
+// on the pipeline's thread: it must return at once (copy what it needs, never block or wait on a
+// client), so that the walker's feedback is never delayed by it.
+class AssistObserver {
+ public:
+  virtual ~AssistObserver() = default;
+  // After each frame worked on: the frame, its two masks, the measures, the last message said, and
+  // live figures {"fps", "latency_median_ms", "latency_p95_ms", "frames_dropped", "frames"}.
+  virtual void on_frame(const Frame& frame, const FrameSegmentation& masks, const FrameMeasures& measures,
+                        const std::string& last_message, const nlohmann::json& stats) {}
+  // Every event-log line as it is written (messages, commands, prompts, faults, deliveries, session,
+  // summary), whether or not an event log file is kept.
+  virtual void on_event(const nlohmann::ordered_json& line) {}
+  // The settings in force, at the start and after each change (YAML in the layout of configs/assist.yaml).
+  virtual void on_settings(const AssistSettings& settings) {}
+};
+
 struct AssistOptions {
   std::string source;            // camera:0 | tum:DIR | pairs:DIR | video:FILE | replay:DIR
   AssistSettings settings;
@@ -57,7 +75,10 @@ struct AssistOptions {
   // Live control inputs (make_control_input): "stdin", "evdev:/dev/input/eventN", "voice[:...]".
   std::vector<std::string> controls;
   // More commands from outside (an embedding program, the web page): drained like the inputs'.
+  // A ControlCommand whose command is "settings" carries new settings as YAML in `say`: they are
+  // validated like a settings file and, if valid, take effect at once (cycles, thresholds, switches).
   CommandQueue* extra_commands = nullptr;
+  AssistObserver* observer = nullptr;
 };
 
 struct StageTiming {
@@ -112,6 +133,7 @@ class AssistPipeline {
   // Live commands: the inputs' queue, the due --commands lines; each applied and answered at once.
   void apply_commands(double t, AssistSummary& summary);
   void apply_control(const ControlCommand& c, double t, AssistSummary& summary);
+  void emit(const nlohmann::ordered_json& line);  // the event log and the observer
 
   AssistOptions options_;
   FrameSegmenter* segmenter_;
@@ -137,6 +159,7 @@ class AssistPipeline {
   double tone_volume_ = 0.8;
   double last_thermal_t_ = -1e9;
   std::vector<double> latencies_ms_;
+  std::deque<double> recent_t_;
   // Live: a watchdog thread says "system slow" while one frame takes too long (the frame loop is
   // stuck in the model then, and cannot say it itself).
   void watchdog_loop();
