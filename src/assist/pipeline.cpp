@@ -181,6 +181,12 @@ AssistPipeline::AssistPipeline(const AssistOptions& options, FrameSegmenter* seg
   stage_ms_.assign(kNumStages, {});
 }
 
+AssistPipeline::~AssistPipeline() {
+  done_ = true;
+  if (watchdog_.joinable()) watchdog_.join();
+  for (auto& in : inputs_) in->stop();
+}
+
 void AssistPipeline::set_haptic(std::unique_ptr<HapticSink> haptic) {
   haptic_override_ = std::move(haptic);
   haptic_overridden_ = true;

@@ -268,6 +268,17 @@ TEST(Control, ObserverSeesFramesAndEventsAndSettingsChangeForTheSession) {
 
 TEST(Control, BadControlSpecIsAClearError) {
   EXPECT_THROW(make_control_input("joystick", AssistSettings{}), Error);
+  // through a live pipeline (capture thread, watchdog and feedback worker running): an error, not a crash
+  TempDir dir;
+  testing::ReplayWriter w(dir.path() / "seq");
+  w.add_many(testing::Scene(), 5);
+  AssistOptions o;
+  o.source = "replay:" + (dir.path() / "seq").string();
+  o.speech = "off";
+  o.haptic = "log";
+  o.realtime = true;
+  o.controls = {"stdin", "joystick"};
+  EXPECT_THROW(run_assist(o, nullptr), Error);
   try {
     make_control_input("evdev:", AssistSettings{});
     FAIL();

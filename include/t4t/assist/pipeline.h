@@ -121,6 +121,7 @@ class AssistPipeline {
   // `segmenter` may be null only for a source that brings its own masks (replay). The pipeline
   // does not own it.
   AssistPipeline(const AssistOptions& options, FrameSegmenter* segmenter);
+  ~AssistPipeline();  // stops the watchdog and the inputs, also when run() ended by an exception
   // For tests and embedding: replace a sink made from the options (null = that channel off).
   void set_haptic(std::unique_ptr<HapticSink> haptic);
   AssistSummary run();
