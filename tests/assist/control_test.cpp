@@ -148,6 +148,37 @@ TEST(Control, InputDeviceFromARecordingWithUnplugAndReplug) {
                                           "say: controller back", "count"));
 }
 
+TEST(Control, ButtonsDriveTheRealPipeline) {
+  TempDir dir;
+  testing::ReplayWriter w(dir.path() / "seq");
+  w.add_span([](double) { return testing::Scene().floor_in_third(kLeft, 60); }, 0.0, 5.0);
+  const auto dev = dir.path() / "event3";
+  // gamepad: B (toggle mute) at 0.3 s, A held (status) at 1.0 s, B again (unmute) at 3.2 s
+  write_events(dev, {{0.0, BTN_SOUTH, 0}, {0.3, BTN_EAST, 1}, {0.4, BTN_EAST, 0}, {1.0, BTN_SOUTH, 1},
+                     {1.8, BTN_SOUTH, 0}, {3.2, BTN_EAST, 1}, {3.3, BTN_EAST, 0}});
+  AssistOptions o;
+  o.source = "replay:" + (dir.path() / "seq").string();
+  o.speech = "off";
+  o.haptic = "log";
+  o.realtime = true;
+  o.settings = testing::cycle_settings();
+  o.controls = {"evdev:" + dev.string()};
+  o.events_path = (dir.path() / "e.jsonl").string();
+  const auto s = run_assist(o, nullptr);
+  std::vector<std::string> commands;
+  std::ifstream in(o.events_path);
+  std::string line;
+  while (std::getline(in, line)) {
+    const auto j = nlohmann::json::parse(line);
+    if (!j.contains("command")) continue;
+    EXPECT_EQ(j["source"], "evdev");
+    commands.push_back(j["command"]);
+  }
+  EXPECT_THAT(commands, ::testing::ElementsAre("mute", "status", "unmute"));
+  EXPECT_GT(s.muted, 0) << "the walkable message of 0.3-3.2 s was muted";
+  EXPECT_FALSE(s.messages.empty()) << "and the ones after unmute are said";
+}
+
 // ---------------------------------------------------------------------------------------------
 TEST(Control, CommandsDriveTheRealEngineAndAreAcknowledgedAtOnce) {
   TempDir dir;
