@@ -65,6 +65,21 @@ if(ESPEAK_NG_LIB AND ESPEAK_NG_INCLUDE)
   target_link_libraries(t4t_base PUBLIC ${ESPEAK_NG_LIB})
 endif()
 
+# pocketsphinx for voice commands (offline, a fixed grammar); optional: without it the voice input
+# says what to install
+find_package(PkgConfig QUIET)
+if(PkgConfig_FOUND)
+  pkg_check_modules(POCKETSPHINX QUIET pocketsphinx sphinxbase)
+endif()
+if(POCKETSPHINX_FOUND)
+  target_compile_definitions(t4t_base PUBLIC T4T_HAVE_POCKETSPHINX=1)
+  target_include_directories(t4t_base PRIVATE ${POCKETSPHINX_INCLUDE_DIRS})
+  target_link_libraries(t4t_base PUBLIC ${POCKETSPHINX_LINK_LIBRARIES})
+  message(STATUS "pocketsphinx: ${POCKETSPHINX_LINK_LIBRARIES}")
+else()
+  message(WARNING "libpocketsphinx-dev is not installed: no voice commands")
+endif()
+
 # librealsense2 is optional: a RealSense source is built only when it is found
 find_package(realsense2 QUIET)
 if(realsense2_FOUND)

@@ -8,6 +8,7 @@ PACKAGES=(
   libopencv-dev libpng-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   espeak-ng libespeak-ng-dev sox
+  libpocketsphinx-dev pocketsphinx-en-us alsa-utils
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -1,0 +1,118 @@
+#pragma once
+// Voice commands (issue 35, "the wearer in control"): offline recognition of the fixed command
+// grammar of control.h with pocketsphinx, from a WAV file or a microphone (ALSA).
+//
+// What is heard counts only when addressed to the system: "NAVIGATOR COMMAND" (the wake word, then
+// one command in the same breath) or, in push-to-talk mode, what is said while the button is held.
+// Each utterance is decoded twice, against the grammar and against a free phone loop; the grammar
+// path's acoustic score per frame, relative to the best free phone sequence, is the confidence. A
+// confident wake word with a doubtful command is answered "say again" (a wrong command executed is
+// worse than none); speech without a confident wake word is ignored silently. Switching obstacle or
+// glass warnings off, and mute, are asked back ("glass warnings off? say yes") and run only after
+// "yes" within the confirmation timeout; "no" or the timeout says "cancelled". Audio while the
+// system itself speaks (set_system_speaking) is never taken as speech.
+//
+// Commands emitted are the engine's words: "mute", "on obstacle", "off transparency",
+// "search chair", "search off", "count", "count water bottle", "repeat", "status", "louder", ...
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "t4t/assist/control.h"
+
+namespace t4t {
+
+struct VoiceSettings {
+  // The wake word. "navigator": four syllables that pocketsphinx's en-us model tells apart from
+  // everyday words (N AE V AH G EY T ER, in its dictionary), and that people rarely say near a walker.
+  std::string wake_word = "navigator";
+  // Push-to-talk instead of the wake word: only audio while set_push_to_talk(true) counts.
+  bool push_to_talk = false;
+  // Confidence thresholds: the grammar path's acoustic log-likelihood per frame (natural log)
+  // minus that of the best free phone sequence over the same frames (0: as good as any phones;
+  // speech forced into the grammar that is not a command scores far lower). Below `wake_threshold`
+  // on the wake word: not addressed to us, ignored. Below `command_threshold` on the command:
+  // "say again".
+  // (Measured on espeak-ng voices, scripts/voice_accuracy.sh.)
+  double wake_threshold = -3.0;
+  double command_threshold = -3.2;
+  // A safety-off command (off obstacle, off transparency, mute) waits this long for "yes".
+  double confirm_timeout_s = 5.0;
+  bool confirm = true;  // false: run those at once (measurements only)
+  // Extra classes for search/count, beside the engine's object classes: spoken words = command
+  // words. Words missing from the model's dictionary need a pronunciation in `pronunciations`.
+  std::vector<std::string> extra_classes;
+  std::map<std::string, std::string> pronunciations;  // word -> CMU phones, e.g. "AH N M Y UW T"
+  // A WAV file is read in real time against the clock given to start() (sample n no earlier than
+  // start + n/16000 s). false: as fast as it decodes, stamped start + n/16000 (`t4t listen`).
+  bool real_time = true;
+  // More pocketsphinx options, e.g. {"-lw", "2"} (tuning).
+  std::vector<std::string> decoder_args;
+  // The acoustic model and dictionary (Debian's pocketsphinx-en-us).
+  std::string model_dir = "/usr/share/pocketsphinx/model/en-us";
+};
+
+// One decision of the recogniser, with what it heard (for logs, `t4t listen` and measurements).
+struct VoiceEvent {
+  double t = 0;           // end of the utterance (audio time + start)
+  std::string heard;      // the grammar's best path ("navigator search chair"), "" for a timeout
+  double wake_confidence = 0, command_confidence = 0;
+  std::string command;    // the command emitted, or ""
+  std::string say;        // the prompt emitted ("say again", "glass warnings off? say yes", ...), or ""
+  std::string asked;      // with a confirmation question: the command that waits for "yes"
+  std::string decision;   // command | confirm | cancelled | say_again | ignored
+};
+
+// The recogniser itself, on 16 kHz mono samples stamped by the caller (no thread, no clock):
+// the WAV and microphone inputs and `t4t listen` feed it. Throws t4t::Error when pocketsphinx is
+// not built in or its model is missing.
+class VoiceRecognizer {
+ public:
+  explicit VoiceRecognizer(const VoiceSettings& settings);
+  ~VoiceRecognizer();
+  VoiceRecognizer(const VoiceRecognizer&) = delete;
+  VoiceRecognizer& operator=(const VoiceRecognizer&) = delete;
+
+  // Samples from time `t0` (the first sample's time, seconds). `ignore(t)`: true while the system
+  // speaks (those 10 ms frames are no speech; an utterance they cut is dropped).
+  std::vector<VoiceEvent> feed(const int16_t* samples, size_t n, double t0,
+                               const std::function<bool(double)>& ignore = nullptr);
+  // The end of the audio at time t: the utterance in progress is decoded, a pending confirmation
+  // times out.
+  std::vector<VoiceEvent> finish(double t);
+  void set_push_to_talk(bool pressed);
+
+  // The JSGF grammar and the dictionary lines the recogniser uses (for docs and tests).
+  std::string grammar() const;
+  static constexpr int kSampleRate = 16000;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// A voice ControlInput: the recogniser's commands and prompts go to the queue, source "voice".
+class VoiceInput : public ControlInput {
+ public:
+  virtual void set_push_to_talk(bool pressed) = 0;
+  // The system's own speech: audio at times t (the pipeline's clock) where this returns true is ignored.
+  virtual void set_system_speaking(std::function<bool(double t)> speaking) = 0;
+  // Called with each recogniser decision, on the input's thread (logs).
+  virtual void set_event_callback(std::function<void(const VoiceEvent&)> callback) = 0;
+};
+
+// spec: "FILE.wav" (16 kHz mono 16-bit PCM) | "alsa" | "alsa:DEVICE" (`arecord`, e.g. "alsa:hw:1,0").
+// Throws t4t::Error when pocketsphinx is not built in (saying what to install), the WAV is not
+// 16 kHz mono, or arecord is missing.
+std::unique_ptr<VoiceInput> make_voice_input(const std::string& spec, const VoiceSettings& settings);
+
+// Whether this build has pocketsphinx.
+bool voice_available();
+
+// Runs the recogniser over a whole WAV as fast as it decodes (times from 0).
+std::vector<VoiceEvent> listen_wav(const std::string& path, const VoiceSettings& settings);
+
+}  // namespace t4t

@@ -1,0 +1,99 @@
+#include "assist/control/sphinx.h"
+
+#include "t4t/core/error.h"
+
+#include <string>
+#include <vector>
+
+#ifdef T4T_HAVE_POCKETSPHINX
+#include <pocketsphinx.h>
+#endif
+
+namespace t4t::detail {
+
+struct SphinxDecoder::Impl {
+#ifdef T4T_HAVE_POCKETSPHINX
+  // Two decoders: the grammar searches with `args` (wide beams are cheap on a small grammar), the
+  // phone loop with the default beams (wide ones would cost seconds per utterance).
+  ps_decoder_t* grammar = nullptr;
+  ps_decoder_t* phones = nullptr;
+
+  static ps_decoder_t* init(const std::string& hmm, const std::string& dict, const std::vector<std::string>& args) {
+    // Whole utterances (the voice input segments them): no silence removal, CMN per utterance,
+    // dither (digital silence would give log(0) features).
+    std::vector<std::string> argv = {"t4t",     "-hmm", hmm,       "-dict",  dict,     "-logfn", "/dev/null",
+                                     "-remove_silence", "no", "-cmn", "batch", "-dither", "yes", "-seed", "1"};
+    argv.insert(argv.end(), args.begin(), args.end());
+    std::vector<char*> c;
+    for (auto& a : argv) c.push_back(a.data());
+    cmd_ln_t* config = cmd_ln_parse_r(nullptr, ps_args(), static_cast<int32>(c.size()), c.data(), FALSE);
+    std::string joined;
+    for (const auto& a : args) joined += " " + a;
+    check(config != nullptr, "voice: pocketsphinx rejected its options:" + joined);
+    ps_decoder_t* ps = ps_init(config);
+    cmd_ln_free_r(config);
+    check(ps != nullptr, "voice: pocketsphinx could not load the model in '" + hmm + "'");
+    return ps;
+  }
+#endif
+};
+
+SphinxDecoder::SphinxDecoder(const std::string& hmm, const std::string& dict, const std::string& grammar,
+                             const std::string& answer, const std::string& phone_lm, const std::vector<std::string>& args)
+    : impl_(std::make_unique<Impl>()) {
+#ifndef T4T_HAVE_POCKETSPHINX
+  throw Error("voice input needs pocketsphinx: install libpocketsphinx-dev and pocketsphinx-en-us "
+              "(scripts/install_deps.sh) and rebuild");
+#else
+  impl_->grammar = Impl::init(hmm, dict, args);
+  // Context-independent phones: a triphone loop costs several seconds per second of speech.
+  impl_->phones = Impl::init(hmm, dict, {"-allphone_ci", "yes"});
+  check(ps_set_jsgf_string(impl_->grammar, "commands", grammar.c_str()) == 0,
+        "voice: pocketsphinx rejected the grammar:\n" + grammar);
+  if (!answer.empty())
+    check(ps_set_jsgf_string(impl_->grammar, "answer", answer.c_str()) == 0,
+          "voice: pocketsphinx rejected the grammar:\n" + answer);
+  check(ps_set_allphone_file(impl_->phones, "phones", phone_lm.c_str()) == 0,
+        "voice: cannot load the phone model '" + phone_lm + "'");
+  ps_set_search(impl_->phones, "phones");
+#endif
+}
+
+SphinxDecoder::~SphinxDecoder() {
+#ifdef T4T_HAVE_POCKETSPHINX
+  if (impl_->grammar) ps_free(impl_->grammar);
+  if (impl_->phones) ps_free(impl_->phones);
+#endif
+}
+
+std::vector<SphinxDecoder::Seg> SphinxDecoder::decode(const char* search, const std::vector<int16_t>& audio,
+                                                      std::string* hyp) {
+  std::vector<Seg> segs;
+#ifdef T4T_HAVE_POCKETSPHINX
+  const bool phones = std::string(search) == "phones";
+  ps_decoder_t* ps = phones ? impl_->phones : impl_->grammar;
+  if (!phones) check(ps_set_search(ps, search) == 0, std::string("voice: no search '") + search + "'");
+  ps_start_utt(ps);
+  ps_process_raw(ps, audio.data(), audio.size(), FALSE, TRUE);
+  ps_end_utt(ps);
+  int32 score = 0;
+  const char* h = ps_get_hyp(ps, &score);
+  if (hyp) *hyp = h ? h : "";
+  logmath_t* lmath = ps_get_logmath(ps);
+  for (ps_seg_t* it = ps_seg_iter(ps); it; it = ps_seg_next(it)) {
+    Seg s;
+    s.word = ps_seg_word(it);
+    ps_seg_frames(it, &s.sf, &s.ef);
+    int32 ascr = 0, lscr = 0, lback = 0;
+    ps_seg_prob(it, &ascr, &lscr, &lback);
+    // Acoustic scores come shifted right by 10 bits (SENSCR_SHIFT): back to natural log.
+    s.ascr = logmath_log_to_ln(lmath, ascr) * 1024.0;
+    segs.push_back(s);
+  }
+#else
+  (void)search, (void)audio, (void)hyp;
+#endif
+  return segs;
+}
+
+}  // namespace t4t::detail

@@ -1,0 +1,753 @@
+// Voice commands with pocketsphinx: grammar, dictionary, utterance segmentation, two-pass
+// confidence, confirmation of safety-off commands, and the WAV / ALSA inputs (see voice.h).
+#include "t4t/assist/voice.h"
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <csignal>
+#include <cstring>
+#include <fcntl.h>
+#include <filesystem>
+#include <optional>
+#include <fstream>
+#include <set>
+#include <spawn.h>
+#include <sstream>
+#include <sys/wait.h>
+#include <thread>
+#include <unistd.h>
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include "assist/control/sphinx.h"
+#include "assist/feedback/process.h"
+#include "t4t/assist/feedback.h"
+#include "t4t/assist/measures.h"
+#include "t4t/core/error.h"
+
+
+extern char** environ;
+
+namespace t4t {
+namespace {
+
+constexpr int kRate = VoiceRecognizer::kSampleRate;
+constexpr int kFrame = kRate / 100;  // 10 ms, pocketsphinx's frame rate
+
+std::vector<std::string> words_of(const std::string& text) {
+  std::istringstream in(text);
+  std::vector<std::string> out;
+  for (std::string w; in >> w;) out.push_back(w);
+  return out;
+}
+
+std::string join(const std::vector<std::string>& v, size_t from = 0, const char* sep = " ") {
+  std::string s;
+  for (size_t i = from; i < v.size(); ++i) s += (s.empty() ? "" : sep) + v[i];
+  return s;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The vocabulary: spoken phrases -> the engine's words.
+struct Vocabulary {
+  std::map<std::string, std::string> functions;  // "glass" -> "transparency"
+  std::map<std::string, std::string> classes;    // "bottle" -> "water bottle"
+  std::vector<std::string> simple = {"mute", "unmute", "repeat", "status", "louder", "quieter", "faster", "slower"};
+};
+
+Vocabulary make_vocabulary(const VoiceSettings& s) {
+  Vocabulary v;
+  v.functions = {{"obstacle", "obstacle"},         {"obstacles", "obstacle"}, {"glass", "transparency"},
+                 {"transparency", "transparency"}, {"path", "walkable"},      {"walkable", "walkable"},
+                 {"object", "object"},             {"objects", "object"}};
+  // The engine's object classes (search and count take only these), each by its full name and,
+  // for a compound name, by its head word ("bottle" for "water bottle", "jar" or "tank").
+  for (const std::string& name : object_names()) {
+    v.classes[name] = name;
+    const auto w = words_of(name);
+    if (w.size() == 3 && w[1] == "or") {
+      v.classes[w[0]] = name;
+      v.classes[w[2]] = name;
+    } else if (w.size() == 2) {
+      v.classes[w[1]] = name;
+    }
+  }
+  if (v.classes.count("eyeglass")) v.classes["eyeglasses"] = v.classes["glasses"] = "eyeglass";
+  for (const std::string& c : s.extra_classes) v.classes[c] = c;
+  return v;
+}
+
+std::string jsgf_alternatives(const std::vector<std::string>& phrases) {
+  return "(" + join(phrases, 0, " | ") + ")";
+}
+
+// The commands after the wake word (or alone, push-to-talk); `answer`: the grammar while a
+// question waits, where a bare yes / no counts too.
+std::string make_grammar(const VoiceSettings& s, const Vocabulary& v, bool answer) {
+  std::vector<std::string> fn, cls;
+  for (const auto& [spoken, _] : v.functions) fn.push_back(spoken);
+  for (const auto& [spoken, _] : v.classes) cls.push_back(spoken);
+  std::string g = "#JSGF V1.0;\ngrammar t4t;\n";
+  g += "<function> = " + jsgf_alternatives(fn) + ";\n";
+  g += "<class> = " + jsgf_alternatives(cls) + ";\n";
+  g += "<command> = " + join(v.simple, 0, " | ") +
+       " | on <function> | off <function> | search <class> | search off | count [<class>] | yes | no;\n";
+  const std::string wake = s.push_to_talk ? "<command>" : s.wake_word + " <command>";
+  g += "public <utterance> = " + wake + (answer ? " | yes | no" : "") + ";\n";
+  return g;
+}
+
+// "navigator off glass" -> "off transparency"; "" when the words are no command.
+std::string command_of(const std::vector<std::string>& w, const Vocabulary& v) {
+  if (w.empty()) return "";
+  const std::string rest = join(w, 1);
+  if (w.size() == 1 && (std::find(v.simple.begin(), v.simple.end(), w[0]) != v.simple.end() || w[0] == "yes" ||
+                        w[0] == "no" || w[0] == "count"))
+    return w[0];
+  if ((w[0] == "on" || w[0] == "off") && w.size() == 2 && v.functions.count(w[1])) return w[0] + " " + v.functions.at(w[1]);
+  if (w[0] == "search" && rest == "off") return "search off";
+  if ((w[0] == "search" || w[0] == "count") && v.classes.count(rest)) return w[0] + " " + v.classes.at(rest);
+  return "";
+}
+
+// The question for a command that switches a safety function off, or "".
+std::string confirmation_question(const std::string& command) {
+  if (command == "off obstacle") return "obstacle warnings off? say yes";
+  if (command == "off transparency") return "glass warnings off? say yes";
+  if (command == "mute") return "mute? say yes";
+  return "";
+}
+
+// The dictionary: the grammar's words with their pronunciations from the model's dictionary
+// (all variants), plus the words it lacks.
+std::string make_dictionary(const std::string& cmudict_path, const std::set<std::string>& words,
+                            const std::map<std::string, std::string>& extra) {
+  std::map<std::string, std::string> own = {
+      {"unmute", "AH N M Y UW T"}, {"walkable", "W AO K AH B AH L"}, {"navigator", "N AE V AH G EY T ER"}};
+  for (const auto& [w, p] : extra) own[w] = p;
+  std::ifstream in(cmudict_path);
+  check(in.good(), "voice: cannot read the pronunciation dictionary '" + cmudict_path +
+                       "' (install pocketsphinx-en-us, or set the model directory)");
+  std::string out;
+  std::set<std::string> found;
+  for (std::string line; std::getline(in, line);) {
+    const size_t sp = line.find(' ');
+    if (sp == std::string::npos) continue;
+    std::string w = line.substr(0, sp);
+    const size_t paren = w.find('(');
+    const std::string base = paren == std::string::npos ? w : w.substr(0, paren);
+    if (!words.count(base) || own.count(base)) continue;
+    out += line + "\n";
+    found.insert(base);
+  }
+  for (const auto& w : words) {
+    if (own.count(w)) {
+      out += w + " " + own.at(w) + "\n";
+    } else if (!found.count(w)) {
+      throw Error("voice: the word '" + w + "' is not in the dictionary " + cmudict_path +
+                  "; give its CMU phones in VoiceSettings::pronunciations");
+    }
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Utterances from the stream: an energy detector against a tracked noise floor.
+class Segmenter {
+ public:
+  // Returns true when an utterance ended with this frame (take it with take()).
+  bool frame(const int16_t* x, double t, bool ignored) {
+    if (ignored) {
+      if (in_speech_) drop();
+      pre_.clear();
+      return false;
+    }
+    double e = 0;
+    for (int i = 0; i < kFrame; ++i) e += static_cast<double>(x[i]) * x[i];
+    const double db = 10 * std::log10(e / kFrame + 1.0);
+    // The noise floor: the 20th percentile of the last 3 s. It follows steady noise and babble (a
+    // minimum would sit far under babble, which then never ends an utterance).
+    history_[hist_pos_++ % history_.size()] = db;
+    const size_t filled = std::min(hist_pos_, history_.size());
+    if (hist_pos_ % 10 == 1 || filled < history_.size()) {
+      sorted_.assign(history_.begin(), history_.begin() + filled);
+      std::nth_element(sorted_.begin(), sorted_.begin() + filled / 5, sorted_.end());
+      floor_ = sorted_[filled / 5];
+    }
+    const bool loud = db > floor_ + kStartDb && db > kMinDb;
+    if (!in_speech_) {
+      pre_.insert(pre_.end(), x, x + kFrame);
+      if (pre_.size() > kPreFrames * kFrame) pre_.erase(pre_.begin(), pre_.begin() + kFrame);
+      loud_run_ = loud ? loud_run_ + 1 : 0;
+      if (loud_run_ >= kStartFrames) {
+        in_speech_ = true;
+        audio_ = pre_;
+        pre_.clear();
+        start_t_ = t - (audio_.size() / kFrame - 1) * 0.01;
+        quiet_run_ = 0;
+      }
+      return false;
+    }
+    audio_.insert(audio_.end(), x, x + kFrame);
+    quiet_run_ = db > floor_ + kEndDb ? 0 : quiet_run_ + 1;
+    if (quiet_run_ >= kHangFrames || audio_.size() >= kMaxFrames * kFrame) {
+      in_speech_ = false;
+      end_t_ = t + 0.01;
+      loud_run_ = 0;
+      return true;
+    }
+    return false;
+  }
+  // The utterance in progress as if it ended now (end of the audio); false if none.
+  bool flush(double t) {
+    if (!in_speech_ || audio_.size() < 20 * kFrame) return drop(), false;
+    in_speech_ = false;
+    end_t_ = t;
+    return true;
+  }
+  std::vector<int16_t> take() { return std::move(audio_); }
+  bool in_speech() const { return in_speech_; }
+  double start_t() const { return start_t_; }
+  double end_t() const { return end_t_; }
+
+ private:
+  void drop() {
+    in_speech_ = false;
+    audio_.clear();
+    loud_run_ = quiet_run_ = 0;
+  }
+  static constexpr double kStartDb = 9, kEndDb = 5, kMinDb = 30;  // 30 dB: |x| ~ 30 of 32767
+  static constexpr size_t kStartFrames = 4, kHangFrames = 45, kPreFrames = 25, kMaxFrames = 800;
+  bool in_speech_ = false;
+  std::array<double, 300> history_{};
+  size_t hist_pos_ = 0;
+  std::vector<double> sorted_;
+  double floor_ = 0, start_t_ = 0, end_t_ = 0;
+  size_t loud_run_ = 0, quiet_run_ = 0;
+  std::vector<int16_t> pre_, audio_;
+};
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+struct VoiceRecognizer::Impl {
+  VoiceSettings settings;
+  Vocabulary vocab;
+  std::string grammar, answer_grammar;
+  std::filesystem::path dict_path;
+  Segmenter seg;
+  std::vector<int16_t> carry;  // samples short of a whole frame
+  double carry_t = 0;
+  std::atomic<bool> ptt{false};
+  bool ptt_active = false;  // a push-to-talk utterance is being recorded
+  std::vector<int16_t> ptt_audio;
+  double ptt_start = 0;
+  double speaking_until = -1e30;  // the system's speech, plus a margin for echo
+  struct Pending {
+    std::string command;
+    double deadline = 0;
+  };
+  std::optional<Pending> pending;
+  std::unique_ptr<detail::SphinxDecoder> decoder;
+  const bool debug = std::getenv("T4T_VOICE_DEBUG") != nullptr;
+
+  struct Decoded {
+    std::vector<std::string> words;
+    double wake_conf = 0, command_conf = 0;
+  };
+
+  explicit Impl(const VoiceSettings& s) : settings(s), vocab(make_vocabulary(s)),
+        grammar(make_grammar(s, vocab, false)), answer_grammar(make_grammar(s, vocab, true)) {
+    if (!voice_available())
+      throw Error("voice input needs pocketsphinx: install libpocketsphinx-dev and pocketsphinx-en-us "
+                  "(scripts/install_deps.sh) and rebuild");
+    const std::filesystem::path model = settings.model_dir;
+    check(std::filesystem::exists(model / "en-us" / "mdef"),
+          "voice: no acoustic model in '" + (model / "en-us").string() + "' (install pocketsphinx-en-us)");
+    std::set<std::string> words = {"on", "off", "search", "count", "yes", "no"};
+    if (!settings.push_to_talk) words.insert(settings.wake_word);
+    for (const auto& w : vocab.simple) words.insert(w);
+    for (const auto& [spoken, _] : vocab.functions) words.insert(spoken);
+    for (const auto& [spoken, _] : vocab.classes)
+      for (const auto& w : words_of(spoken)) words.insert(w);
+    const std::string dict = make_dictionary((model / "cmudict-en-us.dict").string(), words, settings.pronunciations);
+    char tmpl[] = "/tmp/t4t-voice-XXXXXX";
+    const int fd = ::mkstemp(tmpl);
+    check(fd >= 0, std::string("voice: cannot write the dictionary: ") + std::strerror(errno));
+    dict_path = tmpl;
+    const bool written = ::write(fd, dict.data(), dict.size()) == static_cast<ssize_t>(dict.size());
+    ::close(fd);
+    check(written, "voice: cannot write the dictionary " + dict_path.string());
+    decoder = std::make_unique<detail::SphinxDecoder>((model / "en-us").string(), dict_path.string(), grammar,
+                                                      answer_grammar, (model / "en-us-phone.lm.bin").string(),
+                                                      settings.decoder_args);
+  }
+
+  ~Impl() {
+    decoder.reset();
+    if (!dict_path.empty()) std::filesystem::remove(dict_path);
+  }
+
+  // Decodes one utterance: the grammar's words and the confidences of the wake word and the command.
+  Decoded decode(const std::vector<int16_t>& audio) {
+    Decoded d;
+    std::string hyp;
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto words = decoder->decode(pending ? "answer" : "commands", audio, &hyp);
+    d.words = words_of(hyp);
+    if (d.words.empty()) return d;
+    const auto t1 = std::chrono::steady_clock::now();
+    const auto phones = decoder->decode("phones", audio, nullptr);
+    const auto t2 = std::chrono::steady_clock::now();
+    // The free phone loop's acoustic score over frames [sf, ef], shared out by overlap.
+    auto phone_score = [&](int sf, int ef) {
+      double s = 0;
+      for (const auto& p : phones) {
+        const int a = std::max(sf, p.sf), b = std::min(ef, p.ef);
+        if (b < a) continue;
+        s += p.ascr * (b - a + 1) / (p.ef - p.sf + 1);
+      }
+      return s;
+    };
+    double wake_g = 0, wake_p = 0, cmd_g = 0, cmd_p = 0;
+    int wake_n = 0, cmd_n = 0;
+    bool first = true;
+    const bool has_wake = !settings.push_to_talk && d.words.size() > 1;
+    for (const auto& s : words) {
+      if (s.word.empty() || s.word[0] == '<' || s.word[0] == '[') continue;  // silence and fillers
+      const int n = s.ef - s.sf + 1;
+      if (first && has_wake) {
+        wake_g += s.ascr, wake_p += phone_score(s.sf, s.ef), wake_n += n;
+      } else {
+        cmd_g += s.ascr, cmd_p += phone_score(s.sf, s.ef), cmd_n += n;
+      }
+      first = false;
+    }
+    auto per_frame = [](double g, double p, int n) { return n > 0 ? (g - p) / n : -1e9; };
+    if (debug) {
+      std::string a, b;
+      for (const auto& s : words) a += fmt::format(" {}[{}-{}:{:.0f}/{:.0f}]", s.word, s.sf, s.ef, s.ascr, phone_score(s.sf, s.ef));
+      for (const auto& s : phones) b += fmt::format(" {}", s.word);
+      fmt::print(stderr, "voice debug: {} frames ({:.2f} s + {:.2f} s);{}\n  phones:{}\n", audio.size() / kFrame,
+                 std::chrono::duration<double>(t1 - t0).count(), std::chrono::duration<double>(t2 - t1).count(), a, b);
+    }
+    d.wake_conf = has_wake ? per_frame(wake_g, wake_p, wake_n) : 0;
+    d.command_conf = per_frame(cmd_g, cmd_p, cmd_n);
+    return d;
+  }
+
+  void timeout_check(double t, double utterance_start, std::vector<VoiceEvent>& out) {
+    if (pending && utterance_start > pending->deadline && t > pending->deadline) {
+      VoiceEvent e;
+      e.t = pending->deadline;
+      e.say = "cancelled";
+      e.decision = "cancelled";
+      pending.reset();
+      out.push_back(e);
+    }
+  }
+
+  void utterance(const std::vector<int16_t>& audio, double start_t, double end_t, std::vector<VoiceEvent>& out) {
+    timeout_check(end_t, start_t, out);
+    const Decoded d = decode(audio);
+    if (d.words.empty()) return;
+    VoiceEvent e;
+    e.t = end_t;
+    e.heard = join(d.words);
+    e.wake_confidence = d.wake_conf;
+    e.command_confidence = d.command_conf;
+    const bool woke = settings.push_to_talk || d.words.size() > 1;  // a bare yes / no has no wake word
+    std::vector<std::string> cmd_words(d.words.begin() + (settings.push_to_talk || !woke ? 0 : 1), d.words.end());
+    const std::string command = command_of(cmd_words, vocab);
+    e.decision = "ignored";
+    if (!woke) {  // a bare answer: only to a pending question, only when clear
+      if (pending && d.command_conf >= settings.command_threshold && start_t <= pending->deadline) answer(command, e);
+      out.push_back(e);
+      return;
+    }
+    if (!settings.push_to_talk && d.wake_conf < settings.wake_threshold) {  // not addressed to us
+      out.push_back(e);
+      return;
+    }
+    if (command.empty() || d.command_conf < settings.command_threshold) {
+      e.say = "say again";
+      e.decision = "say_again";
+      out.push_back(e);
+      return;
+    }
+    if (command == "yes" || command == "no") {
+      if (pending && start_t <= pending->deadline) answer(command, e);
+      else e.say = "nothing to confirm", e.decision = "say_again";
+      out.push_back(e);
+      return;
+    }
+    if (pending) {  // another command replaces the question
+      VoiceEvent c;
+      c.t = end_t;
+      c.say = "cancelled";
+      c.decision = "cancelled";
+      out.push_back(c);
+      pending.reset();
+    }
+    const std::string question = settings.confirm ? confirmation_question(command) : "";
+    if (!question.empty()) {
+      pending = Pending{command, end_t + settings.confirm_timeout_s};
+      e.say = question;
+      e.asked = command;
+      e.decision = "confirm";
+    } else {
+      e.command = command;
+      e.decision = "command";
+    }
+    out.push_back(e);
+  }
+
+  void answer(const std::string& yes_no, VoiceEvent& e) {
+    if (yes_no == "yes") {
+      e.command = pending->command;
+      e.decision = "command";
+    } else {
+      e.say = "cancelled";
+      e.decision = "cancelled";
+    }
+    pending.reset();
+  }
+
+  std::vector<VoiceEvent> feed(const int16_t* x, size_t n, double t0, const std::function<bool(double)>& ignore) {
+    std::vector<VoiceEvent> out;
+    if (carry.empty()) carry_t = t0;
+    carry.insert(carry.end(), x, x + n);
+    size_t i = 0;
+    for (; i + kFrame <= carry.size(); i += kFrame) {
+      const double t = carry_t + static_cast<double>(i) / kRate;
+      if (ignore && ignore(t)) speaking_until = t + kEchoMargin;
+      const bool ignored = t < speaking_until;
+      const int16_t* f = carry.data() + i;
+      if (settings.push_to_talk) {
+        const bool pressed = ptt.load();
+        if (pressed && !ignored) {
+          if (!ptt_active) ptt_active = true, ptt_audio.clear(), ptt_start = t;
+          ptt_audio.insert(ptt_audio.end(), f, f + kFrame);
+        } else if (ptt_active) {
+          ptt_active = false;
+          if (!ignored && ptt_audio.size() >= 20 * kFrame) utterance(ptt_audio, ptt_start, t, out);
+          ptt_audio.clear();
+        }
+      } else if (seg.frame(f, t, ignored)) {
+        utterance(seg.take(), seg.start_t(), seg.end_t(), out);
+      }
+      if (!seg.in_speech() && !ptt_active) timeout_check(t, t, out);
+    }
+    carry.erase(carry.begin(), carry.begin() + i);
+    carry_t += static_cast<double>(i) / kRate;
+    return out;
+  }
+
+  std::vector<VoiceEvent> finish(double t) {
+    std::vector<VoiceEvent> out;
+    if (settings.push_to_talk) {
+      if (ptt_active && ptt_audio.size() >= 20 * kFrame) utterance(ptt_audio, ptt_start, t, out);
+      ptt_active = false;
+    } else if (seg.flush(t)) {
+      utterance(seg.take(), seg.start_t(), seg.end_t(), out);
+    }
+    if (pending) {
+      VoiceEvent e;
+      e.t = std::max(t, pending->deadline);
+      e.say = "cancelled";
+      e.decision = "cancelled";
+      pending.reset();
+      out.push_back(e);
+    }
+    return out;
+  }
+
+  static constexpr double kEchoMargin = 0.3;  // room echo after the system's speech
+};
+
+VoiceRecognizer::VoiceRecognizer(const VoiceSettings& settings) : impl_(std::make_unique<Impl>(settings)) {}
+VoiceRecognizer::~VoiceRecognizer() = default;
+std::vector<VoiceEvent> VoiceRecognizer::feed(const int16_t* samples, size_t n, double t0,
+                                              const std::function<bool(double)>& ignore) {
+  return impl_->feed(samples, n, t0, ignore);
+}
+std::vector<VoiceEvent> VoiceRecognizer::finish(double t) { return impl_->finish(t); }
+void VoiceRecognizer::set_push_to_talk(bool pressed) { impl_->ptt = pressed; }
+std::string VoiceRecognizer::grammar() const { return impl_->grammar; }
+
+namespace {
+
+Pcm read_voice_wav(const std::string& path) {
+  Pcm pcm = read_wav(path);
+  check(pcm.sample_rate == kRate && pcm.channels == 1,
+        fmt::format("voice: '{}' is {} Hz with {} channel(s); expected 16 kHz mono 16-bit PCM "
+                    "(convert: sox IN -r 16000 -c 1 -b 16 OUT.wav)",
+                    path, pcm.sample_rate, pcm.channels));
+  return pcm;
+}
+
+// The thread, the queue and the prompts around a recogniser; subclasses give the samples.
+class StreamVoiceInput : public VoiceInput {
+ public:
+  StreamVoiceInput(const VoiceSettings& s, std::string what) : settings_(s), what_(std::move(what)), rec_(s) {}
+  ~StreamVoiceInput() override { stop(); }
+
+  void start(CommandQueue& queue, ControlClock clock) override {
+    stop();
+    stopping_ = false;
+    queue_ = &queue;
+    clock_ = std::move(clock);
+    thread_ = std::thread([this] { run(); });
+  }
+  void stop() override {
+    stopping_ = true;
+    interrupt();
+    if (thread_.joinable()) thread_.join();
+  }
+  std::string describe() const override {
+    return fmt::format("voice from {} ({})", what_,
+                       settings_.push_to_talk ? "push-to-talk" : "wake word '" + settings_.wake_word + "'");
+  }
+  void set_push_to_talk(bool pressed) override { rec_.set_push_to_talk(pressed); }
+  void set_system_speaking(std::function<bool(double)> speaking) override {
+    std::lock_guard<std::mutex> lock(mu_);
+    speaking_ = std::move(speaking);
+  }
+  void set_event_callback(std::function<void(const VoiceEvent&)> callback) override {
+    std::lock_guard<std::mutex> lock(mu_);
+    callback_ = std::move(callback);
+  }
+
+ protected:
+  // Opens the stream on the input's thread; throws t4t::Error when it cannot.
+  virtual void open() {}
+  // Up to `max` samples, blocking; 0 at the end of the stream (or after interrupt()).
+  virtual size_t read(int16_t* buf, size_t max) = 0;
+  // Why the stream ended, when it was not asked to ("" for the end of a file).
+  virtual std::string end_reason() { return ""; }
+  virtual void interrupt() {}
+  // Whether the samples are paced against the clock (a file in real time).
+  virtual bool paced() const { return false; }
+  // Samples are stamped with this clock (a live stream) or with the audio time (a file as fast as it decodes).
+  virtual bool stamp_with_clock() const { return true; }
+
+  std::atomic<bool> stopping_{false};
+  VoiceSettings settings_;
+
+ private:
+  void emit(const std::vector<VoiceEvent>& events) {
+    std::function<void(const VoiceEvent&)> cb;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      cb = callback_;
+    }
+    for (const auto& e : events) {
+      if (cb) cb(e);
+      const double t = stamp_with_clock() ? clock_() : e.t;
+      if (!e.command.empty()) queue_->push(ControlCommand{t, e.command, "voice", ""});
+      if (!e.say.empty()) queue_->push(ControlCommand{t, "", "voice", e.say});
+      if (!e.command.empty() || !e.say.empty())
+        spdlog::info("voice: heard '{}' (wake {:.2f}, command {:.2f}): {}{}", e.heard, e.wake_confidence,
+                     e.command_confidence, e.decision, e.command.empty() ? "" : " '" + e.command + "'");
+    }
+  }
+
+  void run() {
+    const double t_start = clock_();
+    uint64_t n_total = 0;
+    try {
+      open();
+      std::vector<int16_t> buf(kRate / 10);
+      auto speaking = [this](double t) {
+        std::lock_guard<std::mutex> lock(mu_);
+        return speaking_ && speaking_(t);
+      };
+      while (!stopping_) {
+        const size_t k = read(buf.data(), buf.size());
+        if (k == 0) break;
+        if (paced()) {  // sample n no earlier than start + n / 16000
+          const double due = t_start + static_cast<double>(n_total + k) / kRate;
+          while (!stopping_) {
+            const double wait = due - clock_();
+            if (wait <= 0) break;
+            std::this_thread::sleep_for(std::chrono::duration<double>(std::min(wait, 0.05)));
+          }
+          if (stopping_) break;
+        }
+        emit(rec_.feed(buf.data(), k, t_start + static_cast<double>(n_total) / kRate, speaking));
+        n_total += k;
+      }
+      if (!stopping_) {
+        emit(rec_.finish(t_start + static_cast<double>(n_total) / kRate));
+        const std::string why = end_reason();
+        if (!why.empty()) {
+          spdlog::error("voice: {} ended: {}", what_, why);
+          queue_->push(ControlCommand{clock_(), "", "voice", "voice control lost"});
+        }
+      }
+    } catch (const std::exception& ex) {
+      spdlog::error("voice: {}: {}", what_, ex.what());
+      queue_->push(ControlCommand{clock_(), "", "voice", "voice control lost"});
+    }
+  }
+
+  std::string what_;
+  VoiceRecognizer rec_;
+  CommandQueue* queue_ = nullptr;
+  ControlClock clock_;
+  std::thread thread_;
+  std::mutex mu_;
+  std::function<bool(double)> speaking_;
+  std::function<void(const VoiceEvent&)> callback_;
+};
+
+class WavVoiceInput : public StreamVoiceInput {
+ public:
+  WavVoiceInput(const std::string& path, const VoiceSettings& s)
+      : StreamVoiceInput(s, "'" + path + "'"), pcm_(read_voice_wav(path)) {}
+
+ protected:
+  void open() override { pos_ = 0; }
+  size_t read(int16_t* buf, size_t max) override {
+    const size_t k = std::min(max, pcm_.samples.size() - pos_);
+    std::copy_n(pcm_.samples.data() + pos_, k, buf);
+    pos_ += k;
+    return k;
+  }
+  bool paced() const override { return settings_.real_time; }
+  bool stamp_with_clock() const override { return settings_.real_time; }
+
+ private:
+  Pcm pcm_;
+  size_t pos_ = 0;
+};
+
+// The microphone through `arecord` (alsa-utils) as a child process writing raw samples to a pipe.
+class AlsaVoiceInput : public StreamVoiceInput {
+ public:
+  AlsaVoiceInput(const std::string& device, const VoiceSettings& s)
+      : StreamVoiceInput(s, device.empty() ? "the default microphone" : "microphone '" + device + "'"),
+        device_(device) {
+    check(detail::program_on_path("arecord"),
+          "voice: the microphone needs arecord (apt-get install alsa-utils), or give a WAV file");
+  }
+  ~AlsaVoiceInput() override {
+    stop();
+    reap();
+  }
+
+ protected:
+  void open() override {
+    std::vector<std::string> argv = {"arecord", "-q", "-f", "S16_LE", "-r", "16000", "-c", "1", "-t", "raw"};
+    if (!device_.empty()) argv.insert(argv.begin() + 1, {"-D", device_});
+    int out[2], err[2];
+    check(::pipe(out) == 0 && ::pipe(err) == 0, std::string("voice: cannot create a pipe: ") + std::strerror(errno));
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_adddup2(&actions, out[1], STDOUT_FILENO);
+    posix_spawn_file_actions_adddup2(&actions, err[1], STDERR_FILENO);
+    posix_spawn_file_actions_addclose(&actions, out[0]);
+    posix_spawn_file_actions_addclose(&actions, err[0]);
+    std::vector<char*> args;
+    for (auto& a : argv) args.push_back(a.data());
+    args.push_back(nullptr);
+    pid_t pid = 0;
+    const int rc = posix_spawnp(&pid, "arecord", &actions, nullptr, args.data(), environ);
+    posix_spawn_file_actions_destroy(&actions);
+    ::close(out[1]);
+    ::close(err[1]);
+    if (rc != 0) {
+      ::close(out[0]);
+      ::close(err[0]);
+      throw Error(std::string("voice: cannot run arecord: ") + std::strerror(rc));
+    }
+    pid_ = pid;
+    fd_ = out[0];
+    err_fd_ = err[0];
+  }
+  size_t read(int16_t* buf, size_t max) override {
+    if (fd_ < 0) return 0;
+    size_t got = 0;  // whole samples only
+    auto* bytes = reinterpret_cast<char*>(buf);
+    while (got < 2 * max) {
+      const ssize_t r = ::read(fd_, bytes + got, 2 * max - got);
+      if (r < 0 && errno == EINTR) continue;
+      if (r <= 0) break;
+      got += static_cast<size_t>(r);
+      if (got % 2 == 0) break;
+    }
+    return got / 2;
+  }
+  std::string end_reason() override {
+    const int status = reap();
+    std::string err;
+    if (err_fd_ >= 0) {
+      char b[512];
+      for (ssize_t r; (r = ::read(err_fd_, b, sizeof b)) > 0;) err.append(b, static_cast<size_t>(r));
+    }
+    while (!err.empty() && (err.back() == '\n' || err.back() == ' ')) err.pop_back();
+    return fmt::format("arecord stopped (status {}){}{}", status, err.empty() ? "" : ": ", err);
+  }
+  void interrupt() override {
+    if (pid_ > 0) ::kill(pid_, SIGTERM);
+  }
+
+ private:
+  int reap() {
+    int status = 0;
+    if (pid_ > 0) {
+      ::waitpid(pid_, &status, 0);
+      pid_ = 0;
+    }
+    for (int* fd : {&fd_, &err_fd_})
+      if (*fd >= 0 && stopping_) ::close(*fd), *fd = -1;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+  std::string device_;
+  pid_t pid_ = 0;
+  int fd_ = -1, err_fd_ = -1;
+};
+
+}  // namespace
+
+std::unique_ptr<VoiceInput> make_voice_input(const std::string& spec, const VoiceSettings& settings) {
+  if (!voice_available())
+    throw Error("voice input needs pocketsphinx: install libpocketsphinx-dev and pocketsphinx-en-us "
+                "(scripts/install_deps.sh) and rebuild");
+  if (spec == "alsa") return std::make_unique<AlsaVoiceInput>("", settings);
+  if (spec.rfind("alsa:", 0) == 0) return std::make_unique<AlsaVoiceInput>(spec.substr(5), settings);
+  const std::string ext = std::filesystem::path(spec).extension().string();
+  if (ext == ".wav" || ext == ".WAV") return std::make_unique<WavVoiceInput>(spec, settings);
+  throw Error("voice input '" + spec + "': expected FILE.wav (16 kHz mono), alsa or alsa:DEVICE");
+}
+
+std::vector<VoiceEvent> listen_wav(const std::string& path, const VoiceSettings& settings) {
+  const Pcm pcm = read_voice_wav(path);
+  VoiceRecognizer rec(settings);
+  std::vector<VoiceEvent> out;
+  const size_t chunk = kRate / 10;
+  for (size_t i = 0; i < pcm.samples.size(); i += chunk) {
+    const size_t k = std::min(chunk, pcm.samples.size() - i);
+    auto e = rec.feed(pcm.samples.data() + i, k, static_cast<double>(i) / kRate);
+    out.insert(out.end(), e.begin(), e.end());
+  }
+  auto e = rec.finish(static_cast<double>(pcm.samples.size()) / kRate);
+  out.insert(out.end(), e.begin(), e.end());
+  return out;
+}
+
+bool voice_available() {
+#ifdef T4T_HAVE_POCKETSPHINX
+  return true;
+#else
+  return false;
+#endif
+}
+
+}  // namespace t4t
