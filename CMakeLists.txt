@@ -157,6 +157,9 @@ if(T4T_TESTS)
   add_executable(t4t_base_tests ${T4T_BASE_TEST_SOURCES} ${CMAKE_SOURCE_DIR}/tests/test_main.cpp)
   target_include_directories(t4t_base_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests ${CMAKE_SOURCE_DIR}/src)
   target_link_libraries(t4t_base_tests PRIVATE t4t_base GTest::gtest GTest::gmock)
+  if(HTTPLIB_FOUND)  # web_test is an httplib client
+    set_source_files_properties(${CMAKE_SOURCE_DIR}/tests/assist/web_test.cpp PROPERTIES COMPILE_OPTIONS "${HTTPLIB_CFLAGS_OTHER}")
+  endif()
   gtest_discover_tests(t4t_base_tests DISCOVERY_TIMEOUT 60
                        PROPERTIES ENVIRONMENT "T4T_BUILD_DIR=${CMAKE_BINARY_DIR}")
 
@@ -173,6 +176,14 @@ if(T4T_TESTS)
     add_dependencies(t4t_tests t4t_cli)
     gtest_discover_tests(t4t_tests DISCOVERY_TIMEOUT 120
                          PROPERTIES ENVIRONMENT "T4T_BUILD_DIR=${CMAKE_BINARY_DIR};OMP_NUM_THREADS=1")
+    # the phone page of `t4t assist --serve` in headless Chromium (tests/web; exit 77: skipped, no
+    # chromium or puppeteer-core); alone, as it measures delays; its screenshot goes to the build folder
+    find_program(NODE_PROGRAM node)
+    if(NODE_PROGRAM AND HTTPLIB_FOUND)
+      add_test(NAME web_browser COMMAND ${NODE_PROGRAM} ${CMAKE_SOURCE_DIR}/tests/web/browser_test.mjs ${CMAKE_BINARY_DIR})
+      set_tests_properties(web_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 240 RUN_SERIAL TRUE
+                           ENVIRONMENT "T4T_WEB_SCREENSHOT=${CMAKE_BINARY_DIR}/web_page.png")
+    endif()
   endif()
 endif()
 

@@ -9,6 +9,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   espeak-ng libespeak-ng-dev sox
   libpocketsphinx-dev pocketsphinx-en-us alsa-utils
+  libcpp-httplib-dev chromium
 )
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -17,6 +17,7 @@
 #include "model_args.h"
 #include "t4t/assist/pipeline.h"
 #include "t4t/assist/settings.h"
+#include "t4t/assist/web.h"
 #include "t4t/core/error.h"
 #include "t4t/model/config.h"
 #include "t4t/runtime/segmenter.h"
@@ -53,7 +54,7 @@ struct AssistArgs {
   const CLI::Option* size_flag = nullptr;
   int threads = 0;
   std::string config, events, view = "off", speech = "auto", tones = "auto", haptic = "auto", faults;
-  std::string commands_file, search;
+  std::string commands_file, search, serve;
   std::vector<std::string> off, controls;
   double depth_scale = -1;
   bool mute = false, no_frame_log = false, realtime = false;
@@ -102,9 +103,27 @@ int run_assist_command(const AssistArgs& a) {
                                          "t4t assist: RANDOM weights (no --checkpoint): the messages mean nothing");
   }
 
+  // --serve: the phone page (t4t/assist/web.h), watching the pipeline and feeding its command queue.
+  CommandQueue web_commands;
+  std::unique_ptr<WebServer> web;
+  if (!a.serve.empty()) {
+    WebServerOptions wo;
+    parse_serve_address(a.serve, wo.host, wo.port);
+    wo.settings = o.settings;
+    web = std::make_unique<WebServer>(wo, &web_commands);
+    web->start();
+    if (!is_loopback_address(wo.host))
+      std::cerr << "warning: --serve on " << wo.host
+                << ", not only this machine: anyone on that network who learns the URL can watch and control it\n";
+    std::cerr << "assist: web page at " << web->url() << "\n" << std::flush;
+    o.observer = web.get();
+    o.extra_commands = &web_commands;
+  }
+
   // SIGINT/SIGTERM finish the run: the event log, the video and the WAVs end under their names.
   StopSignals signals;
   const AssistSummary s = run_assist(o, segmenter.get());
+  if (web) web->stop();
   std::cout << fmt::format("frames: {} ({} used, {} failed), messages: {}", s.frames, s.frames_ok, s.frames_failed,
                            s.messages.size());
   for (const auto& [f, n] : s.messages_per_function) std::cout << fmt::format(", {} {}", f, n);
@@ -159,6 +178,9 @@ T4T_COMMAND(assist) {
   cmd->add_option("--search", args.search, "search mode from the start: announce only this class (e.g. chair)");
   cmd->add_option("--off", args.off, "switch functions off: obstacle, transparency, walkable, object")->delimiter(',');
   cmd->add_flag("--mute", args.mute, "start muted");
+  cmd->add_option("--serve", args.serve,
+                  "web page to watch and control the run: PORT (on 127.0.0.1) or ADDR:PORT; the URL with its access "
+                  "token is printed on stderr");
   cmd->add_option("--depth-scale", args.depth_scale, "raw depth units per metre (1000 mm, 5000 TUM); default: the source's");
   cmd->add_option("--max-frames", args.max_frames, "stop after this many frames (0: the whole stream)");
   cmd->add_flag("--no-frame-log", args.no_frame_log, "leave the per-frame timing lines out of the event log");
