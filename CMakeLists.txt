@@ -80,6 +80,23 @@ else()
   message(WARNING "libpocketsphinx-dev is not installed: no voice commands")
 endif()
 
+# cpp-httplib (libcpp-httplib-dev) for `t4t assist --serve`, the phone page; optional: without it
+# --serve says what to install. Debian builds it as a shared library with TLS/zlib/brotli switched
+# on: its pkg-config flags are part of its ABI, so they are used wherever httplib.h is included.
+find_package(PkgConfig QUIET)
+if(PkgConfig_FOUND)
+  pkg_check_modules(HTTPLIB QUIET cpp-httplib)
+endif()
+if(HTTPLIB_FOUND)
+  # only the server's file includes httplib.h (web_server_available() tells the others)
+  set_source_files_properties(${CMAKE_SOURCE_DIR}/src/assist/web/server.cpp PROPERTIES
+                              COMPILE_DEFINITIONS T4T_HAVE_HTTPLIB=1 COMPILE_OPTIONS "${HTTPLIB_CFLAGS_OTHER}")
+  target_link_libraries(t4t_base PUBLIC ${HTTPLIB_LINK_LIBRARIES})
+  message(STATUS "cpp-httplib ${HTTPLIB_VERSION}: ${HTTPLIB_LINK_LIBRARIES}")
+else()
+  message(WARNING "libcpp-httplib-dev is not installed: no --serve web page")
+endif()
+
 # librealsense2 is optional: a RealSense source is built only when it is found
 find_package(realsense2 QUIET)
 if(realsense2_FOUND)
