@@ -11,6 +11,7 @@
 #include <spdlog/spdlog.h>
 
 #include "t4t/assist/measures.h"
+#include "t4t/assist/voice.h"
 #include "t4t/core/error.h"
 #include "t4t/core/fs.h"
 
@@ -287,7 +288,12 @@ AssistSummary AssistPipeline::run() {
     inputs_.push_back(make_control_input(spec, s));
     spdlog::info("assist: control: {}", inputs_.back()->describe());
   }
-  for (auto& in : inputs_) in->start(queue_, [this] { return now(nullptr); });
+  for (auto& in : inputs_) {
+    // the voice must not take the system's own speech for a command
+    if (auto* voice = dynamic_cast<VoiceInput*>(in.get()))
+      voice->set_system_speaking([this](double t) { return feedback_->speaking_at(t); });
+    in->start(queue_, [this] { return now(nullptr); });
+  }
   if (options_.observer) options_.observer->on_settings(engine_->settings());
   spdlog::info("assist: {}", source_->describe());
   emit({{"session",
@@ -468,6 +474,7 @@ void AssistPipeline::apply_control(const ControlCommand& c, double t, AssistSumm
   // Muted, a command is answered by its earcon alone; what was asked for (repeat, status) is said.
   if (words.empty() && !engine_->settings().mute) words = command_ack_text(cmd);
   feedback_->acknowledge(words, false, t);
+  if (options_.observer) options_.observer->on_settings(engine_->settings());  // switches, mute, search
 }
 
 void AssistPipeline::watchdog_loop() {

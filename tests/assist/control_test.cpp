@@ -277,7 +277,7 @@ TEST(Control, ObserverSeesFramesAndEventsAndSettingsChangeForTheSession) {
   EXPECT_EQ(watcher.frames, 100);
   EXPECT_EQ(watcher.last_message, "left");
   EXPECT_GT(watcher.last_stats["fps"].get<double>(), 5.0);
-  ASSERT_EQ(watcher.cycles.size(), 2u);  // the start, and the one change
+  ASSERT_EQ(watcher.cycles.size(), 3u);  // the start, the change, and after the repeat command
   EXPECT_DOUBLE_EQ(watcher.cycles[1], 1.0);
   // walkable now every second: about ten "left" messages in 10 s instead of five
   EXPECT_GE(testing::of_function(s, AssistFunction::walkable).size(), 8u) << testing::texts(s);

@@ -7,6 +7,7 @@
 //   vibration  a pattern of pulses (strength, on, off) to a pluggable haptic sink: the Linux
 //              force-feedback rumble of an input device (/dev/input/eventN) or a log.
 // Every message also goes to the JSON-lines event log, with the source's time.
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
@@ -216,6 +217,8 @@ class Feedback {
   HapticSink* haptic() const { return haptic_.get(); }
   bool vibration_as_tone() const { return vibration_as_tone_; }
   bool has_audio() const { return speech_out_ || tone_out_; }
+  // Whether a sound of ours is playing at clock time t (the voice input must not hear it).
+  bool speaking_at(double t) const { return t < busy_until_.load(); }
 
  private:
   struct Request {
@@ -249,6 +252,7 @@ class Feedback {
   bool vibration_as_tone_ = false;
   std::unique_ptr<SpeechSynth> synth_;
   double speech_gain_ = 1;
+  std::atomic<double> busy_until_{-1};
   AudioTrack track_;
   std::map<int, Sound> sounds_;  // by track id: queued or playing
   int next_id_ = 0;

@@ -365,6 +365,7 @@ void Feedback::handle(const std::vector<TrackEvent>& events) {
         try {
           const std::string wav = s.out->play(s.pcm, s.name);
           d.what = "started";
+          busy_until_ = ev.t + s.pcm.duration_s();
           d.latency_ms = (ev.t - s.captured_t) * 1000;
           d.output = {{"audio", wav.empty() ? "device" : wav}, {"audio_s", s.pcm.duration_s()}};
           s.started_t = ev.t;
@@ -384,6 +385,7 @@ void Feedback::handle(const std::vector<TrackEvent>& events) {
         continue;
       case TrackEvent::interrupted:
         if (s.out) s.out->stop(ev.t - s.started_t);
+        busy_until_ = ev.t;
         d.what = "interrupted";
         d.output = {{"played_s", ev.t - s.started_t}};
         break;
