@@ -84,8 +84,9 @@ try {
   await page.setViewport({ width: 430, height: 1500, deviceScaleFactor: 1 });  // a phone, tall enough for all of it
   const pageErrors = [];
   page.on('pageerror', (e) => pageErrors.push(String(e)));
-  let running = true;  // once the run has ended, the page's lost connection is expected
-  page.on('console', (m) => { if (m.type() === 'error' && running && !/ERR_CONNECTION_REFUSED|ERR_EMPTY_RESPONSE/.test(m.text())) pageErrors.push(m.text()); });
+  let running = true;  // once the run has ended, the page's lost connection is expected (also a stream the
+  // server cuts while it stops: ERR_INCOMPLETE_CHUNKED_ENCODING)
+  page.on('console', (m) => { if (m.type() === 'error' && running && !/ERR_CONNECTION_REFUSED|ERR_EMPTY_RESPONSE|ERR_INCOMPLETE_CHUNKED_ENCODING/.test(m.text())) pageErrors.push(m.text()); });
 
   const port = await freePort();
   child = spawn(t4t, ['assist', '--source', 'replay:' + gt, '--realtime', '--serve', `127.0.0.1:${port}`,
