@@ -447,20 +447,24 @@ class SlowSegmenter : public FrameSegmenter {
   int ms_;
 };
 
-TEST(AssistCapture, RealTimeNewestFrameWinsAndDropsAreCounted) {
-  TempDir dir;
-  const auto d = dir.path() / "pairs";
+// A folder of colour/depth pairs: n grey frames at fps, a wall 3 m away.
+std::filesystem::path write_pairs(const std::filesystem::path& d, int n, double fps) {
   std::filesystem::create_directories(d / "color");
   std::filesystem::create_directories(d / "depth");
   std::ofstream times(d / "frames.txt");
-  for (int i = 0; i < 30; ++i) {  // 1.5 s at 20 fps
+  for (int i = 0; i < n; ++i) {
     char name[16];
     std::snprintf(name, sizeof name, "%04d", i);
     cv::imwrite((d / "color" / (std::string(name) + ".png")).string(), cv::Mat(24, 32, CV_8UC3, cv::Scalar(90, 90, 90)));
     cv::imwrite((d / "depth" / (std::string(name) + ".png")).string(), cv::Mat(24, 32, CV_16UC1, cv::Scalar(3000)));
-    times << name << " " << i * 0.05 << "\n";
+    times << name << " " << i / fps << "\n";
   }
-  times.close();
+  return d;
+}
+
+TEST(AssistCapture, RealTimeNewestFrameWinsAndDropsAreCounted) {
+  TempDir dir;
+  const auto d = write_pairs(dir.path() / "pairs", 30, 20);  // 1.5 s at 20 fps
   AssistOptions o;
   o.source = "pairs:" + d.string();
   o.speech = "off";
@@ -487,17 +491,7 @@ TEST(AssistCapture, RealTimeNewestFrameWinsAndDropsAreCounted) {
 
 TEST(AssistCapture, AModelStuckOnOneFrameIsSaidWhileItIsStuck) {
   TempDir dir;
-  const auto d = dir.path() / "pairs";
-  std::filesystem::create_directories(d / "color");
-  std::filesystem::create_directories(d / "depth");
-  std::ofstream times(d / "frames.txt");
-  for (int i = 0; i < 3; ++i) {
-    const std::string name = "f" + std::to_string(i);
-    cv::imwrite((d / "color" / (name + ".png")).string(), cv::Mat(24, 32, CV_8UC3, cv::Scalar(90, 90, 90)));
-    cv::imwrite((d / "depth" / (name + ".png")).string(), cv::Mat(24, 32, CV_16UC1, cv::Scalar(3000)));
-    times << name << " " << i * 0.1 << "\n";
-  }
-  times.close();
+  const auto d = write_pairs(dir.path() / "pairs", 3, 10);
   AssistOptions o;
   o.source = "pairs:" + d.string();
   o.speech = "off";

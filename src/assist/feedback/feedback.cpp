@@ -228,6 +228,24 @@ void apply_gain(Pcm& pcm, double gain) {
 }
 }  // namespace
 
+// An earcon, then the words when there is speech (the earcon alone on the tone output, or for "").
+void Feedback::earcon_sound(Sound& s, Earcon earcon, const std::string& text) {
+  if (synth_) {
+    Pcm words;
+    if (!text.empty()) {
+      words = synth_->synthesize(text);
+      apply_gain(words, speech_gain_);
+    }
+    s.pcm = render_earcon(earcon, words.samples.empty() ? settings_.audio_sample_rate : words.sample_rate,
+                          settings_.tone_volume);
+    s.pcm.samples.insert(s.pcm.samples.end(), words.samples.begin(), words.samples.end());
+    s.out = speech_out_.get();
+  } else if (tone_out_) {
+    s.pcm = render_earcon(earcon, settings_.audio_sample_rate, settings_.tone_volume);
+    s.out = tone_out_.get();
+  }
+}
+
 void Feedback::run(const Request& r, double now) {
   char name[96];
   if (r.voice) {
@@ -247,20 +265,7 @@ void Feedback::run(const Request& r, double now) {
     s.captured_t = r.now;
     const Earcon earcon = r.refused ? Earcon::refused : Earcon::ack;
     try {
-      if (synth_) {
-        Pcm words;
-        if (!r.words.empty()) {
-          words = synth_->synthesize(r.words);
-          apply_gain(words, speech_gain_);
-        }
-        s.pcm = render_earcon(earcon, words.samples.empty() ? settings_.audio_sample_rate : words.sample_rate,
-                              settings_.tone_volume);
-        s.pcm.samples.insert(s.pcm.samples.end(), words.samples.begin(), words.samples.end());
-        s.out = speech_out_.get();
-      } else if (tone_out_) {
-        s.pcm = render_earcon(earcon, settings_.audio_sample_rate, settings_.tone_volume);
-        s.out = tone_out_.get();
-      }
+      earcon_sound(s, earcon, r.words);
     } catch (const std::exception& ex) {
       record({now, "failed", "ack", r.words, r.now, -1, {{"error", ex.what()}}});
       return;
@@ -289,16 +294,7 @@ void Feedback::run(const Request& r, double now) {
     s.decided_t = e.t;
     s.captured_t = r.captured_t;
     try {
-      if (synth_) {
-        Pcm words = synth_->synthesize(text);
-        apply_gain(words, speech_gain_);
-        s.pcm = render_earcon(earcon, words.sample_rate, settings_.tone_volume);
-        s.pcm.samples.insert(s.pcm.samples.end(), words.samples.begin(), words.samples.end());
-        s.out = speech_out_.get();
-      } else if (tone_out_) {
-        s.pcm = render_earcon(earcon, settings_.audio_sample_rate, settings_.tone_volume);
-        s.out = tone_out_.get();
-      }
+      earcon_sound(s, earcon, text);
     } catch (const std::exception& ex) {
       record({now, "failed", key, text, e.t, -1, {{"error", ex.what()}}});
       return;
