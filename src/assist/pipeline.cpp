@@ -202,19 +202,24 @@ double AssistPipeline::now(const Frame* frame) {
   return virtual_now_;
 }
 
+// A fault event on stderr, in the event log and in the summary (not yet said).
+void AssistPipeline::record_fault(const FaultEvent& e, AssistSummary& summary) {
+  const std::string text = fault_text(e.kind, e.state);
+  if (e.state == FaultState::start) spdlog::warn("assist: fault {}: {} ({})", fault_name(e.kind), text, e.reason);
+  else if (e.state == FaultState::end) spdlog::info("assist: fault {} ended: {}", fault_name(e.kind), text);
+  emit({{"t", e.t},
+        {"fault", fault_name(e.kind)},
+        {"state", fault_state_name(e.state)},
+        {"since", e.since},
+        {"text", text},
+        {"reason", e.reason}});
+  summary.faults.push_back(e);
+}
+
 void AssistPipeline::faults(const std::vector<FaultEvent>& events, AssistSummary& summary) {
   for (const FaultEvent& e : events) {
     const bool muted = engine_->settings().mute;
-    const std::string text = fault_text(e.kind, e.state);
-    if (e.state == FaultState::start) spdlog::warn("assist: fault {}: {} ({})", fault_name(e.kind), text, e.reason);
-    else if (e.state == FaultState::end) spdlog::info("assist: fault {} ended: {}", fault_name(e.kind), text);
-    emit({{"t", e.t},
-                   {"fault", fault_name(e.kind)},
-                   {"state", fault_state_name(e.state)},
-                   {"since", e.since},
-                   {"text", text},
-                   {"reason", e.reason}});
-    summary.faults.push_back(e);
+    record_fault(e, summary);
     // Muted, a fault's start and end are still said (silence must not hide a broken system); its
     // repeats wait for unmute.
     if (!(muted && e.state == FaultState::repeat)) feedback_->announce(e, e.t);
@@ -232,9 +237,10 @@ void AssistPipeline::deliveries(AssistSummary& summary) {
     }
     if (d.what == "started" || d.what == "vibrated") {
       (d.what == "started" ? summary.started : summary.vibrated) += 1;
-      if (d.latency_ms >= 0 && d.key.rfind("fault:", 0) != 0) latencies_ms_.push_back(d.latency_ms);
+      const bool fault = d.key.rfind("fault:", 0) == 0;
+      if (d.latency_ms >= 0 && !fault) latencies_ms_.push_back(d.latency_ms);
       // said later than its cycle after its decision: must never happen (such a sound is dropped)
-      if (d.key.rfind("fault:", 0) != 0) {
+      if (!fault) {
         AssistFunction f = AssistFunction::object;
         try {
           f = parse_function(d.key);
@@ -360,13 +366,10 @@ AssistSummary AssistPipeline::run() {
   deliveries(summary);
   for (FaultKind k : monitor_->active_faults()) summary.faults_at_end.push_back(fault_name(k));
   summary.muted = engine_->muted_messages();
-  std::sort(latencies_ms_.begin(), latencies_ms_.end());
+  const StageTiming latency = stats("latency", latencies_ms_, -1);
   summary.latency_n = static_cast<int>(latencies_ms_.size());
-  if (!latencies_ms_.empty()) {
-    summary.latency_median_ms = latencies_ms_[latencies_ms_.size() / 2];
-    summary.latency_p95_ms =
-        latencies_ms_[std::min(latencies_ms_.size() - 1, static_cast<size_t>(0.95 * (latencies_ms_.size() - 1) + 0.5))];
-  }
+  summary.latency_median_ms = latency.median_ms;
+  summary.latency_p95_ms = latency.p95_ms;
   // acquisition counts every frame; the later stages only the frames that got that far
   for (int i = 0; i < kNumStages; ++i) {
     summary.timing.push_back(stats(kStageNames[i], stage_ms_[i], kPaperMs[i]));
@@ -548,10 +551,7 @@ void AssistPipeline::process(Frame& frame, AssistSummary& summary) {
     for (const FaultEvent& e : said) {
       monitor_->mark_said(e.kind, e.since, e.t, e.reason);
       slow_active_ = true;
-      spdlog::warn("assist: fault {}: {} ({})", fault_name(e.kind), fault_text(e.kind, e.state), e.reason);
-      emit({{"t", e.t}, {"fault", fault_name(e.kind)}, {"state", "start"}, {"since", e.since},
-                     {"text", fault_text(e.kind, e.state)}, {"reason", e.reason}});
-      summary.faults.push_back(e);
+      record_fault(e, summary);  // the watchdog has said it already
     }
   }
   const double segmentation_ms =
@@ -583,9 +583,11 @@ void AssistPipeline::process(Frame& frame, AssistSummary& summary) {
   // What the fault monitor sees of this frame.
   obs.usable = true;
   obs.depth = !frame.depth_m.empty() && cv::countNonZero(frame.depth_m > 0) > 0;
-  if (!frame.bgr.empty()) obs.dark = cv::mean(frame.bgr)[0] < options_.settings.fault_dark_level + 1e-9 &&
-                                     cv::mean(frame.bgr)[1] < options_.settings.fault_dark_level + 1e-9 &&
-                                     cv::mean(frame.bgr)[2] < options_.settings.fault_dark_level + 1e-9;
+  if (!frame.bgr.empty()) {
+    const cv::Scalar mean = cv::mean(frame.bgr);
+    const double level = options_.settings.fault_dark_level + 1e-9;
+    obs.dark = mean[0] < level && mean[1] < level && mean[2] < level;
+  }
   const double processing_ms = ms_since(frame_start) + (live_ ? 0.0 : std::max(0.0, frame.injected_delay_ms));
   // A recording worked through offline waits for the model, so its speed is no fault there: only a
   // live run's processing time counts (and, offline, injected slowness alone, deterministically).
@@ -651,17 +653,16 @@ void AssistPipeline::process(Frame& frame, AssistSummary& summary) {
     recent_t_.push_back(frame.t);
     while (recent_t_.size() > 1 && recent_t_.front() < frame.t - 1.0) recent_t_.pop_front();
     const double span = recent_t_.back() - recent_t_.front();
-    std::vector<double> lat(latencies_ms_.end() - std::min<size_t>(latencies_ms_.size(), 200), latencies_ms_.end());
-    std::sort(lat.begin(), lat.end());
-    const nlohmann::json stats = {
-        {"t", frame.t},
-        {"fps", span > 0 ? (recent_t_.size() - 1) / span : 0.0},
-        {"latency_median_ms", lat.empty() ? 0.0 : lat[lat.size() / 2]},
-        {"latency_p95_ms", lat.empty() ? 0.0 : lat[std::min(lat.size() - 1, static_cast<size_t>(0.95 * (lat.size() - 1) + 0.5))]},
-        {"frames_dropped", summary.frames_dropped},
-        {"frames", summary.frames},
-        {"muted", engine_->settings().mute}};
-    options_.observer->on_frame(frame, seg, measures, last_text_, stats);
+    const StageTiming recent = stats(
+        "latency", {latencies_ms_.end() - std::min<size_t>(latencies_ms_.size(), 200), latencies_ms_.end()}, -1);
+    const nlohmann::json live = {{"t", frame.t},
+                                 {"fps", span > 0 ? (recent_t_.size() - 1) / span : 0.0},
+                                 {"latency_median_ms", recent.median_ms},
+                                 {"latency_p95_ms", recent.p95_ms},
+                                 {"frames_dropped", summary.frames_dropped},
+                                 {"frames", summary.frames},
+                                 {"muted", engine_->settings().mute}};
+    options_.observer->on_frame(frame, seg, measures, last_text_, live);
   }
 }
 

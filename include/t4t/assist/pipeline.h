@@ -130,6 +130,7 @@ class AssistPipeline {
   void process(Frame& frame, AssistSummary& summary);
   double now(const Frame* frame);
   void faults(const std::vector<FaultEvent>& events, AssistSummary& summary);
+  void record_fault(const FaultEvent& e, AssistSummary& summary);
   void deliveries(AssistSummary& summary);
   // Live commands: the inputs' queue, the due --commands lines; each applied and answered at once.
   void apply_commands(double t, AssistSummary& summary);
