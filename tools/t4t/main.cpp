@@ -3,6 +3,9 @@
 #include <iostream>
 #include <map>
 
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
 #include "command.h"
 #include "t4t/core/error.h"
 #include "t4t/runtime/inference.h"
@@ -90,6 +93,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", "t4t 0.1.0");
   for (auto& [name, setup] : t4t::cli::registry()) setup(app);
+  // Logs, warnings and progress go to stderr: stdout carries only the output asked for (tables, JSON).
+  spdlog::set_default_logger(spdlog::stderr_color_mt("t4t"));
   try {
     t4t::use_available_cpus();  // each command's --threads N overrides it
     t4t::keep_freed_memory();   // twice the training speed: no page faults on every step's activations
