@@ -22,11 +22,13 @@ std::string labelled_split(const std::string& dataset, const std::string& split)
 }
 }  // namespace
 
-// root/leftImg8bit/SPLIT/CITY/*_leftImg8bit.png, root/gtFine/SPLIT/CITY/*_gtFine_labelIds.png
-std::unique_ptr<SegmentationDataset> make_cityscapes(const fs::path& root, const DatasetOptions& options) {
+// root/leftImg8bit/SPLIT/CITY/*_leftImg8bit.png, root/gtFine/SPLIT/CITY/*_gtFine_labelIds.png; `root`
+// may also be the folder that holds cityscapes/ (SegmenTron's datasets/ folder)
+std::unique_ptr<SegmentationDataset> make_cityscapes(const fs::path& given_root, const DatasetOptions& options) {
   const std::string dataset = "cityscapes";
   const std::string split = labelled_split(dataset, options.split);
-  require_folder(root, dataset);
+  require_folder(given_root, dataset);
+  const fs::path root = dataset_folder(given_root, dataset, "leftImg8bit", {"cityscapes", "Cityscapes"});
   const fs::path images = root / "leftImg8bit" / split, labels = root / "gtFine" / split;
   require_folder(images, dataset);
   require_folder(labels, dataset);
@@ -42,8 +44,9 @@ std::unique_ptr<SegmentationDataset> make_cityscapes(const fs::path& root, const
   return std::make_unique<FileDataset>(dataset, class_set("cityscapes"), std::move(pairs), decode_label_ids);
 }
 
-// root/rgb_anon/COND/SPLIT/SEQ/*_rgb_anon.png, root/gt/COND/SPLIT/SEQ/*_gt_labelIds.png
-std::unique_ptr<SegmentationDataset> make_acdc(const fs::path& root, const DatasetOptions& options) {
+// root/rgb_anon/COND/SPLIT/SEQ/*_rgb_anon.png, root/gt/COND/SPLIT/SEQ/*_gt_labelIds.png; `root` may
+// also be the folder that holds acdc/ (SegmenTron's datasets/ folder) or ACDC/
+std::unique_ptr<SegmentationDataset> make_acdc(const fs::path& given_root, const DatasetOptions& options) {
   const std::string condition = options.acdc_condition.empty() ? "all" : options.acdc_condition;
   const std::string dataset = condition == "all" ? "acdc" : "acdc_" + condition;
   const std::array<std::string, 4> all = {"fog", "night", "rain", "snow"};
@@ -56,7 +59,8 @@ std::unique_ptr<SegmentationDataset> make_acdc(const fs::path& root, const Datas
     conditions = {condition};
   }
   const std::string split = labelled_split(dataset, options.split);
-  require_folder(root, dataset);
+  require_folder(given_root, dataset);
+  const fs::path root = dataset_folder(given_root, dataset, "rgb_anon", {"acdc", "ACDC"});
   require_folder(root / "rgb_anon", dataset);
   require_folder(root / "gt", dataset);
   std::vector<SamplePaths> pairs;
@@ -80,12 +84,14 @@ std::unique_ptr<SegmentationDataset> make_acdc(const fs::path& root, const Datas
 }
 
 // DADA-seg as released with ISSAFE: root/leftImg8bit/val/SEQ/NAME.{png,jpg} and
-// root/gtFine/val/SEQ/NAME_{gtFine_labelIds,labelIds,labelTrainIds}.png.
-std::unique_ptr<SegmentationDataset> make_dadaseg(const fs::path& root, const DatasetOptions& options) {
+// root/gtFine/val/SEQ/NAME_{gtFine_labelIds,labelIds,labelTrainIds}.png; `root` may also be the folder
+// that holds DADA_seg/ (or DADA-seg/, dadaseg/).
+std::unique_ptr<SegmentationDataset> make_dadaseg(const fs::path& given_root, const DatasetOptions& options) {
   const std::string dataset = "dadaseg";
   check(options.split == "test" || options.split == "val" || options.split == "validation",
         dataset + ": DADA-seg is a test set; split '" + options.split + "' does not exist (use test or val)");
-  require_folder(root, dataset);
+  require_folder(given_root, dataset);
+  const fs::path root = dataset_folder(given_root, dataset, "leftImg8bit", {"DADA_seg", "DADA-seg", "dadaseg"});
   std::error_code ec;
   // DADA-seg ships its labelled images as val/; a test/ folder is read when asked for and present
   const std::string split = options.split == "test" && fs::is_directory(root / "leftImg8bit" / "test", ec) ? "test" : "val";

@@ -156,6 +156,18 @@ std::unique_ptr<SegmentationDataset> make_dataset(const std::string& name, const
 
 namespace detail {
 
+fs::path dataset_folder(const fs::path& root, const std::string& dataset, const fs::path& marker,
+                        const std::vector<std::string>& base_names) {
+  std::error_code ec;
+  if (fs::is_directory(root / marker, ec)) return root;
+  for (const auto& name : base_names)
+    if (fs::is_directory(root / name / marker, ec)) return root / name;
+  std::string tried = "'" + root.string() + "' (expected '" + (root / marker).string() + "')";
+  for (const auto& name : base_names)
+    tried += " nor in '" + (root / name).string() + "' (expected '" + (root / name / marker).string() + "')";
+  throw Error(dataset + ": the dataset is neither in " + tried);
+}
+
 void require_folder(const fs::path& dir, const std::string& dataset) {
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) throw Error(dataset + ": folder not found: '" + dir.string() + "'");

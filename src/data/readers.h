@@ -23,6 +23,12 @@ class FileDataset : public SegmentationDataset {
   LabelDecoder decoder_;
 };
 
+// The dataset's own folder for `root` as given on the command line: `root` itself when it holds
+// `marker` (a path inside the dataset's folder, e.g. "train/images"), else root/NAME for the first of
+// `base_names` that holds it: the folder that holds the dataset's folder, as SegmenTron's `root` holds
+// `Trans10K_cls12/`. Throws t4t::Error naming every path tried when none holds it.
+fs::path dataset_folder(const fs::path& root, const std::string& dataset, const fs::path& marker,
+                        const std::vector<std::string>& base_names);
 // Throws t4t::Error "<dataset>: folder not found: '<dir>'" unless `dir` is a folder.
 void require_folder(const fs::path& dir, const std::string& dataset);
 // Regular files below `dir` (recursively) whose name ends with one of `suffixes` (case-sensitive),

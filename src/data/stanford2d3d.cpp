@@ -1,5 +1,6 @@
 // Stanford2D3D (13 classes), fold 1: root/area_K/data/rgb/*_rgb.png with the semantic PNG
-// root/area_K/data/semantic/*_semantic.png (same name, "rgb" replaced by "semantic").
+// root/area_K/data/semantic/*_semantic.png (same name, "rgb" replaced by "semantic"). `root` may also be
+// the folder that holds stanford2d3d/ (SegmenTron's datasets/ folder) or Stanford2D3D/.
 #include <opencv2/imgcodecs.hpp>
 
 #include "readers.h"
@@ -25,9 +26,10 @@ std::unique_ptr<SegmentationDataset> make_stanford2d3d(const fs::path& root, con
   const std::string dataset = "stanford2d3d";
   const auto areas = fold1_areas(options.split, options.stanford_area5_both);
   require_folder(root, dataset);
+  const fs::path base = dataset_folder(root, dataset, areas.front(), {"stanford2d3d", "Stanford2D3D"});
   std::vector<SamplePaths> pairs;
   for (const auto& area : areas) {
-    const fs::path rgb = root / area / "data" / "rgb", semantic = root / area / "data" / "semantic";
+    const fs::path rgb = base / area / "data" / "rgb", semantic = base / area / "data" / "semantic";
     require_folder(rgb, dataset);
     require_folder(semantic, dataset);
     size_t found = 0;

@@ -1,5 +1,7 @@
 // Trans10K-v2 (12 classes): root/{train,validation,test}/images/NAME.jpg with
-// root/SPLIT/masks_12/NAME_mask.png, palette PNGs whose pixel values are the class ids.
+// root/SPLIT/masks_12/NAME_mask.png, palette PNGs whose pixel values are the class ids. `root` may also
+// be the folder that holds Trans10K_cls12/ (SegmenTron's `root`) or SegmenTron's datasets/ folder
+// (datasets/transparent/Trans10K_cls12).
 #include "readers.h"
 #include "t4t/core/error.h"
 #include "t4t/core/image_io.h"
@@ -14,7 +16,9 @@ std::unique_ptr<SegmentationDataset> make_trans10k(const fs::path& root, const D
   check(split == "train" || split == "validation" || split == "test",
         dataset + ": unknown split '" + options.split + "'; expected train, val or test");
   require_folder(root, dataset);
-  const fs::path images = root / split / "images", masks = root / split / "masks_12";
+  const fs::path base =
+      dataset_folder(root, dataset, fs::path(split) / "images", {"Trans10K_cls12", "transparent/Trans10K_cls12"});
+  const fs::path images = base / split / "images", masks = base / split / "masks_12";
   require_folder(images, dataset);
   require_folder(masks, dataset);
   std::vector<SamplePaths> pairs;

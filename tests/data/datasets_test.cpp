@@ -371,6 +371,73 @@ TEST(FolderTest, ImagesAndMasksWithTheSameStem) {
   EXPECT_THAT(error_of([&] { make_dataset("folder", tmp.path(), opt); }), HasSubstr("s9.png"));
 }
 
+// ---------------------------------------------------------------- data roots
+// --data-root may be the dataset's own folder or the folder that holds it under the name SegmenTron
+// uses (its `root`: the folder holding Trans10K_cls12/; its datasets/ folder for the others).
+TEST(DataRootTest, TheFolderThatHoldsTheDatasetIsAcceptedToo) {
+  TempDir tmp;
+  make_trans10k(tmp.path() / "seg" / "Trans10K_cls12", "train", {"a", "b"});
+  make_trans10k(tmp.path() / "datasets" / "transparent" / "Trans10K_cls12", "train", {"c"});
+  make_stanford(tmp.path() / "datasets" / "stanford2d3d");
+  make_cityscapes(tmp.path() / "datasets" / "cityscapes", "train", "ulm", 2);
+  make_acdc(tmp.path() / "datasets" / "acdc", "fog", "train", 3);
+  put_image(tmp.path() / "dada" / "DADA_seg" / "leftImg8bit" / "val" / "1" / "001" / "0001.png", test_image({6, 3}));
+  put_grey(tmp.path() / "dada" / "DADA_seg" / "gtFine" / "val" / "1" / "001" / "0001_labelIds.png", cityscapes_ids());
+
+  auto t10k = make_dataset("trans10k", tmp.path() / "seg");
+  ASSERT_EQ(t10k->size(), 2u);
+  EXPECT_EQ(t10k->pairs()[0].image, tmp.path() / "seg" / "Trans10K_cls12" / "train" / "images" / "a.jpg");
+  EXPECT_EQ(make_dataset("trans10k", tmp.path() / "seg" / "Trans10K_cls12")->size(), 2u);  // the folder itself
+  EXPECT_EQ(make_dataset("trans10k", tmp.path() / "datasets")->size(), 1u);  // SegmenTron's datasets/
+  const fs::path d = tmp.path() / "datasets";
+  EXPECT_EQ(make_dataset("stanford2d3d", d)->size(), 6u);
+  EXPECT_EQ(make_dataset("stanford2d3d", d / "stanford2d3d")->size(), 6u);
+  EXPECT_EQ(make_dataset("cityscapes", d)->size(), 2u);
+  EXPECT_EQ(make_dataset("acdc", d)->size(), 3u);
+  EXPECT_EQ(make_dataset("acdc_fog", d / "acdc")->size(), 3u);
+  EXPECT_EQ(make_dataset("cityscapes+acdc", d)->size(), 5u);
+  DatasetOptions test;
+  test.split = "test";
+  auto dada = make_dataset("dadaseg", tmp.path() / "dada", test);
+  ASSERT_EQ(dada->size(), 1u);
+  expect_cityscapes_train_ids(dada->get(0).label);
+}
+
+TEST(DataRootTest, ANeitherFolderErrorNamesBothPathsTried) {
+  TempDir tmp;
+  ensure_directory(tmp.path() / "empty");
+  const fs::path r = tmp.path() / "empty";
+  std::string e = error_of([&] { make_dataset("trans10k", r); });
+  EXPECT_THAT(e, HasSubstr("'" + r.string() + "'"));
+  EXPECT_THAT(e, HasSubstr((r / "train" / "images").string()));
+  EXPECT_THAT(e, HasSubstr("'" + (r / "Trans10K_cls12").string() + "'"));
+  EXPECT_THAT(e, HasSubstr((r / "Trans10K_cls12" / "train" / "images").string()));
+  // a Trans10K_cls12 folder without the split asked for is not taken for the dataset either
+  make_trans10k(r / "Trans10K_cls12", "train", {"a"});
+  DatasetOptions val;
+  val.split = "val";
+  e = error_of([&] { make_dataset("trans10k", r, val); });
+  EXPECT_THAT(e, HasSubstr((r / "validation" / "images").string()));
+  EXPECT_THAT(e, HasSubstr((r / "Trans10K_cls12" / "validation" / "images").string()));
+  e = error_of([&] { make_dataset("stanford2d3d", r); });
+  EXPECT_THAT(e, HasSubstr((r / "area_1").string()));
+  EXPECT_THAT(e, HasSubstr((r / "stanford2d3d" / "area_1").string()));
+  e = error_of([&] { make_dataset("cityscapes", r); });
+  EXPECT_THAT(e, HasSubstr((r / "leftImg8bit").string()));
+  EXPECT_THAT(e, HasSubstr((r / "cityscapes" / "leftImg8bit").string()));
+  e = error_of([&] { make_dataset("acdc", r); });
+  EXPECT_THAT(e, HasSubstr((r / "rgb_anon").string()));
+  EXPECT_THAT(e, HasSubstr((r / "acdc" / "rgb_anon").string()));
+  DatasetOptions test;
+  test.split = "test";
+  e = error_of([&] { make_dataset("dadaseg", r, test); });
+  EXPECT_THAT(e, HasSubstr((r / "leftImg8bit").string()));
+  EXPECT_THAT(e, HasSubstr((r / "DADA_seg" / "leftImg8bit").string()));
+  // the dataset's own folder wins when both would do
+  make_trans10k(r, "train", {"own1", "own2", "own3"});
+  EXPECT_EQ(make_dataset("trans10k", r)->size(), 3u);
+}
+
 TEST(RegistryTest, NamesAndAliases) {
   EXPECT_EQ(canonical_dataset_name("transparent11"), "trans10k");
   EXPECT_EQ(canonical_dataset_name("Cityscape"), "cityscapes");
