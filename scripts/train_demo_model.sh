@@ -17,7 +17,8 @@
 # a step whose output exists is skipped. An interrupted `t4t train` (Ctrl-C writes a snapshot)
 # continues from DIR/runs/demoN.tmp/snapshot_last.pth. Progress goes to stderr.
 #
-# Full size it takes about 31 h on 2 cores (the record's times) and some 10 GB of disk for data/.
+# Full size it takes about 31 h on 2 cores (the record's times) and about 17 GB of disk (data/ some
+# 10 GB, each run about 140 MB).
 # Not bitwise the shipped file: stages 1-21 trained on renders made before the generator changed
 # (since stage 23 a door in a glass wall stands under a transom; the recipe renders today's scenes
 # for them), with the encoder's stochastic depth at 0.1 (not bitwise reproducible) and stages 1-2 on
@@ -46,7 +47,7 @@ while (($#)); do
     --tiny) TINY=1; shift ;;
     --dry-run) DRY=1; shift ;;
     --t4t) T4T=${2:?--t4t needs a path}; shift 2 ;;
-    -h|--help) sed -n '2,17p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) awk 'NR > 1 && /^#/ { sub(/^# ?/, ""); print; next } NR > 1 { exit }' "$0"; exit 0 ;;
     *) die "unknown argument '$1' (see --help)" ;;
   esac
 done
@@ -67,9 +68,9 @@ CONFIGS=$REPO/configs/sim
 CONVERT_AS=(--model pvtv2_b1 --classes 12,13 --dtype float16 --state-dict-only)
 
 # ------------------------------------------------------------------ steps
-# Prints the command in a dry run, runs it otherwise.
+# Prints the command in a dry run, runs it otherwise (its output to stderr: progress).
 run() {
-  if ((DRY)); then echo "$*"; else "$@"; fi
+  if ((DRY)); then echo "$*"; else "$@" >&2; fi
 }
 
 # True (0) when the step's output exists (says so) or an earlier step of this run makes it (silently:
@@ -210,6 +211,7 @@ train() {
     log "stage $STAGE: train ($config)"
     run mkdir -p "$RUNS"
     run "$T4T" "${args[@]}"
+    run rm -f "$out.tmp/snapshot_last.pth"  # 170 MB, only for continuing an interrupted run
     run mv "$out.tmp" "$out"
   fi
   local half=$out/t4t_demo$STAGE.pth
