@@ -40,7 +40,7 @@ find_package(PNG REQUIRED)
 # It compiles fast, and the assistance system can run on it with any segmenter.
 set(T4T_BASE_DIRS core data eval assist sim)
 # t4t: the torch-based parts (model, checkpoint, kernels, training, runtime).
-set(T4T_TORCH_DIRS model checkpoint kernels train runtime)
+set(T4T_TORCH_DIRS model checkpoint kernels train runtime export)
 
 set(T4T_BASE_SOURCES)
 foreach(d ${T4T_BASE_DIRS})
@@ -152,6 +152,23 @@ if(T4T_WITH_TORCH)
   find_library(GLOO_LIB gloo)
   if(GLOO_LIB)
     target_link_libraries(t4t PUBLIC ${GLOO_LIB})
+  endif()
+  # ONNX export (t4t export): Debian's libonnx-dev for the protobuf schema and the checker (libtorch
+  # links the same libonnx). Optional: without it `t4t export` says what to install. The libraries
+  # are linked by file, not through ONNX's CMake targets, whose definitions (ONNX_ML, ONNX_NAMESPACE)
+  # would reach every file of t4t and invalidate the precompiled header the executables share:
+  # they go to src/export/onnx.cpp alone.
+  find_path(ONNX_INCLUDE onnx/onnx_pb.h)
+  find_library(ONNX_LIB onnx)
+  find_library(ONNX_PROTO_LIB onnx_proto)
+  find_package(Protobuf QUIET)
+  if(ONNX_INCLUDE AND ONNX_LIB AND ONNX_PROTO_LIB AND Protobuf_FOUND)
+    set_source_files_properties(${CMAKE_SOURCE_DIR}/src/export/onnx.cpp PROPERTIES
+                                COMPILE_DEFINITIONS "T4T_HAVE_ONNX=1;ONNX_ML=1;ONNX_NAMESPACE=onnx")
+    target_link_libraries(t4t PUBLIC ${ONNX_LIB} ${ONNX_PROTO_LIB} ${Protobuf_LIBRARIES})
+    message(STATUS "ONNX: ${ONNX_LIB} (t4t export --format onnx)")
+  else()
+    message(WARNING "libonnx-dev (or libprotobuf-dev) is not installed: no t4t export --format onnx")
   endif()
 
   # the command-line tool: one executable, one file per subcommand

@@ -6,10 +6,11 @@ PACKAGES=(
   build-essential cmake ccache pkg-config
   libtorch-dev libopenblas0-pthread libopenblas0-openmp libgloo-dev libdnnl-dev
   libopencv-dev libpng-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev
-  libgtest-dev libgmock-dev libbenchmark-dev
+  libgtest-dev libgmock-dev libbenchmark-dev python3-torch
   espeak-ng libespeak-ng-dev sox
   libpocketsphinx-dev pocketsphinx-en-us alsa-utils
   libcpp-httplib-dev chromium
+  libonnx-dev libprotobuf-dev
 )
 missing=()
 for p in "${PACKAGES[@]}"; do
