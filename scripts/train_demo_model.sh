@@ -91,13 +91,6 @@ need() {
   ((DRY)) || [[ -e $1 ]] || die "stage $STAGE needs '$1', which is not there: run the stage that writes it first (a smaller --from)"
 }
 
-# With --tiny: at most 8 training and 2 validation and test images, and 64-pixel images.
-count() { if ((TINY)) && (($1 > $2)); then echo "$2"; else echo "$1"; fi; }
-size() {
-  if ((!TINY)); then echo "$1"; return; fi
-  local h=${1%x*} w=${1#*x}
-  if ((h < w)); then echo 48x64; else echo 64x64; fi
-}
 
 # render NAME FORMAT TRAIN VAL TEST SIZE SEED [more t4t sim dataset options]: DATA/NAME
 render() {
@@ -105,14 +98,20 @@ render() {
   shift 7
   local out=$DATA/$name extra=()
   done_already "$out" && return 0
+  if ((TINY)); then  # at most 8 training, 2 validation and 2 test images, 64 pixels wide
+    ((train > 8)) && train=8
+    ((val > 2)) && val=2
+    ((test > 2)) && test=2
+    if ((${sz%x*} < ${sz#*x})); then sz=48x64; else sz=64x64; fi
+  fi
   while (($#)); do
     if [[ $1 == --candidates ]] && ((TINY)); then extra+=(--candidates 16); shift 2; continue; fi
     extra+=("$1"); shift
   done
   log "stage $STAGE: render $name"
   ((DRY)) || rm -rf "$out.tmp"
-  run "$T4T" sim dataset --format "$format" --out "$out.tmp" --train "$(count "$train" 8)" --val "$(count "$val" 2)" \
-    --test "$(count "$test" 2)" --size "$(size "$sz")" --seed "$seed" "${extra[@]}"
+  run "$T4T" sim dataset --format "$format" --out "$out.tmp" --train "$train" --val "$val" --test "$test" \
+    --size "$sz" --seed "$seed" "${extra[@]}"
   run mv "$out.tmp" "$out"
 }
 
@@ -236,8 +235,6 @@ average() {
   run "$T4T" convert --checkpoint "$first" --average "${rest[@]}" "${weights[@]}" --out "$out" "${CONVERT_AS[@]}"
 }
 
-best() { echo "$RUNS/demo$1/best.pth"; }
-half() { echo "$RUNS/demo$1/t4t_demo$1.pth"; }
 
 # ------------------------------------------------------------------ the stages
 # Data at 128x128 (stages 1-13): the first stage's close-ups and general views (data_s2d alone: its
@@ -262,7 +259,7 @@ stage_3() {
   render t10k_room trans10k 2000 100 200 96x128 13 --room-views 1
   render t10k_room2 trans10k 3000 100 200 96x128 17 --room-views 1
   mix_t10k t10k_mix3 t10k:train,validation t10k_room:train,validation t10k_room2:train,validation
-  train pvtv2_b1_dual_sim_stage3.yaml t10k_mix3 s2d "$(best 2)"
+  train pvtv2_b1_dual_sim_stage3.yaml t10k_mix3 s2d "$RUNS/demo2/best.pth"
 }
 data_4() {
   data_1
@@ -274,7 +271,7 @@ stage_4() {
   data_4
   mix_t10k t10k_mix4 t10k:train,validation t10k_room:train,validation t10k_room2:train,validation \
     t10k_room3:train,validation
-  train pvtv2_b1_dual_sim_stage4.yaml t10k_mix4 s2d "$(best 3)"
+  train pvtv2_b1_dual_sim_stage4.yaml t10k_mix4 s2d "$RUNS/demo3/best.pth"
 }
 stage_5() {
   data_4
@@ -284,7 +281,7 @@ stage_5() {
   mix_t10k t10k_mix5 t10k:train,validation t10k_room:train,validation t10k_room2:train,validation \
     t10k_room3:train,validation t10k_c5:train,validation t10k_room5:train,validation
   mix_s2d s2d_mix5 s2d:area_5a,area_5b s2d s2d5
-  train pvtv2_b1_dual_sim_stage5.yaml t10k_mix5 s2d_mix5 "$(best 4)"
+  train pvtv2_b1_dual_sim_stage5.yaml t10k_mix5 s2d_mix5 "$RUNS/demo4/best.pth"
 }
 # (stage 6, a short try at 1e-4, was not kept; stage 7 starts from stage 5)
 stage_7() {
@@ -299,7 +296,7 @@ stage_7() {
   mix_t10k t10k_mix7 t10k_c6:train,validation t10k_room6:train,validation t10k_c7:train,validation \
     t10k_room7:train,validation
   mix_s2d s2d_mix7 s2d:area_5a,area_5b s2d6 s2d7 s2d7b
-  train pvtv2_b1_dual_sim_stage7.yaml t10k_mix7 s2d_mix7 "$(best 5)"
+  train pvtv2_b1_dual_sim_stage7.yaml t10k_mix7 s2d_mix7 "$RUNS/demo5/best.pth"
 }
 # From stage 8 on every stage starts from the float16 weights of the one before (as they shipped);
 # the general validation views are the first stage's data/s2d areas 5a/5b (the configs render them
@@ -314,7 +311,7 @@ stage_8() {
   mix_t10k t10k_mix8 t10k_c8:train,validation t10k_room8:train,validation t10k_c7b:train,validation \
     t10k_room7b:train,validation
   mix_s2d s2d_mix8 s2d:area_5a,area_5b s2d8
-  train pvtv2_b1_dual_sim_stage8.yaml t10k_mix8 s2d_mix8 "$(half 7)"
+  train pvtv2_b1_dual_sim_stage8.yaml t10k_mix8 s2d_mix8 "$RUNS/demo7/t4t_demo7.pth"
 }
 stage_9() {
   data_s2d
@@ -323,7 +320,7 @@ stage_9() {
   render s2d9 stanford2d3d 16000 100 200 128x128 52
   mix_t10k t10k_mix9 t10k_c9:train,validation t10k_room9:train,validation
   mix_s2d s2d_mix9 s2d:area_5a,area_5b s2d9
-  train pvtv2_b1_dual_sim_stage9.yaml t10k_mix9 s2d_mix9 "$(half 8)"
+  train pvtv2_b1_dual_sim_stage9.yaml t10k_mix9 s2d_mix9 "$RUNS/demo8/t4t_demo8.pth"
 }
 stage_10() {
   data_s2d
@@ -333,7 +330,7 @@ stage_10() {
   render s2d10 stanford2d3d 16000 100 200 128x128 62
   mix_t10k t10k_mix10 t10k_c10:train,validation t10k_room10:train,validation t10k_c10b:train
   mix_s2d s2d_mix10 s2d:area_5a,area_5b s2d10
-  train pvtv2_b1_dual_sim_stage10.yaml t10k_mix10 s2d_mix10 "$(half 9)"
+  train pvtv2_b1_dual_sim_stage10.yaml t10k_mix10 s2d_mix10 "$RUNS/demo9/t4t_demo9.pth"
 }
 data_11() {
   data_s2d
@@ -343,10 +340,10 @@ data_11() {
   mix_t10k t10k_mix11 t10k_c11:train,validation t10k_room11:train,validation
   mix_s2d s2d_mix11 s2d:area_5a,area_5b s2d11
 }
-stage_11() { data_11; train pvtv2_b1_dual_sim_stage11.yaml t10k_mix11 s2d_mix11 "$(half 10)"; }
+stage_11() { data_11; train pvtv2_b1_dual_sim_stage11.yaml t10k_mix11 s2d_mix11 "$RUNS/demo10/t4t_demo10.pth"; }
 # stages 12 and 13: second and third passes over stage 11's images (other orders, lower rates)
-stage_12() { data_11; train pvtv2_b1_dual_sim_stage12.yaml t10k_mix11 s2d_mix11 "$(half 11)"; }
-stage_13() { data_11; train pvtv2_b1_dual_sim_stage13.yaml t10k_mix11 s2d_mix11 "$(half 12)"; }
+stage_12() { data_11; train pvtv2_b1_dual_sim_stage12.yaml t10k_mix11 s2d_mix11 "$RUNS/demo11/t4t_demo11.pth"; }
+stage_13() { data_11; train pvtv2_b1_dual_sim_stage13.yaml t10k_mix11 s2d_mix11 "$RUNS/demo12/t4t_demo12.pth"; }
 # (stage 14, one more 128x128 pass, was a try) 192x192: stages 15 and 16 split one rendering
 data_15() {
   render t10k_c15 trans10k 14000 100 200 192x192 91
@@ -361,12 +358,12 @@ C15=8000 C16=6000 R15=1000 R16=1000
 stage_15() {
   data_15
   mix_ranges t10k_mix15 t10k_c15:validation t10k_room15:validation "t10k_c15:91:0:$C15" "t10k_room15:93:0:$R15"
-  train pvtv2_b1_dual_sim_stage15.yaml t10k_mix15 s2d_mix15 "$(half 13)"
+  train pvtv2_b1_dual_sim_stage15.yaml t10k_mix15 s2d_mix15 "$RUNS/demo13/t4t_demo13.pth"
 }
 stage_16() {
   data_15
   mix_ranges t10k_mix16 t10k_c15:validation t10k_room15:validation "t10k_c15:91:$C15:$C16" "t10k_room15:93:$R15:$R16"
-  train pvtv2_b1_dual_sim_stage16.yaml t10k_mix16 s2d_mix15 "$(half 15)"
+  train pvtv2_b1_dual_sim_stage16.yaml t10k_mix16 s2d_mix15 "$RUNS/demo15/t4t_demo15.pth"
 }
 # (stage 17, a further 192x192 pass, was a try) 256x256 from stage 18 on
 data_18() {
@@ -383,18 +380,18 @@ one_pass() {
 stage_18() {
   data_18
   one_pass 18 7000 101 1000 103
-  train pvtv2_b1_dual_sim_stage18.yaml t10k_mix18 s2d_mix18 "$(half 16)"
+  train pvtv2_b1_dual_sim_stage18.yaml t10k_mix18 s2d_mix18 "$RUNS/demo16/t4t_demo16.pth"
 }
 stage_19() {
   data_18
   one_pass 19 8000 111 1000 113
-  train pvtv2_b1_dual_sim_stage19.yaml t10k_mix19 s2d_mix18 "$(half 18)"
+  train pvtv2_b1_dual_sim_stage19.yaml t10k_mix19 s2d_mix18 "$RUNS/demo18/t4t_demo18.pth"
 }
 # (stage 20, the Lovász loss, was a try) stage 21's data is named 20 in its config
 stage_21() {
   data_18
   one_pass 20 8000 121 2000 123
-  train pvtv2_b1_dual_sim_stage21.yaml t10k_mix20 s2d_mix18 "$(half 19)"
+  train pvtv2_b1_dual_sim_stage21.yaml t10k_mix20 s2d_mix18 "$RUNS/demo19/t4t_demo19.pth"
 }
 # (stages 22 and 23 were tries) From stage 24 on: no stochastic depth, and stage 24's mix of 5000
 # close-ups (seed X1), 1250 room views (X3) and 2500 general views (X2) per stage, each of new seeds
@@ -416,63 +413,63 @@ chain() {
   mix24 "$n" "$seed" "$@"
   train "pvtv2_b1_dual_sim_stage$n.yaml" "t10k_mix$n" "s2d_mix$n" "$init" --drop-path 0
 }
-stage_24() { chain 24 15 "$(half 21)"; }
+stage_24() { chain 24 15 "$RUNS/demo21/t4t_demo21.pth"; }
 stage_25() {  # a second pass over stage 24's images
   mix24 24 15
-  train pvtv2_b1_dual_sim_stage25.yaml t10k_mix24 s2d_mix24 "$(half 24)" --drop-path 0
+  train pvtv2_b1_dual_sim_stage25.yaml t10k_mix24 s2d_mix24 "$RUNS/demo24/t4t_demo24.pth" --drop-path 0
 }
-stage_26() { chain 26 16 "$(half 25)"; }
-stage_27() { average t4t_demo27.pth "$(best 24)" "$(best 25)" "$(best 26)"; }
+stage_26() { chain 26 16 "$RUNS/demo25/t4t_demo25.pth"; }
+stage_27() { average t4t_demo27.pth "$RUNS/demo24/best.pth" "$RUNS/demo25/best.pth" "$RUNS/demo26/best.pth"; }
 # (stage 28 was a try whose weights were lost; stage 29 starts from stage 27)
 stage_29() { chain 29 18 "$RUNS/t4t_demo27.pth"; }
-stage_30() { chain 30 19 "$(half 29)"; }
-stage_31() { chain 31 21 "$(half 30)"; }
+stage_30() { chain 30 19 "$RUNS/demo29/t4t_demo29.pth"; }
+stage_31() { chain 31 21 "$RUNS/demo30/t4t_demo30.pth"; }
 # stages 32, 36, 40 and 44 were shipped in their time; no later stage starts from them
 stage_32() {
   local m=$RUNS/t4t_demo27.pth
-  average t4t_demo32.pth "$m" "$m" "$m" "$(best 29)" "$(best 30)" "$(best 31)"
+  average t4t_demo32.pth "$m" "$m" "$m" "$RUNS/demo29/best.pth" "$RUNS/demo30/best.pth" "$RUNS/demo31/best.pth"
 }
-stage_33() { chain 33 22 "$(half 31)"; }
-stage_34() { chain 34 23 "$(half 33)"; }
-stage_35() { chain 35 24 "$(half 34)"; }
+stage_33() { chain 33 22 "$RUNS/demo31/t4t_demo31.pth"; }
+stage_34() { chain 34 23 "$RUNS/demo33/t4t_demo33.pth"; }
+stage_35() { chain 35 24 "$RUNS/demo34/t4t_demo34.pth"; }
 stage_36() {
   local m=$RUNS/t4t_demo32.pth
-  average t4t_demo36.pth "$m" "$m" "$m" "$m" "$m" "$m" "$(best 33)" "$(best 34)" "$(best 35)"
+  average t4t_demo36.pth "$m" "$m" "$m" "$m" "$m" "$m" "$RUNS/demo33/best.pth" "$RUNS/demo34/best.pth" "$RUNS/demo35/best.pth"
 }
-stage_37() { chain 37 25 "$(half 35)"; }
-stage_38() { chain 38 26 "$(half 37)"; }
-stage_39() { chain 39 27 "$(half 38)"; }
-stage_40() { average t4t_demo40.pth "$(best 35)" "$(best 37)" "$(best 38)" "$(best 39)"; }
-stage_41() { chain 41 29 "$(half 39)"; }
-stage_42() { chain 42 30 "$(half 41)"; }
-stage_43() { chain 43 31 "$(half 42)"; }
-stage_44() { average t4t_demo44.pth "$(best 38)" "$(best 39)" "$(best 41)" "$(best 42)" "$(best 43)"; }
-stage_45() { chain 45 32 "$(half 43)"; }
-stage_46() { chain 46 33 "$(half 45)"; }
-stage_47() { chain 47 34 "$(half 46)"; }
+stage_37() { chain 37 25 "$RUNS/demo35/t4t_demo35.pth"; }
+stage_38() { chain 38 26 "$RUNS/demo37/t4t_demo37.pth"; }
+stage_39() { chain 39 27 "$RUNS/demo38/t4t_demo38.pth"; }
+stage_40() { average t4t_demo40.pth "$RUNS/demo35/best.pth" "$RUNS/demo37/best.pth" "$RUNS/demo38/best.pth" "$RUNS/demo39/best.pth"; }
+stage_41() { chain 41 29 "$RUNS/demo39/t4t_demo39.pth"; }
+stage_42() { chain 42 30 "$RUNS/demo41/t4t_demo41.pth"; }
+stage_43() { chain 43 31 "$RUNS/demo42/t4t_demo42.pth"; }
+stage_44() { average t4t_demo44.pth "$RUNS/demo38/best.pth" "$RUNS/demo39/best.pth" "$RUNS/demo41/best.pth" "$RUNS/demo42/best.pth" "$RUNS/demo43/best.pth"; }
+stage_45() { chain 45 32 "$RUNS/demo43/t4t_demo43.pth"; }
+stage_46() { chain 46 33 "$RUNS/demo45/t4t_demo45.pth"; }
+stage_47() { chain 47 34 "$RUNS/demo46/t4t_demo46.pth"; }
 # stage 48's close-ups: every scene with eyeglasses, a cup or a shelf among 10000 first
-stage_48() { chain 48 35 "$(half 47)" --prefer eyeglass,cup,shelf --candidates 10000; }
-stage_49() { chain 49 36 "$(half 48)"; }
-stage_50() { chain 50 37 "$(half 49)"; }
+stage_48() { chain 48 35 "$RUNS/demo47/t4t_demo47.pth" --prefer eyeglass,cup,shelf --candidates 10000; }
+stage_49() { chain 49 36 "$RUNS/demo48/t4t_demo48.pth"; }
+stage_50() { chain 50 37 "$RUNS/demo49/t4t_demo49.pth"; }
 stage_51() {
-  average t4t_demo51.pth "$(best 38)" "$(best 39)" "$(best 41)" "$(best 42)" "$(best 43)" "$(best 45)" \
-    "$(best 46)" "$(best 47)" "$(best 48)" "$(best 49)" "$(best 50)"
+  average t4t_demo51.pth "$RUNS/demo38/best.pth" "$RUNS/demo39/best.pth" "$RUNS/demo41/best.pth" "$RUNS/demo42/best.pth" "$RUNS/demo43/best.pth" "$RUNS/demo45/best.pth" \
+    "$RUNS/demo46/best.pth" "$RUNS/demo47/best.pth" "$RUNS/demo48/best.pth" "$RUNS/demo49/best.pth" "$RUNS/demo50/best.pth"
 }
 # a second chain from stage 51: 52, then 56-59 (stages 53-55 were tries)
 stage_52() { chain 52 38 "$RUNS/t4t_demo51.pth"; }
-stage_56() { chain 56 42 "$(half 52)"; }
-stage_57() { chain 57 43 "$(half 56)"; }
-stage_58() { chain 58 44 "$(half 57)"; }
-stage_59() { chain 59 45 "$(half 58)"; }
-stage_60() { average t4t_demo60.pth "$RUNS/t4t_demo51.pth" "$(half 57)" "$(half 58)" "$(half 59)"; }
+stage_56() { chain 56 42 "$RUNS/demo52/t4t_demo52.pth"; }
+stage_57() { chain 57 43 "$RUNS/demo56/t4t_demo56.pth"; }
+stage_58() { chain 58 44 "$RUNS/demo57/t4t_demo57.pth"; }
+stage_59() { chain 59 45 "$RUNS/demo58/t4t_demo58.pth"; }
+stage_60() { average t4t_demo60.pth "$RUNS/t4t_demo51.pth" "$RUNS/demo57/t4t_demo57.pth" "$RUNS/demo58/t4t_demo58.pth" "$RUNS/demo59/t4t_demo59.pth"; }
 # a third chain from stage 60
 stage_61() { chain 61 46 "$RUNS/t4t_demo60.pth"; }
-stage_62() { chain 62 47 "$(half 61)"; }
-stage_63() { chain 63 48 "$(half 62)"; }
-stage_64() { chain 64 49 "$(half 63)"; }
+stage_62() { chain 62 47 "$RUNS/demo61/t4t_demo61.pth"; }
+stage_63() { chain 63 48 "$RUNS/demo62/t4t_demo62.pth"; }
+stage_64() { chain 64 49 "$RUNS/demo63/t4t_demo63.pth"; }
 # the shipped weights: stage 60 counted twice, stages 61-64 once each; then WORK/t4t_demo.pth
 stage_65() {
-  average t4t_demo65.pth "$RUNS/t4t_demo60.pth" "$(half 61)" "$(half 62)" "$(half 63)" "$(half 64)" \
+  average t4t_demo65.pth "$RUNS/t4t_demo60.pth" "$RUNS/demo61/t4t_demo61.pth" "$RUNS/demo62/t4t_demo62.pth" "$RUNS/demo63/t4t_demo63.pth" "$RUNS/demo64/t4t_demo64.pth" \
     --weights 2,1,1,1,1
   run cp "$RUNS/t4t_demo65.pth" "$WORK/t4t_demo.pth"
   if ((!DRY)); then
@@ -487,11 +484,13 @@ STAGES=(1 2 3 4 5 7 8 9 10 11 12 13 15 16 18 19 21 24 25 26 27 29 30 31 32 33 34
 AVERAGES=" 27 32 36 40 44 51 60 65 "
 
 # The per-stage functions refer to the stage being run as $STAGE.
+TINY_NOTE=""
+((TINY)) && TINY_NOTE=", tiny"
 for STAGE in "${STAGES[@]}"; do
   ((STAGE >= FROM && STAGE <= TO)) || continue
   if [[ $AVERAGES == *" $STAGE "* ]]; then kind=average; else kind=train; fi
   ((DRY)) && echo "# stage $STAGE ($kind)"
-  log "stage $STAGE ($kind)$( ((TINY)) && echo ", tiny")"
+  log "stage $STAGE ($kind)${TINY_NOTE}"
   "stage_$STAGE"
 done
 log "stages $FROM-$TO done; outputs in $WORK"
