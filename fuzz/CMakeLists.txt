@@ -15,3 +15,43 @@ target_link_libraries(checkpoint_fuzz PRIVATE ${TORCH_LIBRARIES})
 add_executable(make_seeds ${ROOT}/fuzz/make_seeds.cpp ${READER_SOURCES})
 target_include_directories(make_seeds PRIVATE ${ROOT}/include)
 target_link_libraries(make_seeds PRIVATE ${TORCH_LIBRARIES})
+
+# ---------------------------------------------------------------------------------------------------
+# The other readers of outside input: the engine-free library (core, data, assist) built again with
+# the sanitizers and coverage, and one target per reader.
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio highgui)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(fmt REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(Threads REQUIRED)
+find_package(PNG REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED cpp-httplib)
+set(SAN -g -O1 -fsanitize=address,undefined -fno-sanitize-recover=undefined)
+set(BASE_SOURCES)
+foreach(d core data eval assist)
+  file(GLOB_RECURSE _s CONFIGURE_DEPENDS ${ROOT}/src/${d}/*.cpp)
+  list(APPEND BASE_SOURCES ${_s})
+endforeach()
+add_library(t4t_base_fuzz STATIC ${BASE_SOURCES})
+target_include_directories(t4t_base_fuzz PUBLIC ${ROOT}/include PRIVATE ${ROOT}/src)
+target_compile_options(t4t_base_fuzz PRIVATE ${SAN} -fsanitize=fuzzer-no-link)
+target_compile_definitions(t4t_base_fuzz PUBLIC T4T_SOURCE_DIR="${ROOT}" T4T_SHARED_DIR="${ROOT}/../shared")
+set_source_files_properties(${ROOT}/src/assist/web/server.cpp PROPERTIES
+                            COMPILE_DEFINITIONS T4T_HAVE_HTTPLIB=1 COMPILE_OPTIONS "${HTTPLIB_CFLAGS_OTHER}")
+target_link_libraries(t4t_base_fuzz PUBLIC ${OpenCV_LIBS} yaml-cpp nlohmann_json::nlohmann_json fmt::fmt
+                      spdlog::spdlog Threads::Threads PNG::PNG ${HTTPLIB_LINK_LIBRARIES})
+
+set(INPUT_FUZZERS config_fuzz settings_fuzz sources_fuzz image_fuzz control_fuzz stanford_fuzz web_fuzz)
+foreach(t ${INPUT_FUZZERS})
+  add_executable(${t} ${ROOT}/fuzz/${t}.cpp)
+  target_compile_options(${t} PRIVATE ${SAN} -fsanitize=fuzzer)
+  target_link_options(${t} PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(${t} PRIVATE t4t_base_fuzz)
+endforeach()
+set_source_files_properties(${ROOT}/fuzz/web_fuzz.cpp PROPERTIES COMPILE_OPTIONS "${HTTPLIB_CFLAGS_OTHER}")
+
+# the starting corpus of those targets (images of odd sizes and bit depths are written, not stored)
+add_executable(make_input_seeds ${ROOT}/fuzz/make_input_seeds.cpp)
+target_link_libraries(make_input_seeds PRIVATE ${OpenCV_LIBS})

@@ -87,7 +87,9 @@ class ReplaySource : public FrameSource {
   }
   std::optional<Frame> next() override {
     if (pos_ >= frames_.size()) return std::nullopt;
-    const auto& [name, t] = frames_[pos_];
+    // not a structured binding: the lambdas below capture them (C++17 compilers such as clang 14 refuse that)
+    const std::string& name = frames_[pos_].first;
+    const double t = frames_[pos_].second;
     Frame f;
     f.index = static_cast<int>(pos_++);
     f.name = name;
@@ -152,7 +154,8 @@ class TumSource : public FrameSource {
   }
   std::optional<Frame> next() override {
     if (pos_ >= rgb_.size()) return std::nullopt;
-    const auto& [t, file] = rgb_[pos_];
+    const double t = rgb_[pos_].first;  // not a structured binding: captured below
+    const std::string& file = rgb_[pos_].second;
     Frame f;
     f.index = static_cast<int>(pos_++);
     f.name = fs::path(file).stem().string();
