@@ -44,7 +44,7 @@ std::unique_ptr<SegmentationDataset> make_stanford2d3d(const fs::path& root, con
     if (found == 0) throw Error(dataset + ": no images (*_rgb.png) found in '" + rgb.string() + "'");
   }
   const fs::path maps_dir =
-      options.stanford_label_maps_dir.empty() ? shared_dir() / "data" / "stanford2d3d" : options.stanford_label_maps_dir;
+      options.stanford_label_maps_dir.empty() ? stanford_label_maps_dir() : options.stanford_label_maps_dir;
   auto map = std::make_shared<const StanfordLabelMap>(maps_dir);
   return std::make_unique<FileDataset>(dataset, class_set("stanford2d3d"), std::move(pairs),
                                        [map](const SamplePaths& p, const cv::Mat& image) {

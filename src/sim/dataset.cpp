@@ -115,8 +115,7 @@ void write_dataset(const DatasetOptions& o) {
   check(select || o.candidates == 0, "--candidates needs --prefer (the classes whose scenes are kept first)");
   std::unique_ptr<StanfordEncoder> encoder;
   if (!trans10k)
-    encoder = std::make_unique<StanfordEncoder>(o.stanford_label_maps_dir.empty() ? shared_dir() / "data" / "stanford2d3d"
-                                                                                 : o.stanford_label_maps_dir);
+    encoder = std::make_unique<StanfordEncoder>(o.stanford_label_maps_dir.empty() ? stanford_label_maps_dir() : o.stanford_label_maps_dir);
   const std::vector<cv::Vec3b>& palette = class_set("trans10k").palette_rgb;
   const int counts[3] = {rendered_train_images(o), o.val, o.test};
   const char* trans_split_dirs[3] = {"train", "validation", "test"};

@@ -46,7 +46,7 @@ struct WebServerOptions {
   std::string host = "127.0.0.1";
   int port = 0;                         // 0: any free port (port() says which)
   std::string token;                    // "" = a fresh random one (random_token())
-  std::filesystem::path assets_dir;     // "" = web/assist in the source tree (T4T_SOURCE_DIR)
+  std::filesystem::path assets_dir;     // "" = web_assets_dir() (t4t/core/paths.h)
   AssistSettings settings;              // the settings at the start (on_settings keeps them current)
   size_t max_body_bytes = 64 * 1024;    // larger request bodies: 413
   double max_requests_per_s = 40;       // per client address, with a burst of 4x that; over: 429

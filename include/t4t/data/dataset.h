@@ -62,7 +62,7 @@ class SegmentationDataset {
 // Settings the readers need beyond the root folder and split.
 struct DatasetOptions {
   std::string split = "train";  // "train", "val" or "test" (aliases "validation"; see make_dataset)
-  // Stanford2D3D: folder with semantic_labels.json and name2label.json; empty = shared_dir()/data/stanford2d3d.
+  // Stanford2D3D: folder with semantic_labels.json and name2label.json; empty = stanford_label_maps_dir().
   fs::path stanford_label_maps_dir;
   // Stanford2D3D: evaluate on areas 5a+5b together for "val" and "test" (some tools do; the paper uses
   // 5a for val and 5b for test).

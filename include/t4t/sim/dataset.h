@@ -44,7 +44,7 @@ struct DatasetOptions {
   // Kept images keep their scene's name. Empty prefer_classes: no selection.
   std::vector<int> prefer_classes;
   int candidates = 0;
-  // folder with semantic_labels.json and name2label.json; empty = shared_dir()/data/stanford2d3d
+  // folder with semantic_labels.json and name2label.json; empty = stanford_label_maps_dir()
   fs::path stanford_label_maps_dir;
   // called after each written image with (done, total)
   std::function<void(int, int)> progress;

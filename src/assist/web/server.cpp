@@ -20,6 +20,7 @@
 
 #include "t4t/assist/view.h"
 #include "t4t/core/error.h"
+#include "t4t/core/paths.h"
 #include "t4t/data/classes.h"
 
 #ifdef T4T_HAVE_HTTPLIB
@@ -764,7 +765,7 @@ void WebServer::start() {
 #else
   Impl& m = *impl_;
   if (m.started) return;
-  std::filesystem::path dir = m.opt.assets_dir.empty() ? std::filesystem::path(T4T_SOURCE_DIR) / "web" / "assist" : m.opt.assets_dir;
+  std::filesystem::path dir = m.opt.assets_dir.empty() ? web_assets_dir() : m.opt.assets_dir;
   const std::pair<const char*, const char*> names[] = {{"index.html", "text/html; charset=utf-8"},
                                                        {"app.js", "text/javascript; charset=utf-8"},
                                                        {"style.css", "text/css; charset=utf-8"}};
