@@ -17,43 +17,12 @@ constexpr int kThirdTieOrder[kNumThirds] = {kForward, kLeft, kRight};
 // Transparency ties: the more dangerous stuff first.
 constexpr int kStuffTieOrder[3] = {kTransGlassDoor, kTransGlassWall, kTransWindow};
 
-// Where an object is. "ahead" rather than "forward": "forward" is only ever the walking instruction,
-// given after the glass check.
-const char* position_name(int third) {
-  static const char* names[kNumThirds] = {"left", "ahead", "right"};
-  return names[third];
-}
-
-std::string plural(const std::string& name, int n) {
-  if (n == 1) return name;
-  if (name == "jar or tank") return "jars or tanks";
-  if (name == "shelf") return "shelves";
-  if (name == "clutter") return name;
-  const char last = name.empty() ? ' ' : name.back();
-  if (last == 's' || last == 'x') return name + "es";
-  return name + "s";
-}
-
-double round1(double v) { return std::round(v * 10.0) / 10.0; }
-
 int median_count(std::vector<int> v) {
   if (v.empty()) return 0;
   std::sort(v.begin(), v.end());
   return v[v.size() / 2];  // upper median: a flicker down in one frame does not lose an object
 }
 }  // namespace
-
-std::string format_distance(double metres) {
-  const double r = round1(metres);
-  char buf[32];
-  if (std::fabs(r - std::round(r)) < 1e-9) {
-    const long v = std::lround(r);
-    std::snprintf(buf, sizeof buf, "%ld %s", v, v == 1 ? "metre" : "metres");
-  } else {
-    std::snprintf(buf, sizeof buf, "%.1f metres", r);
-  }
-  return buf;
-}
 
 double CycleAggregate::stuff_ratio(int trans_id) const {
   double r = 0;
@@ -208,13 +177,10 @@ std::optional<Message> DecisionEngine::object_message(AssistFunction f, const Cy
   if (best_key < 0) return std::nullopt;
   Message m;
   m.function = f;
-  m.text = class_key_name(best_key);
-  if (settings_.object_direction) m.text += std::string(", ") + position_name(best_third);
-  if (settings_.object_distance && best_has_depth) m.text += ", " + format_distance(best_depth);
-  m.detail = {{"class", class_key_name(best_key)},
-              {"direction", position_name(best_third)},
-              {"area", best_area},
-              {"distance_m", best_has_depth ? nlohmann::json(best_depth) : nlohmann::json(nullptr)}};
+  m.class_name = class_key_name(best_key);
+  m.third = best_third;
+  if (best_has_depth) m.distance_m = best_depth;
+  m.detail = {{"area", best_area}};
   return m;
 }
 
@@ -225,10 +191,8 @@ std::optional<Message> DecisionEngine::evaluate(AssistFunction f, const CycleAgg
     case AssistFunction::obstacle: {
       // No valid depth in the whole cycle: nothing is known, so no warning (never "close").
       if (!a.obstacle_depth_m || !(*a.obstacle_depth_m < settings_.obstacle_m)) return std::nullopt;
-      m.text = "obstacle, " + format_distance(*a.obstacle_depth_m);
-      m.detail = {{"distance_m", *a.obstacle_depth_m},
-                  {"threshold_m", settings_.obstacle_m},
-                  {"frames_with_depth", a.obstacle_frames}};
+      m.distance_m = *a.obstacle_depth_m;
+      m.detail = {{"threshold_m", settings_.obstacle_m}, {"frames_with_depth", a.obstacle_frames}};
       return m;
     }
     case AssistFunction::transparency: {
@@ -241,25 +205,20 @@ std::optional<Message> DecisionEngine::evaluate(AssistFunction f, const CycleAgg
         if (best < 0 || r > best_ratio) best = id, best_ratio = r;
       }
       if (!(best_ratio > settings_.transparency)) return std::nullopt;
-      m.text = class_key_name(trans_key(best));
-      m.detail = {{"class", m.text}, {"ratio", best_ratio}, {"threshold", settings_.transparency}, {"ratios", ratios}};
+      m.class_name = class_key_name(trans_key(best));
+      m.detail = {{"ratio", best_ratio}, {"threshold", settings_.transparency}, {"ratios", ratios}};
       return m;
     }
     case AssistFunction::count: {
       if (!count_pending_) return std::nullopt;
-      nlohmann::json counts = nlohmann::json::object();
-      std::string text;
+      // one request for a class: its count, even 0; for every object: the classes seen (none: empty)
       for (int key : count_request_keys_) {
         auto it = a.instance_counts.find(key);
         const int n = it == a.instance_counts.end() ? 0 : median_count(it->second);
         if (count_request_keys_.size() > 1 && n == 0) continue;
-        counts[class_key_name(key)] = n;
-        if (!text.empty()) text += ", ";
-        text += (n == 0 ? std::string("no") : std::to_string(n)) + " " + plural(class_key_name(key), n == 0 ? 2 : n);
+        m.counts.emplace_back(class_key_name(key), n);
       }
-      if (text.empty()) text = "no objects";
-      m.text = text;
-      m.detail = {{"counts", counts}};
+      m.detail = nlohmann::json::object();
       return m;
     }
     case AssistFunction::search:
@@ -281,17 +240,15 @@ std::optional<Message> DecisionEngine::evaluate(AssistFunction f, const CycleAgg
       }
       m.detail = {{"ratios", ratios}, {"threshold", settings_.walkable}, {"blocked", blocked}};
       if (open >= 0) {
-        m.text = third_name(open);
-        m.detail["direction"] = third_name(open);
+        m.third = open;
         return m;
       }
       // Every walkable third is behind glass: say the glass, never the direction.
       int stuff = kStuffTieOrder[0];
       for (int id : kStuffTieOrder)
         if (a.area[trans_key(id)][closed] > a.area[trans_key(stuff)][closed]) stuff = id;
-      m.text = class_key_name(trans_key(stuff)) + ", " + position_name(closed);
-      m.detail["direction"] = nullptr;
-      m.detail["blocked_by"] = class_key_name(trans_key(stuff));
+      m.third = closed;
+      m.blocked_by = class_key_name(trans_key(stuff));
       return m;
     }
     case AssistFunction::object:
@@ -337,7 +294,7 @@ void DecisionEngine::close_due(double t, bool force, std::vector<Message>& out,
     fired[static_cast<int>(f)] = true;
     msg->t = t;
     msg->channel = settings_.channel(f);
-    msg->detail["cycle"] = {{"start", a.start_t}, {"end", a.end_t}, {"frames", a.frames}};
+    msg->cycle = {a.start_t, a.end_t, a.frames};
     emit(std::move(*msg), out);
   }
 }
@@ -364,8 +321,9 @@ std::vector<Message> DecisionEngine::add_frame(double t, const FrameMeasures& me
     m.function = AssistFunction::obstacle;
     m.channel = settings_.channel(AssistFunction::obstacle);
     const double d = obstacle_streak_sum_ / obstacle_streak_;
-    m.text = "obstacle, " + format_distance(d);
-    m.detail = {{"distance_m", d}, {"threshold_m", settings_.obstacle_m}, {"early", true}, {"frames", obstacle_streak_}};
+    m.distance_m = d;
+    m.early = true;
+    m.detail = {{"threshold_m", settings_.obstacle_m}, {"frames", obstacle_streak_}};
     obstacle_warned_ = true;
     fired[static_cast<int>(AssistFunction::obstacle)] = true;
     oc.open = false;  // the obstacle cycle restarts with this frame
@@ -409,18 +367,17 @@ void DecisionEngine::early_transparency(double t, const FrameMeasures& m, std::v
   msg.t = t;
   msg.function = AssistFunction::transparency;
   msg.channel = settings_.channel(AssistFunction::transparency);
-  msg.text = class_key_name(trans_key(kStuffTieOrder[j_best]));
+  msg.class_name = class_key_name(trans_key(kStuffTieOrder[j_best]));
+  msg.early = true;
   nlohmann::json ratios;
   double total_sum = 0;
   for (int j = 0; j < 3; ++j) {
     ratios[class_key_name(trans_key(kStuffTieOrder[j]))] = transparency_streak_sum_[j] / transparency_streak_;
     total_sum += transparency_streak_sum_[j];
   }
-  msg.detail = {{"class", msg.text},
-                {"ratio", total_sum / transparency_streak_},  // all transparent stuff, as the streak counts
+  msg.detail = {{"ratio", total_sum / transparency_streak_},  // all transparent stuff, as the streak counts
                 {"threshold", settings_.transparency_early_ratio},
                 {"ratios", ratios},
-                {"early", true},
                 {"frames", transparency_streak_}};
   transparency_warned_ = true;
   fired[static_cast<int>(AssistFunction::transparency)] = true;

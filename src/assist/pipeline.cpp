@@ -24,8 +24,10 @@ double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std
 
 enum Stage { kAcquisition, kSegmentation, kDecision, kFeedback, kView, kNumStages };
 constexpr const char* kStageNames[kNumStages] = {"acquisition", "segmentation", "decision", "feedback", "view"};
-// The paper's laptop: acquisition 0.14 ms, segmentation 101.5 ms, assistance logic 74.47 ms.
-constexpr double kPaperMs[kNumStages] = {0.14, 101.5, 74.47, -1, -1};
+// The paper's laptop: acquisition 0.14 ms, segmentation 101.5 ms, assistance logic 74.47 ms: everything
+// after the segmentation, which here is decision + feedback + view (the "assistance logic" row).
+constexpr double kPaperMs[kNumStages] = {0.14, 101.5, -1, -1, -1};
+constexpr double kPaperAssistanceLogicMs = 74.47;
 
 std::string trim(const std::string& s) {
   const auto a = s.find_first_not_of(" \t");
@@ -138,17 +140,22 @@ bool AssistSummary::ended_on_fault() const {
 std::string AssistSummary::timing_table() const {
   std::string s = "| stage | mean ms | median ms | p95 ms | max ms | paper ms |\n|---|---:|---:|---:|---:|---:|\n";
   char buf[256];
-  for (const auto& t : timing) {
+  auto row = [&](const StageTiming& t) {
     char paper[32] = "-";
     if (t.paper_ms >= 0) std::snprintf(paper, sizeof paper, "%.2f", t.paper_ms);
     std::snprintf(buf, sizeof buf, "| %s | %.3f | %.3f | %.3f | %.3f | %s |\n", t.stage.c_str(), t.mean_ms,
                   t.median_ms, t.p95_ms, t.max_ms, paper);
     s += buf;
-  }
+  };
+  for (const auto& t : timing)
+    if (t.stage != "assistance logic") row(t);
   std::snprintf(buf, sizeof buf, "| total | %.3f | | | | 176.11 |\n", total_mean_ms);
   s += buf;
-  s += "(paper: acquisition 0.14, segmentation 101.5, assistance logic 74.47 ms on its laptop; "
-       "here decision = measures + aggregation + Algorithm 1, feedback = speech/tone/vibration output)\n";
+  for (const auto& t : timing)
+    if (t.stage == "assistance logic") row(t);
+  s += "(paper: acquisition 0.14, segmentation 101.5, assistance logic 74.47 ms on its laptop, its assistance "
+       "logic being everything after the segmentation; here decision = measures + aggregation + Algorithm 1, "
+       "feedback = speech/tone/vibration output, view = the overlay; the assistance logic row is their sum per frame)\n";
   std::snprintf(buf, sizeof buf,
                 "\nlatency, capture to feedback start: median %.1f ms, p95 %.1f ms over %d messages (paper: 176 ms "
                 "per frame); frames dropped while busy: %d\n",
@@ -353,6 +360,7 @@ AssistSummary AssistPipeline::run() {
   // End of stream: the open cycles close at the last frame's time.
   if (have_last_t_) {
     for (Message& m : engine_->flush(last_t_)) {
+      m.text = message_text(m, engine_->settings());
       emit(EventLog::message_line(m));
       ++summary.messages_per_function[function_name(m.function)];
       feedback_->submit(m, now(nullptr), m.t);
@@ -375,6 +383,11 @@ AssistSummary AssistPipeline::run() {
     summary.timing.push_back(stats(kStageNames[i], stage_ms_[i], kPaperMs[i]));
     summary.total_mean_ms += summary.timing.back().mean_ms;
   }
+  // What the paper's 74.47 ms measured: everything after the segmentation, per frame.
+  const size_t n = std::min({stage_ms_[kDecision].size(), stage_ms_[kFeedback].size(), stage_ms_[kView].size()});
+  std::vector<double> logic(n);
+  for (size_t i = 0; i < n; ++i) logic[i] = stage_ms_[kDecision][i] + stage_ms_[kFeedback][i] + stage_ms_[kView][i];
+  summary.timing.push_back(stats("assistance logic", logic, kPaperAssistanceLogicMs));
   emit({{"summary", nlohmann::ordered_json(summary.to_json())}});
   if (log_) log_->close();
   view_.reset();  // finishes a video file
@@ -601,6 +614,7 @@ void AssistPipeline::process(Frame& frame, AssistSummary& summary) {
   t0 = Clock::now();
   const double captured_t = live_ ? frame.t : frame.t - processing_ms / 1000.0;
   for (Message& m : messages) {
+    m.text = message_text(m, engine_->settings());  // the words, made from the decision in one place
     emit(EventLog::message_line(m));
     ++summary.messages_per_function[function_name(m.function)];
     last_text_ = m.text;

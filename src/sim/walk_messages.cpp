@@ -64,14 +64,7 @@ std::vector<Message> read_messages_jsonl(const fs::path& path) {
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
     const std::string where = path.string() + ":" + std::to_string(n) + ": ";
     try {
-      const auto j = nlohmann::json::parse(line);
-      Message m;
-      m.t = j.at("t").get<double>();
-      m.function = parse_function(j.at("function").get<std::string>());
-      m.channel = parse_channel(j.at("channel").get<std::string>());
-      m.text = j.at("text").get<std::string>();
-      m.detail = j.value("detail", nlohmann::json::object());
-      out.push_back(std::move(m));
+      out.push_back(message_from_json(nlohmann::ordered_json::parse(line)));
     } catch (const nlohmann::json::exception& e) {
       throw Error(where + "expected a message line {\"t\", \"function\", \"channel\", \"text\", \"detail\"}: " +
                   e.what());

@@ -27,7 +27,8 @@ TEST(AssistObstacle, BelowOneMetreVibratesEveryObstacleCycle) {
   for (const auto& m : s.messages) {
     EXPECT_EQ(m.function, AssistFunction::obstacle);
     EXPECT_EQ(m.channel, FeedbackChannel::vibration);
-    EXPECT_NEAR(m.detail["distance_m"].get<double>(), 0.999, 1e-6);
+    ASSERT_TRUE(m.distance_m.has_value());
+    EXPECT_NEAR(*m.distance_m, 0.999, 1e-6);
   }
   EXPECT_NEAR(s.messages[0].t, 1.0, 1e-9);  // decided at the frame that closes the 1 s cycle
   EXPECT_NEAR(s.messages[1].t, 1.9, 1e-9);  // the end of the stream closes the last one
@@ -70,7 +71,7 @@ TEST(AssistObstacle, NoDepthAtAllObjectHasNoDistance) {
   const auto s = run_replay(dir.path(), cycle_settings());
   ASSERT_EQ(s.messages.size(), 1u) << testing::texts(s);
   EXPECT_EQ(s.messages[0].text, "wall, ahead");
-  EXPECT_TRUE(s.messages[0].detail["distance_m"].is_null());
+  EXPECT_FALSE(s.messages[0].distance_m.has_value());
 }
 
 TEST(AssistObstacle, ExcludingPathIgnoresTheFloorAhead) {
@@ -99,7 +100,7 @@ TEST(AssistObstacle, EarlyWarningIsNotLateByAggregation) {
   const auto ew = of_function(e, AssistFunction::obstacle);
   ASSERT_GE(ew.size(), 2u) << testing::texts(e);
   EXPECT_NEAR(ew[0].t, 0.7, 1e-6);  // 3rd close frame (0.5, 0.6, 0.7)
-  EXPECT_TRUE(ew[0].detail["early"].get<bool>());
+  EXPECT_TRUE(ew[0].early);
   EXPECT_NEAR(ew[1].t, 1.7, 1e-6);  // then the regular 1 s cycle, restarted at 0.7
 
   // The paper's rule only: the first cycle averages 1.75 m, the warning waits for the second.
@@ -140,11 +141,11 @@ TEST(AssistTransparency, EarlyWarningNamesTheGlassBeforeTheCycleEnds) {
   ASSERT_GE(glass.size(), 2u) << testing::texts(e);
   EXPECT_NEAR(glass[0].t, 1.0, 1e-6);  // frames 0.8, 0.9, 1.0
   EXPECT_EQ(glass[0].text, "glass door");
-  EXPECT_TRUE(glass[0].detail["early"].get<bool>());
+  EXPECT_TRUE(glass[0].early);
   EXPECT_EQ(glass[0].detail["frames"].get<int>(), 3);
   EXPECT_NEAR(glass[0].detail["ratio"].get<double>(), 0.8, 1e-9);
   EXPECT_NEAR(glass[1].t, 3.0, 1e-6);  // then the regular cycle, restarted at 1.0
-  EXPECT_FALSE(glass[1].detail.contains("early"));
+  EXPECT_FALSE(glass[1].early);
   // nothing else speaks at the frame of the early warning
   for (const auto& m : e.messages)
     if (std::abs(m.t - 1.0) < 1e-6) EXPECT_EQ(m.function, AssistFunction::transparency) << m.text;
@@ -180,7 +181,7 @@ TEST(AssistTransparency, EarlyWarningNeedsConsecutiveFrames) {
   const auto glass = of_function(run_replay(dir.path(), early), AssistFunction::transparency);
   ASSERT_FALSE(glass.empty());
   EXPECT_NEAR(glass[0].t, 2.0, 1e-6);
-  for (const auto& m : glass) EXPECT_FALSE(m.detail.contains("early")) << m.t;
+  for (const auto& m : glass) EXPECT_FALSE(m.early) << m.t;
 }
 
 // A replay with the early glass warning (3 frames) at `share` of the view, and the cycles as the paper's
@@ -197,7 +198,7 @@ void expect_one_early_glass(const AssistSummary& e, const std::string& name, dou
   ASSERT_EQ(glass.size(), 1u) << testing::texts(e);
   EXPECT_NEAR(glass[0].t, 0.2, 1e-6);
   EXPECT_EQ(glass[0].text, name);
-  EXPECT_TRUE(glass[0].detail["early"].get<bool>());
+  EXPECT_TRUE(glass[0].early);
   EXPECT_NEAR(glass[0].detail["ratio"].get<double>(), ratio, 1e-9);
 }
 
@@ -267,7 +268,8 @@ TEST(AssistTransparency, AllDirectionsBehindGlassSaysTheGlass) {
   ASSERT_EQ(r.messages.size(), 1u) << testing::texts(r);
   EXPECT_EQ(r.messages[0].function, AssistFunction::walkable);
   EXPECT_EQ(r.messages[0].text, "glass wall, ahead");
-  EXPECT_EQ(r.messages[0].detail["blocked_by"], "glass wall");
+  EXPECT_EQ(r.messages[0].blocked_by, "glass wall");
+  EXPECT_EQ(r.messages[0].third, kForward);  // where the glass is
 }
 
 TEST(AssistTransparency, WindowIsSpokenAsGlassWindow) {
@@ -344,8 +346,10 @@ TEST(AssistObject, NothingWalkableAnnouncesTheNearestObjectWithDirectionAndDista
   const Message& m = r.messages[0];
   EXPECT_EQ(m.function, AssistFunction::object);
   EXPECT_EQ(m.text, "chair, left, 1.5 metres");
-  EXPECT_EQ(m.detail["direction"], "left");
-  EXPECT_NEAR(m.detail["distance_m"].get<double>(), 1.5, 1e-6);
+  EXPECT_EQ(m.third, kLeft);
+  EXPECT_EQ(m.class_name, "chair");
+  ASSERT_TRUE(m.distance_m.has_value());
+  EXPECT_NEAR(*m.distance_m, 1.5, 1e-6);
 }
 
 TEST(AssistObject, TransparentThingsCountAndUnknownDistanceLoses) {
@@ -517,7 +521,8 @@ TEST(AssistCount, AnswersOnceAtTheNextObjectCycle) {
   EXPECT_EQ(r.messages[0].function, AssistFunction::count);
   EXPECT_EQ(r.messages[0].text, "3 chairs");
   EXPECT_NEAR(r.messages[0].t, 2.0, 1e-9);
-  EXPECT_EQ(r.messages[0].detail["counts"]["chair"], 3);
+  ASSERT_EQ(r.messages[0].counts.size(), 1u);
+  EXPECT_EQ(r.messages[0].counts[0], (std::pair<std::string, int>("chair", 3)));
   EXPECT_EQ(r.messages[1].function, AssistFunction::object);  // the next cycle: normal again
 }
 

@@ -14,12 +14,11 @@ namespace {
 
 using ::testing::HasSubstr;
 
+// A decision as the event log writes it (the typed fields from detail's keys: distance_m,
+// direction, counts, blocked_by, ...), read back by the real reader.
 Message message(AssistFunction f, nlohmann::json detail, std::string text = "x") {
-  Message m;
-  m.function = f;
-  m.text = std::move(text);
-  m.detail = std::move(detail);
-  return m;
+  return message_from_json(nlohmann::ordered_json{
+      {"t", 0}, {"function", function_name(f)}, {"channel", "speech"}, {"text", std::move(text)}, {"detail", detail}});
 }
 
 double fraction_loud(const Pcm& p, int level = 500) {

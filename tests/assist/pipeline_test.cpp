@@ -99,7 +99,13 @@ TEST(AssistPipeline, TimingSummaryStandsBesideThePaper) {
   EXPECT_EQ(s.timing[0].stage, "acquisition");
   EXPECT_DOUBLE_EQ(s.timing[0].paper_ms, 0.14);
   EXPECT_DOUBLE_EQ(s.timing[1].paper_ms, 101.5);
-  EXPECT_DOUBLE_EQ(s.timing[2].paper_ms, 74.47);
+  // the paper's 74.47 ms "assistance logic" is everything after the segmentation: decision +
+  // feedback + view per frame, not the decision alone
+  EXPECT_LT(s.timing[2].paper_ms, 0.0);
+  ASSERT_EQ(s.timing.back().stage, "assistance logic");
+  EXPECT_DOUBLE_EQ(s.timing.back().paper_ms, 74.47);
+  EXPECT_GE(s.timing.back().mean_ms + 1e-9, s.timing[2].mean_ms + s.timing[3].mean_ms);
+  EXPECT_NE(s.timing_table().find("| assistance logic |"), std::string::npos);
   EXPECT_GT(s.timing[0].mean_ms, 0.0);
   EXPECT_EQ(s.timing[1].mean_ms, 0.0);  // replay: no network
   EXPECT_LT(s.timing[2].mean_ms, 5.0);

@@ -41,17 +41,10 @@
 #include <nlohmann/json.hpp>
 
 #include "t4t/assist/measures.h"
+#include "t4t/assist/message.h"
 #include "t4t/assist/settings.h"
 
 namespace t4t {
-
-struct Message {
-  double t = 0;  // source time of the frame at which it was decided
-  AssistFunction function = AssistFunction::object;
-  FeedbackChannel channel = FeedbackChannel::speech;
-  std::string text;       // what is spoken (or the summary of a vibration/tone)
-  nlohmann::json detail;  // the numbers behind it
-};
 
 // The average of the frames of one cycle.
 struct CycleAggregate {
@@ -76,7 +69,8 @@ class DecisionEngine {
   explicit DecisionEngine(const AssistSettings& settings, bool has_depth = true);
 
   // One frame that was measured successfully, at source time t (t never goes backwards here: the
-  // pipeline drops such frames). Returns the messages due now (usually none, at most a few).
+  // pipeline drops such frames). Returns the messages due now (usually none, at most a few), as
+  // decisions: their words (Message::text) are left to message_text (t4t/assist/feedback.h).
   std::vector<Message> add_frame(double t, const FrameMeasures& measures);
   // End of the stream: closes the open cycles at time t (the last frame's time).
   std::vector<Message> flush(double t);
@@ -130,8 +124,5 @@ class DecisionEngine {
   std::vector<int> count_request_keys_;
   int muted_ = 0;
 };
-
-// "1.5 metres", "1 metre", "0.8 metres" (rounded to 0.1 m).
-std::string format_distance(double metres);
 
 }  // namespace t4t

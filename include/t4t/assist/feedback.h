@@ -137,6 +137,12 @@ Pcm render_vibration_tone(const VibrationPattern& pattern, const AssistSettings&
 enum class Earcon { fault_start, fault_end, ack, refused };
 Pcm render_earcon(Earcon e, int sample_rate, double volume);
 
+// The words of a decision ("glass door", "chair, left, 1.5 metres", "forward", "2 chairs",
+// "obstacle, 0.8 metres"); the settings' object.direction / object.distance choose what an object
+// message says. Every word the walker hears is made in src/assist/feedback/wording.cpp.
+std::string message_text(const Message& m, const AssistSettings& settings);
+// "1.5 metres", "1 metre", "0.8 metres" (rounded to 0.1 m).
+std::string format_distance(double metres);
 // The words of a fault announcement ("camera lost", "camera back", ...): made here only.
 std::string fault_text(FaultKind kind, FaultState state);
 // The word that acknowledges an applied command ("unmuted", "glass warnings off", "searching chair");

@@ -43,13 +43,7 @@ void EventLog::close() {
   if (ec) throw Error("cannot write the event log '" + path_.string() + "': " + ec.message());
 }
 
-nlohmann::ordered_json EventLog::message_line(const Message& m) {
-  return {{"t", m.t},
-          {"function", function_name(m.function)},
-          {"channel", channel_name(m.channel)},
-          {"text", m.text},
-          {"detail", m.detail.is_null() ? nlohmann::ordered_json::object() : nlohmann::ordered_json(m.detail)}};
-}
+nlohmann::ordered_json EventLog::message_line(const Message& m) { return message_to_json(m); }
 
 Feedback::Feedback(const AssistSettings& settings, std::unique_ptr<AudioOut> speech, std::unique_ptr<AudioOut> tones,
                    std::unique_ptr<HapticSink> haptic, bool vibration_as_tone)
@@ -182,8 +176,7 @@ namespace {
 bool urgent_message(const Message& m) {
   if (m.function == AssistFunction::obstacle || m.function == AssistFunction::transparency) return true;
   // "glass door, ahead" in place of a direction is a glass warning too
-  auto it = m.detail.find("blocked_by");
-  return it != m.detail.end() && it->is_string() && !it->get<std::string>().empty();
+  return !m.blocked_by.empty();
 }
 }  // namespace
 

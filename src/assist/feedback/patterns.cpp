@@ -14,22 +14,14 @@ double detail_number(const Message& m, const char* key, double fallback) {
   auto it = m.detail.find(key);
   return (it != m.detail.end() && it->is_number()) ? it->get<double>() : fallback;
 }
-std::string detail_text(const Message& m, const char* key) {
-  auto it = m.detail.find(key);
-  return (it != m.detail.end() && it->is_string()) ? it->get<std::string>() : "";
-}
-// 0 = left, 1 = forward/ahead (or none), 2 = right
+// 0 = left, 1 = forward/ahead (or none), 2 = right; a blocked path has no direction
 int direction_of(const Message& m) {
-  const std::string d = detail_text(m, "direction");
-  if (d == "left") return 0;
-  if (d == "right") return 2;
-  return 1;
+  if (!m.blocked_by.empty() || m.third < 0 || m.third >= kNumThirds) return kForward;
+  return m.third;
 }
 int count_of(const Message& m) {
   int n = 0;
-  auto it = m.detail.find("counts");
-  if (it != m.detail.end() && it->is_object())
-    for (const auto& [k, v] : it->items()) n += v.is_number() ? v.get<int>() : 0;
+  for (const auto& [name, c] : m.counts) n += c;
   return n;
 }
 
@@ -42,7 +34,7 @@ std::vector<Beep> tone_beeps(const Message& m, const AssistSettings& s) {
   switch (m.function) {
     case AssistFunction::obstacle: {
       // closer = faster: the gap shrinks from 500 ms (at the threshold) to 60 ms (touching)
-      const double closeness = std::clamp(detail_number(m, "distance_m", s.obstacle_m) / s.obstacle_m, 0.0, 1.0);
+      const double closeness = std::clamp(m.distance_m.value_or(s.obstacle_m) / s.obstacle_m, 0.0, 1.0);
       return std::vector<Beep>(4, Beep{1.0, 80, static_cast<int>(60 + 440 * closeness)});
     }
     case AssistFunction::transparency: {
@@ -51,7 +43,7 @@ std::vector<Beep> tone_beeps(const Message& m, const AssistSettings& s) {
       return {Beep{0.3 + 0.7 * ratio, 600, 0}};
     }
     case AssistFunction::walkable:
-      if (!detail_text(m, "blocked_by").empty()) return {Beep{1.0, 600, 0}};  // glass, not a direction
+      if (!m.blocked_by.empty()) return {Beep{1.0, 600, 0}};  // glass, not a direction
       return {Beep{0.8, 120, 120}, Beep{0.8, 120, 0}};
     case AssistFunction::count: {
       const int n = std::clamp(count_of(m), 0, 10);
@@ -59,7 +51,7 @@ std::vector<Beep> tone_beeps(const Message& m, const AssistSettings& s) {
       return std::vector<Beep>(n, Beep{0.8, 100, 150});
     }
     default: {  // object, search: rhythm by distance (5 m and more: slow)
-      const double d = std::clamp(detail_number(m, "distance_m", 5.0) / 5.0, 0.0, 1.0);
+      const double d = std::clamp(m.distance_m.value_or(5.0) / 5.0, 0.0, 1.0);
       return std::vector<Beep>(3, Beep{0.7, 80, static_cast<int>(80 + 420 * d)});
     }
   }
@@ -93,7 +85,7 @@ Pcm render_tone(const Message& m, const AssistSettings& s) {
 VibrationPattern vibration_pattern(const Message& m, const AssistSettings& s) {
   switch (m.function) {
     case AssistFunction::obstacle: {
-      const double closeness = std::clamp(detail_number(m, "distance_m", s.obstacle_m) / s.obstacle_m, 0.0, 1.0);
+      const double closeness = std::clamp(m.distance_m.value_or(s.obstacle_m) / s.obstacle_m, 0.0, 1.0);
       return VibrationPattern(3, VibrationPulse{1.0, 150, static_cast<int>(50 + 350 * closeness)});
     }
     case AssistFunction::transparency:
@@ -103,7 +95,7 @@ VibrationPattern vibration_pattern(const Message& m, const AssistSettings& s) {
       return VibrationPattern(n, VibrationPulse{0.6, 120, 150});
     }
     case AssistFunction::walkable:
-      if (!detail_text(m, "blocked_by").empty()) return {VibrationPulse{1.0, 800, 0}};
+      if (!m.blocked_by.empty()) return {VibrationPulse{1.0, 800, 0}};
       [[fallthrough]];
     default:  // a direction: 1 pulse left, 2 forward/ahead, 3 right
       return VibrationPattern(direction_of(m) + 1,
@@ -150,63 +142,6 @@ Pcm render_earcon(Earcon e, int sample_rate, double volume) {
     pcm.samples.insert(pcm.samples.end(), static_cast<size_t>(off), 0);
   }
   return pcm;
-}
-
-std::string fault_text(FaultKind kind, FaultState state) {
-  const bool end = state == FaultState::end;
-  switch (kind) {
-    case FaultKind::camera_lost: return end ? "camera back" : "camera lost";
-    case FaultKind::camera_blocked: return end ? "camera clear" : "camera blocked";
-    case FaultKind::depth_lost: return end ? "depth back" : "depth lost, no obstacle warnings";
-    case FaultKind::no_depth: return end ? "depth available" : "no depth, no obstacle warnings";
-    case FaultKind::system_slow: return end ? "system normal" : "system slow";
-    case FaultKind::frames_dropped: return end ? "frames normal" : "frames dropped";
-    case FaultKind::output_lost: return end ? "sound back" : "sound output lost";
-    case FaultKind::overheating: return end ? "temperature normal" : "overheating";
-  }
-  return "system fault";
-}
-
-namespace {
-std::string function_words(const std::string& f) {
-  if (f == "obstacle") return "obstacle warnings";
-  if (f == "transparency") return "glass warnings";
-  if (f == "walkable") return "path";
-  if (f == "object") return "objects";
-  return f;
-}
-}  // namespace
-
-std::string command_ack_text(const std::string& command) {
-  const auto sp = command.find(' ');
-  const std::string verb = command.substr(0, sp), arg = sp == std::string::npos ? "" : command.substr(sp + 1);
-  if (verb == "mute") return "";
-  if (verb == "unmute") return "unmuted";
-  if (verb == "on" || verb == "off") return function_words(arg) + " " + verb;
-  if (verb == "search") return arg == "off" ? "search off" : "searching " + arg;
-  if (verb == "count") return arg.empty() || arg == "objects" || arg == "all" ? "counting" : "counting " + arg;
-  return verb;  // louder, quieter, faster, slower
-}
-
-std::string command_refusal_text(const std::string& command) { return "not understood: " + command; }
-
-std::string status_text(const StatusReport& s) {
-  auto onoff = [](bool b) { return b ? std::string(" on") : std::string(" off"); };
-  std::string t = "obstacle" + onoff(s.obstacle && s.has_depth) + ", glass" + onoff(s.transparency) + ", path" +
-                  onoff(s.walkable) + ", objects" + onoff(s.object) + (s.muted ? ", muted" : ", not muted") +
-                  (s.search.empty() ? ", search off" : ", searching " + s.search);
-  bool camera_ok = true, depth_ok = s.has_depth;
-  for (const auto& f : s.faults) {
-    if (f == "camera_lost" || f == "camera_blocked" || f == "frames_dropped") camera_ok = false;
-    if (f == "depth_lost" || f == "no_depth") depth_ok = false;
-  }
-  t += camera_ok ? ", camera ok" : ", camera fault";
-  t += depth_ok ? ", depth ok" : ", no depth";
-  for (const auto& f : s.faults)
-    if (f == "system_slow" || f == "output_lost" || f == "overheating") t += ", " + fault_text(
-        f == "system_slow" ? FaultKind::system_slow : f == "output_lost" ? FaultKind::output_lost : FaultKind::overheating,
-        FaultState::start);
-  return t;
 }
 
 }  // namespace t4t
