@@ -36,17 +36,17 @@ ModelConfig demo_config() {
   return c;
 }
 
-// mIoU of one head on a freshly generated test split of `format`.
+// mIoU of one head on a freshly generated test split of `format` (`test` images of seed `seed`).
 double score(Trans4Trans& model, size_t head, const std::string& format, const std::string& dataset, int h, int w,
-             const fs::path& dir) {
+             const fs::path& dir, int test = 12, uint64_t seed = 424242 /* not a training seed of the recipe */) {
   sim::DatasetOptions o;
   o.format = format;
   o.out = dir / format;
-  o.test = 12;
+  o.test = test;
   o.height = h;
   o.width = w;
-  o.seed = 424242;  // not a training seed of the recipe
-  o.threads = 1;
+  o.seed = seed;
+  o.threads = 2;
   sim::write_dataset(o);
   DatasetOptions d;
   d.split = "test";
@@ -82,4 +82,23 @@ TEST(DemoModel, LoadsStrictlyAsFloat32AndHasLearntTheSyntheticWorld) {
   // (the shipped model's scores on the generated test splits: README; every stage's: docs/demo_model.md)
   EXPECT_GT(transparency, 0.55) << "transparency head mIoU " << transparency;
   EXPECT_GT(general, 0.55) << "general head mIoU " << general;
+}
+
+// The figures the README publishes for the shipped model, on the first published split of each head
+// (200 images rendered at the model's input size, `t4t sim dataset --test 200 --seed 11` and
+// `--seed 12`, scored as `t4t eval --split test` does): they must reproduce within half a point.
+TEST(DemoModel, ReproducesItsPublishedScores) {
+  const std::string size = read_word(kDemoDir / "size.txt");
+  int h = 0, w = 0;
+  ASSERT_EQ(std::sscanf(size.c_str(), "%dx%d", &h, &w), 2) << "size.txt: " << size;
+  Trans4Trans model = build_model(demo_config(), (kDemoDir / "t4t_demo.pth").string(), torch::kCPU, true);
+  TempDir dir;
+  constexpr double kPublishedTransparency = 0.883, kPublishedGeneral = 0.885, kMargin = 0.005;
+  const double transparency = score(model, 0, "trans10k", "trans10k", h, w, dir.path(), 200, 11);
+  const double general = score(model, 1, "stanford2d3d", "stanford2d3d", h, w, dir.path(), 200, 12);
+  std::printf("demo model, published splits: mIoU %.2f%% (transparency, close-ups seed 11; README 88.3%%), "
+              "%.2f%% (general, seed 12; README 88.5%%)\n",
+              100 * transparency, 100 * general);
+  EXPECT_NEAR(transparency, kPublishedTransparency, kMargin);
+  EXPECT_NEAR(general, kPublishedGeneral, kMargin);
 }
