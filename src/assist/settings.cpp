@@ -2,6 +2,7 @@
 
 #include "t4t/assist/control.h"
 
+#include <cmath>
 #include <functional>
 #include <map>
 #include <sstream>
@@ -37,7 +38,9 @@ class SettingsReader {
     std::vector<std::string> known;
     for (const auto& h : handlers) known.push_back(h.first);
     for (const auto& item : node) {
-      const std::string key = item.first.as<std::string>();
+      // "[a, b]: 1" has a list as its key: as<std::string>() would throw yaml-cpp's own exception
+      if (!item.first.IsScalar()) fail(prefix.empty() ? "the file" : prefix, "keys must be names, not lists or mappings");
+      const std::string key = item.first.Scalar();
       const std::string full = prefix.empty() ? key : prefix + "." + key;
       bool claimed = false;
       for (const auto& h : handlers) {
@@ -56,12 +59,14 @@ class SettingsReader {
 
   double number(const YAML::Node& n, const std::string& key) {
     if (!n.IsScalar()) fail(key, "expected a number");
+    double v = 0;
     try {
-      return n.as<double>();
+      v = n.as<double>();
     } catch (const YAML::Exception&) {
       fail(key, "expected a number, got '" + n.Scalar() + "'");
     }
-    return 0;
+    if (!std::isfinite(v)) fail(key, "expected a finite number, got '" + n.Scalar() + "'");
+    return v;
   }
   int integer(const YAML::Node& n, const std::string& key) {
     if (!n.IsScalar()) fail(key, "expected an integer");
@@ -150,6 +155,20 @@ void AssistSettings::validate() const {
   auto need = [](bool ok, const std::string& key, const std::string& what) {
     if (!ok) throw Error("assist setting '" + key + "': " + what);
   };
+  // NaN passes no comparison below only by luck of how each is written: refuse it (and infinity) first
+  const std::pair<const char*, double> numbers[] = {
+      {"cycles.obstacle", cycle_obstacle_s}, {"cycles.transparency", cycle_transparency_s},
+      {"cycles.walkable", cycle_walkable_s}, {"cycles.object", cycle_object_s},
+      {"thresholds.obstacle_m", obstacle_m}, {"thresholds.transparency", transparency},
+      {"thresholds.walkable", walkable}, {"depth.scale", depth_scale},
+      {"transparency.early_warning_ratio", transparency_early_ratio},
+      {"walkable.block_transparent", walkable_block_transparent}, {"object.min_area", object_min_area},
+      {"tone.frequency_hz", tone_frequency_hz}, {"tone.volume", tone_volume}, {"source.fps", source_fps},
+      {"source.tum_max_difference_s", tum_max_difference_s}, {"faults.after_s", fault_after_s},
+      {"faults.repeat_s", fault_repeat_s}, {"faults.slow_ms", fault_slow_ms}, {"faults.dark_level", fault_dark_level},
+      {"faults.dropped_ratio", fault_dropped_ratio}, {"faults.thermal_c", fault_thermal_c},
+      {"control.long_press_s", control_long_press_s}, {"control.double_press_s", control_double_press_s}};
+  for (const auto& [key, v] : numbers) need(std::isfinite(v), key, "must be a finite number");
   need(cycle_obstacle_s > 0, "cycles.obstacle", "must be > 0 seconds");
   need(cycle_transparency_s > 0, "cycles.transparency", "must be > 0 seconds");
   need(cycle_walkable_s > 0, "cycles.walkable", "must be > 0 seconds");

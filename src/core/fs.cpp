@@ -5,7 +5,11 @@
 #include <cctype>
 #include <fstream>
 #include <sstream>
+#include <fcntl.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 
 #include "t4t/core/error.h"
 
@@ -20,14 +24,42 @@ fs::path temporary_beside(const fs::path& path) {
 }
 }  // namespace
 
+void sync_file(const fs::path& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw Error("cannot sync '" + path.string() + "' to disk: " + std::strerror(errno));
+  int r;
+  while ((r = ::fsync(fd)) != 0 && errno == EINTR) {
+  }
+  const int err = errno;
+  ::close(fd);
+  if (r != 0) throw Error("cannot sync '" + path.string() + "' to disk: " + std::strerror(err));
+}
+
+void sync_directory(const fs::path& dir) {
+  const fs::path d = dir.empty() ? fs::path(".") : dir;
+  const int fd = ::open(d.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0) throw Error("cannot sync folder '" + d.string() + "' to disk: " + std::strerror(errno));
+  int r;
+  while ((r = ::fsync(fd)) != 0 && errno == EINTR) {
+  }
+  const int err = errno;
+  ::close(fd);
+  // some file systems cannot sync a folder (EINVAL): the rename is then as durable as they make it
+  if (r != 0 && err != EINVAL) throw Error("cannot sync folder '" + d.string() + "' to disk: " + std::strerror(err));
+}
+
 void write_atomically(const fs::path& path, const std::function<void(const fs::path& tmp)>& write) {
   if (path.has_parent_path() && !fs::exists(path.parent_path())) ensure_directory(path.parent_path());
   const fs::path tmp = temporary_beside(path);
   try {
     write(tmp);
+    // the data reaches the disk before the name does, and the new name before we return: after a
+    // power loss `path` is the old file or the whole new one, never a file of zeros or a part
+    sync_file(tmp);
     std::error_code ec;
     fs::rename(tmp, path, ec);
     if (ec) throw Error("cannot write '" + path.string() + "': " + ec.message());
+    sync_directory(path.parent_path());
   } catch (...) {
     std::error_code ignored;
     fs::remove(tmp, ignored);

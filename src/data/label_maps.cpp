@@ -92,8 +92,12 @@ StanfordLabelMap::StanfordLabelMap(const fs::path& dir) : dir_(dir) {
     check(it != names.end() && it->is_number_integer(),
           "'" + names_file.string() + "' has no class id for '" + name + "' (from entry '" + full + "' of '" +
               labels_file.string() + "')");
-    const int id = it->get<int>() - 1;  // 0 = <UNK> becomes ignore
-    check(id >= -1 && id < 254, "'" + names_file.string() + "': class id of '" + name + "' out of range");
+    // the range is checked on the file's own integer: get<int>() of 2147483648 would wrap to INT_MIN
+    // (and minus 1 overflow); an unsigned beyond 2^63 reads as negative here, out of range too
+    const long long raw = it->get<long long>();
+    check(raw >= 0 && raw <= 254, "'" + names_file.string() + "': class id of '" + name + "' out of range (" +
+                                      it->dump() + "; expected 0..254)");
+    const int id = static_cast<int>(raw) - 1;  // 0 = <UNK> becomes ignore
     index_to_class_.push_back(id < 0 ? kIgnoreId : id);
     index_to_name_.push_back(name);
   }
