@@ -5,6 +5,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <functional>
 #include <sstream>
@@ -78,10 +79,11 @@ long long parse_int(const YAML::Node& n, const Origin& o) {
   return v;
 }
 
+// NaN and infinities (".nan", "inf", 1e999) are never a setting: refused like text.
 double parse_double(const YAML::Node& n, const Origin& o) {
   bool ok = n.IsScalar();
   const double v = ok ? to_double(n.Scalar(), &ok) : 0;
-  if (!ok) o.fail("a number", n);
+  if (!ok || !std::isfinite(v)) o.fail("a finite number", n);
   return v;
 }
 
@@ -131,7 +133,7 @@ std::vector<double> parse_doubles(const YAML::Node& n, const Origin& o) {
   for (const auto& item : list_items(n, o, "a list of numbers")) {
     bool ok = false;
     out.push_back(to_double(item, &ok));
-    if (!ok) o.fail("a list of numbers", n);
+    if (!ok || !std::isfinite(out.back())) o.fail("a list of finite numbers", n);
   }
   return out;
 }
@@ -213,9 +215,15 @@ const std::vector<std::string>& ignored_sections() {
         },                                                                                             \
         [](const Config& c) { return YAML::Node(c.FIELD); }                                            \
   }
-#define T4T_DOUBLE(KEY, FIELD)                                                                         \
+// A number with its range: OK is a condition on v, EXPECTED says it in words ("a number > 0").
+#define T4T_DOUBLE(KEY, FIELD, OK, EXPECTED)                                                           \
   Binding {                                                                                            \
-    KEY, true, [](Config& c, const YAML::Node& n, const Origin& o) { c.FIELD = parse_double(n, o); },  \
+    KEY, true,                                                                                         \
+        [](Config& c, const YAML::Node& n, const Origin& o) {                                          \
+          const double v = parse_double(n, o);                                                         \
+          if (!(OK)) o.fail(EXPECTED, n);                                                              \
+          c.FIELD = v;                                                                                 \
+        },                                                                                             \
         [](const Config& c) { return number_node(c.FIELD); }                                           \
   }
 #define T4T_BOOL(KEY, FIELD)                                                                           \
@@ -312,11 +320,11 @@ const std::vector<Binding>& bindings() {
                    c.solver.optimizer = s;
                  },
                  [](const Config& c) { return YAML::Node(c.solver.optimizer); }});
-    b.push_back(T4T_DOUBLE("SOLVER.LR", solver.lr));
-    b.push_back(T4T_DOUBLE("SOLVER.EPSILON", solver.epsilon));
+    b.push_back(T4T_DOUBLE("SOLVER.LR", solver.lr, v > 0, "a learning rate > 0"));
+    b.push_back(T4T_DOUBLE("SOLVER.EPSILON", solver.epsilon, v > 0, "a number > 0"));
     b.push_back(T4T_IGNORED("SOLVER.MOMENTUM"));
-    b.push_back(T4T_DOUBLE("SOLVER.WEIGHT_DECAY", solver.weight_decay));
-    b.push_back(T4T_DOUBLE("SOLVER.DECODER_LR_FACTOR", solver.decoder_lr_factor));
+    b.push_back(T4T_DOUBLE("SOLVER.WEIGHT_DECAY", solver.weight_decay, v >= 0, "a number >= 0"));
+    b.push_back(T4T_DOUBLE("SOLVER.DECODER_LR_FACTOR", solver.decoder_lr_factor, v > 0, "a factor > 0"));
     b.push_back({"SOLVER.LR_SCHEDULER", true,
                  [](Config& c, const YAML::Node& n, const Origin& o) {
                    const std::string s = parse_string(n, o);
@@ -324,11 +332,11 @@ const std::vector<Binding>& bindings() {
                    c.solver.lr_scheduler = s;
                  },
                  [](const Config& c) { return YAML::Node(c.solver.lr_scheduler); }});
-    b.push_back(T4T_DOUBLE("SOLVER.POLY.POWER", solver.poly_power));
+    b.push_back(T4T_DOUBLE("SOLVER.POLY.POWER", solver.poly_power, v >= 0, "a power >= 0"));
     b.push_back(T4T_IGNORED("SOLVER.STEP.GAMMA"));
     b.push_back(T4T_IGNORED("SOLVER.STEP.DECAY_EPOCH"));
-    b.push_back(T4T_DOUBLE("SOLVER.WARMUP.EPOCHS", solver.warmup_epochs));
-    b.push_back(T4T_DOUBLE("SOLVER.WARMUP.FACTOR", solver.warmup_factor));
+    b.push_back(T4T_DOUBLE("SOLVER.WARMUP.EPOCHS", solver.warmup_epochs, v >= 0, "a number of epochs >= 0"));
+    b.push_back(T4T_DOUBLE("SOLVER.WARMUP.FACTOR", solver.warmup_factor, v > 0 && v <= 1, "a factor in (0, 1]"));
     b.push_back({"SOLVER.WARMUP.METHOD", true,
                  [](Config& c, const YAML::Node& n, const Origin& o) {
                    const std::string s = parse_string(n, o);
@@ -337,7 +345,7 @@ const std::vector<Binding>& bindings() {
                  },
                  [](const Config& c) { return YAML::Node(c.solver.warmup_method); }});
     b.push_back(T4T_BOOL("SOLVER.OHEM", solver.ohem));
-    b.push_back(T4T_DOUBLE("SOLVER.OHEM_THRESH", solver.ohem_thresh));
+    b.push_back(T4T_DOUBLE("SOLVER.OHEM_THRESH", solver.ohem_thresh, v > 0 && v <= 1, "a probability in (0, 1]"));
     b.push_back(T4T_INT("SOLVER.OHEM_MIN_KEPT", solver.ohem_min_kept, 0));
     b.push_back(T4T_IGNORED("SOLVER.AUX"));
     b.push_back(T4T_IGNORED("SOLVER.AUX_WEIGHT"));
@@ -478,29 +486,38 @@ YAML::Node parse_yaml(const std::string& text, const std::string& source) {
 
 constexpr const char* kBaseKey = "_BASE_";
 
-// `including`: the files whose _BASE_ lists led here, outermost first (to name a cycle).
-void apply_text(Config& config, const std::string& yaml_text, const std::string& source_name,
-                std::vector<std::filesystem::path>& including);
+// The _BASE_ files of one load: `chain`, those whose _BASE_ lists led here, outermost first (to name a
+// cycle); `files`, how many were read in all (a file that names its base 1000 times, whose base names
+// the next 1000 times, ... would read a million files without any cycle).
+struct Includes {
+  std::vector<std::filesystem::path> chain;
+  int files = 0;
+};
+constexpr int kMaxBaseFiles = 256;
 
-void apply_file(Config& config, const std::filesystem::path& file, std::vector<std::filesystem::path>& including) {
+void apply_text(Config& config, const std::string& yaml_text, const std::string& source_name, Includes& including);
+
+void apply_file(Config& config, const std::filesystem::path& file, Includes& including) {
   std::error_code ec;
   std::filesystem::path key = std::filesystem::weakly_canonical(file, ec);
   if (ec) key = file.lexically_normal();
-  for (const auto& f : including)
+  for (const auto& f : including.chain)
     if (f == key) {
       std::string chain;
-      for (const auto& g : including) chain += g.string() + " -> ";
+      for (const auto& g : including.chain) chain += g.string() + " -> ";
       throw Error("config '" + file.string() + "': _BASE_ files include each other (" + chain + key.string() + ")");
     }
-  including.push_back(key);
+  if (++including.files > kMaxBaseFiles)
+    throw Error("config '" + file.string() + "': more than " + std::to_string(kMaxBaseFiles) +
+                " files read through _BASE_ for one config (a base named over and over?)");
+  including.chain.push_back(key);
   apply_text(config, read_file(file), file.string(), including);
-  including.pop_back();
+  including.chain.pop_back();
 }
 
 // A file's _BASE_ (detectron2's key for YAML configs): one file name or a list, relative to the file
 // that names it, applied in order before the file's own keys, so that a file states only what differs.
-void apply_text(Config& config, const std::string& yaml_text, const std::string& source_name,
-                std::vector<std::filesystem::path>& including) {
+void apply_text(Config& config, const std::string& yaml_text, const std::string& source_name, Includes& including) {
   const std::string source = "config '" + source_name + "'";
   YAML::Node root = parse_yaml(yaml_text, source);
   if (!root || root.IsNull()) return;  // an empty file changes nothing
@@ -532,12 +549,12 @@ void apply_text(Config& config, const std::string& yaml_text, const std::string&
 }  // namespace
 
 void apply_config_text(Config& config, const std::string& yaml_text, const std::string& source_name) {
-  std::vector<std::filesystem::path> including;
+  Includes including;
   apply_text(config, yaml_text, source_name, including);
 }
 
 void apply_config_file(Config& config, const std::filesystem::path& file) {
-  std::vector<std::filesystem::path> including;
+  Includes including;
   apply_file(config, file, including);
 }
 
