@@ -26,15 +26,17 @@ demo: build
 bench: build
 	$(BUILD)/t4t bench --model pvt_tiny --classes 12,13 --size 512x512 --runs 20 --warmup 3
 
-# libFuzzer target for the checkpoint reader (clang + ASan/UBSan): make fuzz FUZZ_SECONDS=300
+# libFuzzer targets of every reader of outside input (clang + ASan/UBSan; docs/fuzz.md), one after
+# the other, FUZZ_SECONDS each: make fuzz FUZZ_SECONDS=600 [FUZZ_TARGETS="config_fuzz web_fuzz"]
 FUZZ_SECONDS ?= 60
+FUZZ_TARGETS ?=
 fuzz: deps
 	@command -v clang++ >/dev/null || apt-get install -y -qq clang libclang-rt-14-dev
 	cmake -S fuzz -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ > build-fuzz.configure.log
 	cmake --build build-fuzz -j$(JOBS)
-	mkdir -p build-fuzz/corpus build-fuzz/seeds && build-fuzz/make_seeds build-fuzz/seeds
-	ASAN_OPTIONS=detect_leaks=0:allocator_may_return_null=1 build-fuzz/checkpoint_fuzz -max_total_time=$(FUZZ_SECONDS) \
-	  -rss_limit_mb=4096 -max_len=65536 -print_final_stats=1 build-fuzz/corpus build-fuzz/seeds
+	mkdir -p build-fuzz/seeds/checkpoint && build-fuzz/make_seeds build-fuzz/seeds/checkpoint
+	build-fuzz/make_input_seeds build-fuzz/seeds $(CURDIR)
+	fuzz/run.sh $(FUZZ_SECONDS) $(FUZZ_TARGETS)
 
 clean:
 	rm -rf $(BUILD)

@@ -34,9 +34,10 @@ int run_train(const TrainArgs& a) {
     cfg.train.crop_size = {static_cast<int>(h), static_cast<int>(w)};
     cfg.train.base_size = static_cast<int>(std::max(h, w));
   }
-  if (a.epochs > 0) cfg.train.epochs = a.epochs;
-  if (a.batch > 0) cfg.train.batch_size = a.batch;
-  if (a.lr > 0) cfg.solver.lr = a.lr;
+  // through the config's own checks: a negative, NaN or infinite value is refused naming the flag
+  if (a.epochs != 0) set_config_value(cfg, "TRAIN.EPOCHS", std::to_string(a.epochs), "--epochs");
+  if (a.batch != 0) set_config_value(cfg, "TRAIN.BATCH_SIZE", std::to_string(a.batch), "--batch");
+  if (a.lr != 0) set_config_value(cfg, "SOLVER.LR", fmt::format("{}", a.lr), "--lr");
   apply_overrides(cfg, a.overrides);
   TrainOptions o;
   o.model.encoder = encoder_from(a.model, cfg);

@@ -31,6 +31,14 @@ void EventLog::write(const nlohmann::ordered_json& line) {
   if (closed_) return;
   out_ << line.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace) << '\n';
   out_.flush();  // a line per event, visible at once (tail -f)
+  // a fault is what a power loss must not take from the record: on disk before the run goes on
+  if (line.contains("fault")) {
+    try {
+      sync_file(partial_);
+    } catch (const Error& e) {
+      spdlog::warn("{}", e.what());
+    }
+  }
 }
 
 void EventLog::close() {
@@ -38,9 +46,11 @@ void EventLog::close() {
   closed_ = true;
   out_.close();
   if (!out_) throw Error("cannot write the event log '" + partial_.string() + "' (disk full?)");
+  sync_file(partial_);
   std::error_code ec;
   std::filesystem::rename(partial_, path_, ec);
   if (ec) throw Error("cannot write the event log '" + path_.string() + "': " + ec.message());
+  sync_directory(path_.parent_path());
 }
 
 nlohmann::ordered_json EventLog::message_line(const Message& m) { return message_to_json(m); }
