@@ -2,6 +2,7 @@
 //   t4t sim dataset --format trans10k|stanford2d3d --out DIR --train N --val N --test N --size HxW --seed S
 //   t4t sim walk --out DIR --walks N --frames F --fps 10 --seed S --size HxW
 //   t4t sim preview --seed S --out PNG [--size HxW]
+#include <cmath>
 #include <cstdint>
 #include <iostream>
 #include <string>
@@ -112,7 +113,7 @@ int run_sim_walk(const SimWalkArgs& a) {
   o.first_walk = a.first;
   check(a.walks >= 1, "--walks must be >= 1");
   check(a.frames >= 1, "--frames must be >= 1");
-  check(a.fps > 0, "--fps must be > 0");
+  check(a.fps > 0 && std::isfinite(a.fps), "--fps must be a finite number > 0");
   ProgressBar bar("sim walk", static_cast<int64_t>(a.walks) * a.frames, "frame");
   o.progress = [&bar](int, int) { bar.advance(1); };
   sim::write_walks(o);

@@ -82,6 +82,8 @@ std::pair<int, int> parse_size(const std::string& text) {
     throw Error("--size: '" + text + "' is not HEIGHTxWIDTH (e.g. 512x512)");
   }
   if (hw.size() != 2 || hw[0] <= 0 || hw[1] <= 0) throw Error("--size: '" + text + "' is not HEIGHTxWIDTH (e.g. 512x512)");
+  if (hw[0] > 1 << 15 || hw[1] > 1 << 15)  // as TRAIN.CROP_SIZE: larger is a typo, not an image
+    throw Error("--size: '" + text + "' is larger than 32768 pixels on a side");
   return {hw[0], hw[1]};
 }
 
