@@ -49,11 +49,13 @@ foreach(d ${T4T_BASE_DIRS})
 endforeach()
 
 add_library(t4t_base STATIC ${T4T_BASE_SOURCES})
-target_include_directories(t4t_base PUBLIC ${CMAKE_SOURCE_DIR}/include PRIVATE ${CMAKE_SOURCE_DIR}/src)
+target_include_directories(t4t_base PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
+                           PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_link_libraries(t4t_base PUBLIC ${OpenCV_LIBS} yaml-cpp nlohmann_json::nlohmann_json
                       fmt::fmt spdlog::spdlog Threads::Threads PNG::PNG)
-target_compile_definitions(t4t_base PUBLIC T4T_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-                           T4T_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared")
+# the source tree's paths: for this build and its tests only, not for an installed package's users
+target_compile_definitions(t4t_base PUBLIC $<BUILD_INTERFACE:T4T_SOURCE_DIR="${CMAKE_SOURCE_DIR}">
+                           $<BUILD_INTERFACE:T4T_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared">)
 target_compile_options(t4t_base PRIVATE -Wall -Wextra -Wno-unused-parameter)
 
 # espeak-ng for speech (library); optional at build time, the command-line program is the fallback
@@ -113,7 +115,8 @@ if(T4T_WITH_TORCH)
     list(APPEND T4T_TORCH_SOURCES ${_s})
   endforeach()
   add_library(t4t STATIC ${T4T_TORCH_SOURCES})
-  target_include_directories(t4t PUBLIC ${CMAKE_SOURCE_DIR}/include PRIVATE ${CMAKE_SOURCE_DIR}/src)
+  target_include_directories(t4t PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
+                             PRIVATE ${CMAKE_SOURCE_DIR}/src)
   target_link_libraries(t4t PUBLIC t4t_base ${TORCH_LIBRARIES})
   target_compile_options(t4t PRIVATE -Wall -Wno-unused-parameter)
   target_precompile_headers(t4t PRIVATE <torch/torch.h>)
@@ -234,3 +237,8 @@ if(T4T_BENCH AND T4T_WITH_TORCH)
 endif()
 
 # The fuzz target is its own project: fuzz/CMakeLists.txt (make fuzz).
+
+# make install PREFIX=..., find_package(t4t), cpack -G DEB, and their tests
+if(T4T_WITH_TORCH)
+  include(${CMAKE_SOURCE_DIR}/cmake/install.cmake)
+endif()

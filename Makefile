@@ -4,7 +4,7 @@ BUILD ?= build
 JOBS  ?= $(shell nproc)
 BUILD_TYPE ?= Release
 
-.PHONY: all deps configure build test demo bench fuzz clean
+.PHONY: all deps configure build test demo bench fuzz clean install
 
 all: build
 
@@ -20,11 +20,20 @@ build: configure
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j$(JOBS) --timeout 900
 
-demo: build
+# only the t4t tool (the library and the command), no test programs
+demo: configure
+	cmake --build $(BUILD) --target t4t_cli -j$(JOBS)
 	@scripts/demo.sh $(BUILD)
 
+# the t4t tool, its data files (share/t4t: demo model, configs, phone page) and the C++ API:
+# make install PREFIX=$$HOME/.local (docs/install.md)
+PREFIX ?= /usr/local
+install: configure
+	cmake --build $(BUILD) --target t4t_cli -j$(JOBS)
+	cmake --install $(BUILD) --prefix $(PREFIX)
+
 bench: build
-	$(BUILD)/t4t bench --model pvt_tiny --classes 12,13 --size 512x512 --runs 20 --warmup 3
+	$(BUILD)/t4t bench --model pvt_tiny --classes 12,13 --random-weights --size 512x512 --runs 20 --warmup 3
 
 # libFuzzer targets of every reader of outside input (clang + ASan/UBSan; docs/fuzz.md), one after
 # the other, FUZZ_SECONDS each: make fuzz FUZZ_SECONDS=600 [FUZZ_TARGETS="config_fuzz web_fuzz"]
