@@ -1,5 +1,6 @@
 #include "t4t/train/distributed.h"
 
+#include <torch/csrc/distributed/c10d/PrefixStore.hpp>
 #include <torch/csrc/distributed/c10d/ProcessGroupGloo.hpp>
 #include <torch/csrc/distributed/c10d/TCPStore.hpp>
 #ifdef USE_C10D_NCCL
@@ -7,11 +8,67 @@
 #endif
 
 #include <chrono>
+#include <cstdlib>
 #include <functional>
 
 #include "t4t/core/error.h"
 
 namespace t4t {
+
+namespace {
+std::optional<std::string> env_text(const char* name) {
+  const char* v = std::getenv(name);
+  if (v == nullptr || *v == '\0') return std::nullopt;
+  return std::string(v);
+}
+
+std::optional<int> env_int(const char* name, int lo, int hi, const std::string& expected) {
+  const auto text = env_text(name);
+  if (!text) return std::nullopt;
+  size_t used = 0;
+  long v = -1;
+  try {
+    v = std::stol(*text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != text->size() || v < lo || v > hi)
+    throw Error(std::string("the environment variable ") + name + "='" + *text + "' is not " + expected);
+  return static_cast<int>(v);
+}
+}  // namespace
+
+LauncherEnvironment launcher_environment() {
+  LauncherEnvironment e;
+  const int big = 1 << 20;
+  e.rank = env_int("RANK", 0, big, "a rank (0, 1, ...)");
+  e.world_size = env_int("WORLD_SIZE", 1, big, "a process count (1, 2, ...)");
+  e.local_rank = env_int("LOCAL_RANK", 0, big, "a local rank (0, 1, ...)");
+  e.local_world_size = env_int("LOCAL_WORLD_SIZE", 1, big, "a process count (1, 2, ...)");
+  e.master_addr = env_text("MASTER_ADDR");
+  e.master_port = env_int("MASTER_PORT", 1, 65535, "a port (1..65535)");
+  e.agent_store = env_text("TORCHELASTIC_USE_AGENT_STORE").value_or("") == "True";
+  e.restart_count = env_int("TORCHELASTIC_RESTART_COUNT", 0, big, "a count (0, 1, ...)").value_or(0);
+  return e;
+}
+
+DistributedOptions with_launcher_environment(DistributedOptions o, const LauncherEnvironment& env, GivenFlags given) {
+  if (!given.rank && env.rank) o.rank = *env.rank;
+  if (!given.world_size && env.world_size) o.world_size = *env.world_size;
+  if (!given.master && (env.master_addr || env.master_port)) {
+    const auto colon = o.master.rfind(':');
+    const std::string host = env.master_addr ? *env.master_addr : o.master.substr(0, colon);
+    const std::string port = env.master_port ? std::to_string(*env.master_port)
+                                             : (colon == std::string::npos ? "29500" : o.master.substr(colon + 1));
+    o.master = host + ":" + port;
+  }
+  if (env.local_rank) o.local_rank = *env.local_rank;
+  if (!given.master && env.agent_store) {
+    o.external_store = true;
+    o.store_prefix = "/worker/attempt_" + std::to_string(env.restart_count);
+  }
+  return o;
+}
 
 struct DistributedContext::Impl {
   c10::intrusive_ptr<c10d::Store> store;
@@ -19,9 +76,9 @@ struct DistributedContext::Impl {
 };
 
 DistributedContext::DistributedContext(const DistributedOptions& options) : options_(options) {
-  check(options.world_size >= 1, "--world-size must be at least 1, got " + std::to_string(options.world_size));
+  check(options.world_size >= 1, "the world size (--world-size or WORLD_SIZE) must be at least 1, got " + std::to_string(options.world_size));
   check(options.rank >= 0 && options.rank < options.world_size,
-        "--rank " + std::to_string(options.rank) + " is outside 0.." + std::to_string(options.world_size - 1));
+        "rank " + std::to_string(options.rank) + " (--rank or RANK) is outside 0.." + std::to_string(options.world_size - 1));
   if (options.world_size == 1) return;
   const auto colon = options.master.rfind(':');
   int port = -1;
@@ -46,11 +103,12 @@ DistributedContext::DistributedContext(const DistributedOptions& options) : opti
   try {
     c10d::TCPStoreOptions store_options;
     store_options.port = static_cast<uint16_t>(port);
-    store_options.isServer = options.rank == 0;
+    store_options.isServer = options.rank == 0 && !options.external_store;
     store_options.numWorkers = options.world_size;
     store_options.waitWorkers = true;
     store_options.timeout = std::chrono::seconds(options.timeout_seconds);
     impl_->store = c10::make_intrusive<c10d::TCPStore>(host, store_options);
+    if (!options.store_prefix.empty()) impl_->store = c10::make_intrusive<c10d::PrefixStore>(options.store_prefix, impl_->store);
 #ifdef USE_C10D_NCCL
     if (backend_ == "nccl") {
       auto nccl_options = c10d::ProcessGroupNCCL::Options::create();

@@ -5,6 +5,7 @@
 #include <torch/torch.h>
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -19,7 +20,35 @@ struct DistributedOptions {
   // this build has it and `cuda` is set, else Gloo.
   std::string backend = "auto";
   bool cuda = false;
+  // The rendezvous store already runs at `master` (torchrun's agent serves it): every rank connects
+  // as a client and keys go under `store_prefix`. false: rank 0 serves the store.
+  bool external_store = false;
+  std::string store_prefix;
+  int local_rank = 0;  // this process's index on its machine (a CUDA run's device)
 };
+
+// What cluster launchers hand each worker in its environment: torchrun (and torch.distributed.launch),
+// Kubernetes training operators, and SLURM scripts that export them from SLURM_PROCID etc.
+struct LauncherEnvironment {
+  std::optional<int> rank, world_size, local_rank, local_world_size;  // RANK, WORLD_SIZE, LOCAL_RANK, LOCAL_WORLD_SIZE
+  std::optional<std::string> master_addr;                            // MASTER_ADDR
+  std::optional<int> master_port;                                    // MASTER_PORT
+  // TORCHELASTIC_USE_AGENT_STORE=True: torchrun's agent serves the store at MASTER_ADDR:MASTER_PORT
+  // (the workers join it, keys under /worker/attempt_<TORCHELASTIC_RESTART_COUNT>, as PyTorch's do)
+  bool agent_store = false;
+  int restart_count = 0;
+  bool any() const { return rank || world_size || local_rank || master_addr || master_port; }
+};
+// Reads those variables; an empty one counts as unset, a malformed one throws t4t::Error naming the
+// variable, its value and what was expected.
+LauncherEnvironment launcher_environment();
+// `options` with what the environment gives where `given` says the flag was not given (flags win):
+// rank, world size, the master ADDR:PORT (either part from its variable), the local rank and the
+// agent's store.
+struct GivenFlags {
+  bool rank = false, world_size = false, master = false;
+};
+DistributedOptions with_launcher_environment(DistributedOptions options, const LauncherEnvironment& env, GivenFlags given);
 
 class DistributedContext {
  public:
