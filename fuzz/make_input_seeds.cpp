@@ -118,6 +118,7 @@ int main(int argc, char** argv) {
                                        "control: {keys: {m: toggle mute}, buttons: {BTN_SOUTH: {short: repeat, long: status}}}\n");
   put(out / "settings_fuzz" / "values", "cycles: {obstacle: .nan, object: -1}\ntone: {volume: .inf}\nfaults: {after_s: 0}\n");
   put(out / "settings_fuzz" / "empty", "");
+  put(out / "settings_fuzz" / "list_key", "[a, b]: 1\ncycles:\n  ? [x]\n  : 1\n");  // a crasher (docs/fuzz.md)
 
   // ---- images of odd sizes and bit depths
   cv::Mat c35(3, 5, CV_8UC3), g17(1, 17, CV_8UC1), d16(3, 5, CV_16UC1), d16b(4, 5, CV_16UC1), one(1, 1, CV_8UC3, cv::Scalar(9, 8, 7));
@@ -165,6 +166,7 @@ int main(int argc, char** argv) {
   if (fs::exists(maps / "semantic_labels.json"))
     put(out / "stanford_fuzz" / "shipped", join({slurp(maps / "semantic_labels.json"), slurp(maps / "name2label.json"),
                                                  std::string("\x00\x00\x00\x00\x01\x00\x00\x02\x00\x05\x00\x00", 12)}));
+  put(out / "stanford_fuzz" / "id_beyond_int", join({"[\"wall_1\"]", "{\"wall\": 2147483648}"}));  // UB before the fix
   put(out / "stanford_fuzz" / "small", join({"[\"wall_1_office_1_3\", \"chair_2_office_1_3\", \"<UNK>_0_0_0\"]",
                                              "{\"<UNK>\": 0, \"wall\": 1, \"chair\": 4}",
                                              std::string("\x00\x00\x00\x01\x00\x00\x02\x00\x00\x03\x00\x00\x00\x00\x07", 15)}));
