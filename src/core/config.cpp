@@ -394,9 +394,37 @@ const std::vector<Binding>& bindings() {
                      c.aug.crop = parse_bool(n, o);
                  },
                  [](const Config& c) { return c.aug.crop ? bool_node(*c.aug.crop) : YAML::Node("None"); }});
-    b.push_back(T4T_IGNORED("AUG.BLUR_PROB"));
-    b.push_back(T4T_IGNORED("AUG.BLUR_RADIUS"));
-    b.push_back(T4T_IGNORED("AUG.COLOR_JITTER"));
+    // photometric augmentation (t4t/data/corrupt.h); None = off
+    auto aug_number = [](const char* key, double AugSection::*field, double max) {
+      return Binding{key, true,
+                     [field, max](Config& c, const YAML::Node& n, const Origin& o) {
+                       const double v = is_none(n) ? 0.0 : parse_double(n, o);
+                       if (!(v >= 0 && v <= max)) o.fail("a number in 0.." + number_node(max).Scalar() + " or None", n);
+                       c.aug.*field = v;
+                     },
+                     [field](const Config& c) { return number_node(c.aug.*field); }};
+    };
+    b.push_back(aug_number("AUG.COLOR_JITTER", &AugSection::color_jitter, 1.0));
+    b.push_back(aug_number("AUG.BLUR_PROB", &AugSection::blur_prob, 1.0));
+    b.push_back(aug_number("AUG.BLUR_RADIUS", &AugSection::blur_radius, 50.0));
+    b.push_back(aug_number("AUG.CORRUPT_PROB", &AugSection::corrupt_prob, 1.0));
+    b.push_back({"AUG.CORRUPT_MAX_SEVERITY", true,
+                 [](Config& c, const YAML::Node& n, const Origin& o) {
+                   const long long v = parse_int(n, o);
+                   if (v < 1 || v > 5) o.fail("an integer in 1..5 (the corruption severities)", n);
+                   c.aug.corrupt_max_severity = static_cast<int>(v);
+                 },
+                 [](const Config& c) { return YAML::Node(c.aug.corrupt_max_severity); }});
+    b.push_back({"AUG.CORRUPT_NAMES", true,
+                 [](Config& c, const YAML::Node& n, const Origin& o) {
+                   c.aug.corrupt_names = is_none(n) ? std::vector<std::string>{}
+                                                    : list_items(n, o, "a list of corruption names (see t4t robust --help)");
+                 },
+                 [](const Config& c) {
+                   YAML::Node l(YAML::NodeType::Sequence);
+                   for (const auto& s : c.aug.corrupt_names) l.push_back(s);
+                   return l;
+                 }});
     return b;
   }();
   return table;

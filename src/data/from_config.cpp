@@ -35,6 +35,13 @@ TrainTransformOptions train_transform_options(const Config& c) {
   t.base_size = c.train.base_size;
   t.flip = c.aug.mirror;
   t.scale_crop = uses_scale_crop(c);
+  PhotometricAugmentation& p = t.photometric;
+  p.color_jitter = c.aug.color_jitter;
+  p.blur_prob = c.aug.blur_prob;
+  p.blur_radius = c.aug.blur_radius;
+  p.corrupt_prob = c.aug.corrupt_prob;
+  p.corrupt_max_severity = c.aug.corrupt_max_severity;
+  for (const auto& name : c.aug.corrupt_names) p.corrupt_kinds.push_back(parse_corruption_kind(name));
   return t;
 }
 

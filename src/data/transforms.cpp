@@ -71,6 +71,7 @@ Sample train_transform(Sample sample, const TrainTransformOptions& options, std:
                           options.max_scale, rng);
   else
     resize_pair(sample.image, sample.label, options.size);
+  photometric_augment(sample.image, options.photometric, rng);
   return sample;
 }
 

@@ -8,14 +8,21 @@
 
 namespace t4t {
 
-SampleTransform make_eval_sample_transform(cv::Size size, bool original_resolution) {
-  return [size, original_resolution](Sample s, std::mt19937&) {
-    if (size.width <= 0 || size.height <= 0) return s;
-    if (original_resolution) {
-      if (s.image.size() != size) cv::resize(s.image, s.image, size, 0, 0, cv::INTER_LINEAR);
-      return s;
+SampleTransform make_eval_sample_transform(cv::Size size, bool original_resolution, std::optional<Corruption> corruption,
+                                           uint64_t corruption_seed) {
+  return [size, original_resolution, corruption, corruption_seed](Sample s, std::mt19937&) {
+    if (size.width > 0 && size.height > 0) {
+      if (original_resolution) {
+        if (s.image.size() != size) cv::resize(s.image, s.image, size, 0, 0, cv::INTER_LINEAR);
+      } else {
+        s = eval_transform(std::move(s), size);
+      }
     }
-    return eval_transform(std::move(s), size);
+    if (corruption) {
+      std::mt19937 rng = corruption_rng(corruption_seed, *corruption, s.index);
+      s.image = corrupt(s.image, *corruption, rng);
+    }
+    return s;
   };
 }
 
@@ -47,12 +54,16 @@ ConfusionMatrix evaluate(std::shared_ptr<const SegmentationDataset> dataset, con
   // the evaluation size only matters when the images differ in size; batches need one size
   check(options.batch_size == 1 || options.size.width > 0,
         "evaluation with batches larger than 1 needs an evaluation size (images differ in size)");
-  DataLoader loader(dataset, make_eval_sample_transform(options.size, options.original_resolution), lo);
+  DataLoader loader(dataset,
+                    make_eval_sample_transform(options.size, options.original_resolution, options.corruption,
+                                               options.corruption_seed),
+                    lo);
   if (!options.save_predictions_dir.empty()) ensure_directory(options.save_predictions_dir);
   ConfusionMatrix matrix(dataset->num_classes());
   std::unique_ptr<ProgressBar> bar;
   if (options.progress)
-    bar = std::make_unique<ProgressBar>("eval " + dataset->name(), loader.samples_per_epoch(), "img");
+    bar = std::make_unique<ProgressBar>("eval " + dataset->name() + (options.corruption ? " " + options.corruption->name() : ""),
+                                        loader.samples_per_epoch(), "img");
   loader.start_epoch(0);
   while (auto batch = loader.next()) {
     std::vector<cv::Size> sizes;

@@ -219,8 +219,12 @@ TEST(ConfigTest, SegmentronKeysWithoutEffectAreAcceptedAndReported) {
                     "segmentron.yaml");
   EXPECT_EQ(c.seed, 7u);
   EXPECT_DOUBLE_EQ(c.solver.warmup_epochs, 1.5);
-  for (const char* k : {"TRAIN.ITERS", "SOLVER.MOMENTUM", "MODEL.BN_TYPE", "MODEL.TRANS4TRANS", "MODEL.HRNET", "AUG.COLOR_JITTER"})
+  for (const char* k : {"TRAIN.ITERS", "SOLVER.MOMENTUM", "MODEL.BN_TYPE", "MODEL.TRANS4TRANS", "MODEL.HRNET", "VISUAL.OUTPUT_DIR"})
     EXPECT_THAT(c.keys_without_effect, Contains(k));
+  // the reference's photometric keys take effect (None / 0: off)
+  EXPECT_THAT(c.keys_without_effect, Not(Contains("AUG.COLOR_JITTER")));
+  EXPECT_DOUBLE_EQ(c.aug.color_jitter, 0.0);
+  EXPECT_DOUBLE_EQ(c.aug.blur_prob, 0.0);
   EXPECT_THAT(config_keys_without_effect(), Contains("TRAIN.APEX"));
   EXPECT_THAT(config_keys(), Contains("SOLVER.POLY.POWER"));
 }

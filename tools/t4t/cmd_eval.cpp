@@ -1,5 +1,6 @@
 // t4t eval: the published metrics (pixel accuracy, per-class IoU, mIoU) on a split, with optional
-// multi-scale and flipped testing, a per-class table, JSON, prediction PNGs and a confusion-matrix image.
+// multi-scale and flipped testing, a per-class table, JSON, prediction PNGs and a confusion-matrix image;
+// with --corrupt, the same under the corruptions of the robustness benchmark (t4t/data/corrupt.h).
 // t4t calibrate: the same pass over a split, keeping the logits, then the per-class logit offsets that
 // maximise its mIoU (t4t/eval/calibrate.h), written into the head's last bias.
 #include <cmath>
@@ -9,10 +10,12 @@
 #include <fmt/format.h>
 
 #include "command.h"
+#include "eval_setup.h"
 #include "model_args.h"
 #include "t4t/core/config.h"
 #include "t4t/core/error.h"
 #include "t4t/core/fs.h"
+#include "t4t/core/paths.h"
 #include "t4t/data/dataset.h"
 #include "t4t/data/from_config.h"
 #include "t4t/checkpoint/checkpoint.h"
@@ -21,32 +24,12 @@
 #include "t4t/eval/evaluate.h"
 #include "t4t/eval/metrics.h"
 #include "t4t/eval/plot.h"
+#include "t4t/eval/robust.h"
 #include "t4t/runtime/inference.h"
 #include "t4t/kernels/resize.h"
 #include "t4t/runtime/predict.h"
 
 namespace t4t::cli {
-namespace {
-struct EvalArgs {
-  std::string config, dataset, data_root, split = "val", checkpoint, size, scales = "1", save_predictions;
-  std::string confusion_plot;
-  std::string model, classes;
-  int emb = 0, head = 0, workers = 2, threads = 0;
-  bool flip = false, json = false, original_resolution = false;
-  std::vector<std::string> overrides;
-};
-
-// What eval and calibrate share: the split, the model with its checkpoint, the head, the options.
-struct EvalSetup {
-  Config cfg;
-  std::string checkpoint;
-  std::shared_ptr<const SegmentationDataset> ds;
-  ModelConfig mc;
-  Trans4Trans model{nullptr};
-  size_t head = 0;
-  EvalOptions eo;
-  PredictOptions po;
-};
 
 EvalSetup prepare_eval(const EvalArgs& a) {
   EvalSetup e;
@@ -59,7 +42,15 @@ EvalSetup prepare_eval(const EvalArgs& a) {
   if (cfg.dataset.root.empty()) throw Error("no data root given (--data-root or DATASET.ROOT)");
   std::string& checkpoint = e.checkpoint;
   checkpoint = !a.checkpoint.empty() ? a.checkpoint : cfg.test.test_model_path;
-  if (checkpoint.empty()) throw Error("no checkpoint given (--checkpoint or TEST.TEST_MODEL_PATH)");
+  if (checkpoint.empty()) {  // the shipped demo model
+    const fs::path demo = demo_checkpoint();
+    std::error_code ec;
+    if (!fs::is_regular_file(demo, ec))
+      throw Error("no checkpoint given (--checkpoint or TEST.TEST_MODEL_PATH), and the shipped demo model is not at '" +
+                  demo.string() + "'");
+    checkpoint = demo.string();
+    std::cerr << "t4t " << a.command << ": the shipped demo model '" << checkpoint << "' (no --checkpoint or TEST.TEST_MODEL_PATH)\n";
+  }
   if (!a.confusion_plot.empty()) {  // fail before the evaluation, not after it
     const fs::path plot(a.confusion_plot);
     if (fs::is_directory(plot)) throw Error("--confusion-plot '" + a.confusion_plot + "' is a folder; give a .png file");
@@ -123,7 +114,52 @@ EvalSetup prepare_eval(const EvalArgs& a) {
   return e;
 }
 
+namespace {
+// eval --corrupt: the per-class results of each corruption, then the benchmark's summary (t4t/eval/robust.h).
+int run_eval_corrupted(const EvalArgs& a, const std::vector<Corruption>& corruptions) {
+  if (corruptions.size() > 1 && !a.confusion_plot.empty())
+    throw Error("--confusion-plot draws one matrix: give one --corrupt NAME:SEVERITY with it, not " +
+                std::to_string(corruptions.size()));
+  EvalSetup e = prepare_eval(a);
+  const auto& [cfg, checkpoint, ds, mc, model, head, eo, po] = e;
+  const BatchPredictor predict = make_batch_predictor(model, head, po);
+  RobustnessReport report;
+  nlohmann::json results = nlohmann::json::array();
+  std::string tables;
+  for (const Corruption& c : corruptions) {
+    EvalOptions o = eo;
+    o.corruption = c;
+    o.corruption_seed = a.corrupt_seed;
+    if (!eo.save_predictions_dir.empty() && corruptions.size() > 1)
+      o.save_predictions_dir = eo.save_predictions_dir / (corruption_info(c.kind).name + "_" + std::to_string(c.severity));
+    const ConfusionMatrix m = evaluate(ds, predict, o);
+    report.scores.push_back({c, m.mean_iou(), m.pixel_accuracy()});
+    if (!a.confusion_plot.empty())
+      write_confusion_plot(a.confusion_plot, m, ds->classes().class_names,
+                           fmt::format("{} {} corrupted by {}, {} head {}: mIoU {:.2f}%", ds->name(), a.split, c.name(),
+                                       mc.encoder, head + 1, 100.0 * m.mean_iou()));
+    if (a.json)
+      results.push_back(results_json(m, ds->classes().class_names, {{"corruption", c.name()}}));
+    else
+      tables += results_table_markdown(m, ds->classes().class_names,
+                                       fmt::format("{} {} ({} images) corrupted by {} (seed {}), {}, head {}, {}", ds->name(),
+                                                   a.split, ds->size(), c.name(), a.corrupt_seed, mc.encoder, head + 1,
+                                                   protocol_name(eo))) +
+                "\n";
+  }
+  if (a.json) {
+    nlohmann::json extra = {{"dataset", ds->name()}, {"split", a.split}, {"checkpoint", checkpoint},
+                            {"model", mc.encoder}, {"head", head + 1}, {"protocol", protocol_name(eo)},
+                            {"images", ds->size()}, {"corruption_seed", a.corrupt_seed}, {"results", results}};
+    std::cout << robustness_json(report, extra).dump(2) << "\n";
+  } else {
+    std::cout << tables << robustness_table_markdown(report, "corrupted (no clean score: see t4t robust)");
+  }
+  return 0;
+}
+
 int run_eval(const EvalArgs& a) {
+  if (!a.corrupt.empty()) return run_eval_corrupted(a, parse_corruptions(a.corrupt));
   EvalSetup e = prepare_eval(a);
   const auto& [cfg, checkpoint, ds, mc, model, head, eo, po] = e;
   const ConfusionMatrix m = evaluate(ds, make_batch_predictor(model, head, po), eo);
@@ -252,12 +288,12 @@ int run_calibrate(const CalibrateArgs& c) {
 }  // namespace
 
 // The options eval and calibrate share (the split's and the head's help differ).
-static void add_eval_options(CLI::App* cmd, EvalArgs& args, const std::string& split_help, const std::string& head_help) {
+void add_eval_options(CLI::App* cmd, EvalArgs& args, const std::string& split_help, const std::string& head_help) {
   cmd->add_option("--config", args.config, "YAML settings (the reference project's config files are accepted)");
   cmd->add_option("--dataset", args.dataset, "dataset name (see t4t train --help)");
   cmd->add_option("--data-root", args.data_root, "the dataset's root folder");
   cmd->add_option("--split", args.split, split_help)->capture_default_str();
-  cmd->add_option("--checkpoint", args.checkpoint, "model checkpoint (.pth)");
+  cmd->add_option("--checkpoint", args.checkpoint, "model checkpoint (.pth); default: TEST.TEST_MODEL_PATH, else the shipped demo model");
   cmd->add_option("--model", args.model, "encoder (default: the checkpoint's; checked against it)");
   cmd->add_option("--classes", args.classes, "classes per head (default: the checkpoint's; checked against it)");
   cmd->add_option("--emb", args.emb, "decoder embedding width (default: the checkpoint's; checked against it)");
@@ -274,6 +310,19 @@ static void add_eval_options(CLI::App* cmd, EvalArgs& args, const std::string& s
   cmd->add_flag("--json", args.json, "print JSON");
 }
 
+std::string corruption_names() {
+  std::string names;
+  for (const auto& c : corruption_suite()) names += (names.empty() ? "" : ", ") + c.name;
+  return names;
+}
+
+void add_corrupt_options(CLI::App* cmd, EvalArgs& args) {
+  cmd->add_option("--corrupt", args.corrupt,
+                  "score the images corrupted, NAME:SEVERITY (1..5), NAME (all five), all or all:SEVERITY; repeatable. "
+                  "Names: " + corruption_names());
+  cmd->add_option("--corrupt-seed", args.corrupt_seed, "seed of the corruptions' random parts")->capture_default_str();
+}
+
 T4T_COMMAND(eval) {
   static EvalArgs args;
   CLI::App* cmd = app.add_subcommand("eval", "pixel accuracy, per-class IoU and mIoU of a checkpoint on a split");
@@ -281,6 +330,7 @@ T4T_COMMAND(eval) {
   cmd->add_option("--save-predictions", args.save_predictions, "write prediction PNGs here");
   cmd->add_option("--confusion-plot", args.confusion_plot,
                   "write the confusion matrix as a PNG heat map (row: labelled class, column: predicted)");
+  add_corrupt_options(cmd, args);
   cmd->callback([] { exit_code() = run_eval(args); });
 }
 
@@ -288,6 +338,7 @@ T4T_COMMAND(calibrate) {
   static CalibrateArgs args;
   CLI::App* cmd = app.add_subcommand(
       "calibrate", "per-class logit offsets that maximise mIoU on a labelled split, written into the head's last bias");
+  args.eval.command = "calibrate";
   add_eval_options(cmd, args.eval, "the split to choose the offsets on (val or test); score another one",
                    "which head (1-based) to calibrate (default: the one with the dataset's classes)");
   cmd->add_option("--out", args.out, "the calibrated checkpoint (.pth); the input's other contents are kept")->required();

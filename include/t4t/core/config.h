@@ -23,11 +23,12 @@
 //   MODEL.BN_MOMENTUM, and every key under the other models' sections (MODEL.DANET, MODEL.DEEPLABV3_PLUS,
 //   MODEL.UNET, MODEL.OCNet, MODEL.ENCNET, MODEL.CCNET, MODEL.CGNET, MODEL.POINTREND, MODEL.HRNET,
 //   MODEL.TRANSLAB, MODEL.TRANS4TRANS),
-//   AUG.BLUR_PROB, AUG.BLUR_RADIUS, AUG.COLOR_JITTER (not part of the paper's protocol),
 //   DATASET2.MEAN/STD/WORKERS/... (the first dataset's values are used).
 // Keys of ours (not in the reference): DATASET.ROOT, DATASET.CONDITION (ACDC), DATASET.LABEL_MAPS_DIR
 // (Stanford2D3D JSON maps), DATASET.AREA5_BOTH, DATASET.NUM_CLASSES ("folder"), DATASET2.ROOT,
-// TEST.SPLIT, TEST.ORIGINAL_RESOLUTION, TRAIN.LOG_ITER, SOLVER.OHEM_THRESH, SOLVER.OHEM_MIN_KEPT.
+// TEST.SPLIT, TEST.ORIGINAL_RESOLUTION, TRAIN.LOG_ITER, SOLVER.OHEM_THRESH, SOLVER.OHEM_MIN_KEPT,
+// AUG.CORRUPT_PROB, AUG.CORRUPT_MAX_SEVERITY, AUG.CORRUPT_NAMES (SegmenTron's AUG.COLOR_JITTER, AUG.BLUR_PROB
+// and AUG.BLUR_RADIUS take effect as there; none of them is part of the paper's protocol).
 #include <array>
 #include <cstdint>
 #include <filesystem>
@@ -114,6 +115,13 @@ struct AugSection {
   bool mirror = true;         // AUG.MIRROR: random horizontal flip
   std::optional<bool> crop;   // AUG.CROP: random scale + pad + crop; unset: the dataset decides
                               // (on for the driving datasets, off for Trans10K-v2/Stanford2D3D)
+  // Photometric augmentation (t4t/data/corrupt.h), all off by default (None / 0):
+  double color_jitter = 0;    // AUG.COLOR_JITTER: brightness, contrast, saturation factors in [1-j, 1+j]
+  double blur_prob = 0;       // AUG.BLUR_PROB: Gaussian blur with this probability
+  double blur_radius = 0;     // AUG.BLUR_RADIUS: its sigma in pixels (0: U(0, 1) per image)
+  double corrupt_prob = 0;    // AUG.CORRUPT_PROB: one corruption of the benchmark suite with this probability
+  int corrupt_max_severity = 3;           // AUG.CORRUPT_MAX_SEVERITY: its severity drawn from 1..this (1..5)
+  std::vector<std::string> corrupt_names; // AUG.CORRUPT_NAMES: the corruptions drawn from (empty: the whole suite)
 };
 
 struct Config {

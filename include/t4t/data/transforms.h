@@ -9,6 +9,7 @@
 #include <opencv2/core.hpp>
 #include <random>
 
+#include "t4t/data/corrupt.h"
 #include "t4t/data/dataset.h"
 
 namespace t4t {
@@ -28,6 +29,9 @@ struct TrainTransformOptions {
   bool scale_crop = false;
   int base_size = 512;      // TRAIN.BASE_SIZE
   double min_scale = 0.5, max_scale = 2.0;
+  // Photometric and corruption augmentation after the geometry (off by default; see corrupt.h). Its
+  // draws come after the others, so a run without it is the same as before it existed.
+  PhotometricAugmentation photometric;
 };
 
 // The generator of sample `index` in the epoch whose seed is `epoch_seed` (see epoch_seed()).
@@ -45,7 +49,7 @@ void random_scale_pad_crop(cv::Mat& image, cv::Mat& label, int base_size, cv::Si
                            double max_scale, std::mt19937& rng);
 
 // The training transform in the order of SegmenTron's _sync_transform: random mirror, then
-// scale-pad-crop (options.scale_crop) or resize to options.size.
+// scale-pad-crop (options.scale_crop) or resize to options.size, then the photometric augmentation.
 Sample train_transform(Sample sample, const TrainTransformOptions& options, std::mt19937& rng);
 // The reference evaluation protocol: image and label resized to `size` (label nearest). An empty
 // size keeps the sample as it is (scoring at the original resolution).

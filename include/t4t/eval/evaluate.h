@@ -8,9 +8,11 @@
 //  - original resolution: the image is resized to `size` for the model, the label keeps its own size,
 //    and the predictor returns maps of the label's size (logits upsampled to it).
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "t4t/data/corrupt.h"
 #include "t4t/data/loader.h"
 #include "t4t/eval/metrics.h"
 
@@ -25,6 +27,10 @@ struct EvalOptions {
   fs::path save_predictions_dir;     // empty: do not write predictions
   bool progress = true;
   Normalization normalization;
+  // The robustness benchmark: every image corrupted after the evaluation resize (at the model's input),
+  // by the generator corruption_rng(corruption_seed, corruption, dataset index).
+  std::optional<Corruption> corruption;
+  uint64_t corruption_seed = 0;
 };
 
 // Returns one class-id map (CV_8U or CV_32S, ids 0..N-1) per sample of `batch`, of output_sizes[i].
@@ -38,8 +44,11 @@ ConfusionMatrix evaluate(std::shared_ptr<const SegmentationDataset> dataset, con
 // "reference protocol: image and label resized to 512x512" or "original label resolution (image at 512x512)".
 std::string protocol_name(const EvalOptions& options);
 
-// The evaluation SampleTransform: both resized (reference) or the image only (original resolution).
-SampleTransform make_eval_sample_transform(cv::Size size, bool original_resolution);
+// The evaluation SampleTransform: both resized (reference) or the image only (original resolution),
+// then the image corrupted when `corruption` is given (see EvalOptions).
+SampleTransform make_eval_sample_transform(cv::Size size, bool original_resolution,
+                                           std::optional<Corruption> corruption = std::nullopt,
+                                           uint64_t corruption_seed = 0);
 
 // Writes a class-id map as a palette PNG named after the image (NAME.png) in `dir`.
 void write_prediction_png(const fs::path& dir, const std::string& image_name, const cv::Mat& ids,

@@ -1,0 +1,76 @@
+// `t4t robust` and `t4t eval --corrupt` on a tiny generated split: the clean score is eval's, each
+// corrupted score is eval --corrupt's for the same corruption and seed, the derived figures follow from
+// them, the plot is written, and bad specs are clear errors.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "t4t/sim/dataset.h"
+#include "test_util.h"
+
+using namespace t4t;
+namespace fs = std::filesystem;
+
+namespace {
+std::string t4t_bin() { return (build_dir() / "t4t").string(); }
+nlohmann::json json_of(const std::string& out) { return nlohmann::json::parse(out.substr(out.find('{'))); }
+}  // namespace
+
+TEST(RobustCli, RobustScoresCleanAndCorruptedAsEvalDoes) {
+  TempDir dir;
+  sim::DatasetOptions d;
+  d.format = "trans10k";
+  d.out = dir.path() / "t10k";
+  d.train = 0;
+  d.val = 0;
+  d.test = 3;
+  d.height = 64;
+  d.width = 64;
+  d.seed = 9;
+  d.threads = 1;
+  sim::write_dataset(d);
+  const std::string ck = (reference_dir() / "pvt_tiny_dual_e64_c12_c13.pth").string();
+  const std::string common =
+      " --dataset trans10k --data-root " + d.out.string() + " --split test --checkpoint " + ck + " --size 64x64 --threads 2";
+  const fs::path plot = dir.path() / "plots" / "robust.png";
+  std::string log;
+  ASSERT_EQ(run_command(t4t_bin() + " robust" + common + " --corrupt gaussian_noise:5 --corrupt jpeg:5 --corrupt-seed 4 --json --plot " +
+                            plot.string(),
+                        &log),
+            0)
+      << log;
+  const auto r = json_of(log);
+  ASSERT_EQ(r["scores"].size(), 2u) << log;
+  EXPECT_EQ(r["images"], 3);
+  const double clean = r["clean"]["mIoU"].get<double>();
+  ASSERT_EQ(run_command(t4t_bin() + " eval" + common + " --json", &log), 0) << log;
+  EXPECT_DOUBLE_EQ(json_of(log)["mIoU"].get<double>(), clean);
+  // every corrupted score is eval --corrupt's, and differs from the clean one
+  ASSERT_EQ(run_command(t4t_bin() + " eval" + common + " --corrupt jpeg:5 gaussian_noise:5 --corrupt-seed 4 --json", &log), 0) << log;
+  const auto e = json_of(log);
+  ASSERT_EQ(e["scores"].size(), 2u);
+  EXPECT_EQ(e["scores"][0]["name"], "jpeg:5");
+  EXPECT_DOUBLE_EQ(e["scores"][0]["mIoU"].get<double>(), r["scores"][1]["mIoU"].get<double>());
+  EXPECT_DOUBLE_EQ(e["scores"][1]["mIoU"].get<double>(), r["scores"][0]["mIoU"].get<double>());
+  EXPECT_EQ(e["results"][0]["corruption"], "jpeg:5");
+  EXPECT_TRUE(e["clean"]["mIoU"].is_null());
+  EXPECT_NE(r["scores"][0]["mIoU"].get<double>(), clean);
+  // the derived figures
+  const double g = r["scores"][0]["mIoU"].get<double>(), j = r["scores"][1]["mIoU"].get<double>();
+  EXPECT_NEAR(r["suite_mean"].get<double>(), (g + j) / 2, 1e-12);
+  EXPECT_NEAR(r["mean_relative"].get<double>(), (g + j) / 2 / clean, 1e-12);
+  EXPECT_NEAR(r["scores"][0]["relative"].get<double>(), g / clean, 1e-12);
+  const cv::Mat img = cv::imread(plot.string());
+  EXPECT_FALSE(img.empty());
+  // the Markdown table
+  ASSERT_EQ(run_command(t4t_bin() + " robust" + common + " --corrupt jpeg:2", &log), 0) << log;
+  EXPECT_NE(log.find("| jpeg | digital |"), std::string::npos) << log;
+  EXPECT_NE(log.find("mean relative robustness"), std::string::npos) << log;
+  // bad specs: one clear line naming the value, before any evaluating
+  for (const std::string bad : {"jpeg:9", "snow"}) {
+    EXPECT_EQ(run_command(t4t_bin() + " robust" + common + " --corrupt " + bad, &log), 1) << log;
+    EXPECT_NE(log.find(bad), std::string::npos) << log;
+    EXPECT_EQ(log.find("mIoU"), std::string::npos) << log;
+  }
+}
