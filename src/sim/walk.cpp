@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -321,9 +322,26 @@ void write_walk(const Walk& walk, const fs::path& dir, int threads, const std::f
     int cls = 0;
   };
   std::map<int, GlassStats> glass;
+  std::unique_ptr<CameraSensor> sensor;
+  nlohmann::json camera_frames = nlohmann::json::array();
+  if (walk.camera.enabled) {
+    CameraSensorOptions co = walk.camera;
+    co.seed = mix_seed(co.seed ^ mix_seed(walk.seed * 0x9e3779b97f4a7c15ull + walk.index + 1));
+    sensor = std::make_unique<CameraSensor>(co);
+  }
   for (int i = 0; i < n; ++i) {
     const WalkFrame& f = walk.frames[i];
-    const RenderedFrame r = render_walk_frame(walk, i, threads);
+    RenderedFrame r = render_walk_frame(walk, i, threads);
+    if (sensor) {  // the walker's speed and turning since the last frame blur this one
+      const WalkFrame& p = walk.frames[i > 0 ? i - 1 : 0];
+      const double dt = i > 0 ? f.seconds - p.seconds : 1.0 / walk.fps;
+      const double moved = std::hypot(f.camera.position.x - p.camera.position.x, f.camera.position.z - p.camera.position.z);
+      const double turned = std::remainder(f.camera.yaw - p.camera.yaw, 2 * kPi);
+      CameraFrameInfo ci;
+      r.bgr = sensor->capture(r.bgr, dt > 0 ? moved / dt : 0, dt > 0 ? turned / dt : 0, f.camera.fx(), dt, &ci);
+      camera_frames.push_back({{"gain", ci.gain}, {"exposure_s", ci.exposure_s}, {"analog_gain", ci.analog_gain},
+                               {"blur_px", ci.blur_px}, {"noise_std", ci.noise_std}});
+    }
     const std::string ts = walk_timestamp(f.seconds);
     char idx[16];
     std::snprintf(idx, sizeof(idx), "%06d", i);
@@ -393,6 +411,12 @@ void write_walk(const Walk& walk, const fs::path& dir, int threads, const std::f
                               "+-0.25 m sideways) along the walking direction, within 10 m; null = none"},
       {"glass_obstacles", glass_json},
       {"frame_list", frames_json}};
+  if (sensor) {
+    const CameraSensorOptions& co = sensor->options();
+    info["camera"] = {{"model", "small-sensor webcam (t4t/sim/camera.h)"}, {"target_mean", co.target_mean},
+                      {"ae_time_s", co.ae_time_s}, {"max_gain", co.max_gain}, {"max_exposure_s", co.max_exposure_s},
+                      {"shot", co.shot}, {"read", co.read}, {"jpeg_quality", co.jpeg_quality}, {"frames", camera_frames}};
+  }
   write_file_atomically(dir / "rgb.txt", rgb_txt.str());
   write_file_atomically(dir / "depth.txt", depth_txt.str());
   write_file_atomically(dir / "associations.txt", assoc_txt.str());
@@ -413,7 +437,8 @@ void write_walks(const WalkOptions& o) {
   const int total = o.walks * o.frames;
   for (int w = 0; w < o.walks; ++w) {
     const uint64_t index = o.first_walk + static_cast<uint64_t>(w);
-    const Walk walk = generate_walk(o.seed, index, o.frames, o.fps, o.height, o.width);
+    Walk walk = generate_walk(o.seed, index, o.frames, o.fps, o.height, o.width);
+    walk.camera = o.camera;
     char name[32];
     std::snprintf(name, sizeof(name), "walk_%03llu", static_cast<unsigned long long>(index));
     write_walk(walk, o.out / name, o.threads, [&](int done, int) {

@@ -59,6 +59,8 @@ struct SimWalkArgs {
   int walks = 1, frames = 100, threads = 0;
   double fps = 10;
   uint64_t seed = 0, first = 0;
+  bool camera = false;   // --camera: the small-sensor camera's degradation (t4t/sim/camera.h)
+  int camera_jpeg = 60;  // --camera-jpeg
 };
 
 struct SimPreviewArgs {
@@ -111,6 +113,9 @@ int run_sim_walk(const SimWalkArgs& a) {
   o.width = w;
   o.threads = a.threads;
   o.first_walk = a.first;
+  o.camera.enabled = a.camera;
+  o.camera.jpeg_quality = a.camera_jpeg;
+  check(a.camera_jpeg >= 0 && a.camera_jpeg <= 100, "--camera-jpeg must be in 0..100 (0: no compression), got " + std::to_string(a.camera_jpeg));
   check(a.walks >= 1, "--walks must be >= 1");
   check(a.frames >= 1, "--frames must be >= 1");
   check(a.fps > 0 && std::isfinite(a.fps), "--fps must be a finite number > 0");
@@ -173,6 +178,10 @@ T4T_COMMAND(sim) {
   wk->add_option("--first", walk_args.first, "index of the first walk (walk_NNN numbering)")->capture_default_str();
   wk->add_option("--size", walk_args.size, "frame size HEIGHTxWIDTH")->capture_default_str();
   wk->add_option("--threads", walk_args.threads, "rendering threads (0 = all cores)")->capture_default_str();
+  wk->add_flag("--camera", walk_args.camera,
+               "degrade the colour frames as a small-sensor webcam does: auto-exposure lag, noise growing in the dark, "
+               "motion blur from the walker's speed, MJPEG compression");
+  wk->add_option("--camera-jpeg", walk_args.camera_jpeg, "with --camera: MJPEG quality (0: none)")->capture_default_str();
   wk->callback([] { exit_code() = run_sim_walk(walk_args); });
 
   CLI::App* pv = sim->add_subcommand("preview", "write colour | depth | masks side by side for one seed");

@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "t4t/core/fs.h"
+#include "t4t/sim/camera.h"
 #include "t4t/sim/render.h"
 
 namespace t4t::sim {
@@ -46,6 +47,9 @@ struct Walk {
   Scene scene;
   std::vector<WalkFrame> frames;
   RenderOptions render;      // per-walk camera/sensor settings (noise_seed varies per frame)
+  // A small-sensor camera's degradation of the colour frames (off by default; t4t/sim/camera.h),
+  // applied frame by frame in write_walk with the walker's speed and turning (its seed mixed with the walk's).
+  CameraSensorOptions camera;
   std::string end_kind;      // what closes the corridor: glass_door, glass_wall, door
   int end_object = -1;       // its scene object
   double fps = 10;
@@ -71,6 +75,7 @@ struct WalkOptions {
   int height = 240, width = 320;
   int threads = 0;
   uint64_t first_walk = 0;  // walk indices first_walk .. first_walk + walks - 1
+  CameraSensorOptions camera;  // --camera: every walk's Walk::camera
   std::function<void(int, int)> progress;  // frames done, frames total
 };
 
