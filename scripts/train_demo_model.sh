@@ -88,9 +88,9 @@ done_already() {
 
 # Fails unless a stage's input exists (not in a dry run: earlier steps would write it).
 need() {
-  ((DRY)) || [[ -e $1 ]] || die "stage $STAGE needs '$1', which is not there: run the stage that writes it first (a smaller --from)"
+  ((DRY)) || [[ -e $1 ]] ||
+    die "stage $STAGE needs '$1', which is not there: run the stage that writes it first (a smaller --from)"
 }
-
 
 # render NAME FORMAT TRAIN VAL TEST SIZE SEED [more t4t sim dataset options]: DATA/NAME
 render() {
@@ -190,9 +190,12 @@ mix_ranges() {
 }
 
 # train CONFIG T10K_DATA S2D_DATA INIT [more t4t train options]: RUNS/demoN (N = $STAGE; stage 1:
-# RUNS/demo), then its float16 form RUNS/demoN/t4t_demoN.pth, which later stages start from.
+# RUNS/demo) from INIT (a name for `checkpoint`, or "" for random weights), then its float16 form
+# RUNS/demoN/t4t_demoN.pth, which later stages start from.
 train() {
-  local config=$1 d1=$2 d2=$3 init=$4
+  local config=$1 d1=$2 d2=$3 init
+  checkpoint "$4"
+  init=$REPLY
   shift 4
   local out=$RUNS/demo$STAGE
   ((STAGE == 1)) && out=$RUNS/demo
@@ -219,15 +222,31 @@ train() {
   run "$T4T" convert --checkpoint "$out/best.pth" --out "$half" "${CONVERT_AS[@]}"
 }
 
+# Sets REPLY to the file a checkpoint name stands for: best:N (stage N's best.pth), half:N (its float16
+# form), mean:N (the average of stage N), final:1 (stage 1's final.pth); "" stays "".
+checkpoint() {
+  case $1 in
+    best:*) REPLY=$RUNS/demo${1#best:}/best.pth ;;
+    half:*) REPLY=$RUNS/demo${1#half:}/t4t_demo${1#half:}.pth ;;
+    mean:*) REPLY=$RUNS/t4t_demo${1#mean:}.pth ;;
+    final:1) REPLY=$RUNS/demo/final.pth ;;
+    "") REPLY="" ;;
+    *) die "internal: unknown checkpoint name '$1'" ;;
+  esac
+}
+
 # average OUT CHECKPOINT... [--weights W]: the element-wise mean, in float16, as RUNS/OUT.
 average() {
-  local out=$RUNS/$1 first=$2
+  local out=$RUNS/$1 first
+  checkpoint "$2"
+  first=$REPLY
   shift 2
   done_already "$out" && return 0
   local rest=() weights=()
   while (($#)); do
     if [[ $1 == --weights ]]; then weights=(--weights "$2"); shift 2; continue; fi
-    rest+=("$1"); shift
+    checkpoint "$1"
+    rest+=("$REPLY"); shift
   done
   need "$first"
   for c in "${rest[@]}"; do need "$c"; done
@@ -252,14 +271,14 @@ stage_2() {
   data_1
   render t10k_room trans10k 2000 100 200 96x128 13 --room-views 1
   mix_t10k t10k_mix t10k:train,validation,test t10k_room:train,validation,test
-  train pvtv2_b1_dual_sim_stage2.yaml t10k_mix s2d "$RUNS/demo/final.pth"
+  train pvtv2_b1_dual_sim_stage2.yaml t10k_mix s2d final:1
 }
 stage_3() {
   data_1
   render t10k_room trans10k 2000 100 200 96x128 13 --room-views 1
   render t10k_room2 trans10k 3000 100 200 96x128 17 --room-views 1
   mix_t10k t10k_mix3 t10k:train,validation t10k_room:train,validation t10k_room2:train,validation
-  train pvtv2_b1_dual_sim_stage3.yaml t10k_mix3 s2d "$RUNS/demo2/best.pth"
+  train pvtv2_b1_dual_sim_stage3.yaml t10k_mix3 s2d best:2
 }
 data_4() {
   data_1
@@ -271,7 +290,7 @@ stage_4() {
   data_4
   mix_t10k t10k_mix4 t10k:train,validation t10k_room:train,validation t10k_room2:train,validation \
     t10k_room3:train,validation
-  train pvtv2_b1_dual_sim_stage4.yaml t10k_mix4 s2d "$RUNS/demo3/best.pth"
+  train pvtv2_b1_dual_sim_stage4.yaml t10k_mix4 s2d best:3
 }
 stage_5() {
   data_4
@@ -281,7 +300,7 @@ stage_5() {
   mix_t10k t10k_mix5 t10k:train,validation t10k_room:train,validation t10k_room2:train,validation \
     t10k_room3:train,validation t10k_c5:train,validation t10k_room5:train,validation
   mix_s2d s2d_mix5 s2d:area_5a,area_5b s2d s2d5
-  train pvtv2_b1_dual_sim_stage5.yaml t10k_mix5 s2d_mix5 "$RUNS/demo4/best.pth"
+  train pvtv2_b1_dual_sim_stage5.yaml t10k_mix5 s2d_mix5 best:4
 }
 # (stage 6, a short try at 1e-4, was not kept; stage 7 starts from stage 5)
 stage_7() {
@@ -296,7 +315,7 @@ stage_7() {
   mix_t10k t10k_mix7 t10k_c6:train,validation t10k_room6:train,validation t10k_c7:train,validation \
     t10k_room7:train,validation
   mix_s2d s2d_mix7 s2d:area_5a,area_5b s2d6 s2d7 s2d7b
-  train pvtv2_b1_dual_sim_stage7.yaml t10k_mix7 s2d_mix7 "$RUNS/demo5/best.pth"
+  train pvtv2_b1_dual_sim_stage7.yaml t10k_mix7 s2d_mix7 best:5
 }
 # From stage 8 on every stage starts from the float16 weights of the one before (as they shipped);
 # the general validation views are the first stage's data/s2d areas 5a/5b (the configs render them
@@ -311,7 +330,7 @@ stage_8() {
   mix_t10k t10k_mix8 t10k_c8:train,validation t10k_room8:train,validation t10k_c7b:train,validation \
     t10k_room7b:train,validation
   mix_s2d s2d_mix8 s2d:area_5a,area_5b s2d8
-  train pvtv2_b1_dual_sim_stage8.yaml t10k_mix8 s2d_mix8 "$RUNS/demo7/t4t_demo7.pth"
+  train pvtv2_b1_dual_sim_stage8.yaml t10k_mix8 s2d_mix8 half:7
 }
 stage_9() {
   data_s2d
@@ -320,7 +339,7 @@ stage_9() {
   render s2d9 stanford2d3d 16000 100 200 128x128 52
   mix_t10k t10k_mix9 t10k_c9:train,validation t10k_room9:train,validation
   mix_s2d s2d_mix9 s2d:area_5a,area_5b s2d9
-  train pvtv2_b1_dual_sim_stage9.yaml t10k_mix9 s2d_mix9 "$RUNS/demo8/t4t_demo8.pth"
+  train pvtv2_b1_dual_sim_stage9.yaml t10k_mix9 s2d_mix9 half:8
 }
 stage_10() {
   data_s2d
@@ -330,7 +349,7 @@ stage_10() {
   render s2d10 stanford2d3d 16000 100 200 128x128 62
   mix_t10k t10k_mix10 t10k_c10:train,validation t10k_room10:train,validation t10k_c10b:train
   mix_s2d s2d_mix10 s2d:area_5a,area_5b s2d10
-  train pvtv2_b1_dual_sim_stage10.yaml t10k_mix10 s2d_mix10 "$RUNS/demo9/t4t_demo9.pth"
+  train pvtv2_b1_dual_sim_stage10.yaml t10k_mix10 s2d_mix10 half:9
 }
 data_11() {
   data_s2d
@@ -340,10 +359,10 @@ data_11() {
   mix_t10k t10k_mix11 t10k_c11:train,validation t10k_room11:train,validation
   mix_s2d s2d_mix11 s2d:area_5a,area_5b s2d11
 }
-stage_11() { data_11; train pvtv2_b1_dual_sim_stage11.yaml t10k_mix11 s2d_mix11 "$RUNS/demo10/t4t_demo10.pth"; }
+stage_11() { data_11; train pvtv2_b1_dual_sim_stage11.yaml t10k_mix11 s2d_mix11 half:10; }
 # stages 12 and 13: second and third passes over stage 11's images (other orders, lower rates)
-stage_12() { data_11; train pvtv2_b1_dual_sim_stage12.yaml t10k_mix11 s2d_mix11 "$RUNS/demo11/t4t_demo11.pth"; }
-stage_13() { data_11; train pvtv2_b1_dual_sim_stage13.yaml t10k_mix11 s2d_mix11 "$RUNS/demo12/t4t_demo12.pth"; }
+stage_12() { data_11; train pvtv2_b1_dual_sim_stage12.yaml t10k_mix11 s2d_mix11 half:11; }
+stage_13() { data_11; train pvtv2_b1_dual_sim_stage13.yaml t10k_mix11 s2d_mix11 half:12; }
 # (stage 14, one more 128x128 pass, was a try) 192x192: stages 15 and 16 split one rendering
 data_15() {
   render t10k_c15 trans10k 14000 100 200 192x192 91
@@ -358,12 +377,12 @@ C15=8000 C16=6000 R15=1000 R16=1000
 stage_15() {
   data_15
   mix_ranges t10k_mix15 t10k_c15:validation t10k_room15:validation "t10k_c15:91:0:$C15" "t10k_room15:93:0:$R15"
-  train pvtv2_b1_dual_sim_stage15.yaml t10k_mix15 s2d_mix15 "$RUNS/demo13/t4t_demo13.pth"
+  train pvtv2_b1_dual_sim_stage15.yaml t10k_mix15 s2d_mix15 half:13
 }
 stage_16() {
   data_15
   mix_ranges t10k_mix16 t10k_c15:validation t10k_room15:validation "t10k_c15:91:$C15:$C16" "t10k_room15:93:$R15:$R16"
-  train pvtv2_b1_dual_sim_stage16.yaml t10k_mix16 s2d_mix15 "$RUNS/demo15/t4t_demo15.pth"
+  train pvtv2_b1_dual_sim_stage16.yaml t10k_mix16 s2d_mix15 half:15
 }
 # (stage 17, a further 192x192 pass, was a try) 256x256 from stage 18 on
 data_18() {
@@ -380,18 +399,18 @@ one_pass() {
 stage_18() {
   data_18
   one_pass 18 7000 101 1000 103
-  train pvtv2_b1_dual_sim_stage18.yaml t10k_mix18 s2d_mix18 "$RUNS/demo16/t4t_demo16.pth"
+  train pvtv2_b1_dual_sim_stage18.yaml t10k_mix18 s2d_mix18 half:16
 }
 stage_19() {
   data_18
   one_pass 19 8000 111 1000 113
-  train pvtv2_b1_dual_sim_stage19.yaml t10k_mix19 s2d_mix18 "$RUNS/demo18/t4t_demo18.pth"
+  train pvtv2_b1_dual_sim_stage19.yaml t10k_mix19 s2d_mix18 half:18
 }
 # (stage 20, the Lovász loss, was a try) stage 21's data is named 20 in its config
 stage_21() {
   data_18
   one_pass 20 8000 121 2000 123
-  train pvtv2_b1_dual_sim_stage21.yaml t10k_mix20 s2d_mix18 "$RUNS/demo19/t4t_demo19.pth"
+  train pvtv2_b1_dual_sim_stage21.yaml t10k_mix20 s2d_mix18 half:19
 }
 # (stages 22 and 23 were tries) From stage 24 on: no stochastic depth, and stage 24's mix of 5000
 # close-ups (seed X1), 1250 room views (X3) and 2500 general views (X2) per stage, each of new seeds
@@ -413,69 +432,72 @@ chain() {
   mix24 "$n" "$seed" "$@"
   train "pvtv2_b1_dual_sim_stage$n.yaml" "t10k_mix$n" "s2d_mix$n" "$init" --drop-path 0
 }
-stage_24() { chain 24 15 "$RUNS/demo21/t4t_demo21.pth"; }
+stage_24() { chain 24 15 half:21; }
 stage_25() {  # a second pass over stage 24's images
   mix24 24 15
-  train pvtv2_b1_dual_sim_stage25.yaml t10k_mix24 s2d_mix24 "$RUNS/demo24/t4t_demo24.pth" --drop-path 0
+  train pvtv2_b1_dual_sim_stage25.yaml t10k_mix24 s2d_mix24 half:24 --drop-path 0
 }
-stage_26() { chain 26 16 "$RUNS/demo25/t4t_demo25.pth"; }
-stage_27() { average t4t_demo27.pth "$RUNS/demo24/best.pth" "$RUNS/demo25/best.pth" "$RUNS/demo26/best.pth"; }
+stage_26() { chain 26 16 half:25; }
+stage_27() { average t4t_demo27.pth best:24 best:25 best:26; }
 # (stage 28 was a try whose weights were lost; stage 29 starts from stage 27)
-stage_29() { chain 29 18 "$RUNS/t4t_demo27.pth"; }
-stage_30() { chain 30 19 "$RUNS/demo29/t4t_demo29.pth"; }
-stage_31() { chain 31 21 "$RUNS/demo30/t4t_demo30.pth"; }
+stage_29() { chain 29 18 mean:27; }
+stage_30() { chain 30 19 half:29; }
+stage_31() { chain 31 21 half:30; }
 # stages 32, 36, 40 and 44 were shipped in their time; no later stage starts from them
-stage_32() {
-  local m=$RUNS/t4t_demo27.pth
-  average t4t_demo32.pth "$m" "$m" "$m" "$RUNS/demo29/best.pth" "$RUNS/demo30/best.pth" "$RUNS/demo31/best.pth"
-}
-stage_33() { chain 33 22 "$RUNS/demo31/t4t_demo31.pth"; }
-stage_34() { chain 34 23 "$RUNS/demo33/t4t_demo33.pth"; }
-stage_35() { chain 35 24 "$RUNS/demo34/t4t_demo34.pth"; }
-stage_36() {
-  local m=$RUNS/t4t_demo32.pth
-  average t4t_demo36.pth "$m" "$m" "$m" "$m" "$m" "$m" "$RUNS/demo33/best.pth" "$RUNS/demo34/best.pth" "$RUNS/demo35/best.pth"
-}
-stage_37() { chain 37 25 "$RUNS/demo35/t4t_demo35.pth"; }
-stage_38() { chain 38 26 "$RUNS/demo37/t4t_demo37.pth"; }
-stage_39() { chain 39 27 "$RUNS/demo38/t4t_demo38.pth"; }
-stage_40() { average t4t_demo40.pth "$RUNS/demo35/best.pth" "$RUNS/demo37/best.pth" "$RUNS/demo38/best.pth" "$RUNS/demo39/best.pth"; }
-stage_41() { chain 41 29 "$RUNS/demo39/t4t_demo39.pth"; }
-stage_42() { chain 42 30 "$RUNS/demo41/t4t_demo41.pth"; }
-stage_43() { chain 43 31 "$RUNS/demo42/t4t_demo42.pth"; }
-stage_44() { average t4t_demo44.pth "$RUNS/demo38/best.pth" "$RUNS/demo39/best.pth" "$RUNS/demo41/best.pth" "$RUNS/demo42/best.pth" "$RUNS/demo43/best.pth"; }
-stage_45() { chain 45 32 "$RUNS/demo43/t4t_demo43.pth"; }
-stage_46() { chain 46 33 "$RUNS/demo45/t4t_demo45.pth"; }
-stage_47() { chain 47 34 "$RUNS/demo46/t4t_demo46.pth"; }
+stage_32() { average t4t_demo32.pth mean:27 mean:27 mean:27 best:29 best:30 best:31; }
+stage_33() { chain 33 22 half:31; }
+stage_34() { chain 34 23 half:33; }
+stage_35() { chain 35 24 half:34; }
+stage_36() { average t4t_demo36.pth mean:32 mean:32 mean:32 mean:32 mean:32 mean:32 best:33 best:34 best:35; }
+stage_37() { chain 37 25 half:35; }
+stage_38() { chain 38 26 half:37; }
+stage_39() { chain 39 27 half:38; }
+stage_40() { average t4t_demo40.pth best:35 best:37 best:38 best:39; }
+stage_41() { chain 41 29 half:39; }
+stage_42() { chain 42 30 half:41; }
+stage_43() { chain 43 31 half:42; }
+stage_44() { average t4t_demo44.pth best:38 best:39 best:41 best:42 best:43; }
+stage_45() { chain 45 32 half:43; }
+stage_46() { chain 46 33 half:45; }
+stage_47() { chain 47 34 half:46; }
 # stage 48's close-ups: every scene with eyeglasses, a cup or a shelf among 10000 first
-stage_48() { chain 48 35 "$RUNS/demo47/t4t_demo47.pth" --prefer eyeglass,cup,shelf --candidates 10000; }
-stage_49() { chain 49 36 "$RUNS/demo48/t4t_demo48.pth"; }
-stage_50() { chain 50 37 "$RUNS/demo49/t4t_demo49.pth"; }
+stage_48() { chain 48 35 half:47 --prefer eyeglass,cup,shelf --candidates 10000; }
+stage_49() { chain 49 36 half:48; }
+stage_50() { chain 50 37 half:49; }
 stage_51() {
-  average t4t_demo51.pth "$RUNS/demo38/best.pth" "$RUNS/demo39/best.pth" "$RUNS/demo41/best.pth" "$RUNS/demo42/best.pth" "$RUNS/demo43/best.pth" "$RUNS/demo45/best.pth" \
-    "$RUNS/demo46/best.pth" "$RUNS/demo47/best.pth" "$RUNS/demo48/best.pth" "$RUNS/demo49/best.pth" "$RUNS/demo50/best.pth"
+  average t4t_demo51.pth best:38 best:39 best:41 best:42 best:43 best:45 \
+    best:46 best:47 best:48 best:49 best:50
 }
 # a second chain from stage 51: 52, then 56-59 (stages 53-55 were tries)
-stage_52() { chain 52 38 "$RUNS/t4t_demo51.pth"; }
-stage_56() { chain 56 42 "$RUNS/demo52/t4t_demo52.pth"; }
-stage_57() { chain 57 43 "$RUNS/demo56/t4t_demo56.pth"; }
-stage_58() { chain 58 44 "$RUNS/demo57/t4t_demo57.pth"; }
-stage_59() { chain 59 45 "$RUNS/demo58/t4t_demo58.pth"; }
-stage_60() { average t4t_demo60.pth "$RUNS/t4t_demo51.pth" "$RUNS/demo57/t4t_demo57.pth" "$RUNS/demo58/t4t_demo58.pth" "$RUNS/demo59/t4t_demo59.pth"; }
+stage_52() { chain 52 38 mean:51; }
+stage_56() { chain 56 42 half:52; }
+stage_57() { chain 57 43 half:56; }
+stage_58() { chain 58 44 half:57; }
+stage_59() { chain 59 45 half:58; }
+stage_60() { average t4t_demo60.pth mean:51 half:57 half:58 half:59; }
 # a third chain from stage 60
-stage_61() { chain 61 46 "$RUNS/t4t_demo60.pth"; }
-stage_62() { chain 62 47 "$RUNS/demo61/t4t_demo61.pth"; }
-stage_63() { chain 63 48 "$RUNS/demo62/t4t_demo62.pth"; }
-stage_64() { chain 64 49 "$RUNS/demo63/t4t_demo63.pth"; }
+stage_61() { chain 61 46 mean:60; }
+stage_62() { chain 62 47 half:61; }
+stage_63() { chain 63 48 half:62; }
+stage_64() { chain 64 49 half:63; }
 # the shipped weights: stage 60 counted twice, stages 61-64 once each; then WORK/t4t_demo.pth
 stage_65() {
-  average t4t_demo65.pth "$RUNS/t4t_demo60.pth" "$RUNS/demo61/t4t_demo61.pth" "$RUNS/demo62/t4t_demo62.pth" "$RUNS/demo63/t4t_demo63.pth" "$RUNS/demo64/t4t_demo64.pth" \
-    --weights 2,1,1,1,1
-  run cp "$RUNS/t4t_demo65.pth" "$WORK/t4t_demo.pth"
+  average t4t_demo65.pth mean:60 half:61 half:62 half:63 half:64 --weights 2,1,1,1,1
+  local out=$WORK/t4t_demo.pth
+  if ! done_already "$out"; then
+    run cp "$RUNS/t4t_demo65.pth" "$out.tmp"
+    run mv "$out.tmp" "$out"
+  fi
   if ((!DRY)); then
-    log "wrote $WORK/t4t_demo.pth: md5 $(md5sum < "$WORK/t4t_demo.pth" | cut -d' ' -f1); the shipped" \
-      "models/demo/t4t_demo.pth: $(md5sum < "$REPO/models/demo/t4t_demo.pth" | cut -d' ' -f1)" \
-      "(they differ: stages 1-21 cannot be replayed bitwise, see the top of this script)"
+    local ours shipped
+    ours=$(md5sum < "$out" | cut -d' ' -f1)
+    shipped=$(md5sum < "$REPO/models/demo/t4t_demo.pth" | cut -d' ' -f1)
+    if [[ $ours == "$shipped" ]]; then
+      log "$out: md5 $ours, the same bytes as the shipped models/demo/t4t_demo.pth"
+    else
+      log "$out: md5 $ours; the shipped models/demo/t4t_demo.pth: $shipped (expected to differ:" \
+        "stages 1-21 cannot be replayed bitwise, see the top of this script)"
+    fi
   fi
 }
 
