@@ -6,6 +6,7 @@
 #include <torch/torch.h>
 
 #include <fstream>
+#include <iostream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -83,7 +84,10 @@ void expect_ort_matches(Trans4Trans& model, const OnnxExportOptions& options, co
     ASSERT_TRUE(theirs.count(name)) << name;
     const torch::Tensor& t = theirs.at(name);
     ASSERT_EQ(t.sizes(), ours.logits[k].sizes()) << name;
-    EXPECT_LE((t - ours.logits[k]).abs().max().item<double>(), 1e-4) << name << " vs t4t";
+    const double diff = (t - ours.logits[k]).abs().max().item<double>();
+    std::cerr << model->config.describe() << " " << dims_text(input.sizes()) << (options.dynamic ? " dynamic" : "") << " "
+              << name << ": max |ONNX Runtime - t4t| = " << diff << "\n";
+    EXPECT_LE(diff, 1e-4) << name << " vs t4t";
     if (k < reference.size()) EXPECT_LE((t - reference[k]).abs().max().item<double>(), 1e-4) << name << " vs PyTorch";
     // logits that carry signal, and the arg-max (the class map) the same
     EXPECT_GT(t.abs().max().item<double>(), 1e-2) << name;
@@ -189,7 +193,9 @@ TEST(OnnxExport, DemoModelThroughTheCliMatchesOnnxRuntimeOnARealImage) {
   for (size_t k = 0; k < 2; ++k) {
     const torch::Tensor& t = theirs.at(j["outputs"][k].get<std::string>());
     ASSERT_EQ(t.sizes(), ours.logits[k].sizes());
-    EXPECT_LE((t - ours.logits[k]).abs().max().item<double>(), 1e-4) << "head " << k;
+    const double diff = (t - ours.logits[k]).abs().max().item<double>();
+    std::cerr << "demo model " << dims_text(input.sizes()) << " head " << k << ": max |ONNX Runtime - t4t| = " << diff << "\n";
+    EXPECT_LE(diff, 1e-4) << "head " << k;
   }
 }
 
