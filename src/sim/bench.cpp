@@ -7,7 +7,6 @@
 #include <memory>
 #include <optional>
 #include <random>
-#include <regex>
 #include <unistd.h>
 
 #include <fmt/format.h>
@@ -18,6 +17,7 @@
 #include "t4t/core/error.h"
 #include "t4t/core/image_io.h"
 #include "t4t/core/progress.h"
+#include "t4t/sim/seeds.h"
 #include "t4t/sim/walk.h"
 
 namespace t4t::sim {
@@ -58,11 +58,7 @@ std::vector<FrameTruth> frame_truth(const nlohmann::json& walk_json, const std::
 
 // The time a message speaks about: the middle of the cycle it summarises, or its own frame.
 double reference_time(const Message& m) {
-  if (m.detail.is_object() && m.detail.contains("cycle")) {
-    const auto& c = m.detail["cycle"];
-    if (c.contains("start") && c.contains("end") && c["start"].is_number() && c["end"].is_number())
-      return 0.5 * (c["start"].get<double>() + c["end"].get<double>());
-  }
+  if (m.cycle.frames > 0) return 0.5 * (m.cycle.start + m.cycle.end);
   return m.t;
 }
 
@@ -95,11 +91,27 @@ std::vector<std::vector<const Message*>> bin_messages(const std::vector<const Me
   return out;
 }
 
-bool bins_agree(const std::vector<const Message*>& a, const std::vector<const Message*>& b, double tol, bool exact) {
+bool bins_agree(const std::vector<const Message*>& a, const std::vector<const Message*>& b, double tol, bool exact,
+                const AssistSettings& heard) {
   if (a.size() != b.size()) return false;
   for (size_t i = 0; i < a.size(); ++i)
-    if (!messages_agree(*a[i], *b[i], tol, exact)) return false;
+    if (!messages_agree(*a[i], *b[i], tol, exact, heard)) return false;
   return true;
+}
+
+// System messages of a bin matched one-to-one with agreeing ground-truth messages of the same bin.
+int bin_hits(const std::vector<const Message*>& sys, const std::vector<const Message*>& gt, double tol,
+             const AssistSettings& heard) {
+  std::vector<bool> used(gt.size(), false);
+  int hits = 0;
+  for (const Message* m : sys)
+    for (size_t j = 0; j < gt.size(); ++j)
+      if (!used[j] && messages_agree(*m, *gt[j], tol, false, heard)) {
+        used[j] = true;
+        ++hits;
+        break;
+      }
+  return hits;
 }
 
 std::vector<const Message*> of_function(const std::vector<Message>& messages, AssistFunction f) {
@@ -112,17 +124,19 @@ std::vector<const Message*> of_function(const std::vector<Message>& messages, As
 bool names_glass(const Message& m) {
   if (m.function == AssistFunction::transparency) return true;
   // the walkable safety rule: "glass door, ahead" instead of a direction
-  return m.function == AssistFunction::walkable && m.detail.is_object() && m.detail.contains("blocked_by");
+  return m.function == AssistFunction::walkable && !m.blocked_by.empty();
 }
 
 bool is_obstacle_warning(const Message& m) {
-  // (not "obstacle warning off, no depth", which carries no distance)
-  return m.function == AssistFunction::obstacle && m.detail.is_object() && m.detail.contains("distance_m");
+  return m.function == AssistFunction::obstacle && m.distance_m.has_value();
 }
 
-bool names_class(const Message& m, const std::string& name) {
-  return names_glass(m) && (m.text == name || m.text.rfind(name + ",", 0) == 0);
+// The glass class a glass message names.
+const std::string& glass_named(const Message& m) {
+  return m.function == AssistFunction::walkable ? m.blocked_by : m.class_name;
 }
+
+bool names_class(const Message& m, const std::string& name) { return names_glass(m) && glass_named(m) == name; }
 
 // Any glass message warns of the glass ahead, whichever glass class it names (see bench.h).
 bool warns_of_glass(const Message& m) { return is_obstacle_warning(m) || names_glass(m); }
@@ -141,18 +155,34 @@ std::string percent(double v) { return fmt::format("{:.1f}%", 100.0 * v); }
 void add_into(std::vector<FunctionScore>& sums, const FunctionScore& s) {
   for (auto& t : sums)
     if (t.function == s.function) {
-      t.cycles += s.cycles, t.agree += s.agree, t.exact += s.exact;
-      t.gt_messages += s.gt_messages, t.system_messages += s.system_messages;
+      t.add(s);
       return;
     }
   sums.push_back(s);
 }
 
+nlohmann::json rate_json(const Proportion& p) {
+  return {{"k", p.k},
+          {"n", p.n},
+          {"rate", p.n > 0 ? nlohmann::json(p.rate()) : nlohmann::json(nullptr)},
+          {"ci95", {p.lower(), p.upper()}}};
+}
+
 nlohmann::json function_json(const FunctionScore& f) {
-  return {{"function", f.function},           {"cycles", f.cycles},
-          {"agree", f.agree},                 {"agreement", f.agreement()},
-          {"exact", f.exact},                 {"exact_agreement", f.exact_agreement()},
-          {"gt_messages", f.gt_messages},     {"system_messages", f.system_messages}};
+  return {{"function", f.function},
+          {"cycles", f.cycles},
+          {"spoken_cycles", f.spoken},
+          {"agreement_spoken", rate_json(f.spoken_agreement())},
+          {"precision", rate_json(f.precision())},
+          {"recall", rate_json(f.recall())},
+          {"agreement_with_silence", rate_json(f.agreement_with_silence())},
+          {"agree", f.agree},
+          {"agreement", f.agreement()},
+          {"exact", f.exact},
+          {"exact_agreement", f.exact_agreement()},
+          {"gt_messages", f.gt_messages},
+          {"system_messages", f.system_messages},
+          {"hits", f.hits}};
 }
 
 // The exact masks of a walk, frame after frame, as a segmenter: the pipeline segments the frames of
@@ -180,16 +210,32 @@ class GroundTruthMasks : public FrameSegmenter {
 
 }  // namespace
 
-bool messages_agree(const Message& a, const Message& b, double distance_tolerance_m, bool exact) {
+void FunctionScore::add(const FunctionScore& o) {
+  cycles += o.cycles, agree += o.agree, exact += o.exact, spoken += o.spoken, spoken_agree += o.spoken_agree;
+  gt_messages += o.gt_messages, system_messages += o.system_messages, hits += o.hits;
+}
+
+bool messages_agree(const Message& a, const Message& b, double distance_tolerance_m, bool exact,
+                    const AssistSettings& heard) {
   if (a.function != b.function || a.channel != b.channel) return false;
-  if (exact || a.text == b.text) return a.text == b.text;
-  // "STEM, 1.5 metres": the stems must match and the distances be close
-  static const std::regex with_distance(R"(^(.*), ([0-9]+(?:\.[0-9]+)?) metres?$)");
-  std::smatch ma, mb;
-  const bool da = std::regex_match(a.text, ma, with_distance), db = std::regex_match(b.text, mb, with_distance);
-  if (!da || !db) return false;
-  if (ma[1].str() != mb[1].str()) return false;
-  return std::fabs(std::stod(ma[2].str()) - std::stod(mb[2].str())) <= distance_tolerance_m + kEps;
+  if (a.class_name != b.class_name || a.blocked_by != b.blocked_by) return false;
+  if (a.function == AssistFunction::count) {
+    auto ca = a.counts, cb = b.counts;  // (the order of the classes is not what is compared)
+    std::sort(ca.begin(), ca.end());
+    std::sort(cb.begin(), cb.end());
+    return ca == cb;
+  }
+  const bool object_like = a.function == AssistFunction::object || a.function == AssistFunction::search;
+  const bool says_third = !object_like || heard.object_direction;
+  const bool says_distance = !object_like || heard.object_distance;
+  if (says_third && a.third != b.third) return false;
+  if (!says_distance) return true;
+  if (a.distance_m.has_value() != b.distance_m.has_value()) return false;
+  if (!a.distance_m) return true;
+  // as spoken: rounded to 0.1 m
+  const double da = std::round(*a.distance_m * 10.0) / 10.0, db = std::round(*b.distance_m * 10.0) / 10.0;
+  if (exact) return std::fabs(da - db) < kEps;
+  return std::fabs(da - db) <= distance_tolerance_m + kEps;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -244,6 +290,8 @@ void SimBenchResult::summarize() {
   faults = FaultScore{};
   for (const WalkScore& w : walks) faults.add(w.faults);
   functions.clear();
+  overall = FunctionScore{};
+  overall.function = "overall";
   cycles = agree = exact = all_cycles = all_agree = 0;
   glass_obstacles = glass_warned = glass_named = gt_glass_warned = false_glass_warnings = 0;
   minutes = 0;
@@ -251,6 +299,7 @@ void SimBenchResult::summarize() {
   for (const WalkScore& w : walks) {
     for (const auto& f : w.functions) {
       add_into(functions, f);
+      overall.add(f);
       cycles += f.cycles, agree += f.agree, exact += f.exact;
     }
     all_cycles += w.all_cycles, all_agree += w.all_agree;
@@ -278,13 +327,21 @@ nlohmann::json SimBenchResult::to_json() const {
   return {{"mode", mode},
           {"walks", walks.size()},
           {"functions", fj},
-          {"overall", {{"cycles", cycles}, {"agree", agree}, {"agreement", overall_agreement()},
-                       {"exact_agreement", exact_agreement()}}},
+          {"seed", seed},
+          {"seed_note", seed_note},
+          {"overall", [&] {
+             nlohmann::json j = function_json(overall);
+             j["agreement"] = overall_agreement();
+             j["exact_agreement"] = exact_agreement();
+             return j;
+           }()},
           {"all_functions", {{"cycles", all_cycles}, {"agree", all_agree}, {"agreement", all_functions_agreement()}}},
           {"glass",
            {{"obstacles", glass_obstacles},
             {"warned_before_1m", glass_warned},
             {"recall", glass_obstacles ? nlohmann::json(glass_recall()) : nlohmann::json(nullptr)},
+            {"recall_rate", rate_json(glass_recall_rate())},
+            {"named_rate", rate_json(glass_named_rate())},
             {"named_before_1m", glass_named},
             {"named_recall", glass_obstacles ? nlohmann::json(glass_named_recall()) : nlohmann::json(nullptr)},
             {"gt_warned_before_1m", gt_glass_warned},
@@ -300,24 +357,26 @@ nlohmann::json SimBenchResult::to_json() const {
 }
 
 std::string SimBenchResult::table() const {
-  std::string s = fmt::format("sim-bench ({}, {} walks, {:.2f} minutes)\n\n", mode, walks.size(), minutes);
-  s += "| function | cycles | agreement | exact text | GT messages | system messages |\n";
-  s += "|---|---:|---:|---:|---:|---:|\n";
+  std::string s = fmt::format("sim-bench ({}, {} walks, {:.2f} minutes{})\n\n", mode, walks.size(), minutes,
+                              seed_note.empty() ? "" : "; " + seed_note);
+  s += "Rates: value [Wilson 95% interval] (n). Spoken cycles: the system or the ground truth spoke.\n\n";
+  s += "| function | cycles | spoken cycles | agreement over spoken cycles | precision | recall | "
+       "agreement incl. silent cycles |\n";
+  s += "|---|---:|---:|---:|---:|---:|---:|\n";
   for (const auto& f : functions)
-    s += fmt::format("| {} | {} | {} | {} | {} | {} |\n", f.function, f.cycles, percent(f.agreement()),
-                     percent(f.exact_agreement()), f.gt_messages, f.system_messages);
-  s += fmt::format("| **overall** | {} | **{}** | {} | | |\n", cycles, percent(overall_agreement()),
-                   percent(exact_agreement()));
-  s += fmt::format("| every function at once (what the walker hears per cycle) | {} | {} | | | |\n\n", all_cycles,
-                   percent(all_functions_agreement()));
+    s += fmt::format("| {} | {} | {} | {} | {} | {} | {} |\n", f.function, f.cycles, f.spoken,
+                     f.spoken_agreement().text(), f.precision().text(), f.recall().text(), percent(f.agreement()));
+  s += fmt::format("| **overall** | {} | {} | **{}** | {} | {} | {} |\n", overall.cycles, overall.spoken,
+                   overall.spoken_agreement().text(), overall.precision().text(), overall.recall().text(),
+                   percent(overall.agreement()));
+  s += fmt::format("| every function at once (what the walker hears per cycle, silent cycles included) | {} | | | | | {} |\n\n",
+                   all_cycles, percent(all_functions_agreement()));
   const double max_delay = delays_cycles.empty() ? 0 : *std::max_element(delays_cycles.begin(), delays_cycles.end());
-  s += "| glass obstacles | warned before 1 m | recall | named its class | GT recall | false glass warnings | "
+  s += "| glass obstacles | glass recall (warned before 1 m) | named its class | GT recall | false glass warnings | "
        "per minute | mean delay (cycles) | max delay (cycles) |\n";
-  s += "|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
-  s += fmt::format("| {} | {} | **{}** | {} | {} | {} | {:.2f} | {} | {} |\n", glass_obstacles, glass_warned,
-                   glass_obstacles ? percent(glass_recall()) : "-",
-                   glass_obstacles ? fmt::format("{} = {}", glass_named, percent(glass_named_recall())) : "-",
-                   glass_obstacles ? percent(static_cast<double>(gt_glass_warned) / glass_obstacles) : "-",
+  s += "|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+  s += fmt::format("| {} | **{}** | {} | {} | {} | {:.2f} | {} | {} |\n", glass_obstacles, glass_recall_rate().text(),
+                   glass_named_rate().text(), Proportion{gt_glass_warned, glass_obstacles}.text(),
                    false_glass_warnings, false_warnings_per_minute(),
                    delays_cycles.empty() ? "-" : fmt::format("{:.2f}", mean_delay_cycles()),
                    delays_cycles.empty() ? "-" : fmt::format("{:.2f}", max_delay));
@@ -331,12 +390,12 @@ std::string SimBenchResult::table() const {
                      faults.ends_said, faults.max_delay_s, faults.started, faults.late, faults.dropped,
                      faults.interrupted);
   }
-  if (walks.size() > 1) {
-    s += "\n| walk | frames | agreement | all functions | glass warned | false glass warnings |\n";
+  if (walks.size() > 1 && walks.size() <= 30) {  // (more: per walk in the JSON only)
+    s += "\n| walk | frames | agreement over spoken cycles | all functions | glass warned | false glass warnings |\n";
     s += "|---|---:|---:|---:|---:|---:|\n";
     for (const auto& w : walks) {
       int c = 0, a = 0, warned = 0;
-      for (const auto& f : w.functions) c += f.cycles, a += f.agree;
+      for (const auto& f : w.functions) c += f.spoken, a += f.spoken_agree;
       for (const auto& g : w.glass) warned += g.system_warned;
       s += fmt::format("| {} | {} | {} | {} | {}/{} | {} |\n", w.walk, w.frames, percent(c ? double(a) / c : 1.0),
                        percent(w.all_cycles ? double(w.all_agree) / w.all_cycles : 1.0), warned, w.glass.size(),
@@ -389,8 +448,11 @@ SimBenchResult score_walk(const fs::path& walk_dir, const std::vector<Message>& 
     fs_.system_messages = static_cast<int>(of_function(system_messages, f).size());
     fs_.gt_messages = static_cast<int>(of_function(gt_messages, f).size());
     for (int k = 0; k < bins.count; ++k) {
-      fs_.agree += bins_agree(sys[k], gt[k], options.distance_tolerance_m, false);
-      fs_.exact += bins_agree(sys[k], gt[k], options.distance_tolerance_m, true);
+      const bool agree = bins_agree(sys[k], gt[k], options.distance_tolerance_m, false, s);
+      fs_.agree += agree;
+      fs_.exact += bins_agree(sys[k], gt[k], options.distance_tolerance_m, true, s);
+      if (!sys[k].empty() || !gt[k].empty()) fs_.spoken += 1, fs_.spoken_agree += agree;
+      fs_.hits += bin_hits(sys[k], gt[k], options.distance_tolerance_m, s);
     }
     w.functions.push_back(fs_);
   }
@@ -403,7 +465,7 @@ SimBenchResult score_walk(const fs::path& walk_dir, const std::vector<Message>& 
     const Bins bins = make_bins(t0, t_last, longest);
     const auto sys = bin_messages(sys_all, bins), gt = bin_messages(gt_all, bins);
     w.all_cycles = bins.count;
-    for (int k = 0; k < bins.count; ++k) w.all_agree += bins_agree(sys[k], gt[k], options.distance_tolerance_m, false);
+    for (int k = 0; k < bins.count; ++k) w.all_agree += bins_agree(sys[k], gt[k], options.distance_tolerance_m, false, s);
   }
 
   // Glass obstacles the walker comes within 1 m of.
@@ -469,7 +531,7 @@ SimBenchResult score_walk(const fs::path& walk_dir, const std::vector<Message>& 
 SimBenchResult merge_results(const std::vector<SimBenchResult>& results) {
   SimBenchResult r;
   for (const auto& x : results) {
-    if (r.mode.empty()) r.mode = x.mode;
+    if (r.mode.empty()) r.mode = x.mode, r.seed = x.seed, r.seed_note = x.seed_note;
     r.walks.insert(r.walks.end(), x.walks.begin(), x.walks.end());
   }
   r.summarize();
@@ -521,6 +583,23 @@ FaultScore score_faults(const AssistSummary& s, const std::vector<InjectedFault>
   return f;
 }
 
+namespace {
+// Whether DIR holds the complete walk `index` of these options (walk.json is written last).
+bool walk_on_disk(const fs::path& dir, const SimBenchOptions& o, uint64_t index) {
+  std::error_code ec;
+  if (!fs::is_regular_file(dir / "walk.json", ec)) return false;
+  try {
+    const auto j = nlohmann::json::parse(read_file(dir / "walk.json"));
+    return j.at("seed").get<uint64_t>() == o.seed && j.at("walk").get<uint64_t>() == index &&
+           j.at("frames").get<int>() == o.frames && std::fabs(j.at("fps").get<double>() - o.fps) < 1e-9 &&
+           j.at("size").at(0).get<int>() == o.height && j.at("size").at(1).get<int>() == o.width &&
+           j.contains("camera") == o.camera.enabled;
+  } catch (const std::exception&) {
+    return false;  // unreadable: rendered again
+  }
+}
+}  // namespace
+
 SimBenchResult run_sim_bench(const SimBenchOptions& o, FrameSegmenter* segmenter) {
   check(o.walks >= 1 && o.walks <= 10000, "--walks must be in 1..10000, got " + std::to_string(o.walks));
   check(o.frames >= 2 && o.frames <= 100000, "--frames must be in 2..100000, got " + std::to_string(o.frames));
@@ -551,8 +630,11 @@ SimBenchResult run_sim_bench(const SimBenchOptions& o, FrameSegmenter* segmenter
   for (int i = 0; i < o.walks; ++i) {
     const uint64_t index = kSimBenchFirstWalk + static_cast<uint64_t>(i);
     const fs::path dir = root / fmt::format("walk_{:06d}", index);
-    const Walk walk = generate_walk(o.seed, index, o.frames, o.fps, o.height, o.width);
-    write_walk(walk, dir, o.threads);
+    if (!(o.reuse_walks && walk_on_disk(dir, o, index))) {
+      Walk walk = generate_walk(o.seed, index, o.frames, o.fps, o.height, o.width);
+      walk.camera = o.camera;
+      write_walk(walk, dir, o.threads);
+    }
     const std::vector<Message> gt = ground_truth_messages(dir, settings);
 
     std::vector<Message> system;
@@ -608,11 +690,20 @@ SimBenchResult run_sim_bench(const SimBenchOptions& o, FrameSegmenter* segmenter
   SimBenchResult result = merge_results(per_walk);
   result.mode = segmenter ? "model" : (o.oracle_masks || !o.faults.empty()) ? "oracle-masks" : "ground-truth";
   result.fault_plan = o.faults;
+  result.seed = o.seed;
+  result.seed_note = walk_seed_note(o.seed);
   if (!o.out.empty()) {
     write_file_atomically(root / "sim_bench.json", result.to_json().dump(1) + "\n");
     write_file_atomically(root / "sim_bench.md", result.table());
   }
   return result;
+}
+
+std::string walk_seed_note(uint64_t seed) {
+  if (seed == kTuningWalkSeed) return "seed 0: the decision rules were tuned on these walks (not held out)";
+  if (seed == kCheckWalkSeed) return "seed 1: the rules were checked on these walks (not held out)";
+  if (seed == kReportWalkSeed) return "seed 7001: held out (the published figures)";
+  return fmt::format("seed {}: no choice was made on it", seed);
 }
 
 }  // namespace t4t::sim

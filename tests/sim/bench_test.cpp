@@ -9,12 +9,17 @@
 #include "t4t/core/error.h"
 #include "t4t/core/fs.h"
 #include "t4t/sim/bench.h"
+#include "t4t/sim/seeds.h"
 #include "t4t/sim/walk.h"
 #include "test_util.h"
 
 namespace t4t::sim {
 namespace {
 
+int third_of(const std::string& w) { return w == "left" ? kLeft : w == "right" ? kRight : kForward; }
+
+// A decision from the words it is spoken as ("chair, left, 1.5 metres", "glass door", "forward",
+// "glass door, ahead" (walkable, blocked), "obstacle, 0.9 metres"): the hand-made lists read well.
 Message msg(double t, AssistFunction f, const std::string& text, double cycle_start = -1, double cycle_end = -1) {
   Message m;
   m.t = t;
@@ -22,8 +27,24 @@ Message msg(double t, AssistFunction f, const std::string& text, double cycle_st
   m.channel = f == AssistFunction::obstacle ? FeedbackChannel::vibration : FeedbackChannel::speech;
   m.text = text;
   m.detail = nlohmann::json::object();
-  if (f == AssistFunction::obstacle) m.detail["distance_m"] = 0.9;
-  if (cycle_start >= 0) m.detail["cycle"] = {{"start", cycle_start}, {"end", cycle_end}, {"frames", 20}};
+  std::vector<std::string> parts;
+  std::stringstream in(text);
+  for (std::string p; std::getline(in, p, ',');) parts.push_back(p.substr(p.find_first_not_of(' ')));
+  auto metres = [](const std::string& p) { return std::stod(p.substr(0, p.find(' '))); };
+  switch (f) {
+    case AssistFunction::obstacle: m.distance_m = parts.size() > 1 ? metres(parts[1]) : 0.9; break;
+    case AssistFunction::transparency: m.class_name = parts.at(0); break;
+    case AssistFunction::walkable:
+      if (parts.size() == 1) m.third = third_of(parts[0]);
+      else m.blocked_by = parts[0], m.third = third_of(parts[1]);
+      break;
+    case AssistFunction::count: break;
+    default:
+      m.class_name = parts.at(0);
+      if (parts.size() > 1) m.third = third_of(parts[1]);
+      if (parts.size() > 2) m.distance_m = metres(parts[2]);
+  }
+  if (cycle_start >= 0) m.cycle = {cycle_start, cycle_end, 20};
   return m;
 }
 // A message that closes the 2 s cycle ending at t.
@@ -175,6 +196,76 @@ TEST(SimBenchScore, SpokenDistancesAgreeWithinTolerance) {
   EXPECT_FALSE(messages_agree(a, tone, 0.5));
 }
 
+TEST(SimBenchScore, DecisionsAreComparedNotWords) {
+  // the same decision in other words agrees; the same words over another decision do not
+  Message a = cyc(2, AssistFunction::object, "chair, left, 1.5 metres");
+  Message reworded = a;
+  reworded.text = "a chair on your left at one and a half metres";
+  EXPECT_TRUE(messages_agree(a, reworded, 0.5, true));
+  Message other = a;
+  other.class_name = "table";
+  EXPECT_FALSE(messages_agree(a, other, 0.5));
+  // what the walker is not told is not compared (object.direction / object.distance off)
+  Message right = a;
+  right.third = kRight;
+  AssistSettings quiet;
+  quiet.object_direction = false;
+  EXPECT_FALSE(messages_agree(a, right, 0.5));
+  EXPECT_TRUE(messages_agree(a, right, 0.5, false, quiet));
+  quiet.object_distance = false;
+  Message far = right;
+  far.distance_m = 6.0;
+  EXPECT_TRUE(messages_agree(a, far, 0.5, false, quiet));
+  // a blocked path names its glass: another glass disagrees
+  EXPECT_FALSE(messages_agree(cyc(2, AssistFunction::walkable, "glass door, ahead"),
+                              cyc(2, AssistFunction::walkable, "glass wall, ahead"), 0.5));
+  EXPECT_FALSE(messages_agree(cyc(2, AssistFunction::walkable, "glass door, ahead"),
+                              cyc(2, AssistFunction::walkable, "forward"), 0.5));
+  Message c1 = cyc(2, AssistFunction::count, "2 chairs"), c2 = c1;
+  c1.counts = {{"chair", 2}};
+  c2.counts = {{"chair", 3}};
+  EXPECT_FALSE(messages_agree(c1, c2, 0.5));
+}
+
+TEST(SimBenchScore, PrecisionRecallAndSpokenCycles) {
+  auto system = hand_made_truth();
+  // one object message wrong (not a hit), one extra glass message in [0, 2) (not in the truth)
+  system[1] = cyc(4.0, AssistFunction::object, "table, right, 2.2 metres");
+  system.insert(system.begin(), cyc(2.0, AssistFunction::transparency, "glass wall"));
+  const SimBenchResult r = score_walk("walk_x", system, hand_made_truth(), hand_made_walk());
+  const FunctionScore& t = function_score(r, "transparency");
+  EXPECT_EQ(t.system_messages, 3);
+  EXPECT_EQ(t.gt_messages, 2);
+  EXPECT_EQ(t.hits, 2);
+  EXPECT_EQ(t.precision().k, 2);
+  EXPECT_EQ(t.precision().n, 3);
+  EXPECT_DOUBLE_EQ(t.recall().rate(), 1.0);
+  EXPECT_EQ(t.spoken, 3);        // [0,2) system only, [4,6) and [6,8) both
+  EXPECT_EQ(t.spoken_agree, 2);
+  EXPECT_EQ(t.cycles, 5);
+  EXPECT_EQ(t.agree, 4);         // the old figure counts the two silent cycles as agreement
+  const FunctionScore& o = function_score(r, "object");
+  EXPECT_EQ(o.hits, 2);
+  EXPECT_DOUBLE_EQ(o.precision().rate(), 2.0 / 3.0);
+  EXPECT_DOUBLE_EQ(o.recall().rate(), 2.0 / 3.0);
+  // walkable: nobody spoke, so no spoken cycle and no rate (n = 0), never "100%"
+  const FunctionScore& w = function_score(r, "walkable");
+  EXPECT_EQ(w.spoken, 0);
+  EXPECT_EQ(w.spoken_agreement().n, 0);
+  EXPECT_DOUBLE_EQ(w.agreement(), 1.0);
+  // pooled
+  EXPECT_EQ(r.overall.hits, 2 + 2);
+  EXPECT_EQ(r.overall.system_messages, 3 + 3);
+  EXPECT_EQ(r.overall.spoken, 3 + 3);
+  const auto j = r.to_json();
+  EXPECT_EQ(j["overall"]["precision"]["n"].get<int>(), 6);
+  EXPECT_EQ(j["functions"][1]["function"], "transparency");
+  EXPECT_EQ(j["functions"][1]["agreement_spoken"]["k"].get<int>(), 2);
+  EXPECT_NEAR(j["functions"][1]["agreement_spoken"]["ci95"][0].get<double>(), (Proportion{2, 3}.lower()), 1e-12);
+  EXPECT_NE(r.table().find("agreement over spoken cycles"), std::string::npos);
+  EXPECT_NE(r.table().find("(n=3)"), std::string::npos);
+}
+
 TEST(SimBenchScore, ResultsMergeAndRender) {
   const auto truth = hand_made_truth();
   auto system = truth;
@@ -216,7 +307,22 @@ TEST(SimBenchMessages, JsonlRoundTripAndBadLine) {
     EXPECT_EQ(back[i].channel, truth[i].channel);
     EXPECT_EQ(back[i].text, truth[i].text);
     EXPECT_EQ(back[i].detail, truth[i].detail);
+    EXPECT_EQ(back[i].class_name, truth[i].class_name);
+    EXPECT_EQ(back[i].third, truth[i].third);
+    EXPECT_EQ(back[i].distance_m, truth[i].distance_m);
+    EXPECT_EQ(back[i].cycle, truth[i].cycle);
+    EXPECT_TRUE(messages_agree(back[i], truth[i], 0, true)) << truth[i].text;
   }
+  // a blocked path and a count survive the round trip too
+  Message blocked = cyc(4.0, AssistFunction::walkable, "glass door, right");
+  Message count = cyc(4.0, AssistFunction::count, "2 chairs, 1 table");
+  count.counts = {{"chair", 2}, {"table", 1}};
+  write_messages_jsonl(tmp.path() / "m2.jsonl", {blocked, count});
+  const auto back2 = read_messages_jsonl(tmp.path() / "m2.jsonl");
+  ASSERT_EQ(back2.size(), 2u);
+  EXPECT_EQ(back2[0].blocked_by, "glass door");
+  EXPECT_EQ(back2[0].third, kRight);
+  EXPECT_EQ(back2[1].counts, count.counts);
   write_file_atomically(tmp.path() / "bad.jsonl", "{\"t\": 1, \"function\": \"object\", \"channel\": \"speech\", \"text\": \"x\"}\n"
                                                   "{\"t\": 2, \"function\": \"flying\", \"channel\": \"speech\", \"text\": \"x\"}\n");
   try {
@@ -306,6 +412,36 @@ TEST(SimBenchRun, DeterministicForASeed) {
   o.out = tmp.path() / "c";
   run_sim_bench(o, nullptr);
   EXPECT_NE(read_file(tmp.path() / "a" / "walk_100001/walk.json"), read_file(tmp.path() / "c" / "walk_100001/walk.json"));
+}
+
+TEST(SimBenchRun, ReusedWalksAreNotRenderedAgain) {
+  TempDir tmp;
+  SimBenchOptions o = small_bench(2, 30);
+  o.seed = 9;
+  o.out = tmp.path() / "w";
+  const SimBenchResult first = run_sim_bench(o, nullptr);
+  const fs::path json = o.out / "walk_100000" / "walk.json";
+  // a marker in the stored walk: kept when the walk is reused, gone when it is rendered again
+  auto j = nlohmann::json::parse(read_file(json));
+  j["marker"] = 1;
+  write_file_atomically(json, j.dump());
+  o.reuse_walks = true;
+  const SimBenchResult again = run_sim_bench(o, nullptr);
+  EXPECT_TRUE(nlohmann::json::parse(read_file(json)).contains("marker"));
+  EXPECT_EQ(again.cycles, first.cycles);
+  EXPECT_EQ(again.agree, first.agree);
+  // another frame count does not match the stored walk: rendered again
+  o.frames = 31;
+  run_sim_bench(o, nullptr);
+  EXPECT_FALSE(nlohmann::json::parse(read_file(json)).contains("marker"));
+  EXPECT_EQ(nlohmann::json::parse(read_file(json))["frames"].get<int>(), 31);
+}
+
+TEST(SimBenchRun, SeedNoteSaysWhetherTheWalksAreHeldOut) {
+  EXPECT_NE(walk_seed_note(0).find("tuned"), std::string::npos);
+  EXPECT_NE(walk_seed_note(1).find("not held out"), std::string::npos);
+  EXPECT_NE(walk_seed_note(7001).find("held out"), std::string::npos);
+  EXPECT_EQ(walk_seed_note(7001).find("not held out"), std::string::npos);
 }
 
 TEST(SimBenchRun, TemporaryFolderIsRemoved) {

@@ -26,8 +26,9 @@ struct SimBenchArgs {
   std::string size = "240x320", model_size = "512x512", checkpoint, device = "cpu", dtype = "float32";
   const CLI::Option* model_size_flag = nullptr;
   std::string config, out, faults;
-  bool ground_truth = false, oracle_masks = false, json = false;
+  bool ground_truth = false, oracle_masks = false, json = false, reuse_walks = false;
   double distance_tolerance = 0.5, approach = 5.0, clear = 3.0;
+  bool camera = false;  // --camera (t4t/sim/camera.h)
 };
 
 int run_sim_bench_command(const SimBenchArgs& a) {
@@ -42,6 +43,9 @@ int run_sim_bench_command(const SimBenchArgs& a) {
   o.width = w;
   o.threads = a.threads;
   o.out = a.out;
+  check(!a.reuse_walks || !a.out.empty(), "--reuse-walks needs --out DIR (the walks to reuse)");
+  o.reuse_walks = a.reuse_walks;
+  o.camera.enabled = a.camera;
   o.score.settings = a.config.empty() ? AssistSettings{} : load_assist_settings(a.config);
   o.score.distance_tolerance_m = a.distance_tolerance;
   o.score.approach_m = a.approach;
@@ -107,7 +111,12 @@ T4T_COMMAND(sim_bench) {
       ->capture_default_str();
   cmd->add_option("--out", args.out, "keep the walks and write sim_bench.json / sim_bench.md here (default: temporary)");
   cmd->add_flag("--json", args.json, "print the result as JSON instead of the table");
+  cmd->add_flag("--reuse-walks", args.reuse_walks,
+                "with --out: score the walks already rendered there (same seed, frames, fps, size) instead of rendering them again");
   cmd->callback([] { exit_code() = run_sim_bench_command(args); });
+  cmd->add_flag("--camera", args.camera,
+                "render the walks through a small-sensor webcam: auto-exposure lag, noise growing in the dark, motion "
+                "blur from the walker's speed, MJPEG compression (t4t/sim/camera.h)");
 }
 
 }  // namespace t4t::cli

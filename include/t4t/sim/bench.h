@@ -12,14 +12,24 @@
 //   the cycle that holds the middle of the frames it summarises (detail.cycle.start/end; an early
 //   obstacle warning: its own frame). So the system and the ground truth, which share the source
 //   timestamps, put the same decision into the same cycle.
-// - Agreement of a cycle: the system's messages of f in it equal the ground truth's, one for one in
-//   time order: same channel and same text, except that a spoken or summarised distance
-//   ("chair, left, 1.5 metres", "obstacle, 0.8 metres") may differ by distance_tolerance_m. A cycle
-//   where both say nothing agrees. `exact` counts identical texts only.
-//   Overall agreement pools the cycles of every active function (obstacle, transparency, walkable,
+// - Two messages agree when their decisions (t4t/assist/message.h) agree in what the walker hears:
+//   function, channel, class, blocked_by, counts, and the direction and distance where the wording
+//   says them (object.direction / object.distance for objects), a distance within
+//   distance_tolerance_m. `exact`: the distance rounded to 0.1 m as spoken, the same. The words are
+//   never compared: scoring does not depend on wording.
+// - Agreement of a cycle: the system's messages of f in it agree with the ground truth's, one for
+//   one in time order. The headline figure is the agreement over the cycles where at least one side
+//   spoke ("spoken cycles"): a cycle where both stay silent says nothing about the system (random
+//   weights already "agree" on most of them). The old figure over every cycle, silent ones included,
+//   is kept beside it under that name.
+// - Precision and recall per function: a system message is a hit when it agrees with a ground-truth
+//   message of the same cycle (each ground-truth message matched at most once); precision = hits /
+//   system messages, recall = hits / ground-truth messages.
+//   Overall figures pool the cycles of every active function (obstacle, transparency, walkable,
 //   object when switched on; count and search when either side gave one). `all_functions` is the
 //   strict view of what the walker hears: per cycle of the longest cycle, every message of every
 //   function in it must agree.
+// - Every rate comes with its count n and the Wilson 95% interval (t4t/core/stats.h).
 // - Glass obstacles: the transparent stuff (glass door, glass wall, window) that walk.json lists with
 //   a first_frame_within_1m. A warning about obstacle O is an obstacle message (vibration) or a
 //   message that names glass ("glass door" from transparency, "glass door, ahead" from the walkable
@@ -47,6 +57,8 @@
 #include "t4t/assist/segmenter.h"
 #include "t4t/assist/settings.h"
 #include "t4t/core/fs.h"
+#include "t4t/core/stats.h"
+#include "t4t/sim/camera.h"
 
 namespace t4t::sim {
 
@@ -76,10 +88,18 @@ struct ScoreOptions {
 
 struct FunctionScore {
   std::string function;
-  int cycles = 0, agree = 0, exact = 0;
+  int cycles = 0, agree = 0, exact = 0;  // every cycle, silent ones included
+  int spoken = 0, spoken_agree = 0;      // the cycles where the system or the ground truth spoke
   int gt_messages = 0, system_messages = 0;
+  int hits = 0;                          // system messages matched with an agreeing ground-truth one
+  Proportion spoken_agreement() const { return {spoken_agree, spoken}; }
+  Proportion precision() const { return {hits, system_messages}; }
+  Proportion recall() const { return {hits, gt_messages}; }
+  Proportion agreement_with_silence() const { return {agree, cycles}; }
+  // (the old figures, silent cycles included; 1 without cycles)
   double agreement() const { return cycles > 0 ? static_cast<double>(agree) / cycles : 1.0; }
   double exact_agreement() const { return cycles > 0 ? static_cast<double>(exact) / cycles : 1.0; }
+  void add(const FunctionScore& o);
 };
 
 struct GlassObstacleScore {
@@ -117,12 +137,15 @@ struct WalkScore {
 };
 
 struct SimBenchResult {
-  std::string mode;  // "model" | "ground-truth"
+  std::string mode;  // "model" | "ground-truth" | "oracle-masks"
+  uint64_t seed = 0;
+  std::string seed_note;  // whether the walks' seed was used for choices (t4t/sim/seeds.h)
   std::vector<WalkScore> walks;
   std::string fault_plan;  // sim-bench --faults; "" = none
   FaultScore faults;
   // Summed over walks (summarize()).
   std::vector<FunctionScore> functions;
+  FunctionScore overall;  // every function's cycles pooled
   int cycles = 0, agree = 0, exact = 0, all_cycles = 0, all_agree = 0;
   int glass_obstacles = 0, glass_warned = 0, glass_named = 0, gt_glass_warned = 0;
   int false_glass_warnings = 0;
@@ -132,6 +155,8 @@ struct SimBenchResult {
   double exact_agreement() const { return cycles > 0 ? static_cast<double>(exact) / cycles : 1.0; }
   double all_functions_agreement() const { return all_cycles > 0 ? static_cast<double>(all_agree) / all_cycles : 1.0; }
   double glass_recall() const { return glass_obstacles > 0 ? static_cast<double>(glass_warned) / glass_obstacles : 1.0; }
+  Proportion glass_recall_rate() const { return {glass_warned, glass_obstacles}; }
+  Proportion glass_named_rate() const { return {glass_named, glass_obstacles}; }
   double glass_named_recall() const {
     return glass_obstacles > 0 ? static_cast<double>(glass_named) / glass_obstacles : 1.0;
   }
@@ -143,8 +168,10 @@ struct SimBenchResult {
   std::string table() const;  // Markdown: per function, then the glass numbers, then per walk
 };
 
-// Whether two messages agree (see above).
-bool messages_agree(const Message& a, const Message& b, double distance_tolerance_m, bool exact = false);
+// Whether two messages agree (see above); `heard` gives the wording switches (object.direction,
+// object.distance): what the walker is not told is not compared.
+bool messages_agree(const Message& a, const Message& b, double distance_tolerance_m, bool exact = false,
+                    const AssistSettings& heard = AssistSettings{});
 
 // Scores one walk; `walk_json` is WALK/walk.json parsed.
 SimBenchResult score_walk(const fs::path& walk_dir, const std::vector<Message>& system_messages,
@@ -161,6 +188,10 @@ struct SimBenchOptions {
   int height = 240, width = 320;
   int threads = 0;        // rendering threads
   fs::path out;           // where the walks go; empty = a temporary folder, removed afterwards
+  // With `out`: a walk already complete there (walk.json of the same seed, index, frames, fps and
+  // size) is used as it is, not rendered again: several modes or models scored on the same walks.
+  bool reuse_walks = false;
+  CameraSensorOptions camera;  // --camera: a small-sensor webcam's degradation of the frames (t4t/sim/camera.h)
   ScoreOptions score;
   // With a null segmenter: run the system over the TUM sequence (sensor depth) with the exact masks
   // as its "segmentation" instead of over the ground-truth replay. This isolates what the depth
