@@ -207,14 +207,14 @@ cv::Mat corrupt(const cv::Mat& bgr, const Corruption& c, std::mt19937& rng) {
     }
     case CorruptionKind::shot_noise: {
       const double p = level<double>({60, 25, 12, 5, 3}, sev);
+      std::vector<std::poisson_distribution<int>> dist;  // one per grey level (built once, not per pixel)
+      for (int v = 0; v < 256; ++v) dist.emplace_back(std::max(1e-9, v / 255.0 * p));
       cv::Mat out(bgr.size(), CV_8UC3);
       for (int y = 0; y < h; ++y) {
         const uint8_t* src = bgr.ptr<uint8_t>(y);
         uint8_t* dst = out.ptr<uint8_t>(y);
-        for (int k = 0; k < 3 * w; ++k) {
-          std::poisson_distribution<int> d(src[k] / 255.0 * p);
-          dst[k] = cv::saturate_cast<uint8_t>(d(rng) / p * 255.0);
-        }
+        for (int k = 0; k < 3 * w; ++k)
+          dst[k] = src[k] == 0 ? 0 : cv::saturate_cast<uint8_t>(dist[src[k]](rng) / p * 255.0);
       }
       return out;
     }
