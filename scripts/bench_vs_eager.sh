@@ -14,8 +14,8 @@ ARCH=$(gcc -print-multiarch 2>/dev/null || echo x86_64-linux-gnu)
 PTHREAD=/usr/lib/$ARCH/openblas-pthread
 for size in 512x512 256x256; do
   echo "### $size, same BLAS (OpenMP OpenBLAS)"
-  "$BUILD/t4t" bench --model pvt_tiny --classes 12,13 --size "$size" --runs "$RUNS" --warmup 3 --threads 2 --baseline
+  "$BUILD/t4t" bench --model pvt_tiny --classes 12,13 --random-weights --size "$size" --runs "$RUNS" --warmup 3 --threads 2 --baseline
   echo "### $size, the system's default BLAS (pthread OpenBLAS)"
   LD_PRELOAD="$PTHREAD/libblas.so.3 $PTHREAD/libopenblas.so.0 $PTHREAD/liblapack.so.3" \
-    "$BUILD/t4t" bench --model pvt_tiny --classes 12,13 --size "$size" --runs "$RUNS" --warmup 3 --threads 2 --baseline
+    "$BUILD/t4t" bench --model pvt_tiny --classes 12,13 --random-weights --size "$size" --runs "$RUNS" --warmup 3 --threads 2 --baseline
 done

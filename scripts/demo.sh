@@ -24,7 +24,7 @@ if [ -n "$CHECKPOINT" ]; then
   ck=(--checkpoint "$CHECKPOINT")
   echo "model: $("$BUILD/t4t" info "${ck[@]}" "${model[@]}" "${size[@]}" 2>/dev/null | head -1) from $CHECKPOINT"
 else
-  model=(--model "${MODEL:-pvt_tiny}" --classes 12,13)
+  model=(--model "${MODEL:-pvt_tiny}" --classes 12,13 --random-weights)
   size=(--size "${SIZE:-512x512}")
   echo "NOTE: no checkpoint: the weights are RANDOM, so the masks and messages show the pipeline at"
   echo "      work, not real segmentation. Give CHECKPOINT=path.pth (and SIZE) to use your own."

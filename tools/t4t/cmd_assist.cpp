@@ -99,8 +99,9 @@ int run_assist_command(const AssistArgs& a) {
   // The network runs only for sources without their own masks.
   std::unique_ptr<FrameSegmenter> segmenter;
   if (parse_source_spec(a.source).kind != "replay") {
-    segmenter = make_dual_head_segmenter(a.model, a.checkpoint, input_size_for(a.size_flag, a.size, a.checkpoint), a.device, a.dtype, a.threads,
-                                         "t4t assist: RANDOM weights (no --checkpoint): the messages mean nothing");
+    const std::string checkpoint = weights_for(a.model, a.checkpoint, "t4t assist");
+    segmenter = make_dual_head_segmenter(a.model, checkpoint, input_size_for(a.size_flag, a.size, checkpoint), a.device, a.dtype, a.threads,
+                                         "t4t assist: RANDOM weights (--random-weights): the messages mean nothing");
   }
 
   // --serve: the phone page (t4t/assist/web.h), watching the pipeline and feeding its command queue.
@@ -150,7 +151,7 @@ T4T_COMMAND(assist) {
                   "camera:N | tum:DIR | pairs:DIR | video:FILE | replay:DIR | realsense[:SERIAL]")
       ->required();
   add_model_options(cmd, args.model);
-  cmd->add_option("--checkpoint", args.checkpoint, "model checkpoint (.pth); without it the weights are random");
+  add_weights_options(cmd, args.model, args.checkpoint);
   args.size_flag = cmd->add_option("--size", args.size,
                                    "model input size HEIGHTxWIDTH, multiples of 32 (default: the size.txt beside the checkpoint, else this)")
                        ->capture_default_str();

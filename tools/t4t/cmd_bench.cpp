@@ -112,13 +112,14 @@ RunResult run_model(Trans4Trans& model, const torch::Tensor& input, const BenchA
 int run_bench(const BenchArgs& a) {
   // The checkpoint is read once: bench may build the model twice (the float32 reference of a lower
   // precision), both times from the weights read here.
-  const CheckpointModel checkpoint_model = a.model.model_of(a.checkpoint);
+  const std::string checkpoint = weights_for(a.model, a.checkpoint, "t4t bench");
+  const CheckpointModel checkpoint_model = a.model.model_of(checkpoint);
   const ModelConfig& config = checkpoint_model.config;
   auto build = [&] {
-    return checkpoint_model.weights ? build_model(config, *checkpoint_model.weights, a.checkpoint, torch::kCPU)
+    return checkpoint_model.weights ? build_model(config, *checkpoint_model.weights, checkpoint, torch::kCPU)
                                     : build_model(config, "", torch::kCPU);
   };
-  const auto [h, w] = parse_size(input_size_for(a.size_flag, a.size, a.checkpoint));
+  const auto [h, w] = parse_size(input_size_for(a.size_flag, a.size, checkpoint));
   check_input_size(h, w);
   if (a.runs < 1) throw Error("--runs must be at least 1");
   if (a.threads < 0) throw Error("--threads must be 0 (one per available core) or more");
@@ -218,7 +219,7 @@ T4T_COMMAND(bench) {
   cmd->add_option("--warmup", args.warmup, "untimed frames first")->capture_default_str();
   cmd->add_option("--threads", args.threads, "intra-op threads (0: one per available core)")->capture_default_str();
   cmd->add_option("--dtype", args.dtype, "float32 or bfloat16")->capture_default_str();
-  cmd->add_option("--checkpoint", args.checkpoint, "weights (random when absent: speed does not depend on them)");
+  add_weights_options(cmd, args.model, args.checkpoint);  // speed does not depend on the weights: --random-weights times any model
   cmd->add_flag("--stages", args.stages, "time each encoder stage and each decoder");
   cmd->add_flag("--baseline", args.baseline, "also time the eager reference path (plain ATen ops) side by side");
   cmd->add_flag("--json", args.json, "print JSON");

@@ -22,8 +22,9 @@ struct SegmentArgs {
 };
 
 int run_segment(const SegmentArgs& a) {
-  const auto [config, weights] = a.model.model_of(a.checkpoint);
-  const auto [h, w] = parse_size(input_size_for(a.size_flag, a.size, a.checkpoint));
+  const std::string checkpoint = weights_for(a.model, a.checkpoint, "t4t segment");
+  const auto [config, weights] = a.model.model_of(checkpoint);
+  const auto [h, w] = parse_size(input_size_for(a.size_flag, a.size, checkpoint));
   check_input_size(h, w);
   std::vector<ClassSet> palettes;
   if (!a.palette.empty()) {
@@ -49,7 +50,7 @@ int run_segment(const SegmentArgs& a) {
   opts.model = config.encoder;
   opts.classes = config.classes;
   opts.emb = config.emb;
-  opts.checkpoint = a.checkpoint;
+  opts.checkpoint = checkpoint;
   opts.weights = weights;
   opts.height = static_cast<int>(h);
   opts.width = static_cast<int>(w);
@@ -80,7 +81,7 @@ int run_segment(const SegmentArgs& a) {
   }
   bar.finish();
   std::cout << "wrote masks and overlays of " << images.size() - failed << " image(s) to '" << a.out << "'"
-            << (a.checkpoint.empty() ? " (RANDOM weights: no --checkpoint given)" : "") << "\n";
+            << (checkpoint.empty() ? " (RANDOM weights: --random-weights)" : "") << "\n";
   if (failed) throw Error(std::to_string(failed) + " image(s) could not be read (see above)");
   return 0;
 }
@@ -90,7 +91,7 @@ T4T_COMMAND(segment) {
   static SegmentArgs args;
   CLI::App* cmd = app.add_subcommand("segment", "segment images: a palette mask and an overlay per image and head");
   add_model_options(cmd, args.model);
-  cmd->add_option("--checkpoint", args.checkpoint, "model checkpoint (.pth); without it the weights are random");
+  add_weights_options(cmd, args.model, args.checkpoint);
   cmd->add_option("--input", args.input, "an image or a folder of images")->required();
   cmd->add_option("--out", args.out, "output folder")->required();
   args.size_flag = cmd->add_option("--size", args.size,

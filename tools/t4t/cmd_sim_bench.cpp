@@ -59,8 +59,9 @@ int run_sim_bench_command(const SimBenchArgs& a) {
 
   std::unique_ptr<FrameSegmenter> segmenter;
   if (!a.ground_truth && !a.oracle_masks) {
-    segmenter = make_dual_head_segmenter(a.model, a.checkpoint, input_size_for(a.model_size_flag, a.model_size, a.checkpoint), a.device, a.dtype, a.model_threads,
-                                         "t4t sim-bench: RANDOM weights (no --checkpoint): expect poor scores");
+    const std::string checkpoint = weights_for(a.model, a.checkpoint, "t4t sim-bench");
+    segmenter = make_dual_head_segmenter(a.model, checkpoint, input_size_for(a.model_size_flag, a.model_size, checkpoint), a.device, a.dtype, a.model_threads,
+                                         "t4t sim-bench: RANDOM weights (--random-weights): expect poor scores");
   }
 
   const sim::SimBenchResult r = sim::run_sim_bench(o, segmenter.get());
@@ -87,7 +88,7 @@ T4T_COMMAND(sim_bench) {
   cmd->add_option("--size", args.size, "walk frame size HEIGHTxWIDTH")->capture_default_str();
   cmd->add_option("--threads", args.threads, "rendering threads (0 = all cores)")->capture_default_str();
   add_model_options(cmd, args.model);
-  cmd->add_option("--checkpoint", args.checkpoint, "model checkpoint (.pth); without it the weights are random");
+  add_weights_options(cmd, args.model, args.checkpoint);
   args.model_size_flag = cmd->add_option("--model-size", args.model_size,
                                          "model input size HEIGHTxWIDTH, multiples of 32 (default: the size.txt beside the checkpoint, else this)")
       ->capture_default_str();
@@ -110,13 +111,13 @@ T4T_COMMAND(sim_bench) {
   cmd->add_option("--clear", args.clear, "a glass message with no glass ahead within this many metres is false")
       ->capture_default_str();
   cmd->add_option("--out", args.out, "keep the walks and write sim_bench.json / sim_bench.md here (default: temporary)");
-  cmd->add_flag("--json", args.json, "print the result as JSON instead of the table");
   cmd->add_flag("--reuse-walks", args.reuse_walks,
                 "with --out: score the walks already rendered there (same seed, frames, fps, size) instead of rendering them again");
-  cmd->callback([] { exit_code() = run_sim_bench_command(args); });
+  cmd->add_flag("--json", args.json, "print the result as JSON instead of the table");
   cmd->add_flag("--camera", args.camera,
                 "render the walks through a small-sensor webcam: auto-exposure lag, noise growing in the dark, motion "
                 "blur from the walker's speed, MJPEG compression (t4t/sim/camera.h)");
+  cmd->callback([] { exit_code() = run_sim_bench_command(args); });
 }
 
 }  // namespace t4t::cli

@@ -5,6 +5,7 @@
 #include "command.h"
 #include "t4t/checkpoint/model_config.h"
 #include "t4t/core/error.h"
+#include "t4t/core/paths.h"
 
 namespace t4t::cli {
 
@@ -18,6 +19,34 @@ void add_model_options(CLI::App* cmd, ModelArgs& args) {
                                       "default: the checkpoint's)")
                           ->capture_default_str();
   args.emb_flag = cmd->add_option("--emb", args.emb, "decoder embedding width (default: the checkpoint's)")->capture_default_str();
+}
+
+void add_weights_options(CLI::App* cmd, ModelArgs& args, std::string& checkpoint) {
+  cmd->add_option("--checkpoint", checkpoint, "model checkpoint (.pth); default: the shipped demo model");
+  cmd->add_flag("--random-weights", args.random_weights,
+                "no checkpoint: the model the flags describe (--model, --classes, --emb) with random weights");
+}
+
+std::string weights_for(const ModelArgs& model, const std::string& checkpoint, const std::string& command) {
+  if (!checkpoint.empty()) {
+    if (model.random_weights) throw Error("--checkpoint '" + checkpoint + "' and --random-weights exclude each other");
+    return checkpoint;
+  }
+  if (model.random_weights) return "";
+  for (const CLI::Option* flag : {model.model_flag, model.classes_flag, model.emb_flag})
+    if (flag && flag->count() > 0)
+      throw Error(flag->get_name() + " " + flag->as<std::string>() +
+                  " without --checkpoint: give that model's --checkpoint, or --random-weights to run it with random "
+                  "weights (with none of them, " + command + " runs the shipped demo model)");
+  const std::filesystem::path demo = demo_checkpoint();
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(demo, ec))
+    throw Error("no --checkpoint given, and the shipped demo model is not at '" + demo.string() +
+                "' (the data folder: $T4T_DATA_DIR, else <t4t's folder>/../share/t4t, else the source tree): give "
+                "--checkpoint, or --random-weights for random weights");
+  std::cerr << command << ": the shipped demo model '" << demo.string()
+            << "' (no --checkpoint given; --random-weights for random weights)\n";
+  return demo.string();
 }
 
 ModelConfig ModelArgs::config_for(const std::string& checkpoint) const { return model_of(checkpoint).config; }
@@ -97,7 +126,7 @@ std::unique_ptr<FrameSegmenter> make_dual_head_segmenter(const ModelArgs& model,
   so.dtype = dtype;
   so.threads = threads;
   auto segmenter = make_model_frame_segmenter(so);
-  if (checkpoint.empty()) std::cerr << random_note << "\n";
+  if (checkpoint.empty()) std::cerr << random_note << "\n";  // only with --random-weights (weights_for)
   return segmenter;
 }
 

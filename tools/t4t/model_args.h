@@ -31,6 +31,8 @@ struct ModelArgs {
   const CLI::Option* model_flag = nullptr;
   const CLI::Option* classes_flag = nullptr;
   const CLI::Option* emb_flag = nullptr;
+  // --random-weights (add_weights_options): run the model with random weights instead of the demo model's
+  bool random_weights = false;
   ModelConfig config() const;  // the flags as given or defaulted; validates (throws t4t::Error)
   // The model `checkpoint` holds (its state dict's keys and shapes) where no flag was given; a given
   // flag that disagrees with the file throws t4t::Error naming both. Without a checkpoint: config().
@@ -42,6 +44,16 @@ struct ModelArgs {
 };
 
 void add_model_options(CLI::App* cmd, ModelArgs& args);
+
+// --checkpoint and --random-weights of a command that runs the model (segment, assist, bench, sim-bench).
+void add_weights_options(CLI::App* cmd, ModelArgs& args, std::string& checkpoint);
+
+// The checkpoint a model-running command uses: `checkpoint` when given; else "" (random weights) with
+// --random-weights; else the shipped demo model (demo_checkpoint(), t4t/core/paths.h), noted on stderr
+// as `command`. Throws t4t::Error for --checkpoint with --random-weights, for model flags (--model,
+// --classes, --emb) with neither (they describe a model the demo is not), and when the demo model is
+// not installed.
+std::string weights_for(const ModelArgs& model, const std::string& checkpoint, const std::string& command);
 
 // The model input size HEIGHTxWIDTH: `size` when its flag was given (or there is no checkpoint),
 // else the size.txt beside the checkpoint (noted on stderr), else `size` (the flag's default).

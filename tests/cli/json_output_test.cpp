@@ -1,0 +1,155 @@
+// What a new user gets: without --checkpoint the model-running commands run the shipped demo model
+// (noted on stderr, at its own input size), random weights only with --random-weights; and every
+// command with --json prints nothing but that JSON on stdout (logs, notes and progress on stderr).
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "t4t/assist/voice.h"
+#include "test_util.h"
+
+using namespace t4t;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Output {
+  int rc = -1;
+  std::string out, err;  // stdout and stderr apart
+};
+
+Output t4t_run(const std::string& args, const fs::path& dir) {
+  const fs::path err = dir / "stderr.txt";
+  Output r;
+  // (run_command adds 2>&1 after the command: the group keeps stderr in its file)
+  r.rc = run_command("{ " + (build_dir() / "t4t").string() + " " + args + " 2>" + err.string() + "; }", &r.out);
+  std::ifstream in(err);
+  std::stringstream s;
+  s << in.rdbuf();
+  r.err = s.str();
+  return r;
+}
+
+// stdout parses as one JSON document (a parse error names what was printed)
+nlohmann::json json_of(const Output& r) {
+  nlohmann::json j;
+  EXPECT_NO_THROW(j = nlohmann::json::parse(r.out)) << "stdout is not JSON:\n" << r.out << "\nstderr:\n" << r.err;
+  return j;
+}
+
+const std::string kDemoNote = "the shipped demo model '" + demo_checkpoint().string() + "'";
+
+}  // namespace
+
+TEST(DefaultModel, BenchRunsTheDemoModelAtItsSizeAndPrintsOnlyJson) {
+  ASSERT_TRUE(fs::exists(demo_checkpoint())) << demo_checkpoint();
+  TempDir dir;
+  const Output r = t4t_run("bench --runs 1 --warmup 0 --threads 1 --json", dir.path());
+  ASSERT_EQ(r.rc, 0) << r.out << r.err;
+  const auto j = json_of(r);
+  EXPECT_EQ(j.value("model", ""), "pvtv2_b1");
+  EXPECT_EQ(j["size"], nlohmann::json({256, 256})) << "the size.txt beside the demo model";
+  EXPECT_NE(r.err.find(kDemoNote), std::string::npos) << r.err;
+  // the model flags describe another model: its weights or --random-weights, never silently random
+  const Output flags = t4t_run("bench --model pvt_tiny --runs 1 --warmup 0 --json", dir.path());
+  EXPECT_EQ(flags.rc, 1);
+  EXPECT_NE(flags.err.find("--random-weights"), std::string::npos) << flags.err;
+  EXPECT_TRUE(flags.out.empty()) << flags.out;
+  const Output random = t4t_run("bench --model pvt_tiny --classes 12,13 --random-weights --size 64x64 --runs 1 --warmup 0 --threads 1 --json",
+                             dir.path());
+  ASSERT_EQ(random.rc, 0) << random.err;
+  EXPECT_EQ(json_of(random).value("model", ""), "pvt_tiny");
+  EXPECT_EQ(random.err.find("demo model"), std::string::npos) << random.err;
+}
+
+TEST(DefaultModel, SegmentSaysWhichWeightsItRuns) {
+  TempDir dir;
+  const std::string image = (source_dir() / "assets" / "samples" / "room_1.png").string();
+  const Output r = t4t_run("segment --input " + image + " --out " + (dir.path() / "demo").string(), dir.path());
+  ASSERT_EQ(r.rc, 0) << r.out << r.err;
+  EXPECT_NE(r.err.find(kDemoNote), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("model input size 256x256"), std::string::npos) << r.err;
+  EXPECT_EQ(r.out.find("RANDOM"), std::string::npos) << r.out;
+  EXPECT_TRUE(fs::exists(dir.path() / "demo" / "room_1_head2_mask.png"));
+  const Output random = t4t_run("segment --random-weights --size 64x64 --input " + image + " --out " + (dir.path() / "random").string(),
+                             dir.path());
+  ASSERT_EQ(random.rc, 0) << random.err;
+  EXPECT_NE(random.out.find("RANDOM weights"), std::string::npos) << random.out;
+  const Output both = t4t_run("segment --random-weights --checkpoint " + demo_checkpoint().string() + " --input " + image +
+                               " --out " + (dir.path() / "both").string(),
+                           dir.path());
+  EXPECT_EQ(both.rc, 1);
+  EXPECT_NE(both.err.find("exclude each other"), std::string::npos) << both.err;
+  // a data folder without the demo model: one clear line that names where it looked and what to give
+  const std::string env = "T4T_DATA_DIR=" + dir.path().string() + " ";
+  std::string out;
+  EXPECT_EQ(run_command(env + (build_dir() / "t4t").string() + " segment --input " + image + " --out " +
+                            (dir.path() / "nodemo").string(),
+                        &out),
+            1);
+  EXPECT_NE(out.find("t4t: error: no --checkpoint given, and the shipped demo model is not at '" + dir.path().string()), std::string::npos)
+      << out;
+  EXPECT_NE(out.find("--random-weights"), std::string::npos) << out;
+}
+
+TEST(JsonOutput, SimBenchWithTheDemoModel) {
+  TempDir dir;
+  const Output r = t4t_run("sim-bench --walks 1 --frames 8 --size 60x80 --threads 1 --model-threads 1 --json", dir.path());
+  ASSERT_EQ(r.rc, 0) << r.out << r.err;
+  const auto j = json_of(r);
+  EXPECT_TRUE(j.is_object()) << r.out;
+  EXPECT_NE(r.err.find(kDemoNote), std::string::npos) << r.err;
+  // with fault injection the fault lines, too, stay off stdout
+  const Output faults = t4t_run("sim-bench --ground-truth --walks 1 --frames 20 --size 60x80 --threads 1 --faults black:0.5-1 --json",
+                             dir.path());
+  ASSERT_EQ(faults.rc, 0) << faults.err;
+  EXPECT_TRUE(json_of(faults).is_object());
+}
+
+TEST(JsonOutput, InfoEvalAndCalibrateOnAGeneratedSplit) {
+  TempDir dir;
+  const Output info = t4t_run("info --checkpoint " + demo_checkpoint().string() + " --json", dir.path());
+  ASSERT_EQ(info.rc, 0) << info.err;
+  EXPECT_EQ(json_of(info)["size"], nlohmann::json({256, 256}));
+  const fs::path data = dir.path() / "t10k";
+  const Output gen = t4t_run("sim dataset --format trans10k --out " + data.string() +
+                              " --train 0 --val 2 --test 0 --size 64x64 --seed 3 --threads 1",
+                          dir.path());
+  ASSERT_EQ(gen.rc, 0) << gen.out << gen.err;
+  const std::string split = " --dataset trans10k --data-root " + data.string() + " --split val --workers 1 --threads 1 --json";
+  const Output eval = t4t_run("eval" + split, dir.path());
+  ASSERT_EQ(eval.rc, 0) << eval.out << eval.err;
+  const auto j = json_of(eval);
+  EXPECT_EQ(j.value("checkpoint", ""), demo_checkpoint().string());
+  EXPECT_EQ(j.value("images", 0), 2);
+  EXPECT_NE(eval.err.find(kDemoNote), std::string::npos) << eval.err;
+  const Output cal = t4t_run("calibrate" + split + " --out " + (dir.path() / "cal.pth").string() + " --step 1 --max-offset 1", dir.path());
+  ASSERT_EQ(cal.rc, 0) << cal.out << cal.err;
+  EXPECT_TRUE(json_of(cal).is_object());
+  EXPECT_TRUE(fs::exists(dir.path() / "cal.pth"));
+}
+
+TEST(JsonOutput, ListenPrintsOneObjectPerLine) {
+  if (!voice_available()) GTEST_SKIP() << "built without pocketsphinx";
+  TempDir dir;
+  const fs::path raw = dir.path() / "raw.wav", wav = dir.path() / "say.wav";
+  std::string out;
+  ASSERT_EQ(run_command("espeak-ng -v en-us+klatt -s 150 -w " + raw.string() + " 'navigator status' && sox " + raw.string() +
+                            " -r 16000 -c 1 -b 16 " + wav.string() + " pad 1 1.5 norm -3",
+                        &out),
+            0)
+      << out;
+  const Output r = t4t_run("listen --wav " + wav.string() + " --all --json", dir.path());
+  ASSERT_EQ(r.rc, 0) << r.out << r.err;
+  std::istringstream lines(r.out);
+  std::string line;
+  int n = 0;
+  while (std::getline(lines, line)) {
+    EXPECT_NO_THROW((void)nlohmann::json::parse(line)) << line;
+    ++n;
+  }
+  EXPECT_GE(n, 1) << r.out << r.err;
+}
