@@ -1,6 +1,10 @@
 // Training: it learns, dual-head joint training improves both heads, resuming equals an
-// uninterrupted run, two processes on loopback equal one process with the same global batch.
+// uninterrupted run, two processes on loopback equal one process with the same global batch, and
+// workers started by a launcher's environment (torchrun, SLURM, Kubernetes) instead of flags.
 #include <gtest/gtest.h>
+
+#include <set>
+#include <torch/csrc/distributed/c10d/TCPStore.hpp>
 #include <torch/torch.h>
 
 #include <opencv2/imgcodecs.hpp>
@@ -14,6 +18,8 @@
 #include "t4t/checkpoint/checkpoint.h"
 #include "t4t/core/config.h"
 #include "t4t/core/error.h"
+#include "t4t/runtime/inference.h"
+#include "t4t/train/distributed.h"
 #include "t4t/train/loss.h"
 #include "t4t/train/trainer.h"
 #include "test_util.h"
@@ -352,7 +358,125 @@ TEST(Trainer, TwoProcessesOnLoopbackEqualOneProcessWithTheSameGlobalBatch) {
   // OpenCV's global generator); a missing or wrong allreduce moves weights by whole learning rates.
   EXPECT_LE(max_weight_difference(r0, (dir.path() / "one" / "final.pth").string()), 2e-5)
       << "two processes with batch 2 equal one process with batch 4";
-  EXPECT_FALSE(fs::exists(dir.path() / "two" / "snapshot_last.pth.tmp")) << "only rank 0 writes checkpoints";
+  // Only rank 0 writes snapshots, checkpoints and plots: the two-process folder holds what the one-
+  // process run wrote, plus rank 1's own final weights (--save-every-rank), and no temporary file of
+  // the atomic writer (PATH.tmp.PID.N) is left behind by ranks racing on one name.
+  auto names_in = [](const fs::path& d) {
+    std::set<std::string> names;
+    for (const auto& e : fs::directory_iterator(d)) names.insert(e.path().filename().string());
+    return names;
+  };
+  std::set<std::string> expected = names_in(dir.path() / "one");
+  expected.insert("final_rank1.pth");
+  const std::set<std::string> written = names_in(dir.path() / "two");
+  EXPECT_EQ(written, expected);
+  for (const auto& name : written) EXPECT_EQ(name.find(".tmp"), std::string::npos) << "left behind: " << name;
+}
+
+// Two workers as torchrun, a SLURM script or a Kubernetes operator starts them: no distributed flags,
+// RANK, WORLD_SIZE, LOCAL_RANK, LOCAL_WORLD_SIZE, MASTER_ADDR and MASTER_PORT in the environment.
+// kAgentStore: as torchrun's agent does, the test serves the rendezvous store itself and the workers
+// only join it (TORCHELASTIC_USE_AGENT_STORE=True); kTorchrun: PyTorch's own torchrun starts them.
+enum class Launch { kOwnStore, kAgentStore, kTorchrun };
+void train_two_workers_from_the_environment(Launch launch) {
+  const bool agent_store = launch != Launch::kOwnStore;
+  TempDir dir;
+  make_shapes_dataset(dir.path() / "data", 2, 4, 0, 64, 5);
+  const std::string bin = (build_dir() / "t4t").string();
+  const fs::path out = dir.path() / "two";
+  const std::string common = " train --dataset folder --data-root " + (dir.path() / "data").string() +
+                             " --set DATASET.NUM_CLASSES=2 --model pvt_tiny --size 64x64 --epochs 1 --batch 2 --drop-path 0"
+                             " --workers 1 --no-validate --save-every-rank --out " + out.string();
+  const int port = free_port();
+  c10::intrusive_ptr<c10d::TCPStore> store;
+  if (launch == Launch::kAgentStore) {
+    c10d::TCPStoreOptions so;
+    so.port = static_cast<uint16_t>(port);
+    so.isServer = true;
+    so.waitWorkers = false;
+    so.timeout = std::chrono::seconds(60);
+    store = c10::make_intrusive<c10d::TCPStore>("127.0.0.1", so);
+  }
+  auto env = [&](int rank) {
+    return "env RANK=" + std::to_string(rank) + " WORLD_SIZE=2 LOCAL_RANK=" + std::to_string(rank) +
+           " LOCAL_WORLD_SIZE=2 MASTER_ADDR=127.0.0.1 MASTER_PORT=" + std::to_string(port) +
+           (agent_store ? " TORCHELASTIC_USE_AGENT_STORE=True TORCHELASTIC_RESTART_COUNT=0" : "") + " ";
+  };
+  const std::string log1 = (dir.path() / "rank1.log").string();
+  const std::string cmd = launch == Launch::kTorchrun
+                              ? "torchrun --nnodes=1 --nproc_per_node=2 --master_addr=127.0.0.1 --master_port=" +
+                                    std::to_string(port) + " --no_python " + bin + common
+                              : "(" + env(1) + bin + common + " > " + log1 + " 2>&1 &) ; " + env(0) + bin + common +
+                                    "; s=$?; sleep 1; cat " + log1 + "; exit $s";
+  std::string text;
+  ASSERT_EQ(run_command(cmd, &text), 0) << text;
+  for (int i = 0; i < 100 && !fs::exists(out / "final_rank1.pth"); ++i) usleep(100000);
+  ASSERT_TRUE(fs::exists(out / "final.pth") && fs::exists(out / "final_rank1.pth")) << text;
+  EXPECT_EQ(max_weight_difference((out / "final.pth").string(), (out / "final_rank1.pth").string()), 0.0)
+      << "both ranks end with identical weights: they trained as one group";
+  const std::string threads = std::to_string(std::max(1, available_cpus() / 2));
+  for (int rank : {0, 1})
+    EXPECT_NE(text.find("t4t train: rank " + std::to_string(rank) + " of 2 (local rank " + std::to_string(rank) +
+                        "), rendezvous at 127.0.0.1:" + std::to_string(port) +
+                        (agent_store ? " (the launcher's store)" : "") + ", " + threads + " threads"),
+              std::string::npos)
+        << text;
+  std::ifstream log(out / "train.log");
+  const std::string train_log((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  EXPECT_NE(train_log.find("x 2 process(es)"), std::string::npos) << train_log;
+}
+
+TEST(Trainer, TwoWorkersFromTheLauncherEnvironment) { train_two_workers_from_the_environment(Launch::kOwnStore); }
+
+TEST(Trainer, TwoWorkersJoinTheLaunchersOwnStore) { train_two_workers_from_the_environment(Launch::kAgentStore); }
+
+TEST(Trainer, TorchrunStartsTwoWorkers) {
+  if (run_command("command -v torchrun") != 0) GTEST_SKIP() << "no torchrun here (Debian: python3-torch)";
+  train_two_workers_from_the_environment(Launch::kTorchrun);
+}
+
+TEST(Trainer, LauncherEnvironmentFillsOnlyWhatTheFlagsLeaveOut) {
+  LauncherEnvironment env;
+  env.rank = 3;
+  env.world_size = 8;
+  env.local_rank = 1;
+  env.master_addr = "10.0.0.7";
+  env.master_port = 29400;
+  DistributedOptions o;
+  const DistributedOptions from_env = with_launcher_environment(o, env, {});
+  EXPECT_EQ(from_env.rank, 3);
+  EXPECT_EQ(from_env.world_size, 8);
+  EXPECT_EQ(from_env.local_rank, 1);
+  EXPECT_EQ(from_env.master, "10.0.0.7:29400");
+  EXPECT_FALSE(from_env.external_store);
+  o.rank = 0;
+  o.world_size = 1;
+  o.master = "127.0.0.1:1234";
+  const DistributedOptions flags = with_launcher_environment(o, env, {true, true, true});
+  EXPECT_EQ(flags.rank, 0);
+  EXPECT_EQ(flags.world_size, 1);
+  EXPECT_EQ(flags.master, "127.0.0.1:1234");
+  LauncherEnvironment port_only;
+  port_only.master_port = 29555;
+  EXPECT_EQ(with_launcher_environment(DistributedOptions{}, port_only, {}).master, "127.0.0.1:29555");
+  LauncherEnvironment agent = env;
+  agent.agent_store = true;
+  agent.restart_count = 2;
+  const DistributedOptions joined = with_launcher_environment(DistributedOptions{}, agent, {});
+  EXPECT_TRUE(joined.external_store);
+  EXPECT_EQ(joined.store_prefix, "/worker/attempt_2");
+  // a malformed variable names itself, its value and what it should be
+  ::setenv("WORLD_SIZE", "two", 1);
+  try {
+    (void)launcher_environment();
+    ADD_FAILURE() << "WORLD_SIZE=two must be refused";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("WORLD_SIZE='two' is not a process count"), std::string::npos) << e.what();
+  }
+  ::unsetenv("WORLD_SIZE");
+  ::setenv("MASTER_PORT", "", 1);  // empty: unset
+  EXPECT_FALSE(launcher_environment().master_port.has_value());
+  ::unsetenv("MASTER_PORT");
 }
 
 TEST(Trainer, InitWeightsStartFromAWholeModelCheckpoint) {

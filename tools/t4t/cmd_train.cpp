@@ -1,4 +1,6 @@
-// t4t train: the published training protocol; single or dual head, one or many processes.
+// t4t train: the published training protocol; single or dual head, one or many processes (flags, or a
+// launcher's environment: RANK, WORLD_SIZE, MASTER_ADDR, MASTER_PORT, LOCAL_RANK; docs/install.md).
+#include <algorithm>
 #include <iostream>
 
 #include <fmt/format.h>
@@ -7,6 +9,8 @@
 #include "model_args.h"
 #include "t4t/core/config.h"
 #include "t4t/core/error.h"
+#include "t4t/runtime/inference.h"
+#include "t4t/train/distributed.h"
 #include "t4t/train/trainer.h"
 
 namespace t4t::cli {
@@ -20,6 +24,7 @@ struct TrainArgs {
   bool no_validate = false, save_every_rank = false;
   double drop_path = 0.1;
   std::vector<std::string> overrides;
+  const CLI::Option *rank_flag = nullptr, *world_size_flag = nullptr, *master_flag = nullptr, *threads_flag = nullptr;
 };
 
 int run_train(const TrainArgs& a) {
@@ -54,9 +59,23 @@ int run_train(const TrainArgs& a) {
   o.distributed.world_size = a.world_size;
   o.distributed.master = a.master;
   o.distributed.backend = a.backend;
+  // a launcher's environment (torchrun, SLURM scripts, Kubernetes operators) where the flags are absent
+  const LauncherEnvironment env = launcher_environment();
+  auto given = [](const CLI::Option* f) { return f != nullptr && f->count() > 0; };
+  o.distributed = with_launcher_environment(o.distributed, env, {given(a.rank_flag), given(a.world_size_flag), given(a.master_flag)});
+  o.threads = a.threads;
+  if (env.any()) {
+    // the machine's cores shared out among its workers, unless --threads says otherwise
+    if (!given(a.threads_flag) && env.local_world_size && *env.local_world_size > 1)
+      o.threads = std::max(1, available_cpus() / *env.local_world_size);
+    std::cerr << fmt::format("t4t train: rank {} of {} (local rank {}), rendezvous at {}{}{}, from the launcher's environment "
+                             "where no flag was given\n",
+                             o.distributed.rank, o.distributed.world_size, o.distributed.local_rank, o.distributed.master,
+                             o.distributed.external_store ? " (the launcher's store)" : "",
+                             o.threads > 0 ? fmt::format(", {} threads", o.threads) : "");
+  }
   o.stop_after_iterations = a.stop_after;
   o.validate = !a.no_validate;
-  o.threads = a.threads;
   o.loader_workers = a.workers;
   o.save_every_rank = a.save_every_rank;
   const TrainResult r = train(o);
@@ -88,11 +107,16 @@ T4T_COMMAND(train) {
   cmd->add_option("--init", args.init,
                   "start from this whole-model checkpoint (fine-tuning; TRAIN.PRETRAINED_MODEL_PATH); "
                   "tensors of another shape stay fresh");
-  cmd->add_option("--rank", args.rank, "this process's rank (distributed)")->capture_default_str();
-  cmd->add_option("--world-size", args.world_size, "number of processes (distributed)")->capture_default_str();
-  cmd->add_option("--master", args.master, "rank 0's ADDRESS:PORT for the rendezvous")->capture_default_str();
+  args.rank_flag = cmd->add_option("--rank", args.rank, "this process's rank (distributed; default: $RANK, else 0)")
+                       ->capture_default_str();
+  args.world_size_flag = cmd->add_option("--world-size", args.world_size, "number of processes (distributed; default: $WORLD_SIZE, else 1)")
+                             ->capture_default_str();
+  args.master_flag = cmd->add_option("--master", args.master,
+                                     "rank 0's ADDRESS:PORT for the rendezvous (default: $MASTER_ADDR:$MASTER_PORT, else this)")
+                         ->capture_default_str();
   cmd->add_option("--backend", args.backend, "distributed backend: auto, gloo, nccl (CUDA builds)")->capture_default_str();
-  cmd->add_option("--threads", args.threads, "intra-op threads (0: one per available core)");
+  args.threads_flag = cmd->add_option("--threads", args.threads,
+                                      "intra-op threads (0: one per available core, shared among $LOCAL_WORLD_SIZE workers)");
   cmd->add_option("--workers", args.workers, "data-loading threads")->capture_default_str();
   cmd->add_option("--set", args.overrides, "override a setting, e.g. --set SOLVER.LR=2e-4 (repeatable)");
   cmd->add_option("--stop-after", args.stop_after, "stop with a snapshot after N iterations in total");
