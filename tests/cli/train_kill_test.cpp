@@ -99,6 +99,8 @@ TEST(TrainKill, EveryFileLeftBySigkillLoads) {
       }
     }
     runs_with_files += any;
+    std::printf("kill %d: %d ms after the first snapshot; files so far: %d, all loaded\n", k, ms, files_checked);
+    std::fflush(stdout);
     std::error_code ec;
     fs::remove_all(out, ec);  // a snapshot of the tiny model is 160 MB: keep one run's on disk at a time
   }
