@@ -95,7 +95,7 @@ TEST(AssistPipeline, TimingSummaryStandsBesideThePaper) {
   const auto s = testing::run_replay(dir.path(), testing::cycle_settings());
   EXPECT_EQ(s.frames, 12);
   EXPECT_EQ(s.frames_ok, 12);
-  ASSERT_EQ(s.timing.size(), 5u);
+  ASSERT_EQ(s.timing.size(), 6u);  // five stages and the assistance logic (decision + feedback + view)
   EXPECT_EQ(s.timing[0].stage, "acquisition");
   EXPECT_DOUBLE_EQ(s.timing[0].paper_ms, 0.14);
   EXPECT_DOUBLE_EQ(s.timing[1].paper_ms, 101.5);
