@@ -2,6 +2,9 @@
 # the Debian package (cpack -G DEB) and the tests that use them. Included by CMakeLists.txt.
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
+# installing (and cpack's preinstall step) builds nothing first: not the test programs (make install
+# builds the tool itself first)
+set(CMAKE_SKIP_INSTALL_ALL_DEPENDENCY ON)
 
 # The data files an installed t4t finds beside its binary (<bin>/../share/t4t, t4t/core/paths.h).
 set(T4T_INSTALL_DATA_DIR ${CMAKE_INSTALL_DATADIR}/t4t)
