@@ -18,8 +18,12 @@ done
 IFS=',' read -ra deps <<< "$depends"
 for d in "${deps[@]}"; do
   name=$(echo "$d" | sed 's/|.*//; s/(.*//' | tr -d ' ')
+  # a real package, or a virtual one an installed package provides (libspdlog1.10-fmt9 is
+  # provided by libspdlog1.10)
   dpkg-query -W -f='${Status}\n' "$name" 2>/dev/null | grep -q "install ok installed" ||
-    { echo "FAIL: '$name' (Depends) is not an installed Debian package"; exit 1; }
+    dpkg-query -W -f='${Status} ${Provides}\n' 2>/dev/null | grep "^install ok installed" |
+      tr ',' '\n' | sed 's/(.*//; s/^.* installed //' | tr -d ' ' | grep -qx "$name" ||
+    { echo "FAIL: '$name' (Depends) is neither an installed Debian package nor provided by one"; exit 1; }
 done
 dpkg-deb -c "$DEB" > contents.txt
 for f in ./usr/bin/t4t ./usr/share/t4t/models/demo/t4t_demo.pth ./usr/share/t4t/models/demo/size.txt \
