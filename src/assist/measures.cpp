@@ -16,6 +16,11 @@ const char* third_name(int third) {
   return (third >= 0 && third < kNumThirds) ? names[third] : "?";
 }
 
+const char* position_name(int third) {
+  static const char* names[kNumThirds] = {"left", "ahead", "right"};
+  return third >= 0 && third < kNumThirds ? names[third] : "ahead";
+}
+
 bool is_transparent_stuff(int id) { return id == kTransWindow || id == kTransGlassDoor || id == kTransGlassWall; }
 bool is_transparent_thing(int id) { return id > 0 && id < kTransClasses && !is_transparent_stuff(id); }
 

@@ -8,12 +8,8 @@
 namespace t4t {
 
 namespace {
-// Object positions are "left", "ahead", "right"; walking directions "left", "forward", "right".
-const char* position_word(int third) {
-  static const char* names[kNumThirds] = {"left", "ahead", "right"};
-  return names[third];
-}
-
+// Object positions are "left", "ahead", "right" (position_name); walking directions "left",
+// "forward", "right" (third_name).
 int third_of(const std::string& word) {
   if (word == "left") return kLeft;
   if (word == "ahead" || word == "forward") return kForward;
@@ -32,12 +28,12 @@ nlohmann::ordered_json message_to_json(const Message& m) {
     if (!m.blocked_by.empty()) {
       d["direction"] = nullptr;  // no way to walk: the glass is said instead
       d["blocked_by"] = m.blocked_by;
-      if (has_third) d["glass_at"] = position_word(m.third);
+      if (has_third) d["glass_at"] = position_name(m.third);
     } else if (has_third) {
       d["direction"] = third_name(m.third);
     }
   } else if (has_third) {
-    d["direction"] = position_word(m.third);
+    d["direction"] = position_name(m.third);
   }
   if (m.distance_m) d["distance_m"] = *m.distance_m;
   else if (is_object_like(m.function)) d["distance_m"] = nullptr;

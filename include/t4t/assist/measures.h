@@ -18,6 +18,9 @@ namespace t4t {
 enum Third { kLeft = 0, kForward = 1, kRight = 2 };
 constexpr int kNumThirds = 3;
 const char* third_name(int third);  // "left", "forward", "right" (walking directions)
+// "left", "ahead", "right": where a thing is ("forward" is only the walking instruction); "ahead"
+// for a third out of range.
+const char* position_name(int third);
 
 // Trans10K-v2 ids (transparency head) and Stanford2D3D ids (general head) the decision uses.
 constexpr int kTransClasses = 12, kGeneralClasses = 13;

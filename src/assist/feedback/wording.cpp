@@ -9,13 +9,6 @@
 namespace t4t {
 
 namespace {
-// Where an object is. "ahead" rather than "forward": "forward" is only ever the walking instruction,
-// given after the glass check.
-std::string position_name(int third) {
-  static const char* names[kNumThirds] = {"left", "ahead", "right"};
-  return third >= 0 && third < kNumThirds ? names[third] : "ahead";
-}
-
 std::string plural(const std::string& name, int n) {
   if (n == 1) return name;
   if (name == "jar or tank") return "jars or tanks";
@@ -60,7 +53,7 @@ std::string message_text(const Message& m, const AssistSettings& s) {
     case AssistFunction::search:
     case AssistFunction::object: {
       std::string text = m.class_name;
-      if (s.object_direction && m.third >= 0) text += ", " + position_name(m.third);
+      if (s.object_direction && m.third >= 0) text += std::string(", ") + position_name(m.third);
       if (s.object_distance && m.distance_m) text += ", " + format_distance(*m.distance_m);
       return text;
     }
