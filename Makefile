@@ -45,6 +45,7 @@ fuzz: deps
 	cmake --build build-fuzz -j$(JOBS)
 	mkdir -p build-fuzz/seeds/checkpoint && build-fuzz/make_seeds build-fuzz/seeds/checkpoint
 	build-fuzz/make_input_seeds build-fuzz/seeds $(CURDIR)
+	fuzz/voice_seeds.sh build-fuzz/seeds/voice_fuzz
 	fuzz/run.sh $(FUZZ_SECONDS) $(FUZZ_TARGETS)
 
 clean:

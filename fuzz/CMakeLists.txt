@@ -43,7 +43,18 @@ set_source_files_properties(${ROOT}/src/assist/web/server.cpp PROPERTIES
 target_link_libraries(t4t_base_fuzz PUBLIC ${OpenCV_LIBS} yaml-cpp nlohmann_json::nlohmann_json fmt::fmt
                       spdlog::spdlog Threads::Threads PNG::PNG ${HTTPLIB_LINK_LIBRARIES})
 
-set(INPUT_FUZZERS config_fuzz settings_fuzz sources_fuzz image_fuzz control_fuzz stanford_fuzz web_fuzz)
+# pocketsphinx (not instrumented) for the voice input, as in the main build
+pkg_check_modules(POCKETSPHINX QUIET pocketsphinx sphinxbase)
+if(POCKETSPHINX_FOUND)
+  set_source_files_properties(${ROOT}/src/assist/control/voice.cpp ${ROOT}/src/assist/control/sphinx.cpp
+                              PROPERTIES COMPILE_DEFINITIONS T4T_HAVE_POCKETSPHINX=1)
+  target_include_directories(t4t_base_fuzz PRIVATE ${POCKETSPHINX_INCLUDE_DIRS})
+  target_link_libraries(t4t_base_fuzz PUBLIC ${POCKETSPHINX_LINK_LIBRARIES})
+else()
+  message(WARNING "libpocketsphinx-dev is not installed: voice_fuzz reads nothing")
+endif()
+
+set(INPUT_FUZZERS config_fuzz settings_fuzz sources_fuzz image_fuzz control_fuzz stanford_fuzz web_fuzz voice_fuzz)
 foreach(t ${INPUT_FUZZERS})
   add_executable(${t} ${ROOT}/fuzz/${t}.cpp)
   target_compile_options(${t} PRIVATE ${SAN} -fsanitize=fuzzer)

@@ -5,11 +5,14 @@
 //      reading a pipe on fd 0) and the command check every queued command goes through
 //   2  a --faults plan (parse_fault_plan)
 //   3  a --source spec and a --serve address (parse_source_spec, parse_serve_address)
+//   4  a recorded input device: struct input_event records read by the evdev input's own code on the
+//      recording's clock (replay_input_events), with the shipped button map
 // Each ends in a value or a t4t::Error.
 #include <sys/ioctl.h>
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <thread>
 
@@ -52,6 +55,19 @@ void live_lines(const std::string& text) {
     (void)check_command(c.command);
   }
 }
+void input_events(const std::string& bytes) {
+  const auto path = fuzz::fresh_dir() / "event0";
+  fuzz::put(path, bytes);
+  CommandQueue queue;
+  replay_input_events(path.string(), AssistSettings{}, queue);
+  double last = 0;
+  for (const auto& c : queue.drain()) {
+    if (c.source != "evdev") fuzz::bug("a button press came from '" + c.source + "'");
+    if (!std::isfinite(c.t) || c.t < last) fuzz::bug("a button press at time " + std::to_string(c.t));
+    last = c.t;
+    if (c.say.empty()) (void)check_command(c.command);
+  }
+}
 }  // namespace
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
@@ -63,7 +79,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size < 1) return 0;
   const std::string text(reinterpret_cast<const char*>(data) + 1, size - 1);
   try {
-    switch (data[0] % 4) {
+    switch (data[0] % 5) {
       case 0: {
         const auto path = fuzz::fresh_dir() / "commands.txt";
         fuzz::put(path, text);
@@ -72,6 +88,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       }
       case 1: live_lines(text); break;
       case 2: (void)parse_fault_plan(text); break;
+      case 4: input_events(text); break;
       default: {
         const auto parts = fuzz::split_parts(text, 2);
         try {

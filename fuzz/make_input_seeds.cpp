@@ -4,6 +4,7 @@
 // images made here: palette, grey, 16-bit, colour PNGs and JPEGs of odd sizes (1x1, 3x5, 17x1) and
 // bit depths (1, 2, 4, 8, 16), depth that does not match its colour, and truncated files.
 #include <filesystem>
+#include <linux/input.h>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -160,6 +161,28 @@ int main(int argc, char** argv) {
   put(out / "control_fuzz" / "faults", std::string(1, 2) + "stall:2-3.5,nodepth:5-7,gone:9-12,slow:1-2:900,black:0-1,drop:3-4");
   put(out / "control_fuzz" / "specs", std::string(1, 3) + "replay:/tmp/x" + kSep + "[::1]:8080");
   put(out / "control_fuzz" / "specs2", std::string(1, 3) + "camera:0" + kSep + "0.0.0.0:65535");
+  {  // 4: a recorded gamepad and clicker (short, long and double presses, autorepeat, a SYN after each)
+    std::string rec(1, 4);
+    auto ev = [&rec](double t, int type, int code, int value) {
+      input_event e{};
+      e.input_event_sec = 5000 + static_cast<long>(t);
+      e.input_event_usec = static_cast<long>((t - static_cast<long>(t)) * 1e6);
+      e.type = static_cast<uint16_t>(type);
+      e.code = static_cast<uint16_t>(code);
+      e.value = value;
+      rec.append(reinterpret_cast<const char*>(&e), sizeof e);
+      input_event syn{};
+      syn.input_event_sec = e.input_event_sec;
+      syn.input_event_usec = e.input_event_usec;
+      rec.append(reinterpret_cast<const char*>(&syn), sizeof syn);
+    };
+    ev(0.0, EV_KEY, BTN_EAST, 1), ev(0.1, EV_KEY, BTN_EAST, 0);
+    ev(0.3, EV_KEY, BTN_SOUTH, 1), ev(0.8, EV_KEY, BTN_SOUTH, 2), ev(1.1, EV_KEY, BTN_SOUTH, 0);
+    ev(1.3, EV_KEY, KEY_PAGEDOWN, 1), ev(1.35, EV_KEY, KEY_PAGEDOWN, 0);
+    ev(1.5, EV_KEY, KEY_PAGEDOWN, 1), ev(1.55, EV_KEY, KEY_PAGEDOWN, 0);
+    ev(1.7, EV_ABS, ABS_X, 120), ev(2.0, EV_KEY, BTN_START, 1);
+    put(out / "control_fuzz" / "evdev", rec);
+  }
 
   // ---- stanford_fuzz: the shipped maps, and small ones with a semantic image
   const fs::path maps = root / ".." / "shared" / "data" / "stanford2d3d";

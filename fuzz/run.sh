@@ -9,7 +9,7 @@ SECONDS_EACH=${1:-60}
 shift || true
 B=${FUZZ_BUILD:-build-fuzz}
 TARGETS=("$@")
-[ ${#TARGETS[@]} -gt 0 ] || TARGETS=(checkpoint_fuzz config_fuzz settings_fuzz sources_fuzz image_fuzz control_fuzz stanford_fuzz web_fuzz)
+[ ${#TARGETS[@]} -gt 0 ] || TARGETS=(checkpoint_fuzz config_fuzz settings_fuzz sources_fuzz image_fuzz control_fuzz stanford_fuzz web_fuzz voice_fuzz)
 mkdir -p "$B/logs"
 echo "| target | executions | seconds | rate | crashes, leaks, UB, timeouts, OOM | edges | features | corpus |"
 echo "|---|---|---|---|---|---|---|---|"
@@ -23,8 +23,11 @@ for t in "${TARGETS[@]}"; do
   # it keeps detect_leaks=0 as before; every other target runs with leak detection on
   leaks=1
   [ "$t" = checkpoint_fuzz ] && leaks=0
+  # voice_fuzz: the one leak of Debian's pocketsphinx itself is suppressed by name (fuzz/lsan_voice.supp)
+  extra_asan= lsan=
+  [ "$t" = voice_fuzz ] && extra_asan=:fast_unwind_on_malloc=0 && lsan=suppressions=$(dirname "$0")/lsan_voice.supp
   start=$(date +%s)
-  ASAN_OPTIONS=detect_leaks=$leaks:allocator_may_return_null=1 UBSAN_OPTIONS=print_stacktrace=1 \
+  ASAN_OPTIONS=detect_leaks=$leaks:allocator_may_return_null=1$extra_asan LSAN_OPTIONS=$lsan UBSAN_OPTIONS=print_stacktrace=1 \
     "$B/$t" -max_total_time="$SECONDS_EACH" -timeout=25 -rss_limit_mb=4096 -max_len=65536 -print_final_stats=1 \
     -artifact_prefix="$B/crashes/$t/" "$B/corpus/$t" "$seeds" > "$log" 2>&1
   rc=$?

@@ -148,6 +148,43 @@ TEST(Control, InputDeviceFromARecordingWithUnplugAndReplug) {
                                           "say: controller back", "count"));
 }
 
+// The same reading code on the recording's clock: the presses and their times without waiting.
+TEST(Control, RecordingReplayedOnItsOwnClock) {
+  TempDir dir;
+  const auto dev = dir.path() / "event7";
+  write_events(dev, {{0.0, BTN_EAST, 1}, {0.1, BTN_EAST, 0},                // short: toggle mute
+                     {0.3, BTN_SOUTH, 1}, {1.1, BTN_SOUTH, 0},              // long: status
+                     {1.3, KEY_PAGEDOWN, 1}, {1.35, KEY_PAGEDOWN, 0},       // double: count
+                     {1.5, KEY_PAGEDOWN, 1}, {1.55, KEY_PAGEDOWN, 0},
+                     {1.7, BTN_MODE, 1}, {1.75, BTN_MODE, 0},               // no command on it
+                     {100.0, BTN_NORTH, 1}});                               // held at the end: long
+  CommandQueue q;
+  const auto t0 = std::chrono::steady_clock::now();
+  replay_input_events(dev.string(), AssistSettings{}, q);
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0);  // no waiting
+  std::vector<std::string> got;
+  std::vector<double> times;
+  for (const auto& c : q.drain()) {
+    EXPECT_EQ(c.source, "evdev");
+    got.push_back(c.command);
+    times.push_back(c.t);
+  }
+  // BTN_NORTH has only a short command: a long press of it is taken as its short one
+  EXPECT_THAT(got, ::testing::ElementsAre("toggle mute", "status", "count", "count"));
+  ASSERT_EQ(times.size(), 4u);
+  EXPECT_NEAR(times[0], 0.1, 1e-6);         // released: a short press (BTN_EAST has no double)
+  EXPECT_NEAR(times[1], 0.3 + 0.6, 1e-6);   // held for long_press_s: a long press
+  EXPECT_NEAR(times[2], 1.55, 1e-6);        // the second release within double_press_s
+  EXPECT_NEAR(times[3], 100.6, 1e-6);       // still held when the recording ends
+  // what is not a recording is refused by name
+  try {
+    replay_input_events(dir.path().string(), AssistSettings{}, q);
+    FAIL() << "a folder was taken as a recording";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), ::testing::HasSubstr(dir.path().string()));
+  }
+}
+
 TEST(Control, ButtonsDriveTheRealPipeline) {
   TempDir dir;
   testing::ReplayWriter w(dir.path() / "seq");

@@ -106,4 +106,9 @@ class PressDetector {
 // Throws t4t::Error naming the spec on anything else.
 std::unique_ptr<ControlInput> make_control_input(const std::string& spec, const AssistSettings& settings);
 
+// A recorded file of struct input_event records read by the "evdev:" input's own code, on the
+// recording's clock instead of the wall clock (no waiting; the commands carry the recording's times,
+// from 0 at its first record): tests and fuzzing. Throws t4t::Error when PATH is not a regular file.
+void replay_input_events(const std::string& path, const AssistSettings& settings, CommandQueue& queue);
+
 }  // namespace t4t

@@ -1,6 +1,7 @@
 // The live inputs: the terminal (lines, or single keys on a TTY) and Linux input devices (EV_KEY,
 // with short/long/double presses; a recorded file of input_event records replays through the same
 // reading code). Each runs on its own thread and pushes into the pipeline's command queue.
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cstring>
@@ -158,9 +159,27 @@ class EvdevInput : public ControlInput {
   }
   std::string describe() const override { return "input device '" + path_ + "'"; }
 
+  // A recording read by read_events on its own clock: no waiting, the commands' times are the
+  // recording's (replay_input_events).
+  void replay(CommandQueue& queue) {
+    queue_ = &queue;
+    virtual_clock_ = true;
+    clock_ = [this] { return virtual_now_; };
+    const int fd = ::open(path_.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0) throw Error("input recording '" + path_ + "' does not open: " + std::strerror(errno));
+    struct stat st {};
+    if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+      ::close(fd);
+      throw Error("input recording '" + path_ + "': expected a regular file of input_event records");
+    }
+    read_events(fd, true, st);
+    ::close(fd);
+  }
+
  private:
   void say(const std::string& text) { queue_->push({clock_(), "", "evdev", text}); }
   void pressed(const PressDetector::Press& p) {
+    if (virtual_clock_) virtual_now_ = std::max(virtual_now_, p.t);  // a replay: the press's own time
     const auto it = map_.find(p.code);
     if (it == map_.end()) return;  // a key without a command: nothing
     const auto c = it->second.find(p.kind);
@@ -211,6 +230,7 @@ class EvdevInput : public ControlInput {
     const Steady::time_point opened_at = Steady::now();
     std::optional<double> first_t;
     auto now = [&]() -> double {
+      if (virtual_clock_) return virtual_now_;
       if (recorded) return seconds_since(opened_at);
       timespec ts{};
       clock_gettime(CLOCK_MONOTONIC, &ts);
@@ -226,6 +246,10 @@ class EvdevInput : public ControlInput {
         if (recorded) {
           if (!first_t) first_t = t;
           t -= *first_t;
+          if (virtual_clock_ && t > virtual_now_) {  // the recording's clock moves on to t
+            for (const auto& p : detector.poll(t)) pressed(p);
+            virtual_now_ = t;
+          }
           while (!stop_ && now() < t) {  // a recording: released at its own time
             for (const auto& p : detector.poll(now())) pressed(p);
             sleep_for(std::min(0.01, t - now()));
@@ -237,6 +261,10 @@ class EvdevInput : public ControlInput {
       }
       if (n < 0 && errno != EAGAIN && errno != EINTR) return;  // ENODEV: unplugged
       if (n > 0) return;                                         // a torn record: not an event device
+      if (virtual_clock_) {  // the end of the recording: what is still due, then done
+        for (const auto& p : detector.poll(virtual_now_ + long_s_ + double_s_ + 1)) pressed(p);
+        return;
+      }
       if (recorded) {
         // the end of a recording: it is "plugged in" while its file is there
         struct stat now_st {};
@@ -260,9 +288,15 @@ class EvdevInput : public ControlInput {
   ControlClock clock_;
   std::atomic<bool> stop_{false};
   std::thread thread_;
+  bool virtual_clock_ = false;  // replay(): the recording's time, not the wall clock
+  double virtual_now_ = 0;
 };
 
 }  // namespace
+
+void replay_input_events(const std::string& path, const AssistSettings& settings, CommandQueue& queue) {
+  EvdevInput(path, settings).replay(queue);
+}
 
 std::unique_ptr<ControlInput> make_control_input(const std::string& spec, const AssistSettings& settings) {
   if (spec == "stdin") return std::make_unique<TerminalInput>(STDIN_FILENO, settings.control_keys);

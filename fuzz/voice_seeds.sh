@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# The starting corpus of voice_fuzz: spoken commands rendered by espeak-ng at 16 kHz mono (as WAV
+# files, first byte 0, and as raw samples, first byte 1, with push-to-talk off and on), and a
+# stretch of silence and of noise. Without espeak-ng or sox: the silence and noise only.
+#   fuzz/voice_seeds.sh OUT_DIR
+set -euo pipefail
+out=${1:?usage: fuzz/voice_seeds.sh OUT_DIR}
+mkdir -p "$out"
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+seed() {  # NAME WAV: the WAV whole, and its samples raw
+  { printf '\x00'; cat "$2"; } > "$out/$1.wav"
+  { printf '\x01\x00'; tail -c +45 "$2"; } > "$out/$1.raw"
+  { printf '\x01\x01'; tail -c +45 "$2"; } > "$out/$1.ptt"
+}
+head -c 32000 /dev/zero > "$tmp/zeros"
+{ printf '\x01\x00'; cat "$tmp/zeros"; } > "$out/silence.raw"
+{ printf '\x01\x00'; head -c 32000 /dev/urandom; } > "$out/noise.raw"
+if command -v espeak-ng >/dev/null && command -v sox >/dev/null; then
+  i=0
+  for words in "navigator mute" "navigator off glass" "navigator search chair" "navigator count" "yes"; do
+    espeak-ng -v en-us -s 160 -w "$tmp/s.wav" "$words"
+    sox "$tmp/s.wav" -r 16000 -c 1 -b 16 "$tmp/c.wav"
+    seed "spoken$i" "$tmp/c.wav"
+    i=$((i + 1))
+  done
+fi
