@@ -3,13 +3,15 @@
 #   1. `t4t assist` over MINUTES (default 30) of frames: a synthetic walk of 30 s (t4t sim walk)
 #      looped (its frame list repeated with later timestamps), faster than real time: a replay of
 #      its masks and depth (SOURCE=replay, the default: decision, feedback with speech WAVs, event
-#      log) or its colour+depth through a random-weight dual-head model (SOURCE=model, slower);
+#      log) or its colour+depth through a dual-head model (SOURCE=model, slower): random weights
+#      (pvt_tiny at SIZE), or CHECKPOINT=FILE (e.g. models/demo/t4t_demo.pth, the shipped model);
 #   2. `t4t train` over ITERS (default 2000) iterations of a tiny model on a tiny generated dataset
 #      (a 160 MB snapshot every 200 iterations).
 # VmRSS of each process is read from /proc/PID/status every SAMPLE_S seconds. After the warm-up
 # (the first WARMUP_PCT percent of the samples) the median of the last tenth of the samples must be
 # within GROWTH_PCT percent (default 5) of the median of the tenth right after the warm-up.
 # Prints one Markdown table row per run and exits 1 when a run grew more (or failed).
+# ITERS=0 skips the training run, MINUTES=0 the assistance run.
 #   scripts/soak.sh [BUILD_DIR]          e.g. MINUTES=30 ITERS=2000 scripts/soak.sh build
 set -euo pipefail
 BUILD=${1:-build}
@@ -21,6 +23,7 @@ WARMUP_PCT=${WARMUP_PCT:-10}
 GROWTH_PCT=${GROWTH_PCT:-5}
 SOURCE=${SOURCE:-replay}     # replay (the walk's masks, no network) or model (colour+depth, random weights)
 SIZE=${SIZE:-64x64}          # model input (multiples of 32), SOURCE=model
+CHECKPOINT=${CHECKPOINT:-}   # SOURCE=model: this checkpoint instead of random weights
 THREADS=${THREADS:-1}
 OUT=${OUT:-$(mktemp -d /tmp/t4t_soak.XXXXXX)}
 [ -x "$T4T" ] || { echo "soak: $T4T not found; build first (make build, or cmake --build $BUILD --target t4t_cli)" >&2; exit 2; }
@@ -60,6 +63,7 @@ status=0
 rows=()
 
 # ---- 1. t4t assist over MINUTES of frames
+if [ "$MINUTES" != 0 ]; then
 frames=$((MINUTES * 60 * 10))  # 10 fps
 [ -d "$OUT/walk/walk_000" ] || "$T4T" sim walk --out "$OUT/walk" --walks 1 --frames 300 --fps 10 --size 120x160 --seed 2026 > /dev/null
 W=$(cd "$OUT/walk/walk_000" && pwd)
@@ -77,6 +81,7 @@ else
   lists=(rgb.txt depth.txt)
   source_arg=tum:$L
   model_args=(--model pvt_tiny --classes 12,13 --random-weights --size "$SIZE" --threads "$THREADS")
+  [ -n "$CHECKPOINT" ] && model_args=(--checkpoint "$CHECKPOINT" --threads "$THREADS") && SOURCE="model $(basename "$CHECKPOINT")"
   cp "$W/walk.json" "$L/"
 fi
 # the frame lists repeated with later timestamps: "NAME SECONDS" (replay) or "SECONDS PATH" (TUM)
@@ -105,8 +110,10 @@ read -r n base end growth peak verdict < <(judge "$OUT/assist_rss.txt")
 [ "$rc" -eq 0 ] || verdict="FAIL(exit $rc)"
 [ "$verdict" = pass ] || status=1
 rows+=("| t4t assist, ${MINUTES} min of frames ($frames frames, $SOURCE) | ${secs} s | $n | $((base / 1024)) MiB | $((end / 1024)) MiB | ${growth}% | $((peak / 1024)) MiB | $verdict |")
+fi
 
 # ---- 2. t4t train over ITERS iterations (4 images, batch 2: 2 iterations an epoch)
+if [ "$ITERS" != 0 ]; then
 "$T4T" sim dataset --format trans10k --out "$OUT/data" --train 4 --val 2 --test 0 --size 64x64 --seed 5 --threads 1 > /dev/null
 epochs=$(( (ITERS + 1) / 2 ))
 start=$(date +%s)
@@ -120,6 +127,7 @@ read -r n base end growth peak verdict < <(judge "$OUT/train_rss.txt")
 [ "$rc" -eq 0 ] || verdict="FAIL(exit $rc)"
 [ "$verdict" = pass ] || status=1
 rows+=("| t4t train, $((epochs * 2)) iterations (pvt_tiny, 64x64, batch 2) | ${secs} s | $n | $((base / 1024)) MiB | $((end / 1024)) MiB | ${growth}% | $((peak / 1024)) MiB | $verdict |")
+fi
 
 echo "| run | wall time | RSS samples | RSS after warm-up | RSS at the end | growth | peak | verdict |"
 echo "|---|---|---|---|---|---|---|---|"
