@@ -77,6 +77,19 @@ faults:                 # silence must never mean "broken": each fault is said a
 control:                # live commands (t4t assist --control stdin | evdev:/dev/input/eventN | voice)
   long_press_s: 0.6     # held this long: a long press
   double_press_s: 0.35  # a second press within this: a double press
+  voice:                # --control voice (pocketsphinx, a grammar of the commands; docs/assist.md)
+    wake_word: navigator     # said before every command ("navigator search chair")
+    push_to_talk: false      # true: no wake word, only what is said while the button is held
+    wake_threshold: -5       # confidences (log-likelihood per frame against free phones):
+    command_threshold: -5.5  #   below the first ignored, below the second "say again"
+    margin_threshold: 10     # the command must beat the next best one by this much, else "say again",
+    noisy_margin_threshold: 70  # by this much when the utterance is less than
+    noisy_below_snr_db: 40      # this many dB over the noise floor
+    confirm: true            # obstacle/glass warnings off and mute wait for "yes"
+    confirm_timeout_s: 5
+    extra_classes: []        # more search/count classes (spoken = command words)
+    pronunciations: {}       # CMU phones for words the model's dictionary lacks, e.g. {unmute: AH N M Y UW T}
+    model_dir: /usr/share/pocketsphinx/model/en-us
   keys:                 # terminal single keys (':' then a command and Enter types a whole command)
     m: toggle mute
     s: search next      # cycles the search target through the object classes, then off

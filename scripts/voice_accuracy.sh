@@ -7,6 +7,9 @@
 #   right: the expected command (a safety-off command: its confirmation question); wrong: another
 #   command or question; rejected: none ("say again" or nothing).
 # Usage: scripts/voice_accuracy.sh [T4T_BINARY] [N] [-- extra t4t listen options]
+# Environment: VOICES, RATES, NOISES, SNR_DB, FALSE_S, BABBLE_SEED (another babble mix); KEEP=1 keeps
+# the work files (condition WAVs, truth, events); with RENDER_ONLY=1 (and KEEP=1) it only renders
+# them, for tuning on a development set apart from the one reported.
 set -euo pipefail
 T4T=${1:-build/t4t}
 N=${2:-60}
@@ -18,6 +21,7 @@ RATES=${RATES:-"140 180"}
 NOISES=${NOISES:-"clean white babble"}
 SNR_DB=${SNR_DB:-10}
 FALSE_S=${FALSE_S:-300}
+BABBLE_SEED=${BABBLE_SEED:-0}  # another mix of the babble talkers' sentences (a development set)
 WORK=$(mktemp -d /tmp/t4t-voice-acc.XXXXXX)
 trap 'rm -rf "$WORK"' EXIT
 [ -n "${KEEP:-}" ] && trap - EXIT && echo "work files: $WORK" >&2
@@ -29,16 +33,14 @@ COMMANDS=(
   "navigator mute|?mute" "navigator unmute|unmute" "navigator repeat|repeat" "navigator status|status"
   "navigator louder|louder" "navigator quieter|quieter" "navigator faster|faster" "navigator slower|slower"
   "navigator on obstacles|on obstacle" "navigator off obstacles|?off obstacle" "navigator on glass|on transparency"
-  "navigator off glass|?off transparency" "navigator on path|on walkable" "navigator off path|off walkable"
+  "navigator off glass|?off transparency" "navigator on walkable|on walkable" "navigator off walkable|off walkable"
   "navigator on objects|on object" "navigator off objects|off object" "navigator search chair|search chair"
-  "navigator search door|search door" "navigator search bottle|search water bottle" "navigator search cup|search cup"
+  "navigator search door|search door" "navigator search water bottle|search water bottle" "navigator search cup|search cup"
   "navigator search table|search table" "navigator search sofa|search sofa" "navigator search off|search off"
-  "navigator count|count" "navigator count chairs|count chair" "navigator count cup|count cup"
-  "navigator search window|search window" "navigator count box|count storage box" "navigator search shelf|search shelf"
+  "navigator count|count" "navigator count chair|count chair" "navigator count cup|count cup"
+  "navigator search window|search window" "navigator count storage box|count storage box" "navigator search shelf|search shelf"
   "navigator search bookcase|search bookcase"
 )
-# "count chairs" is not in the grammar: the nearest one, "count chair", is expected
-COMMANDS[24]="navigator count chair|count chair"
 SENTENCES=(
   "The weather was nice this morning so we walked to the market."
   "Could you tell me where the nearest bus stop is please?"
@@ -67,25 +69,31 @@ render() {  # text voice rate out.wav
 rms() { sox "$1" -n stat 2>&1 | awk '/RMS +amplitude/ {print $3}'; }
 sox -n -r 16000 -c 1 -b 16 "$WORK/gap.wav" trim 0 2.0
 
-# babble: six other talkers reading sentences, summed, looped
+# babble: six other talkers reading sentences, summed (rendered once), looped from an offset
 make_babble() {  # seconds out.wav
-  local parts=() i=0
-  for v in en-us en-gb en-us+f3 en-us+klatt2 en-gb+klatt3 en-us+m3; do
-    local files=()
-    for k in $(seq 0 17); do
-      local s=${SENTENCES[$(( (k + i * 5) % ${#SENTENCES[@]} ))]}
-      render "$s" "$v" $((150 + i * 8)) "$WORK/b_${i}_$k.wav"
-      files+=("$WORK/b_${i}_$k.wav")
+  if [ ! -f "$WORK/babble1.wav" ]; then
+    local parts=() i=0
+    for v in en-us en-gb en-us+f3 en-us+klatt2 en-gb+klatt3 en-us+m3; do
+      local files=()
+      for k in $(seq 0 17); do
+        local s=${SENTENCES[$(( (k + i * 5 + BABBLE_SEED * 7) % ${#SENTENCES[@]} ))]}
+        render "$s" "$v" $((150 + i * 8)) "$WORK/b_${i}_$k.wav"
+        files+=("$WORK/b_${i}_$k.wav")
+      done
+      sox "${files[@]}" "$WORK/bt_$i.wav"
+      parts+=(-v 1 "$WORK/bt_$i.wav")
+      i=$((i + 1))
     done
-    sox "${files[@]}" "$WORK/bt_$i.wav"
-    parts+=(-v 1 "$WORK/bt_$i.wav")
-    i=$((i + 1))
-  done
-  sox -m "${parts[@]}" "$WORK/babble1.wav" norm -6
+    sox -m "${parts[@]}" "$WORK/babble1.wav" norm -6
+    rm -f "$WORK"/b_*.wav "$WORK"/bt_*.wav
+  fi
+  BABBLE_CALL=$((BABBLE_CALL + 1))
   local len; len=$(soxi -D "$WORK/babble1.wav")
-  local reps; reps=$(python3 -c "import math;print(max(0, math.ceil($1 / $len) - 1))")
-  sox "$WORK/babble1.wav" "$2" repeat "$reps" trim 0 "$1"
+  local off; off=$(awk -v l="$len" -v c="$BABBLE_CALL" -v s="$BABBLE_SEED" 'BEGIN {srand(c * 7919 + s); printf "%.2f", rand() * l}')
+  local reps; reps=$(awk -v t="$1" -v l="$len" 'BEGIN {r = int(t / l) + 1; print r}')
+  sox "$WORK/babble1.wav" "$2" repeat "$reps" trim "$off" "$1"
 }
+BABBLE_CALL=0
 
 add_noise() {  # kind speech.wav speech_rms out.wav
   local kind=$1 in=$2 srms=$3 out=$4 len; len=$(soxi -D "$in")
@@ -93,7 +101,7 @@ add_noise() {  # kind speech.wav speech_rms out.wav
   if [ "$kind" = white ]; then sox -n -r 16000 -c 1 -b 16 "$WORK/noise.wav" synth "$len" whitenoise vol 0.1
   else make_babble "$len" "$WORK/noise.wav"; fi
   local nrms; nrms=$(rms "$WORK/noise.wav")
-  local gain; gain=$(python3 -c "print($srms / ($nrms * 10 ** ($SNR_DB / 20)))")
+  local gain; gain=$(awk -v s="$srms" -v n="$nrms" -v d="$SNR_DB" 'BEGIN {print s / (n * 10 ^ (d / 20))}')
   sox -m -v 1 "$in" -v "$gain" "$WORK/noise.wav" "$out"
 }
 
@@ -102,16 +110,25 @@ score() {  # truth.tsv events.jsonl -> "n right wrong rejected"
 import json, sys
 truth = [l.rstrip("\n").split("\t") for l in open(sys.argv[1])]
 events = [json.loads(l) for l in open(sys.argv[2]) if l.strip()]
+got = [[] for _ in truth]
+for e in events:
+    if not (e.get("command") or e.get("asked")): continue
+    # the utterance the decoded audio overlaps most (in babble the detected speech may run on past
+    # the command's end); none: the one in whose window (its start to the next one's) it ended
+    best, overlap = None, 0.0
+    for i, (start, end, _) in enumerate(truth):
+        o = min(e["t"], float(end)) - max(e.get("start", e["t"]), float(start))
+        if o > overlap: best, overlap = i, o
+    if best is None:
+        best = max([i for i, (start, _, _) in enumerate(truth) if float(start) <= e["t"]], default=0)
+    got[best].append(("?" + e["asked"]) if e.get("asked") else e["command"])
 right = wrong = rejected = 0
-for i, (start, end, expected) in enumerate(truth):
-    lo, hi = float(start), float(truth[i + 1][0]) if i + 1 < len(truth) else 1e9
-    got = [("?" + e["asked"]) if e.get("asked") else e["command"] for e in events
-           if lo <= e["t"] < hi and (e.get("command") or e.get("asked"))]
-    if not got: rejected += 1
-    elif got[0] == expected and len(got) == 1: right += 1
+for (start, end, expected), g in zip(truth, got):
+    if not g: rejected += 1
+    elif g[0] == expected and len(g) == 1: right += 1
     else:
         wrong += 1
-        print(f"  wrong at {start}: expected {expected!r}, got {got}", file=sys.stderr)
+        print(f"  wrong at {start}: expected {expected!r}, got {g}", file=sys.stderr)
 print(len(truth), right, wrong, rejected)
 EOF
 }
@@ -127,19 +144,18 @@ for voice in $VOICES; do
       IFS='|' read -r text expected <<< "${COMMANDS[${order[$k]}]}"
       f="$WORK/u_$k.wav"; render "$text" "$voice" "$rate" "$f"
       d=$(soxi -D "$f"); r=$(rms "$f")
-      sum_rms=$(python3 -c "print($sum_rms + $r)")
-      t0=$(python3 -c "print($t + 2.0)")
-      t=$(python3 -c "print($t0 + $d)")
+      read -r sum_rms t0 t < <(awk -v a="$sum_rms" -v r="$r" -v t="$t" -v d="$d" 'BEGIN {printf "%.6f %.3f %.3f\n", a + r, t + 2.0, t + 2.0 + d}')
       printf '%s\t%s\t%s\n' "$t0" "$t" "$expected" >> "$WORK/truth.tsv"
       files+=("$WORK/gap.wav" "$f")
     done
     files+=("$WORK/gap.wav" "$WORK/gap.wav" "$WORK/gap.wav")
     sox "${files[@]}" "$WORK/speech.wav"
-    srms=$(python3 -c "print($sum_rms / $N)")
+    srms=$(awk -v a="$sum_rms" -v n="$N" 'BEGIN {print a / n}')
     for noise in $NOISES; do
       add_noise "$noise" "$WORK/speech.wav" "$srms" "$WORK/cond.wav"
+      if [ -n "${RENDER_ONLY:-}" ]; then cp "$WORK/cond.wav" "$WORK/wav_${voice}_${rate}_$noise.wav"; cp "$WORK/truth.tsv" "$WORK/tr_${voice}_${rate}.tsv"; continue; fi
       "$T4T" listen --wav "$WORK/cond.wav" --json "${LISTEN_ARGS[@]}" > "$WORK/events.jsonl"
-      [ -n "${KEEP:-}" ] && cp "$WORK/events.jsonl" "$WORK/ev_${voice}_${rate}_$noise.jsonl" && cp "$WORK/truth.tsv" "$WORK/tr_${voice}_${rate}.tsv"
+      [ -n "${KEEP:-}" ] && cp "$WORK/events.jsonl" "$WORK/ev_${voice}_${rate}_$noise.jsonl" && cp "$WORK/truth.tsv" "$WORK/tr_${voice}_${rate}.tsv" && cp "$WORK/cond.wav" "$WORK/wav_${voice}_${rate}_$noise.wav"
       read -r n right wrong rejected < <(score "$WORK/truth.tsv" "$WORK/events.jsonl")
       python3 -c "print(f'| $voice | $rate | $noise | $n | $right | $wrong | $rejected | {100*$right/$n:.1f} | {100*$wrong/$n:.1f} |')"
     done
@@ -149,20 +165,22 @@ done
 # False commands: FALSE_S seconds of ordinary speech (both voices, both rates, 1 s apart) followed by
 # babble and white noise alone, half as long again.
 files=(); total=0; k=0
-while python3 -c "import sys; sys.exit(0 if $total < $FALSE_S * 2 / 3 else 1)"; do
+while awk -v t="$total" -v f="$FALSE_S" 'BEGIN {exit !(t < f * 2 / 3)}'; do
   for voice in $VOICES; do
     for rate in $RATES; do
       f="$WORK/s_$k.wav"; render "${SENTENCES[$((k % ${#SENTENCES[@]}))]}" "$voice" "$rate" "$f"
-      files+=("$f" "$WORK/gap.wav"); total=$(python3 -c "print($total + $(soxi -D "$f") + 2.0)"); k=$((k + 1))
+      files+=("$f" "$WORK/gap.wav"); total=$(awk -v t="$total" -v d="$(soxi -D "$f")" 'BEGIN {print t + d + 2.0}'); k=$((k + 1))
     done
   done
 done
 sox "${files[@]}" "$WORK/talk.wav"
-rest=$(python3 -c "print(max(10, $FALSE_S - $total))")
-make_babble "$(python3 -c "print($rest / 2)")" "$WORK/babble_only.wav"
-sox -n -r 16000 -c 1 -b 16 "$WORK/white_only.wav" synth "$(python3 -c "print($rest / 2)")" whitenoise vol 0.05
+half=$(awk -v f="$FALSE_S" -v t="$total" 'BEGIN {r = f - t; if (r < 10) r = 10; print r / 2}')
+make_babble "$half" "$WORK/babble_only.wav"
+sox -n -r 16000 -c 1 -b 16 "$WORK/white_only.wav" synth "$half" whitenoise vol 0.05
 sox "$WORK/talk.wav" "$WORK/babble_only.wav" "$WORK/white_only.wav" "$WORK/false.wav"
+[ -n "${RENDER_ONLY:-}" ] && exit 0
 "$T4T" listen --wav "$WORK/false.wav" --json "${LISTEN_ARGS[@]}" > "$WORK/false.jsonl"
+[ -n "${KEEP:-}" ] && cp "$WORK/false.jsonl" "$WORK/ev_false.jsonl"
 echo
 echo "| non-command audio | seconds | false commands | confirmation questions | 'say again' prompts |"
 echo "|---|---|---|---|---|"

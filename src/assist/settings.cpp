@@ -201,6 +201,45 @@ void AssistSettings::validate() const {
   need(control_long_press_s >= 0.2 && control_long_press_s <= 5, "control.long_press_s", "must be in 0.2..5 seconds");
   need(control_double_press_s >= 0.1 && control_double_press_s <= 1, "control.double_press_s",
        "must be in 0.1..1 seconds");
+  const VoiceSettings& v = voice;
+  for (const auto& [key, x] : {std::pair<const char*, double>{"control.voice.wake_threshold", v.wake_threshold},
+                               {"control.voice.command_threshold", v.command_threshold},
+                               {"control.voice.margin_threshold", v.margin_threshold},
+                               {"control.voice.noisy_margin_threshold", v.noisy_margin_threshold},
+                               {"control.voice.noisy_below_snr_db", v.noisy_below_snr_db},
+                               {"control.voice.confirm_timeout_s", v.confirm_timeout_s}})
+    need(std::isfinite(x), key, "must be a finite number");
+  auto lower_words = [](const std::string& w, bool spaces) {
+    if (w.empty() || w.front() == ' ' || w.back() == ' ') return false;
+    for (char c : w)
+      if (!((c >= 'a' && c <= 'z') || c == '\'' || (spaces && c == ' '))) return false;
+    return true;
+  };
+  need(lower_words(v.wake_word, false), "control.voice.wake_word",
+       "'" + v.wake_word + "' must be one word in lower-case letters (e.g. navigator)");
+  need(v.wake_threshold >= -20 && v.wake_threshold <= 5, "control.voice.wake_threshold",
+       "must be in -20..5 (log-likelihood per frame against free phones)");
+  need(v.command_threshold >= -20 && v.command_threshold <= 5, "control.voice.command_threshold",
+       "must be in -20..5 (log-likelihood per frame against free phones)");
+  need(v.margin_threshold >= 0 && v.margin_threshold <= 1000, "control.voice.margin_threshold",
+       "must be in 0..1000 (log-likelihood over the next best command)");
+  need(v.noisy_margin_threshold >= 0 && v.noisy_margin_threshold <= 1000, "control.voice.noisy_margin_threshold",
+       "must be in 0..1000 (log-likelihood over the next best command)");
+  need(v.noisy_below_snr_db >= 0 && v.noisy_below_snr_db <= 100, "control.voice.noisy_below_snr_db",
+       "must be in 0..100 dB");
+  need(v.confirm_timeout_s >= 1 && v.confirm_timeout_s <= 60, "control.voice.confirm_timeout_s",
+       "must be in 1..60 seconds");
+  for (const auto& c : v.extra_classes)
+    need(lower_words(c, true), "control.voice.extra_classes",
+         "'" + c + "' must be lower-case words (e.g. bus stop)");
+  for (const auto& [w, phones] : v.pronunciations) {
+    need(lower_words(w, false), "control.voice.pronunciations." + w, "the word must be in lower-case letters");
+    bool ok = !phones.empty();
+    for (char c : phones) ok = ok && ((c >= 'A' && c <= 'Z') || c == ' ' || c == '|');
+    need(ok, "control.voice.pronunciations." + w,
+         "'" + phones + "' must be CMU phones in capitals, variants split by '|' (e.g. AH N M Y UW T)");
+  }
+  need(!v.model_dir.empty(), "control.voice.model_dir", "must name the acoustic model's directory");
   for (const auto& [key, command] : control_keys) {
     need(key.size() == 1 && key[0] > ' ' && key[0] < 127, "control.keys." + key,
          "a terminal key is one printable character (e.g. m, 1, +)");
@@ -288,6 +327,27 @@ AssistSettings parse_assist_settings(const std::string& yaml_text, const std::st
              sub("control",
                  {{"long_press_s", num(s.control_long_press_s)},
                   {"double_press_s", num(s.control_double_press_s)},
+                  sub("voice", {{"wake_word", text(s.voice.wake_word)},
+                                {"push_to_talk", flag(s.voice.push_to_talk)},
+                                {"wake_threshold", num(s.voice.wake_threshold)},
+                                {"command_threshold", num(s.voice.command_threshold)},
+                                {"margin_threshold", num(s.voice.margin_threshold)},
+                                {"noisy_margin_threshold", num(s.voice.noisy_margin_threshold)},
+                                {"noisy_below_snr_db", num(s.voice.noisy_below_snr_db)},
+                                {"confirm", flag(s.voice.confirm)},
+                                {"confirm_timeout_s", num(s.voice.confirm_timeout_s)},
+                                {"extra_classes", [&r, &s](const YAML::Node& n, const std::string& k) {
+                                   s.voice.extra_classes = r.texts(n, k);
+                                 }},
+                                {"pronunciations", [&r, &s](const YAML::Node& n, const std::string& k) {
+                                   if (!n.IsMap()) r.fail(k, "expected a mapping WORD: PHONES, e.g. {unmute: AH N M Y UW T}");
+                                   s.voice.pronunciations.clear();
+                                   for (const auto& item : n) {
+                                     const std::string w = item.first.as<std::string>();
+                                     s.voice.pronunciations[w] = r.text(item.second, k + "." + w);
+                                   }
+                                 }},
+                                {"model_dir", text(s.voice.model_dir)}}),
                   {"keys",
                    [&r, &s](const YAML::Node& n, const std::string& k) {
                      if (!n.IsMap()) r.fail(k, "expected a mapping KEY: COMMAND, e.g. {m: toggle mute}");
@@ -388,6 +448,18 @@ std::string assist_settings_to_yaml(const AssistSettings& s) {
   map("control", [&] {
     e << YAML::Key << "long_press_s" << YAML::Value << s.control_long_press_s << YAML::Key << "double_press_s"
       << YAML::Value << s.control_double_press_s;
+    const VoiceSettings& v = s.voice;
+    e << YAML::Key << "voice" << YAML::Value << YAML::BeginMap << YAML::Key << "wake_word" << YAML::Value
+      << v.wake_word << YAML::Key << "push_to_talk" << YAML::Value << v.push_to_talk << YAML::Key << "wake_threshold"
+      << YAML::Value << v.wake_threshold << YAML::Key << "command_threshold" << YAML::Value << v.command_threshold
+      << YAML::Key << "margin_threshold" << YAML::Value << v.margin_threshold << YAML::Key
+      << "noisy_margin_threshold" << YAML::Value << v.noisy_margin_threshold << YAML::Key << "noisy_below_snr_db"
+      << YAML::Value << v.noisy_below_snr_db << YAML::Key << "confirm"
+      << YAML::Value << v.confirm << YAML::Key << "confirm_timeout_s" << YAML::Value << v.confirm_timeout_s
+      << YAML::Key << "extra_classes" << YAML::Value << YAML::Flow << v.extra_classes << YAML::Key
+      << "pronunciations" << YAML::Value << YAML::BeginMap;
+    for (const auto& [w, p] : v.pronunciations) e << YAML::Key << w << YAML::Value << p;
+    e << YAML::EndMap << YAML::Key << "model_dir" << YAML::Value << v.model_dir << YAML::EndMap;
     e << YAML::Key << "keys" << YAML::Value << YAML::BeginMap;
     for (const auto& [k, c] : s.control_keys) e << YAML::Key << k << YAML::Value << c;
     e << YAML::EndMap << YAML::Key << "buttons" << YAML::Value << YAML::BeginMap;

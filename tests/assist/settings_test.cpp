@@ -74,5 +74,37 @@ TEST(AssistSettings, WrongTypesAndRangesAreClear) {
   EXPECT_THAT(error_of("a: [\n"), HasSubstr("not valid YAML"));
 }
 
+TEST(AssistSettings, VoiceKeysAreReadAndChecked) {
+  const AssistSettings s = parse_assist_settings(
+      "control:\n  voice:\n    wake_word: computer\n    wake_threshold: -2.5\n    margin_threshold: 40\n"
+      "    confirm_timeout_s: 8\n    push_to_talk: true\n    extra_classes: [bus stop]\n"
+      "    pronunciations: {unmute: AH N M Y UW T|AH N M UW T}\n");
+  EXPECT_EQ(s.voice.wake_word, "computer");
+  EXPECT_DOUBLE_EQ(s.voice.wake_threshold, -2.5);
+  EXPECT_DOUBLE_EQ(s.voice.margin_threshold, 40);
+  EXPECT_DOUBLE_EQ(s.voice.confirm_timeout_s, 8);
+  EXPECT_TRUE(s.voice.push_to_talk);
+  EXPECT_EQ(s.voice.extra_classes, std::vector<std::string>{"bus stop"});
+  EXPECT_EQ(s.voice.pronunciations.at("unmute"), "AH N M Y UW T|AH N M UW T");
+  EXPECT_DOUBLE_EQ(s.voice.command_threshold, VoiceSettings{}.command_threshold);  // not given: the default
+  const AssistSettings back = parse_assist_settings(assist_settings_to_yaml(s));
+  EXPECT_EQ(assist_settings_to_yaml(back), assist_settings_to_yaml(s));
+  EXPECT_EQ(back.voice.pronunciations, s.voice.pronunciations);
+
+  EXPECT_THAT(error_of("control:\n  voice:\n    wake_word: hey you\n"), HasSubstr("control.voice.wake_word"));
+  EXPECT_THAT(error_of("control:\n  voice:\n    wake_word: Navigator\n"), HasSubstr("'Navigator'"));
+  EXPECT_THAT(error_of("control:\n  voice:\n    wake_threshold: 9\n"), HasSubstr("control.voice.wake_threshold"));
+  EXPECT_THAT(error_of("control:\n  voice:\n    command_threshold: loud\n"),
+              HasSubstr("control.voice.command_threshold"));
+  EXPECT_THAT(error_of("control:\n  voice:\n    margin_threshold: -1\n"), HasSubstr("control.voice.margin_threshold"));
+  EXPECT_THAT(error_of("control:\n  voice:\n    noisy_below_snr_db: 300\n"),
+              HasSubstr("control.voice.noisy_below_snr_db"));
+  EXPECT_THAT(error_of("control:\n  voice:\n    confirm_timeout_s: 0\n"), HasSubstr("control.voice.confirm_timeout_s"));
+  EXPECT_THAT(error_of("control:\n  voice:\n    extra_classes: [Bus]\n"), HasSubstr("control.voice.extra_classes"));
+  EXPECT_THAT(error_of("control:\n  voice:\n    pronunciations: {bus: b ah s}\n"),
+              HasSubstr("control.voice.pronunciations.bus"));
+  EXPECT_THAT(error_of("control:\n  voice:\n    wake: navigator\n"), HasSubstr("unknown key 'control.voice.wake'"));
+}
+
 }  // namespace
 }  // namespace t4t

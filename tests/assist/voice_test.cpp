@@ -80,7 +80,7 @@ TEST_F(VoiceTest, GrammarHasTheEngineClassesAndWords) {
 TEST_F(VoiceTest, RecognisesCommandsAfterTheWakeWord) {
   VoiceRecognizer rec{VoiceSettings{}};
   const auto events =
-      run(rec, stream({"navigator search chair", "navigator on obstacles", "navigator count bottle", "navigator louder"}));
+      run(rec, stream({"navigator search chair", "navigator on obstacles", "navigator count water bottle", "navigator louder"}));
   EXPECT_EQ(commands(events), (std::vector<std::string>{"search chair", "on obstacle", "count water bottle", "louder"}));
 }
 

@@ -6,30 +6,43 @@
 #include <fmt/format.h>
 
 #include "command.h"
+#include "t4t/assist/settings.h"
 #include "t4t/assist/voice.h"
 
 namespace t4t::cli {
 namespace {
 struct ListenArgs {
-  std::string wav;
+  std::string wav, config;
   bool json = false, all = false, push_to_talk = false, no_confirm = false;
   VoiceSettings voice;
   std::vector<std::string> decoder_args;
 };
 
+// The options given on the command line, over control.voice of --config.
+std::vector<std::pair<CLI::Option*, std::function<void(VoiceSettings&, const VoiceSettings&)>>> overrides;
+
 int run_listen(ListenArgs& a) {
+  if (!a.config.empty()) {
+    VoiceSettings v = load_assist_settings(a.config).voice;
+    for (const auto& [opt, apply] : overrides)
+      if (opt->count() > 0) apply(v, a.voice);
+    a.voice = v;
+  }
   a.voice.real_time = false;
-  a.voice.push_to_talk = a.push_to_talk;
-  a.voice.confirm = !a.no_confirm;
-  a.voice.decoder_args = a.decoder_args;
+  if (a.push_to_talk) a.voice.push_to_talk = true;
+  if (a.no_confirm) a.voice.confirm = false;
+  if (!a.decoder_args.empty()) a.voice.decoder_args = a.decoder_args;
   for (const VoiceEvent& e : listen_wav(a.wav, a.voice)) {
     if (!a.all && e.command.empty() && e.say.empty()) continue;
     if (a.json) {
       nlohmann::json j = {{"t", e.t},
+                          {"start", e.start},
                           {"decision", e.decision},
                           {"heard", e.heard},
                           {"wake_confidence", e.wake_confidence},
-                          {"command_confidence", e.command_confidence}};
+                          {"command_confidence", e.command_confidence},
+                          {"margin", e.margin},
+                          {"snr_db", e.snr_db}};
       if (!e.command.empty()) j["command"] = e.command;
       if (!e.say.empty()) j["say"] = e.say;
       if (!e.asked.empty()) j["asked"] = e.asked;
@@ -53,13 +66,35 @@ T4T_COMMAND(listen) {
   cmd->add_option("--wav", args.wav, "the recording")->required();
   cmd->add_flag("--json", args.json, "one JSON object a line: t, decision, heard, confidences, command / say / asked");
   cmd->add_flag("--all", args.all, "also the utterances that were ignored (not addressed to the system)");
-  cmd->add_option("--wake-word", args.voice.wake_word, "the wake word")->capture_default_str();
+  cmd->add_option("--config", args.config, "assistance settings (YAML): control.voice gives the defaults below");
+  auto over = [](CLI::Option* o, auto member) {
+    overrides.emplace_back(o, [member](VoiceSettings& to, const VoiceSettings& from) { to.*member = from.*member; });
+    return o;
+  };
+  over(cmd->add_option("--wake-word", args.voice.wake_word, "the wake word")->capture_default_str(),
+       &VoiceSettings::wake_word);
   cmd->add_flag("--push-to-talk", args.push_to_talk, "no wake word (the recording is what was said with the button held)");
-  cmd->add_option("--wake-threshold", args.voice.wake_threshold, "confidence the wake word needs")->capture_default_str();
-  cmd->add_option("--command-threshold", args.voice.command_threshold, "confidence a command needs, else 'say again'")
-      ->capture_default_str();
-  cmd->add_option("--confirm-timeout", args.voice.confirm_timeout_s, "seconds a safety-off command waits for 'yes'")
-      ->capture_default_str();
+  over(cmd->add_option("--wake-threshold", args.voice.wake_threshold, "confidence the wake word needs")
+           ->capture_default_str(),
+       &VoiceSettings::wake_threshold);
+  over(cmd->add_option("--command-threshold", args.voice.command_threshold, "confidence a command needs, else 'say again'")
+           ->capture_default_str(),
+       &VoiceSettings::command_threshold);
+  over(cmd->add_option("--margin-threshold", args.voice.margin_threshold,
+                       "how far a command must beat the best other one, else 'say again'")
+           ->capture_default_str(),
+       &VoiceSettings::margin_threshold);
+  over(cmd->add_option("--noisy-margin-threshold", args.voice.noisy_margin_threshold,
+                       "the margin needed below --noisy-below-snr")
+           ->capture_default_str(),
+       &VoiceSettings::noisy_margin_threshold);
+  over(cmd->add_option("--noisy-below-snr", args.voice.noisy_below_snr_db,
+                       "an utterance less than this many dB over the noise floor is noisy")
+           ->capture_default_str(),
+       &VoiceSettings::noisy_below_snr_db);
+  over(cmd->add_option("--confirm-timeout", args.voice.confirm_timeout_s, "seconds a safety-off command waits for 'yes'")
+           ->capture_default_str(),
+       &VoiceSettings::confirm_timeout_s);
   cmd->add_flag("--no-confirm", args.no_confirm, "run safety-off commands at once (measurements)");
   cmd->add_option("--decoder-arg", args.decoder_args, "a pocketsphinx option, repeated: --decoder-arg=-lw --decoder-arg=2");
   cmd->callback([] { exit_code() = run_listen(args); });

@@ -25,6 +25,46 @@ const char* channel_name(FeedbackChannel c);  // "vibration", "speech", "tone"
 AssistFunction parse_function(const std::string& name);
 FeedbackChannel parse_channel(const std::string& name);
 
+// Voice commands (t4t/assist/voice.h), configs/assist.yaml's control.voice.
+struct VoiceSettings {
+  // The wake word. "navigator": four syllables that pocketsphinx's en-us model tells apart from
+  // everyday words (N AE V AH G EY T ER, in its dictionary), and that people rarely say near a walker.
+  std::string wake_word = "navigator";
+  // Push-to-talk instead of the wake word: only audio while set_push_to_talk(true) counts.
+  bool push_to_talk = false;
+  // Confidence: three measures of each utterance, each with a threshold below which it is not taken
+  // (measured on espeak-ng voices apart from the reported ones, scripts/voice_accuracy.sh and
+  // docs/assist.md).
+  // 1. The grammar path's acoustic log-likelihood per frame (natural log) minus that of the best
+  //    free phone sequence over the same frames (0: as good as any phones; speech forced into the
+  //    grammar that is not a command scores far lower). Below `wake_threshold` on the wake word:
+  //    not addressed to us, ignored. Below `command_threshold` on the command: "say again".
+  double wake_threshold = -5.0;
+  double command_threshold = -5.5;
+  // 2. The margin: how far the heard command's path beats the best path of every other command
+  //    (log-likelihood difference, natural log). Below it: "say again". In noise the decoder's
+  //    mistakes come with larger margins, so an utterance less than `noisy_below_snr_db` over the
+  //    noise floor (its loudest 100 ms over the 20th percentile of the 3 s before it) needs
+  //    `noisy_margin_threshold`.
+  double margin_threshold = 10;
+  double noisy_margin_threshold = 70;
+  double noisy_below_snr_db = 40;
+  // A safety-off command (off obstacle, off transparency, mute) waits this long for "yes".
+  double confirm_timeout_s = 5.0;
+  bool confirm = true;  // false: run those at once (measurements only)
+  // Extra classes for search/count, beside the engine's object classes: spoken words = command
+  // words. Words missing from the model's dictionary need a pronunciation in `pronunciations`.
+  std::vector<std::string> extra_classes;
+  std::map<std::string, std::string> pronunciations;  // word -> CMU phones, e.g. "AH N M Y UW T" (variants: "A|B")
+  // A WAV file is read in real time against the clock given to start() (sample n no earlier than
+  // start + n/16000 s). false: as fast as it decodes, stamped start + n/16000 (`t4t listen`).
+  bool real_time = true;
+  // More pocketsphinx options, e.g. {"-lw", "2"} (tuning).
+  std::vector<std::string> decoder_args;
+  // The acoustic model and dictionary (Debian's pocketsphinx-en-us).
+  std::string model_dir = "/usr/share/pocketsphinx/model/en-us";
+};
+
 struct AssistSettings {
   // Seconds per decision cycle, per function (the paper: n = 2 s for everything; the user study
   // asked for a faster obstacle warning). Search and count follow cycle_object.
@@ -127,6 +167,7 @@ struct AssistSettings {
       {"KEY_PAGEUP/long", "search off"},    {"KEY_B/short", "toggle mute"}};
   double control_long_press_s = 0.6;     // held this long: a long press
   double control_double_press_s = 0.35;  // a second press within this after the first: a double press
+  VoiceSettings voice;                   // --control voice (control.voice)
 
   double cycle_s(AssistFunction f) const;
   bool enabled(AssistFunction f) const;  // for search/count: true (they follow the request)

@@ -25,41 +25,19 @@
 
 namespace t4t {
 
-struct VoiceSettings {
-  // The wake word. "navigator": four syllables that pocketsphinx's en-us model tells apart from
-  // everyday words (N AE V AH G EY T ER, in its dictionary), and that people rarely say near a walker.
-  std::string wake_word = "navigator";
-  // Push-to-talk instead of the wake word: only audio while set_push_to_talk(true) counts.
-  bool push_to_talk = false;
-  // Confidence thresholds: the grammar path's acoustic log-likelihood per frame (natural log)
-  // minus that of the best free phone sequence over the same frames (0: as good as any phones;
-  // speech forced into the grammar that is not a command scores far lower). Below `wake_threshold`
-  // on the wake word: not addressed to us, ignored. Below `command_threshold` on the command:
-  // "say again".
-  // (Measured on espeak-ng voices, scripts/voice_accuracy.sh.)
-  double wake_threshold = -3.0;
-  double command_threshold = -3.2;
-  // A safety-off command (off obstacle, off transparency, mute) waits this long for "yes".
-  double confirm_timeout_s = 5.0;
-  bool confirm = true;  // false: run those at once (measurements only)
-  // Extra classes for search/count, beside the engine's object classes: spoken words = command
-  // words. Words missing from the model's dictionary need a pronunciation in `pronunciations`.
-  std::vector<std::string> extra_classes;
-  std::map<std::string, std::string> pronunciations;  // word -> CMU phones, e.g. "AH N M Y UW T"
-  // A WAV file is read in real time against the clock given to start() (sample n no earlier than
-  // start + n/16000 s). false: as fast as it decodes, stamped start + n/16000 (`t4t listen`).
-  bool real_time = true;
-  // More pocketsphinx options, e.g. {"-lw", "2"} (tuning).
-  std::vector<std::string> decoder_args;
-  // The acoustic model and dictionary (Debian's pocketsphinx-en-us).
-  std::string model_dir = "/usr/share/pocketsphinx/model/en-us";
-};
+// VoiceSettings (the wake word, thresholds, ...) is in t4t/assist/settings.h: configs/assist.yaml
+// sets it under control.voice.
 
 // One decision of the recogniser, with what it heard (for logs, `t4t listen` and measurements).
 struct VoiceEvent {
   double t = 0;           // end of the utterance (audio time + start)
+  double start = 0;       // its start (0 for a timeout)
   std::string heard;      // the grammar's best path ("navigator search chair"), "" for a timeout
   double wake_confidence = 0, command_confidence = 0;
+  // How far the heard command beats the best other command of the grammar: the difference of their
+  // paths' log-likelihoods over the utterance (natural log; a second decode without the heard one).
+  double margin = 0;
+  double snr_db = 0;      // the utterance's loud frames over its quiet ones (dB)
   std::string command;    // the command emitted, or ""
   std::string say;        // the prompt emitted ("say again", "glass warnings off? say yes", ...), or ""
   std::string asked;      // with a confirmation question: the command that waits for "yes"

@@ -303,7 +303,7 @@ std::unique_ptr<ControlInput> make_control_input(const std::string& spec, const 
   if (spec.rfind("evdev:", 0) == 0 && spec.size() > 6) return std::make_unique<EvdevInput>(spec.substr(6), settings);
   if (spec == "voice" || spec.rfind("voice:", 0) == 0) {
 #ifdef T4T_HAVE_VOICE_INPUT
-    return make_voice_input(spec == "voice" ? "alsa" : spec.substr(6), VoiceSettings{});
+    return make_voice_input(spec == "voice" ? "alsa" : spec.substr(6), settings.voice);
 #else
     throw Error("--control " + spec + ": this build has no voice input");
 #endif

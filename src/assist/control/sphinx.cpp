@@ -2,6 +2,7 @@
 
 #include "t4t/core/error.h"
 
+#include <set>
 #include <string>
 #include <vector>
 
@@ -12,6 +13,7 @@
 namespace t4t::detail {
 
 struct SphinxDecoder::Impl {
+  std::set<std::string> searches;  // added with add_grammar
 #ifdef T4T_HAVE_POCKETSPHINX
   // Two decoders: the grammar searches with `args` (wide beams are cheap on a small grammar), the
   // phone loop with the default beams (wide ones would cost seconds per utterance).
@@ -45,7 +47,11 @@ SphinxDecoder::SphinxDecoder(const std::string& hmm, const std::string& dict, co
   throw Error("voice input needs pocketsphinx: install libpocketsphinx-dev and pocketsphinx-en-us "
               "(scripts/install_deps.sh) and rebuild");
 #else
-  impl_->grammar = Impl::init(hmm, dict, args);
+  // Wide beams: a voice far from the model's speakers (or noise) otherwise loses every path through
+  // the grammar before its end.
+  std::vector<std::string> grammar_args = {"-beam", "1e-100", "-pbeam", "1e-100", "-wbeam", "1e-80"};
+  grammar_args.insert(grammar_args.end(), args.begin(), args.end());
+  impl_->grammar = Impl::init(hmm, dict, grammar_args);
   // Context-independent phones: a triphone loop costs several seconds per second of speech.
   impl_->phones = Impl::init(hmm, dict, {"-allphone_ci", "yes"});
   check(ps_set_jsgf_string(impl_->grammar, "commands", grammar.c_str()) == 0,
@@ -66,13 +72,25 @@ SphinxDecoder::~SphinxDecoder() {
 #endif
 }
 
-std::vector<SphinxDecoder::Seg> SphinxDecoder::decode(const char* search, const std::vector<int16_t>& audio,
-                                                      std::string* hyp) {
+void SphinxDecoder::add_grammar(const std::string& name, const std::string& jsgf) {
+#ifdef T4T_HAVE_POCKETSPHINX
+  check(ps_set_jsgf_string(impl_->grammar, name.c_str(), jsgf.c_str()) == 0,
+        "voice: pocketsphinx rejected the grammar:\n" + jsgf);
+  impl_->searches.insert(name);
+#else
+  (void)name, (void)jsgf;
+#endif
+}
+
+bool SphinxDecoder::has_grammar(const std::string& name) const { return impl_->searches.count(name) > 0; }
+
+std::vector<SphinxDecoder::Seg> SphinxDecoder::decode(const std::string& search, const std::vector<int16_t>& audio,
+                                                      std::string* hyp, double* score_out) {
   std::vector<Seg> segs;
 #ifdef T4T_HAVE_POCKETSPHINX
-  const bool phones = std::string(search) == "phones";
+  const bool phones = search == "phones";
   ps_decoder_t* ps = phones ? impl_->phones : impl_->grammar;
-  if (!phones) check(ps_set_search(ps, search) == 0, std::string("voice: no search '") + search + "'");
+  if (!phones) check(ps_set_search(ps, search.c_str()) == 0, "voice: no search '" + search + "'");
   ps_start_utt(ps);
   ps_process_raw(ps, audio.data(), audio.size(), FALSE, TRUE);
   ps_end_utt(ps);
@@ -80,6 +98,7 @@ std::vector<SphinxDecoder::Seg> SphinxDecoder::decode(const char* search, const 
   const char* h = ps_get_hyp(ps, &score);
   if (hyp) *hyp = h ? h : "";
   logmath_t* lmath = ps_get_logmath(ps);
+  if (score_out) *score_out = h ? logmath_log_to_ln(lmath, score) * 1024.0 : -1e30;
   for (ps_seg_t* it = ps_seg_iter(ps); it; it = ps_seg_next(it)) {
     Seg s;
     s.word = ps_seg_word(it);
@@ -91,7 +110,7 @@ std::vector<SphinxDecoder::Seg> SphinxDecoder::decode(const char* search, const 
     segs.push_back(s);
   }
 #else
-  (void)search, (void)audio, (void)hyp;
+  (void)search, (void)audio, (void)hyp, (void)score_out;
 #endif
   return segs;
 }

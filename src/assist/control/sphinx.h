@@ -3,6 +3,7 @@
 // int64 typedef clashes with OpenCV's, so no OpenCV header may meet pocketsphinx.h.
 #include <cstdint>
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -26,8 +27,13 @@ class SphinxDecoder {
     int sf = 0, ef = 0;  // frames, inclusive (10 ms)
     double ascr = 0;     // acoustic log-likelihood, natural log
   };
-  // Decodes one whole utterance with the search "commands" or "phones"; `hyp`: the words.
-  std::vector<Seg> decode(const char* search, const std::vector<int16_t>& audio, std::string* hyp);
+  // Decodes one whole utterance with the search "commands" or "phones" (or one added with
+  // add_grammar); `hyp`: the words, `score`: the best path's log-likelihood (natural log).
+  std::vector<Seg> decode(const std::string& search, const std::vector<int16_t>& audio, std::string* hyp,
+                          double* score = nullptr);
+  // Another JSGF search for the grammar decoder; throws t4t::Error when pocketsphinx rejects it.
+  void add_grammar(const std::string& name, const std::string& jsgf);
+  bool has_grammar(const std::string& name) const;
 
  private:
   struct Impl;

@@ -63,22 +63,15 @@ struct Vocabulary {
 
 Vocabulary make_vocabulary(const VoiceSettings& s) {
   Vocabulary v;
+  // Words that sound alike in noise are kept apart: "path" (P AE TH) went for "glass" (G L AE S)
+  // at 10 dB, so the walkable function is called by its own name only.
   v.functions = {{"obstacle", "obstacle"},         {"obstacles", "obstacle"}, {"glass", "transparency"},
-                 {"transparency", "transparency"}, {"path", "walkable"},      {"walkable", "walkable"},
-                 {"object", "object"},             {"objects", "object"}};
-  // The engine's object classes (search and count take only these), each by its full name and,
-  // for a compound name, by its head word ("bottle" for "water bottle", "jar" or "tank").
-  for (const std::string& name : object_names()) {
-    v.classes[name] = name;
-    const auto w = words_of(name);
-    if (w.size() == 3 && w[1] == "or") {
-      v.classes[w[0]] = name;
-      v.classes[w[2]] = name;
-    } else if (w.size() == 2) {
-      v.classes[w[1]] = name;
-    }
-  }
-  if (v.classes.count("eyeglass")) v.classes["eyeglasses"] = v.classes["glasses"] = "eyeglass";
+                 {"transparency", "transparency"}, {"walkable", "walkable"},  {"object", "object"},
+                 {"objects", "object"}};
+  // The engine's object classes (search and count take only these), each by its full name: the
+  // head words of compound names ("jar", "tank", "box", "bowl", "bottle") were taken for other
+  // short class names ("cup" for "jar", "box" for "bottle").
+  for (const std::string& name : object_names()) v.classes[name] = name;
   for (const std::string& c : s.extra_classes) v.classes[c] = c;
   return v;
 }
@@ -100,6 +93,37 @@ std::string make_grammar(const VoiceSettings& s, const Vocabulary& v, bool answe
        " | on <function> | off <function> | search <class> | search off | count [<class>] | yes | no;\n";
   const std::string wake = s.push_to_talk ? "<command>" : s.wake_word + " <command>";
   g += "public <utterance> = " + wake + (answer ? " | yes | no" : "") + ";\n";
+  return g;
+}
+
+// Every phrase of <command> with the engine's command it means ("off glass" -> "off transparency").
+std::vector<std::pair<std::string, std::string>> command_phrases(const Vocabulary& v) {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const auto& w : v.simple) out.emplace_back(w, w);
+  for (const char* onoff : {"on", "off"})
+    for (const auto& [spoken, fn] : v.functions) out.emplace_back(std::string(onoff) + " " + spoken, std::string(onoff) + " " + fn);
+  for (const auto& [spoken, cls] : v.classes) out.emplace_back("search " + spoken, "search " + cls);
+  out.emplace_back("search off", "search off");
+  out.emplace_back("count", "count");
+  for (const auto& [spoken, cls] : v.classes) out.emplace_back("count " + spoken, "count " + cls);
+  out.emplace_back("yes", "yes");
+  out.emplace_back("no", "no");
+  return out;
+}
+
+// The grammar of make_grammar without the phrases of one command: its best path is the best
+// other command, whose score against the heard one's is the margin.
+std::string make_rival_grammar(const VoiceSettings& s, const Vocabulary& v, bool answer, const std::string& without) {
+  std::vector<std::string> phrases;
+  for (const auto& [phrase, command] : command_phrases(v))
+    if (command != without) phrases.push_back(phrase);
+  std::string g = "#JSGF V1.0;\ngrammar t4t;\n";
+  g += "<command> = " + jsgf_alternatives(phrases) + ";\n";
+  const std::string wake = s.push_to_talk ? "<command>" : s.wake_word + " <command>";
+  std::string bare;
+  for (const char* yn : {"yes", "no"})
+    if (answer && without != yn) bare += std::string(" | ") + yn;
+  g += "public <utterance> = " + wake + bare + ";\n";
   return g;
 }
 
@@ -129,7 +153,10 @@ std::string confirmation_question(const std::string& command) {
 std::string make_dictionary(const std::string& cmudict_path, const std::set<std::string>& words,
                             const std::map<std::string, std::string>& extra) {
   std::map<std::string, std::string> own = {
-      {"unmute", "AH N M Y UW T"}, {"walkable", "W AO K AH B AH L"}, {"navigator", "N AE V AH G EY T ER"}};
+      {"unmute", "AH N M Y UW T"},
+      {"walkable", "W AO K AH B AH L"},
+      // American and British (non-rhotic, reduced second vowel) forms
+      {"navigator", "N AE V AH G EY T ER|N AE V IH G EY T ER|N AE V IH G EY T AH"}};
   for (const auto& [w, p] : extra) own[w] = p;
   std::ifstream in(cmudict_path);
   check(in.good(), "voice: cannot read the pronunciation dictionary '" + cmudict_path +
@@ -148,7 +175,10 @@ std::string make_dictionary(const std::string& cmudict_path, const std::set<std:
   }
   for (const auto& w : words) {
     if (own.count(w)) {
-      out += w + " " + own.at(w) + "\n";
+      std::istringstream variants(own.at(w));
+      int k = 0;
+      for (std::string v; std::getline(variants, v, '|'); ++k)
+        out += (k == 0 ? w : fmt::format("{}({})", w, k + 1)) + " " + v + "\n";
     } else if (!found.count(w)) {
       throw Error("voice: the word '" + w + "' is not in the dictionary " + cmudict_path +
                   "; give its CMU phones in VoiceSettings::pronunciations");
@@ -157,8 +187,25 @@ std::string make_dictionary(const std::string& cmudict_path, const std::set<std:
   return out;
 }
 
+// The utterance's signal-to-noise ratio, dB: its loud frames (95th percentile of the 10 ms frame
+// energies) over its quiet ones (10th percentile: the lead-in and the pause that ended it).
+double utterance_snr_db(const std::vector<int16_t>& audio) {
+  std::vector<double> db;
+  for (size_t i = 0; i + kFrame <= audio.size(); i += kFrame) {
+    double e = 0;
+    for (int k = 0; k < kFrame; ++k) e += static_cast<double>(audio[i + k]) * audio[i + k];
+    db.push_back(10 * std::log10(e / kFrame + 1.0));
+  }
+  if (db.size() < 10) return 0;
+  std::sort(db.begin(), db.end());
+  return db[db.size() * 95 / 100] - db[db.size() / 10];
+}
+
 // ---------------------------------------------------------------------------------------------
-// Utterances from the stream: an energy detector against a tracked noise floor.
+// Utterances from the stream: an energy detector against a tracked noise floor. An utterance
+// starts when the energy rises kStartDb over the floor; it ends after kHangFrames of pause, where a
+// pause is energy (smoothed over 100 ms) near the floor or, in babble that keeps the floor busy,
+// kDropDb below the utterance's own speech level (speech at 10 dB over babble ends there too).
 class Segmenter {
  public:
   // Returns true when an utterance ended with this frame (take it with take()).
@@ -170,7 +217,12 @@ class Segmenter {
     }
     double e = 0;
     for (int i = 0; i < kFrame; ++i) e += static_cast<double>(x[i]) * x[i];
-    const double db = 10 * std::log10(e / kFrame + 1.0);
+    e /= kFrame;
+    const double db = 10 * std::log10(e + 1.0);
+    smooth_[smooth_pos_++ % smooth_.size()] = e;
+    double es = 0;
+    for (double v : smooth_) es += v;
+    const double db_smooth = 10 * std::log10(es / smooth_.size() + 1.0);
     // The noise floor: the 20th percentile of the last 3 s. It follows steady noise and babble (a
     // minimum would sit far under babble, which then never ends an utterance).
     history_[hist_pos_++ % history_.size()] = db;
@@ -191,11 +243,15 @@ class Segmenter {
         pre_.clear();
         start_t_ = t - (audio_.size() / kFrame - 1) * 0.01;
         quiet_run_ = 0;
+        level_ = db_smooth;
+        start_floor_ = floor_;
       }
       return false;
     }
     audio_.insert(audio_.end(), x, x + kFrame);
-    quiet_run_ = db > floor_ + kEndDb ? 0 : quiet_run_ + 1;
+    level_ = std::max(level_, db_smooth);  // the speech level: the loudest 100 ms so far
+    const double pause = std::max(floor_ + kEndDb, level_ - kDropDb);
+    quiet_run_ = db_smooth > pause ? 0 : quiet_run_ + 1;
     if (quiet_run_ >= kHangFrames || audio_.size() >= kMaxFrames * kFrame) {
       in_speech_ = false;
       end_t_ = t + 0.01;
@@ -214,6 +270,8 @@ class Segmenter {
   std::vector<int16_t> take() { return std::move(audio_); }
   bool in_speech() const { return in_speech_; }
   double start_t() const { return start_t_; }
+  // The utterance's loudest 100 ms over the noise floor before it (the last 3 s), dB.
+  double snr_db() const { return level_ - start_floor_; }
   double end_t() const { return end_t_; }
 
  private:
@@ -223,7 +281,11 @@ class Segmenter {
     loud_run_ = quiet_run_ = 0;
   }
   static constexpr double kStartDb = 9, kEndDb = 5, kMinDb = 30;  // 30 dB: |x| ~ 30 of 32767
-  static constexpr size_t kStartFrames = 4, kHangFrames = 45, kPreFrames = 25, kMaxFrames = 800;
+  static constexpr double kDropDb = 12;
+  static constexpr size_t kStartFrames = 4, kHangFrames = 40, kPreFrames = 25, kMaxFrames = 600;
+  std::array<double, 10> smooth_{};
+  size_t smooth_pos_ = 0;
+  double level_ = 0, start_floor_ = 0;
   bool in_speech_ = false;
   std::array<double, 300> history_{};
   size_t hist_pos_ = 0;
@@ -259,7 +321,7 @@ struct VoiceRecognizer::Impl {
 
   struct Decoded {
     std::vector<std::string> words;
-    double wake_conf = 0, command_conf = 0;
+    double wake_conf = 0, command_conf = 0, margin = 0, snr_db = 0;
   };
 
   explicit Impl(const VoiceSettings& s) : settings(s), vocab(make_vocabulary(s)),
@@ -299,9 +361,25 @@ struct VoiceRecognizer::Impl {
     Decoded d;
     std::string hyp;
     const auto t0 = std::chrono::steady_clock::now();
-    const auto words = decoder->decode(pending ? "answer" : "commands", audio, &hyp);
+    double best = 0;
+    const bool answering = pending.has_value();
+    const auto words = decoder->decode(answering ? "answer" : "commands", audio, &hyp, &best);
     d.words = words_of(hyp);
+    d.snr_db = utterance_snr_db(audio);
+    if (debug && d.words.empty()) fmt::print(stderr, "voice debug: {} frames, no path through the grammar\n", audio.size() / kFrame);
     if (d.words.empty()) return d;
+    {  // the margin over the best other command
+      const bool woke = settings.push_to_talk || d.words.size() > 1;
+      const std::vector<std::string> cw(d.words.begin() + (settings.push_to_talk || !woke ? 0 : 1), d.words.end());
+      const std::string command = command_of(cw, vocab);
+      const std::string name = (answering ? "a:" : "c:") + command;
+      if (!decoder->has_grammar(name)) decoder->add_grammar(name, make_rival_grammar(settings, vocab, answering, command));
+      std::string rival;
+      double second = 0;
+      decoder->decode(name, audio, &rival, &second);
+      d.margin = rival.empty() ? 1e3 : best - second;
+      if (debug) fmt::print(stderr, "voice debug: '{}' {:.1f}, rival '{}' {:.1f}\n", hyp, best, rival, second);
+    }
     const auto t1 = std::chrono::steady_clock::now();
     const auto phones = decoder->decode("phones", audio, nullptr);
     const auto t2 = std::chrono::steady_clock::now();
@@ -342,6 +420,10 @@ struct VoiceRecognizer::Impl {
     return d;
   }
 
+  double needed_margin(const Decoded& d) const {
+    return d.snr_db < settings.noisy_below_snr_db ? settings.noisy_margin_threshold : settings.margin_threshold;
+  }
+
   void timeout_check(double t, double utterance_start, std::vector<VoiceEvent>& out) {
     if (pending && utterance_start > pending->deadline && t > pending->deadline) {
       VoiceEvent e;
@@ -353,21 +435,29 @@ struct VoiceRecognizer::Impl {
     }
   }
 
-  void utterance(const std::vector<int16_t>& audio, double start_t, double end_t, std::vector<VoiceEvent>& out) {
+  // `snr_db`: the segmenter's estimate, or < 0 to estimate it from the utterance alone (push-to-talk).
+  void utterance(const std::vector<int16_t>& audio, double start_t, double end_t, std::vector<VoiceEvent>& out,
+                 double snr_db = -1) {
     timeout_check(end_t, start_t, out);
-    const Decoded d = decode(audio);
+    Decoded d = decode(audio);
+    if (snr_db >= 0) d.snr_db = snr_db;
     if (d.words.empty()) return;
     VoiceEvent e;
     e.t = end_t;
+    e.start = start_t;
     e.heard = join(d.words);
     e.wake_confidence = d.wake_conf;
     e.command_confidence = d.command_conf;
+    e.margin = d.margin;
+    e.snr_db = d.snr_db;
     const bool woke = settings.push_to_talk || d.words.size() > 1;  // a bare yes / no has no wake word
     std::vector<std::string> cmd_words(d.words.begin() + (settings.push_to_talk || !woke ? 0 : 1), d.words.end());
     const std::string command = command_of(cmd_words, vocab);
     e.decision = "ignored";
     if (!woke) {  // a bare answer: only to a pending question, only when clear
-      if (pending && d.command_conf >= settings.command_threshold && start_t <= pending->deadline) answer(command, e);
+      if (pending && d.command_conf >= settings.command_threshold && d.margin >= needed_margin(d) &&
+          start_t <= pending->deadline)
+        answer(command, e);
       out.push_back(e);
       return;
     }
@@ -375,7 +465,7 @@ struct VoiceRecognizer::Impl {
       out.push_back(e);
       return;
     }
-    if (command.empty() || d.command_conf < settings.command_threshold) {
+    if (command.empty() || d.command_conf < settings.command_threshold || d.margin < needed_margin(d)) {
       e.say = "say again";
       e.decision = "say_again";
       out.push_back(e);
@@ -440,7 +530,7 @@ struct VoiceRecognizer::Impl {
           ptt_audio.clear();
         }
       } else if (seg.frame(f, t, ignored)) {
-        utterance(seg.take(), seg.start_t(), seg.end_t(), out);
+        utterance(seg.take(), seg.start_t(), seg.end_t(), out, seg.snr_db());
       }
       if (!seg.in_speech() && !ptt_active) timeout_check(t, t, out);
     }
