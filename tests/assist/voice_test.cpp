@@ -3,7 +3,9 @@
 // "yes"; audio while the system speaks is ignored; the WAV input runs against the clock.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <thread>
 
 #include "t4t/assist/feedback.h"
@@ -102,7 +104,7 @@ TEST_F(VoiceTest, SafetyOffWaitsForYes) {
 TEST_F(VoiceTest, SafetyOffCancelledByNoOrTimeout) {
   VoiceSettings s;
   s.confirm_timeout_s = 2.0;
-  s.command_threshold = -4.0;  // the flow is tested here, not the confidence
+  s.command_threshold = -8.0;  // the flow is tested here, not the confidence
   VoiceRecognizer rec{s};
   auto audio = stream({"navigator off obstacles", "no", "navigator mute"});
   const auto gap = silence(3.0);  // the second question times out
@@ -137,7 +139,7 @@ TEST_F(VoiceTest, WavInputRunsInRealTimeOnTheQueue) {
   const auto wav = dir_.path() / "status.wav";
   write_wav(wav, pcm);
   VoiceSettings s;
-  s.command_threshold = -4.0;  // the clock is tested here, not the confidence
+  s.command_threshold = -8.0;  // the clock is tested here, not the confidence
   auto input = make_voice_input(wav.string(), s);
   CommandQueue queue;
   const auto t0 = std::chrono::steady_clock::now();
@@ -155,6 +157,77 @@ TEST_F(VoiceTest, WavInputRunsInRealTimeOnTheQueue) {
   EXPECT_EQ(got[0].source, "voice");
   // the utterance ends about 1.5 s before the end of the file: it cannot be heard before then
   EXPECT_GE(got[0].t, 100.0 + duration - 1.5);
+}
+
+TEST_F(VoiceTest, ACommandNeedsItsMarginOverTheNextOne) {
+  const auto audio = stream({"navigator search chair"});
+  VoiceRecognizer rec{VoiceSettings{}};
+  const auto events = run(rec, audio);
+  ASSERT_EQ(commands(events), std::vector<std::string>{"search chair"});
+  const double margin = events.front().margin;
+  EXPECT_GT(margin, VoiceSettings{}.margin_threshold);
+  EXPECT_GT(events.front().snr_db, VoiceSettings{}.noisy_below_snr_db);  // silence around it: not noisy
+  // the same utterance, asked for more margin than it has: "say again", nothing executed
+  VoiceSettings strict;
+  strict.margin_threshold = strict.noisy_margin_threshold = margin + 1;
+  VoiceRecognizer rec2{strict};
+  const auto again = run(rec2, audio);
+  EXPECT_TRUE(commands(again).empty()) << commands(again).front();
+  EXPECT_EQ(prompts(again), std::vector<std::string>{"say again"});
+  // and an utterance in noise needs noisy_margin_threshold
+  VoiceSettings noisy;
+  noisy.noisy_below_snr_db = 100;  // everything counts as noisy
+  noisy.noisy_margin_threshold = margin + 1;
+  VoiceRecognizer rec3{noisy};
+  EXPECT_TRUE(commands(run(rec3, audio)).empty());
+}
+
+TEST_F(VoiceTest, UtterancesEndInBabble) {
+  // three other talkers, looped under two commands 2 s apart at 10 dB SNR: each command is its own
+  // utterance (babble never falls to the noise floor, so a floor-only detector ran them together)
+  const auto b = dir_.path() / "b";
+  std::string output;
+  const std::string text = "the train was late because of the snow and we waited on the platform for an hour";
+  ASSERT_EQ(run_command("espeak-ng -v en-gb -s 160 -w '" + b.string() + "1.wav' '" + text + "' && espeak-ng -v en-us+f3 "
+                        "-s 150 -w '" + b.string() + "2.wav' 'she bought fresh bread and a bottle of milk at the market "
+                        "on the corner' && espeak-ng -v en-us+m3 -s 170 -w '" + b.string() + "3.wav' 'have you seen "
+                        "the new film at the cinema my brother is coming to visit us next weekend' && sox -m '" +
+                        b.string() + "1.wav' '" + b.string() + "2.wav' '" + b.string() + "3.wav' -r 16000 -c 1 -b 16 '" +
+                        b.string() + ".wav' norm -6 repeat 3",
+                        &output), 0) << output;
+  const auto babble = read_wav(b.string() + ".wav").samples;
+  const auto speech = stream({"navigator search chair", "navigator louder"});
+  ASSERT_GE(babble.size(), speech.size());
+  double ps = 0, pb = 0;
+  for (size_t i = 0; i < speech.size(); ++i) ps += double(speech[i]) * speech[i], pb += double(babble[i]) * babble[i];
+  const double speech_share = 0.35;  // of the stream's samples are speech (the rest: silence)
+  const double gain = std::sqrt(ps / speech_share / pb) / std::pow(10.0, 10.0 / 20);
+  std::vector<int16_t> mixed(speech.size());
+  for (size_t i = 0; i < speech.size(); ++i)
+    mixed[i] = static_cast<int16_t>(std::clamp(speech[i] + gain * babble[i], -32768.0, 32767.0));
+  VoiceRecognizer rec{VoiceSettings{}};
+  const auto events = run(rec, mixed);
+  // where the second command starts: after the first one and the 1.5 s gap
+  const double second = 1.0 + speak("navigator search chair").size() / 16000.0 + 1.5;
+  int first_ended = 0, second_heard = 0;
+  for (const auto& e : events) {
+    if (e.heard.empty()) continue;
+    if (e.start < 1.5 && e.t < second + 0.2) ++first_ended;
+    if (e.start > second - 1.0 && e.t < second + 3.0) ++second_heard;
+  }
+  EXPECT_EQ(first_ended, 1) << "the first command's utterance ran into the second";
+  EXPECT_EQ(second_heard, 1);
+}
+
+TEST_F(VoiceTest, TheConfigsVoiceSettingsReachTheInput) {
+  const auto wav = dir_.path() / "quiet.wav";
+  Pcm pcm;
+  pcm.sample_rate = 16000;
+  pcm.samples = silence(0.5);
+  write_wav(wav, pcm);
+  AssistSettings s = parse_assist_settings("control:\n  voice:\n    wake_word: computer\n");
+  const auto input = make_control_input("voice:" + wav.string(), s);
+  EXPECT_NE(input->describe().find("wake word 'computer'"), std::string::npos) << input->describe();
 }
 
 TEST_F(VoiceTest, BadSpecsSayWhatIsExpected) {
