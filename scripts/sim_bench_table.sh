@@ -2,7 +2,8 @@
 # The README's sim-bench table: every row on the same walks and settings. The walks are rendered
 # once into WORK and each mode scores them (--reuse-walks). The seed is the held-out one
 # (include/t4t/sim/seeds.h: seed 0 tuned the decision rules, seed 1 checked them; 7001 made no choice).
-# Usage: scripts/sim_bench_table.sh [BUILD_DIR]    (env: WALKS=160 FRAMES=80 SEED=7001 WORK=runs/sim_bench)
+# Usage: scripts/sim_bench_table.sh [BUILD_DIR]    (env: WALKS=160 FRAMES=80 SEED=7001 WORK=runs/sim_bench
+#        MODEL_THREADS=0: the model's threads, 0 one per core; on a machine busy with other work, 1)
 # Prints the Markdown table on stdout; each mode's JSON stays in WORK/MODE.json.
 set -euo pipefail
 BUILD=${1:-build}
@@ -13,6 +14,7 @@ WORK=${WORK:-runs/sim_bench_${SEED}_${WALKS}x${FRAMES}}
 CHECKPOINT=${CHECKPOINT:-models/demo/t4t_demo.pth}
 T4T="$BUILD/t4t"
 mkdir -p "$WORK"
+MODEL_THREADS=${MODEL_THREADS:-0}
 common=(--walks "$WALKS" --frames "$FRAMES" --seed "$SEED" --out "$WORK/walks" --reuse-walks --json)
 run() {  # NAME ARGS...: one mode, its JSON kept
   local name=$1; shift
@@ -24,8 +26,8 @@ run() {  # NAME ARGS...: one mode, its JSON kept
 }
 run ground_truth --ground-truth
 run oracle_masks --oracle-masks
-run model --checkpoint "$CHECKPOINT"
-run random --model pvt_tiny --classes 12,13 --random-weights --model-size 256x256
+run model --checkpoint "$CHECKPOINT" --model-threads "$MODEL_THREADS"
+run random --model pvt_tiny --classes 12,13 --random-weights --model-size 256x256 --model-threads "$MODEL_THREADS"
 /usr/bin/env python3 - "$WORK" "$SEED" "$WALKS" "$FRAMES" <<'PY'
 import json, sys
 work, seed, walks, frames = sys.argv[1:5]
