@@ -80,12 +80,19 @@ Pcm parse_wav(const std::string& s, const std::string& origin) {
       if (body + 16 > s.size()) break;
       const uint16_t format = get_u16(s, body), bits = get_u16(s, body + 14);
       if (format != 1 || bits != 16) throw Error(origin + ": only 16-bit PCM WAV is supported");
-      pcm.channels = get_u16(s, body + 2);
-      pcm.sample_rate = static_cast<int>(get_u32(s, body + 4));
+      const uint16_t channels = get_u16(s, body + 2);
+      const uint32_t rate = get_u32(s, body + 4);
+      if (channels < 1 || channels > 32)
+        throw Error(origin + ": " + std::to_string(channels) + " channels; expected 1 to 32");
+      if (rate < 1 || rate > 768000)
+        throw Error(origin + ": a sample rate of " + std::to_string(rate) + " Hz; expected 1 to 768000");
+      pcm.channels = channels;
+      pcm.sample_rate = static_cast<int>(rate);
       have_fmt = true;
     } else if (id == "data") {
       if (!have_fmt) break;
-      const size_t n = std::min<size_t>(size, s.size() - body) / 2;
+      const size_t frame = 2 * static_cast<size_t>(pcm.channels);  // a torn last frame is dropped
+      const size_t n = std::min<size_t>(size, s.size() - body) / frame * pcm.channels;
       pcm.samples.resize(n);
       std::memcpy(pcm.samples.data(), s.data() + body, n * 2);  // little-endian host (x86, arm)
       return pcm;
