@@ -80,11 +80,17 @@ control:                # live commands (t4t assist --control stdin | evdev:/dev
   voice:                # --control voice (pocketsphinx, a grammar of the commands; docs/assist.md)
     wake_word: navigator     # said before every command ("navigator search chair")
     push_to_talk: false      # true: no wake word, only what is said while the button is held
-    wake_threshold: -5       # confidences (log-likelihood per frame against free phones):
-    command_threshold: -5.5  #   below the first ignored, below the second "say again"
-    margin_threshold: 10     # the command must beat the next best one by this much, else "say again",
-    noisy_margin_threshold: 70  # by this much when the utterance is less than
-    noisy_below_snr_db: 40      # this many dB over the noise floor
+    # confidences (docs/assist.md): the wake word and the command against free phones (log-likelihood
+    # per frame; below the first: ignored, below the second: "say again"), and the margin over the
+    # next best command ("say again" below it); an utterance under noisy_below_snr_db over the
+    # noise floor is held to the noisy_* ones
+    wake_threshold: -4
+    command_threshold: -4.4
+    margin_threshold: 10
+    noisy_wake_threshold: -4.5
+    noisy_command_threshold: -5.5
+    noisy_margin_threshold: 70
+    noisy_below_snr_db: 40
     confirm: true            # obstacle/glass warnings off and mute wait for "yes"
     confirm_timeout_s: 5
     extra_classes: []        # more search/count classes (spoken = command words)

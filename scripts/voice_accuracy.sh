@@ -7,7 +7,8 @@
 #   right: the expected command (a safety-off command: its confirmation question); wrong: another
 #   command or question; rejected: none ("say again" or nothing).
 # Usage: scripts/voice_accuracy.sh [T4T_BINARY] [N] [-- extra t4t listen options]
-# Environment: VOICES, RATES, NOISES, SNR_DB, FALSE_S, BABBLE_SEED (another babble mix); KEEP=1 keeps
+# Environment: VOICES, RATES, NOISES, SNR_DB, FALSE_S, BABBLE_SEED (another babble mix), ORDER_SEED
+# (another draw of the commands); KEEP=1 keeps
 # the work files (condition WAVs, truth, events); with RENDER_ONLY=1 (and KEEP=1) it only renders
 # them, for tuning on a development set apart from the one reported.
 set -euo pipefail
@@ -21,7 +22,8 @@ RATES=${RATES:-"140 180"}
 NOISES=${NOISES:-"clean white babble"}
 SNR_DB=${SNR_DB:-10}
 FALSE_S=${FALSE_S:-300}
-BABBLE_SEED=${BABBLE_SEED:-0}  # another mix of the babble talkers' sentences (a development set)
+BABBLE_SEED=${BABBLE_SEED:-0}  # another mix of the babble talkers' sentences
+ORDER_SEED=${ORDER_SEED:-}     # another draw of the commands' order
 WORK=$(mktemp -d /tmp/t4t-voice-acc.XXXXXX)
 trap 'rm -rf "$WORK"' EXIT
 [ -n "${KEEP:-}" ] && trap - EXIT && echo "work files: $WORK" >&2
@@ -139,7 +141,7 @@ for voice in $VOICES; do
   for rate in $RATES; do
     # one recording of N commands (shuffled with a fixed seed), with the truth times
     files=() ; : > "$WORK/truth.tsv"; t=0; sum_rms=0
-    mapfile -t order < <(python3 -c "import random; r=random.Random('$voice$rate'); n=${#COMMANDS[@]}; print('\n'.join(str(r.randrange(n)) for _ in range($N)))")
+    mapfile -t order < <(python3 -c "import random; r=random.Random('$ORDER_SEED$voice$rate'); n=${#COMMANDS[@]}; print('\n'.join(str(r.randrange(n)) for _ in range($N)))")
     for k in "${!order[@]}"; do
       IFS='|' read -r text expected <<< "${COMMANDS[${order[$k]}]}"
       f="$WORK/u_$k.wav"; render "$text" "$voice" "$rate" "$f"

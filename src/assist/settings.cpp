@@ -205,6 +205,8 @@ void AssistSettings::validate() const {
   for (const auto& [key, x] : {std::pair<const char*, double>{"control.voice.wake_threshold", v.wake_threshold},
                                {"control.voice.command_threshold", v.command_threshold},
                                {"control.voice.margin_threshold", v.margin_threshold},
+                               {"control.voice.noisy_wake_threshold", v.noisy_wake_threshold},
+                               {"control.voice.noisy_command_threshold", v.noisy_command_threshold},
                                {"control.voice.noisy_margin_threshold", v.noisy_margin_threshold},
                                {"control.voice.noisy_below_snr_db", v.noisy_below_snr_db},
                                {"control.voice.confirm_timeout_s", v.confirm_timeout_s}})
@@ -217,10 +219,11 @@ void AssistSettings::validate() const {
   };
   need(lower_words(v.wake_word, false), "control.voice.wake_word",
        "'" + v.wake_word + "' must be one word in lower-case letters (e.g. navigator)");
-  need(v.wake_threshold >= -20 && v.wake_threshold <= 5, "control.voice.wake_threshold",
-       "must be in -20..5 (log-likelihood per frame against free phones)");
-  need(v.command_threshold >= -20 && v.command_threshold <= 5, "control.voice.command_threshold",
-       "must be in -20..5 (log-likelihood per frame against free phones)");
+  for (const auto& [key, x] : {std::pair<const char*, double>{"control.voice.wake_threshold", v.wake_threshold},
+                               {"control.voice.command_threshold", v.command_threshold},
+                               {"control.voice.noisy_wake_threshold", v.noisy_wake_threshold},
+                               {"control.voice.noisy_command_threshold", v.noisy_command_threshold}})
+    need(x >= -20 && x <= 5, key, "must be in -20..5 (log-likelihood per frame against free phones)");
   need(v.margin_threshold >= 0 && v.margin_threshold <= 1000, "control.voice.margin_threshold",
        "must be in 0..1000 (log-likelihood over the next best command)");
   need(v.noisy_margin_threshold >= 0 && v.noisy_margin_threshold <= 1000, "control.voice.noisy_margin_threshold",
@@ -332,6 +335,8 @@ AssistSettings parse_assist_settings(const std::string& yaml_text, const std::st
                                 {"wake_threshold", num(s.voice.wake_threshold)},
                                 {"command_threshold", num(s.voice.command_threshold)},
                                 {"margin_threshold", num(s.voice.margin_threshold)},
+                                {"noisy_wake_threshold", num(s.voice.noisy_wake_threshold)},
+                                {"noisy_command_threshold", num(s.voice.noisy_command_threshold)},
                                 {"noisy_margin_threshold", num(s.voice.noisy_margin_threshold)},
                                 {"noisy_below_snr_db", num(s.voice.noisy_below_snr_db)},
                                 {"confirm", flag(s.voice.confirm)},
@@ -452,8 +457,9 @@ std::string assist_settings_to_yaml(const AssistSettings& s) {
     e << YAML::Key << "voice" << YAML::Value << YAML::BeginMap << YAML::Key << "wake_word" << YAML::Value
       << v.wake_word << YAML::Key << "push_to_talk" << YAML::Value << v.push_to_talk << YAML::Key << "wake_threshold"
       << YAML::Value << v.wake_threshold << YAML::Key << "command_threshold" << YAML::Value << v.command_threshold
-      << YAML::Key << "margin_threshold" << YAML::Value << v.margin_threshold << YAML::Key
-      << "noisy_margin_threshold" << YAML::Value << v.noisy_margin_threshold << YAML::Key << "noisy_below_snr_db"
+      << YAML::Key << "margin_threshold" << YAML::Value << v.margin_threshold << YAML::Key << "noisy_wake_threshold"
+      << YAML::Value << v.noisy_wake_threshold << YAML::Key << "noisy_command_threshold" << YAML::Value
+      << v.noisy_command_threshold << YAML::Key << "noisy_margin_threshold" << YAML::Value << v.noisy_margin_threshold << YAML::Key << "noisy_below_snr_db"
       << YAML::Value << v.noisy_below_snr_db << YAML::Key << "confirm"
       << YAML::Value << v.confirm << YAML::Key << "confirm_timeout_s" << YAML::Value << v.confirm_timeout_s
       << YAML::Key << "extra_classes" << YAML::Value << YAML::Flow << v.extra_classes << YAML::Key

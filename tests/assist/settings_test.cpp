@@ -97,6 +97,8 @@ TEST(AssistSettings, VoiceKeysAreReadAndChecked) {
   EXPECT_THAT(error_of("control:\n  voice:\n    command_threshold: loud\n"),
               HasSubstr("control.voice.command_threshold"));
   EXPECT_THAT(error_of("control:\n  voice:\n    margin_threshold: -1\n"), HasSubstr("control.voice.margin_threshold"));
+  EXPECT_THAT(error_of("control:\n  voice:\n    noisy_wake_threshold: -30\n"),
+              HasSubstr("control.voice.noisy_wake_threshold"));
   EXPECT_THAT(error_of("control:\n  voice:\n    noisy_below_snr_db: 300\n"),
               HasSubstr("control.voice.noisy_below_snr_db"));
   EXPECT_THAT(error_of("control:\n  voice:\n    confirm_timeout_s: 0\n"), HasSubstr("control.voice.confirm_timeout_s"));

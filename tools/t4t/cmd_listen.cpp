@@ -84,6 +84,13 @@ T4T_COMMAND(listen) {
                        "how far a command must beat the best other one, else 'say again'")
            ->capture_default_str(),
        &VoiceSettings::margin_threshold);
+  over(cmd->add_option("--noisy-wake-threshold", args.voice.noisy_wake_threshold, "the wake word's below --noisy-below-snr")
+           ->capture_default_str(),
+       &VoiceSettings::noisy_wake_threshold);
+  over(cmd->add_option("--noisy-command-threshold", args.voice.noisy_command_threshold,
+                       "the command's below --noisy-below-snr")
+           ->capture_default_str(),
+       &VoiceSettings::noisy_command_threshold);
   over(cmd->add_option("--noisy-margin-threshold", args.voice.noisy_margin_threshold,
                        "the margin needed below --noisy-below-snr")
            ->capture_default_str(),

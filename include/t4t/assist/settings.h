@@ -32,21 +32,24 @@ struct VoiceSettings {
   std::string wake_word = "navigator";
   // Push-to-talk instead of the wake word: only audio while set_push_to_talk(true) counts.
   bool push_to_talk = false;
-  // Confidence: three measures of each utterance, each with a threshold below which it is not taken
-  // (measured on espeak-ng voices apart from the reported ones, scripts/voice_accuracy.sh and
-  // docs/assist.md).
+  // Confidence: three measures of each utterance, each with a threshold below which it is not taken,
+  // one set for quiet utterances and one for noisy ones (chosen on espeak-ng voices apart from the
+  // reported ones: scripts/voice_accuracy.sh, docs/assist.md).
   // 1. The grammar path's acoustic log-likelihood per frame (natural log) minus that of the best
   //    free phone sequence over the same frames (0: as good as any phones; speech forced into the
   //    grammar that is not a command scores far lower). Below `wake_threshold` on the wake word:
   //    not addressed to us, ignored. Below `command_threshold` on the command: "say again".
-  double wake_threshold = -5.0;
-  double command_threshold = -5.5;
   // 2. The margin: how far the heard command's path beats the best path of every other command
-  //    (log-likelihood difference, natural log). Below it: "say again". In noise the decoder's
-  //    mistakes come with larger margins, so an utterance less than `noisy_below_snr_db` over the
-  //    noise floor (its loudest 100 ms over the 20th percentile of the 3 s before it) needs
-  //    `noisy_margin_threshold`.
+  //    (log-likelihood difference, natural log; 1000: no other command stayed within the beam).
+  //    Below `margin_threshold`: "say again".
+  // 3. Quiet or noisy: an utterance less than `noisy_below_snr_db` over the noise floor (its
+  //    loudest 100 ms over the 20th percentile of the 3 s before it) is held to the noisy_*
+  //    thresholds: in noise the decoder's mistakes come with larger margins.
+  double wake_threshold = -4.0;
+  double command_threshold = -4.4;
   double margin_threshold = 10;
+  double noisy_wake_threshold = -4.5;
+  double noisy_command_threshold = -5.5;
   double noisy_margin_threshold = 70;
   double noisy_below_snr_db = 40;
   // A safety-off command (off obstacle, off transparency, mute) waits this long for "yes".

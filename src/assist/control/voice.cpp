@@ -237,7 +237,7 @@ class Segmenter {
       pre_.insert(pre_.end(), x, x + kFrame);
       if (pre_.size() > kPreFrames * kFrame) pre_.erase(pre_.begin(), pre_.begin() + kFrame);
       loud_run_ = loud ? loud_run_ + 1 : 0;
-      if (loud_run_ >= kStartFrames) {
+      if (loud_run_ >= kStartFrames && hist_pos_ >= kCalibrationFrames) {  // the first second: the floor
         in_speech_ = true;
         audio_ = pre_;
         pre_.clear();
@@ -282,6 +282,7 @@ class Segmenter {
   }
   static constexpr double kStartDb = 9, kEndDb = 5, kMinDb = 30;  // 30 dB: |x| ~ 30 of 32767
   static constexpr double kDropDb = 12;
+  static constexpr size_t kCalibrationFrames = 100;
   static constexpr size_t kStartFrames = 4, kHangFrames = 40, kPreFrames = 25, kMaxFrames = 600;
   std::array<double, 10> smooth_{};
   size_t smooth_pos_ = 0;
@@ -420,8 +421,14 @@ struct VoiceRecognizer::Impl {
     return d;
   }
 
+  // The thresholds for this utterance: quiet or noisy.
+  bool noisy(const Decoded& d) const { return d.snr_db < settings.noisy_below_snr_db; }
   double needed_margin(const Decoded& d) const {
-    return d.snr_db < settings.noisy_below_snr_db ? settings.noisy_margin_threshold : settings.margin_threshold;
+    return noisy(d) ? settings.noisy_margin_threshold : settings.margin_threshold;
+  }
+  double needed_wake(const Decoded& d) const { return noisy(d) ? settings.noisy_wake_threshold : settings.wake_threshold; }
+  double needed_command(const Decoded& d) const {
+    return noisy(d) ? settings.noisy_command_threshold : settings.command_threshold;
   }
 
   void timeout_check(double t, double utterance_start, std::vector<VoiceEvent>& out) {
@@ -455,17 +462,17 @@ struct VoiceRecognizer::Impl {
     const std::string command = command_of(cmd_words, vocab);
     e.decision = "ignored";
     if (!woke) {  // a bare answer: only to a pending question, only when clear
-      if (pending && d.command_conf >= settings.command_threshold && d.margin >= needed_margin(d) &&
+      if (pending && d.command_conf >= needed_command(d) && d.margin >= needed_margin(d) &&
           start_t <= pending->deadline)
         answer(command, e);
       out.push_back(e);
       return;
     }
-    if (!settings.push_to_talk && d.wake_conf < settings.wake_threshold) {  // not addressed to us
+    if (!settings.push_to_talk && d.wake_conf < needed_wake(d)) {  // not addressed to us
       out.push_back(e);
       return;
     }
-    if (command.empty() || d.command_conf < settings.command_threshold || d.margin < needed_margin(d)) {
+    if (command.empty() || d.command_conf < needed_command(d) || d.margin < needed_margin(d)) {
       e.say = "say again";
       e.decision = "say_again";
       out.push_back(e);
