@@ -8,7 +8,7 @@
 #   command or question; rejected: none ("say again" or nothing).
 # Usage: scripts/voice_accuracy.sh [T4T_BINARY] [N] [-- extra t4t listen options]
 # Environment: VOICES, RATES, NOISES, SNR_DB, FALSE_S, BABBLE_SEED (another babble mix), ORDER_SEED
-# (another draw of the commands); KEEP=1 keeps
+# (another draw of the commands), FALSE_SET=2 (other sentences for the false commands); KEEP=1 keeps
 # the work files (condition WAVs, truth, events); with RENDER_ONLY=1 (and KEEP=1) it only renders
 # them, for tuning on a development set apart from the one reported.
 set -euo pipefail
@@ -63,6 +63,29 @@ SENTENCES=(
   "Please be quiet, the baby is sleeping upstairs."
   "The status of the project is not clear yet."
 )
+
+# FALSE_SET=2: other sentences for the false-command material (a fresh draw beside ORDER_SEED)
+SENTENCES2=(
+  "The car's navigator told us to turn right after the bridge."
+  "Count me in for dinner on Friday."
+  "The search for the missing dog went on all night."
+  "Could you mute the television while I am on the phone?"
+  "He walked faster than the others and reached the top first."
+  "The glass door at the bank was open."
+  "Please repeat the last question, I did not hear it."
+  "What is the status of my order?"
+  "The path along the river is closed for repairs."
+  "She turned the music louder and started to dance."
+  "Slower trains stop at every station on the line."
+  "I put the cup and the bottle on the table."
+  "The navigator and the pilot checked the weather report."
+  "No, we are not going out tonight, it is too cold."
+  "The old bookcase by the window needs a new shelf."
+  "Turn it off before you leave the office."
+  "There is a chair in the corner of the room."
+  "Yes, the window in the kitchen is broken."
+)
+[ "${FALSE_SET:-1}" = 2 ] && FALSE_SENTENCES=("${SENTENCES2[@]}") || FALSE_SENTENCES=("${SENTENCES[@]}")
 
 render() {  # text voice rate out.wav
   espeak-ng -v "$2" -s "$3" -w "$WORK/raw.wav" "$1"
@@ -170,7 +193,7 @@ files=(); total=0; k=0
 while awk -v t="$total" -v f="$FALSE_S" 'BEGIN {exit !(t < f * 2 / 3)}'; do
   for voice in $VOICES; do
     for rate in $RATES; do
-      f="$WORK/s_$k.wav"; render "${SENTENCES[$((k % ${#SENTENCES[@]}))]}" "$voice" "$rate" "$f"
+      f="$WORK/s_$k.wav"; render "${FALSE_SENTENCES[$((k % ${#FALSE_SENTENCES[@]}))]}" "$voice" "$rate" "$f"
       files+=("$f" "$WORK/gap.wav"); total=$(awk -v t="$total" -v d="$(soxi -D "$f")" 'BEGIN {print t + d + 2.0}'); k=$((k + 1))
     done
   done
