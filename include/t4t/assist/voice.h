@@ -4,8 +4,11 @@
 //
 // What is heard counts only when addressed to the system: "NAVIGATOR COMMAND" (the wake word, then
 // one command in the same breath) or, in push-to-talk mode, what is said while the button is held.
-// Each utterance is decoded twice, against the grammar and against a free phone loop; the grammar
-// path's acoustic score per frame, relative to the best free phone sequence, is the confidence. A
+// Each utterance is decoded three times: against the grammar, against the grammar without the heard
+// command (the margin: how far the heard command beats every other one), and against a free phone
+// loop (the grammar path's acoustic score per frame, relative to the best free phone sequence, is
+// the confidence of the wake word and of the command). Noisy utterances (a low SNR over the noise
+// floor) are held to stricter thresholds (VoiceSettings, control.voice in configs/assist.yaml). A
 // confident wake word with a doubtful command is answered "say again" (a wrong command executed is
 // worse than none); speech without a confident wake word is ignored silently. Switching obstacle or
 // glass warnings off, and mute, are asked back ("glass warnings off? say yes") and run only after
