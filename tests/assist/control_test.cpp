@@ -120,14 +120,18 @@ void write_events(const std::filesystem::path& p, const std::vector<std::tuple<d
   }
 }
 
+// A gamepad and a clicker: a short, a long and a double press, and a key with no command.
+const std::vector<std::tuple<double, int, int>> kPresses = {
+    {0.0, BTN_EAST, 1},     {0.1, BTN_EAST, 0},       // short: toggle mute
+    {0.3, BTN_SOUTH, 1},    {1.1, BTN_SOUTH, 0},      // long: status
+    {1.3, KEY_PAGEDOWN, 1}, {1.35, KEY_PAGEDOWN, 0},  // double: count
+    {1.5, KEY_PAGEDOWN, 1}, {1.55, KEY_PAGEDOWN, 0},
+    {1.7, BTN_MODE, 1},     {1.75, BTN_MODE, 0}};     // no command on it
+
 TEST(Control, InputDeviceFromARecordingWithUnplugAndReplug) {
   TempDir dir;
   const auto dev = dir.path() / "event7";
-  write_events(dev, {{0.0, BTN_EAST, 1}, {0.1, BTN_EAST, 0},                // short: toggle mute
-                     {0.3, BTN_SOUTH, 1}, {1.1, BTN_SOUTH, 0},              // long: status
-                     {1.3, KEY_PAGEDOWN, 1}, {1.35, KEY_PAGEDOWN, 0},       // double: count
-                     {1.5, KEY_PAGEDOWN, 1}, {1.55, KEY_PAGEDOWN, 0},
-                     {1.7, BTN_MODE, 1}, {1.75, BTN_MODE, 0}});             // no command on it
+  write_events(dev, kPresses);
   CommandQueue q;
   const auto t0 = std::chrono::steady_clock::now();
   auto clock = [t0] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
@@ -152,12 +156,9 @@ TEST(Control, InputDeviceFromARecordingWithUnplugAndReplug) {
 TEST(Control, RecordingReplayedOnItsOwnClock) {
   TempDir dir;
   const auto dev = dir.path() / "event7";
-  write_events(dev, {{0.0, BTN_EAST, 1}, {0.1, BTN_EAST, 0},                // short: toggle mute
-                     {0.3, BTN_SOUTH, 1}, {1.1, BTN_SOUTH, 0},              // long: status
-                     {1.3, KEY_PAGEDOWN, 1}, {1.35, KEY_PAGEDOWN, 0},       // double: count
-                     {1.5, KEY_PAGEDOWN, 1}, {1.55, KEY_PAGEDOWN, 0},
-                     {1.7, BTN_MODE, 1}, {1.75, BTN_MODE, 0},               // no command on it
-                     {100.0, BTN_NORTH, 1}});                               // held at the end: long
+  auto presses = kPresses;
+  presses.push_back({100.0, BTN_NORTH, 1});  // held at the end: a long press
+  write_events(dev, presses);
   CommandQueue q;
   const auto t0 = std::chrono::steady_clock::now();
   replay_input_events(dev.string(), AssistSettings{}, q);
