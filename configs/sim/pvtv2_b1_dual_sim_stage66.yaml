@@ -12,10 +12,11 @@
 #   data/s2d_mix66: data/s2d66's areas with data/s2d24b/area_5a, as in stage 26
 #   t4t train --config configs/sim/pvtv2_b1_dual_sim_stage66.yaml --data-root data/t10k_mix66s --data-root2 data/s2d_mix66 \
 #             --init models/demo/t4t_demo.pth --drop-path 0 --out runs/demo66
-# (1 epoch = 300 iterations)
+# (1 epoch = 300 iterations; two epochs, each image seen twice with different corruptions)
 _BASE_: pvtv2_b1_dual_sim_stage26.yaml
 SEED: 66
 TRAIN:
+    EPOCHS: 2
     MODEL_SAVE_DIR: 'runs/demo66'
 AUG:
     COLOR_JITTER: 0.2
