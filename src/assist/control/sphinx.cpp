@@ -8,6 +8,8 @@
 
 #ifdef T4T_HAVE_POCKETSPHINX
 #include <pocketsphinx.h>
+#include <sphinxbase/fsg_model.h>
+#include <sphinxbase/jsgf.h>
 #endif
 
 namespace t4t::detail {
@@ -37,6 +39,21 @@ struct SphinxDecoder::Impl {
     check(ps != nullptr, "voice: pocketsphinx could not load the model in '" + hmm + "'");
     return ps;
   }
+
+  // ps_set_jsgf_string as pocketsphinx does it since cmusphinx/pocketsphinx#66: Debian's
+  // 0.8+5prealpha never frees the parsed grammar (about 29 KB a grammar, for every grammar set).
+  static void set_jsgf(ps_decoder_t* ps, const std::string& name, const std::string& text) {
+    jsgf_t* jsgf = jsgf_parse_string(text.c_str(), nullptr);
+    check(jsgf != nullptr, "voice: pocketsphinx rejected the grammar:\n" + text);
+    jsgf_rule_t* rule = jsgf_get_public_rule(jsgf);
+    fsg_model_t* fsg = rule ? jsgf_build_fsg(jsgf, rule, ps_get_logmath(ps),
+                                             static_cast<float32>(cmd_ln_float32_r(ps_get_config(ps), "-lw")))
+                            : nullptr;
+    const int set = fsg ? ps_set_fsg(ps, name.c_str(), fsg) : -1;
+    if (fsg) fsg_model_free(fsg);  // the search holds its own reference
+    jsgf_grammar_free(jsgf);
+    check(set == 0, "voice: pocketsphinx rejected the grammar (no public rule, or no search made of it):\n" + text);
+  }
 #endif
 };
 
@@ -54,11 +71,8 @@ SphinxDecoder::SphinxDecoder(const std::string& hmm, const std::string& dict, co
   impl_->grammar = Impl::init(hmm, dict, grammar_args);
   // Context-independent phones: a triphone loop costs several seconds per second of speech.
   impl_->phones = Impl::init(hmm, dict, {"-allphone_ci", "yes"});
-  check(ps_set_jsgf_string(impl_->grammar, "commands", grammar.c_str()) == 0,
-        "voice: pocketsphinx rejected the grammar:\n" + grammar);
-  if (!answer.empty())
-    check(ps_set_jsgf_string(impl_->grammar, "answer", answer.c_str()) == 0,
-          "voice: pocketsphinx rejected the grammar:\n" + answer);
+  Impl::set_jsgf(impl_->grammar, "commands", grammar);
+  if (!answer.empty()) Impl::set_jsgf(impl_->grammar, "answer", answer);
   check(ps_set_allphone_file(impl_->phones, "phones", phone_lm.c_str()) == 0,
         "voice: cannot load the phone model '" + phone_lm + "'");
   ps_set_search(impl_->phones, "phones");
@@ -74,8 +88,7 @@ SphinxDecoder::~SphinxDecoder() {
 
 void SphinxDecoder::add_grammar(const std::string& name, const std::string& jsgf) {
 #ifdef T4T_HAVE_POCKETSPHINX
-  check(ps_set_jsgf_string(impl_->grammar, name.c_str(), jsgf.c_str()) == 0,
-        "voice: pocketsphinx rejected the grammar:\n" + jsgf);
+  Impl::set_jsgf(impl_->grammar, name, jsgf);
   impl_->searches.insert(name);
 #else
   (void)name, (void)jsgf;
