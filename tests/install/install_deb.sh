@@ -19,10 +19,11 @@ IFS=',' read -ra deps <<< "$depends"
 for d in "${deps[@]}"; do
   name=$(echo "$d" | sed 's/|.*//; s/(.*//' | tr -d ' ')
   # a real package, or a virtual one an installed package provides (libspdlog1.10-fmt9 is
-  # provided by libspdlog1.10)
-  dpkg-query -W -f='${Status}\n' "$name" 2>/dev/null | grep -q "install ok installed" ||
+  # provided by libspdlog1.10). No grep -q in these pipelines: under pipefail, a grep that stops at
+  # its first match leaves the writers before it to die of SIGPIPE, and the pipeline then fails.
+  dpkg-query -W -f='${Status}\n' "$name" 2>/dev/null | grep "install ok installed" > /dev/null ||
     dpkg-query -W -f='${Status} ${Provides}\n' 2>/dev/null | grep "^install ok installed" |
-      tr ',' '\n' | sed 's/(.*//; s/^.* installed //' | tr -d ' ' | grep -qx "$name" ||
+      tr ',' '\n' | sed 's/(.*//; s/^.* installed //' | tr -d ' ' | grep -x "$name" > /dev/null ||
     { echo "FAIL: '$name' (Depends) is neither an installed Debian package nor provided by one"; exit 1; }
 done
 dpkg-deb -c "$DEB" > contents.txt
