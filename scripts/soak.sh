@@ -62,6 +62,18 @@ EOF
 status=0
 rows=()
 
+# watch_run PID START RSS_FILE LABEL: samples the run until it ends, judges it, adds its table row
+watch_run() {
+  local pid=$1 start=$2 file=$3 label=$4 rc=0 n base end growth peak verdict
+  sample_rss "$pid" "$file"
+  wait "$pid" || rc=$?
+  local secs=$(( $(date +%s) - start ))
+  read -r n base end growth peak verdict < <(judge "$file")
+  [ "$rc" -eq 0 ] || verdict="FAIL(exit $rc)"
+  [ "$verdict" = pass ] || status=1
+  rows+=("| $label | ${secs} s | $n | $((base / 1024)) MiB | $((end / 1024)) MiB | ${growth}% | $((peak / 1024)) MiB | $verdict |")
+}
+
 # ---- 1. t4t assist over MINUTES of frames
 if [ "$MINUTES" != 0 ]; then
 frames=$((MINUTES * 60 * 10))  # 10 fps
@@ -102,14 +114,7 @@ start=$(date +%s)
 "$T4T" assist --source "$source_arg" "${model_args[@]}" \
   --events "$OUT/assist.jsonl" --speech "wav:$OUT/speech" --tones off --haptic log --view off \
   > "$OUT/assist.txt" 2> "$OUT/assist.log" &
-pid=$!
-sample_rss "$pid" "$OUT/assist_rss.txt"
-rc=0; wait "$pid" || rc=$?
-secs=$(( $(date +%s) - start ))
-read -r n base end growth peak verdict < <(judge "$OUT/assist_rss.txt")
-[ "$rc" -eq 0 ] || verdict="FAIL(exit $rc)"
-[ "$verdict" = pass ] || status=1
-rows+=("| t4t assist, ${MINUTES} min of frames ($frames frames, $SOURCE) | ${secs} s | $n | $((base / 1024)) MiB | $((end / 1024)) MiB | ${growth}% | $((peak / 1024)) MiB | $verdict |")
+watch_run $! "$start" "$OUT/assist_rss.txt" "t4t assist, ${MINUTES} min of frames ($frames frames, $SOURCE)"
 fi
 
 # ---- 2. t4t train over ITERS iterations (4 images, batch 2: 2 iterations an epoch)
@@ -119,14 +124,7 @@ epochs=$(( (ITERS + 1) / 2 ))
 start=$(date +%s)
 "$T4T" train --dataset trans10k --data-root "$OUT/data" --model pvt_tiny --size 64x64 --epochs "$epochs" --batch 2 \
   --threads "$THREADS" --no-validate --set TRAIN.SNAPSHOT_EPOCH=100 --out "$OUT/train" > "$OUT/train.txt" 2> "$OUT/train.log" &
-pid=$!
-sample_rss "$pid" "$OUT/train_rss.txt"
-rc=0; wait "$pid" || rc=$?
-secs=$(( $(date +%s) - start ))
-read -r n base end growth peak verdict < <(judge "$OUT/train_rss.txt")
-[ "$rc" -eq 0 ] || verdict="FAIL(exit $rc)"
-[ "$verdict" = pass ] || status=1
-rows+=("| t4t train, $((epochs * 2)) iterations (pvt_tiny, 64x64, batch 2) | ${secs} s | $n | $((base / 1024)) MiB | $((end / 1024)) MiB | ${growth}% | $((peak / 1024)) MiB | $verdict |")
+watch_run $! "$start" "$OUT/train_rss.txt" "t4t train, $((epochs * 2)) iterations (pvt_tiny, 64x64, batch 2)"
 fi
 
 echo "| run | wall time | RSS samples | RSS after warm-up | RSS at the end | growth | peak | verdict |"
