@@ -13,12 +13,7 @@ std::unique_ptr<FrameSegmenter> load_segmenter(const std::filesystem::path& chec
   const ModelConfig config = model_config_of(*weights, path);
   check(config.classes.size() == 2, "'" + path + "' holds a model with " + std::to_string(config.classes.size()) +
                                         " head(s); the assistance system needs two (transparency, general)");
-  SegmenterOptions so;
-  so.model = config.encoder;
-  so.classes = config.classes;
-  so.emb = config.emb;
-  so.checkpoint = path;
-  so.weights = weights;
+  SegmenterOptions so = segmenter_options(config, path, weights);
   if (options.height > 0 || options.width > 0) {
     so.height = options.height;
     so.width = options.width;

@@ -3,9 +3,21 @@
 #include <spdlog/spdlog.h>
 
 #include "t4t/core/error.h"
+#include "t4t/model/config.h"
 #include "t4t/runtime/inference.h"
 
 namespace t4t {
+
+SegmenterOptions segmenter_options(const ModelConfig& config, const std::string& checkpoint,
+                                   std::shared_ptr<const StateDict> weights) {
+  SegmenterOptions o;
+  o.model = config.encoder;
+  o.classes = config.classes;
+  o.emb = config.emb;
+  o.checkpoint = checkpoint;
+  o.weights = std::move(weights);
+  return o;
+}
 
 struct ModelSegmenter::Impl {
   SegmenterOptions options;

@@ -46,12 +46,7 @@ int run_segment(const SegmentArgs& a) {
   } else {
     throw Error("--input: '" + a.input + "' does not exist");
   }
-  SegmenterOptions opts;
-  opts.model = config.encoder;
-  opts.classes = config.classes;
-  opts.emb = config.emb;
-  opts.checkpoint = checkpoint;
-  opts.weights = weights;
+  SegmenterOptions opts = segmenter_options(config, checkpoint, weights);
   opts.height = static_cast<int>(h);
   opts.width = static_cast<int>(w);
   opts.device = a.device;

@@ -114,12 +114,7 @@ std::unique_ptr<FrameSegmenter> make_dual_head_segmenter(const ModelArgs& model,
                 std::to_string(config.classes.size()) + " head(s)");
   const auto [h, w] = parse_size(size);
   check_input_size(h, w);
-  SegmenterOptions so;
-  so.model = config.encoder;
-  so.classes = config.classes;
-  so.emb = config.emb;
-  so.checkpoint = checkpoint;
-  so.weights = weights;
+  SegmenterOptions so = segmenter_options(config, checkpoint, weights);
   so.height = h;
   so.width = w;
   so.device = device;

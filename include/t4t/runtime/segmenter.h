@@ -13,6 +13,7 @@
 namespace t4t {
 
 struct StateDict;
+struct ModelConfig;
 
 struct SegmenterOptions {
   std::string model = "pvt_tiny";      // encoder name (model zoo)
@@ -27,6 +28,11 @@ struct SegmenterOptions {
   std::string dtype = "float32";       // float32 | bfloat16
   int threads = 0;                     // 0: as set (the CLI: one per available core)
 };
+
+// The options for a checkpoint whose model `config` was read from its `weights`
+// (model_config_of): model, heads, width, path and weights set, everything else as above.
+SegmenterOptions segmenter_options(const ModelConfig& config, const std::string& checkpoint,
+                                   std::shared_ptr<const StateDict> weights);
 
 class ModelSegmenter {
  public:
