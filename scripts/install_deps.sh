@@ -8,7 +8,7 @@ PACKAGES=(
   libopencv-dev libpng-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev python3-torch
   espeak-ng libespeak-ng-dev sox
-  libpocketsphinx-dev pocketsphinx-en-us alsa-utils
+  libpocketsphinx-dev libsphinxbase-dev pocketsphinx-en-us alsa-utils
   libcpp-httplib-dev chromium
   libonnx-dev libprotobuf-dev
 )
