@@ -128,7 +128,7 @@ void write_dataset(const DatasetOptions& o) {
     for (int i = 0; i < counts[split]; ++i) {
       const uint64_t index = static_cast<uint64_t>(split) * kSplitIndexStride + static_cast<uint64_t>(i);
       const bool room = !trans10k || is_room_view(o.room_views, static_cast<uint64_t>(i));
-      const SimView view = generate_view(o.seed, index, room ? ViewStyle::room : ViewStyle::closeup, o.height, o.width);
+      const SimView view = generate_view(o.seed, index, room ? ViewStyle::room : ViewStyle::closeup, o.height, o.width, -1, o.appearance);
       const RenderedFrame frame = render_view(view, o.threads);
       const std::string name = sim_image_name(o.seed, index);
       if (trans10k) {
@@ -173,6 +173,7 @@ void write_dataset(const DatasetOptions& o) {
       {"size", {o.height, o.width}},
       {"splits", {{"train", o.train}, {"validation", o.val}, {"test", o.test}}},
       {"room_views", trans10k ? o.room_views : 1.0},
+      {"appearance", appearance_name(o.appearance)},
       {"scene_index_ranges", "train [0, 1e6), validation [1e6, 2e6), test [2e6, 3e6): never the same world"},
       {"labels", trans10k ? "masks_12: Trans10K-v2 ids 0..11 (255 = ignore)"
                           : "semantic: G*256+B = index into semantic_labels.json; class via name2label.json"},

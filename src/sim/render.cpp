@@ -250,6 +250,8 @@ RenderedFrame render(const Scene& scene, const Camera& camera, const RenderOptio
   const double luminance = 0.114 * mean[0] + 0.587 * mean[1] + 0.299 * mean[2];
   const double auto_gain = std::clamp(0.24 / std::max(luminance, 1e-4), 0.4, 4.0);
   cv::Mat img = radiance * (auto_gain * options.exposure);
+  const Vec3& wb = options.white_balance;
+  if (wb.x != 1 || wb.y != 1 || wb.z != 1) cv::multiply(img, cv::Scalar(wb.z, wb.y, wb.x), img);  // BGR
   // extended Reinhard: x (1 + x / w^2) / (1 + x), white point w = 2.5
   cv::Mat denom = img + cv::Scalar::all(1.0);
   cv::Mat num = img.mul(img * (1.0 / 6.25) + cv::Scalar::all(1.0));

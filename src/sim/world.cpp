@@ -210,7 +210,8 @@ int focus_class_of_index(ViewStyle style, uint64_t index) {
   return static_cast<int>(index % 13);
 }
 
-SimView generate_view(uint64_t seed, uint64_t index, ViewStyle style, int height, int width, int focus_class) {
+SimView generate_view(uint64_t seed, uint64_t index, ViewStyle style, int height, int width, int focus_class,
+                      Appearance appearance) {
   Rng rng = Rng::for_scene(seed, index, style == ViewStyle::closeup ? 1 : 2);
   const int focus = focus_class >= 0 ? focus_class : focus_class_of_index(style, index);
   const int ft = style == ViewStyle::closeup ? focus : -1;
@@ -252,6 +253,10 @@ SimView generate_view(uint64_t seed, uint64_t index, ViewStyle style, int height
     if (pick.ok && (target >= 0 || general_stuff)) break;
   }
   view.render = random_render_options(rng, seed, index);
+  if (appearance == Appearance::wide) {
+    Rng wide = Rng::for_scene(seed, index, 4);
+    widen_appearance(view.scene, view.render, view.camera.position, wide);
+  }
   return view;
 }
 

@@ -241,6 +241,78 @@ DatasetOptions trans10k_options(const fs::path& out, int train, int val, int tes
   return o;
 }
 
+// The wide appearance (issue 42) re-draws materials, lights and camera effects only: every label,
+// the depth and the camera pose of a view stay those of the standard view, the colour image changes,
+// the same seed gives the same wide view, and over many views the colour casts and brightness spread
+// wider than the standard look's.
+TEST(SimAppearance, WideKeepsEveryLabelAndWidensTheLook) {
+  struct Look {
+    std::vector<double> brightness, warmth;  // per view: mean grey level, (R - B) / (R + G + B)
+  };
+  Look looks[2];
+  int views = 0;
+  for (ViewStyle style : {ViewStyle::closeup, ViewStyle::room})
+    for (uint64_t i = 0; i < 14; ++i, ++views) {
+      const SimView standard = generate_view(21, i, style, 36, 48);
+      const SimView wide = generate_view(21, i, style, 36, 48, -1, Appearance::wide);
+      const RenderedFrame a = render_view(standard, 1), b = render_view(wide, 1);
+      EXPECT_TRUE(same(a.trans_ids, b.trans_ids)) << "view " << views;
+      EXPECT_TRUE(same(a.general_ids, b.general_ids)) << "view " << views;
+      EXPECT_TRUE(same(a.depth, b.depth)) << "view " << views;
+      EXPECT_TRUE(same(a.object_ids, b.object_ids)) << "view " << views;
+      EXPECT_GT(cv::norm(a.bgr, b.bgr, cv::NORM_L1) / a.bgr.total(), 3.0) << "view " << views << ": the look did not change";
+      EXPECT_TRUE(same(b.bgr, render_view(generate_view(21, i, style, 36, 48, -1, Appearance::wide), 2).bgr))
+          << "view " << views << ": the wide view is not reproducible";
+      for (int k = 0; k < 2; ++k) {
+        const cv::Scalar m = cv::mean(k == 0 ? a.bgr : b.bgr);
+        looks[k].brightness.push_back((m[0] + m[1] + m[2]) / 3);
+        looks[k].warmth.push_back((m[2] - m[0]) / std::max(1.0, m[0] + m[1] + m[2]));
+      }
+    }
+  const auto spread = [](const std::vector<double>& v) {
+    double mean = 0, sq = 0;
+    for (double x : v) mean += x / v.size();
+    for (double x : v) sq += (x - mean) * (x - mean) / v.size();
+    return std::sqrt(sq);
+  };
+  EXPECT_GT(spread(looks[1].warmth), 1.5 * spread(looks[0].warmth));
+  EXPECT_GT(spread(looks[1].brightness), 1.5 * spread(looks[0].brightness));
+}
+
+TEST(SimAppearance, NamesParseAndUnknownOnesAreErrors) {
+  EXPECT_EQ(parse_appearance("standard"), Appearance::standard);
+  EXPECT_EQ(parse_appearance("wide"), Appearance::wide);
+  EXPECT_STREQ(appearance_name(Appearance::wide), "wide");
+  try {
+    parse_appearance("wild");
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("'wild'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("standard or wide"), std::string::npos) << e.what();
+  }
+}
+
+TEST(SimDataset, WideAppearanceWritesTheSameMasksAndSaysSo) {
+  TempDir tmp;
+  DatasetOptions standard = trans10k_options(tmp.path() / "standard", 3, 0, 1, 24, 32, 13);
+  DatasetOptions wide = trans10k_options(tmp.path() / "wide", 3, 0, 1, 24, 32, 13);
+  wide.appearance = Appearance::wide;
+  write_dataset(standard);
+  write_dataset(wide);
+  for (uint64_t index : {uint64_t{0}, uint64_t{2}, 2 * kSplitIndexStride}) {
+    const std::string name = sim_image_name(13, index);
+    const char* split = index >= 2 * kSplitIndexStride ? "test" : "train";
+    EXPECT_TRUE(same(read_label_png(standard.out / split / "masks_12" / (name + "_mask.png")),
+                     read_label_png(wide.out / split / "masks_12" / (name + "_mask.png"))))
+        << name;
+    EXPECT_FALSE(same(read_image(standard.out / split / "images" / (name + ".jpg")),
+                      read_image(wide.out / split / "images" / (name + ".jpg"))))
+        << name;
+  }
+  EXPECT_EQ(nlohmann::json::parse(read_file(wide.out / "sim_trans10k.json"))["appearance"], "wide");
+  EXPECT_EQ(nlohmann::json::parse(read_file(standard.out / "sim_trans10k.json"))["appearance"], "standard");
+}
+
 TEST(SimDataset, Trans10kLayoutLoadsThroughTheReader) {
   TempDir tmp;
   const DatasetOptions o = trans10k_options(tmp.path() / "Trans10K_cls12", 3, 1, 2, 32, 40, 9);

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "t4t/core/fs.h"
+#include "t4t/sim/appearance.h"
 
 namespace t4t::sim {
 
@@ -37,6 +38,8 @@ struct DatasetOptions {
   // trans10k only: the fraction (0..1) of images that are whole-room views (ViewStyle::room) instead of
   // close-ups, spread evenly over each split; the transparency head then also learns glass as a walker sees it
   double room_views = 0.0;
+  // materials, lights and camera effects: standard, or wide (t4t/sim/appearance.h; the same labels)
+  Appearance appearance = Appearance::standard;
   // trans10k only, the train split: render `candidates` scenes (>= train) and keep `train` of them,
   // every scene that shows a pixel of a class in `prefer_classes` (Trans10K-v2 ids) first, the rest
   // filled with the other scenes, each group in scene order. The thin and small glass things

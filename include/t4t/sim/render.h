@@ -17,6 +17,7 @@ struct RenderOptions {
   uint64_t noise_seed = 0;
   // camera effects
   double exposure = 1.0;
+  Vec3 white_balance{1, 1, 1};  // gains of the linear R, G, B channels before exposure (white balance off)
   double color_noise = 2.0;   // std of Gaussian noise on 0..255 colour values
   double blur_sigma = 0.0;    // Gaussian blur of the colour image, pixels (0 = none)
   double motion_blur = 0.0;   // horizontal motion-blur length, pixels (0 = none)

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <opencv2/core.hpp>
 
+#include "t4t/sim/appearance.h"
 #include "t4t/sim/builder.h"
 #include "t4t/sim/render.h"
 
@@ -27,8 +28,11 @@ struct SimView {
 // 11 (closeup) or 13 (room) views or more contains all of them.
 int focus_class_of_index(ViewStyle style, uint64_t index);
 
-// A room world with a camera. `focus_class` < 0 takes focus_class_of_index(style, index).
-SimView generate_view(uint64_t seed, uint64_t index, ViewStyle style, int height, int width, int focus_class = -1);
+// A room world with a camera. `focus_class` < 0 takes focus_class_of_index(style, index). With the wide
+// `appearance` its materials, lights and camera effects are re-drawn (t4t/sim/appearance.h); the world,
+// the camera pose and so the labels stay those of the standard view.
+SimView generate_view(uint64_t seed, uint64_t index, ViewStyle style, int height, int width, int focus_class = -1,
+                      Appearance appearance = Appearance::standard);
 
 // render(view.scene, view.camera, view.render) with the given thread count.
 RenderedFrame render_view(const SimView& view, int threads = 0);
