@@ -198,6 +198,29 @@ std::shared_ptr<PreparedLayerNorm> layer_norm_for(int64_t rows, int64_t channels
 }
 #endif
 
+// `t` as float32: itself when it is float32, else a copy made once per tensor (and its version: in-place
+// updates count) and kept while the tensor lives. The bfloat16 mode's LayerNorm scales and shifts
+// were converted on every call (112 small copies a frame).
+at::Tensor as_float_cached(const at::Tensor& t) {
+  if (t.scalar_type() == at::kFloat) return t;
+  struct Entry {
+    at::Tensor source;
+    int64_t version;
+    at::Tensor converted;
+  };
+  static std::mutex mutex;
+  static std::unordered_map<const c10::TensorImpl*, Entry> cache;
+  std::lock_guard<std::mutex> lock(mutex);
+  const auto it = cache.find(t.unsafeGetTensorImpl());
+  if (it != cache.end() && it->second.version == t._version() && it->second.source.data_ptr() == t.data_ptr())
+    return it->second.converted;
+  for (auto e = cache.begin(); e != cache.end();) e = e->second.source.use_count() == 1 ? cache.erase(e) : std::next(e);
+  if (cache.size() >= 1024) cache.clear();
+  at::Tensor converted = t.to(at::kFloat);
+  cache[t.unsafeGetTensorImpl()] = Entry{t, t._version(), converted};
+  return converted;
+}
+
 // x's shape with the last size replaced by n
 [[maybe_unused]] std::vector<int64_t> output_shape(const at::Tensor& x, int64_t n) {
   std::vector<int64_t> shape(x.sizes().begin(), x.sizes().end());
@@ -266,7 +289,7 @@ at::Tensor layer_norm(const at::Tensor& x, const at::Tensor& weight, const at::T
       auto& eng = cpu_engine();
       const dnnl::memory::desc md({x.numel() / channels, channels}, data_type(bf16), tag::ab);
       // oneDNN's scale and shift are float32 whatever the data type
-      const at::Tensor scale = weight.to(at::kFloat), shift = bias.to(at::kFloat);
+      const at::Tensor scale = as_float_cached(weight), shift = as_float_cached(bias);
       std::unordered_map<int, dnnl::memory> args{
           {DNNL_ARG_SRC, dnnl::memory(md, eng, x.data_ptr())},
           {DNNL_ARG_DST, dnnl::memory(md, eng, y.data_ptr())},

@@ -35,34 +35,25 @@ std::vector<Tap> taps(int64_t in, int64_t out, bool align_corners) {
   return t;
 }
 
-// One plane's source rows interpolated across to `width` columns: [H, W] -> [H, width]
-void interpolate_across(const float* plane, int64_t H, int64_t W, const std::vector<Tap>& cols, float* dst) {
+// One plane's source rows interpolated across to `width` columns: [H, W] -> [H, width], in float
+template <class T>
+void interpolate_across(const T* plane, int64_t H, int64_t W, const std::vector<Tap>& cols, float* dst) {
   const auto width = static_cast<int64_t>(cols.size());
   for (int64_t y = 0; y < H; ++y) {
-    const float* src = plane + y * W;
+    const T* src = plane + y * W;
     float* row = dst + y * width;
     for (int64_t c = 0; c < width; ++c) {
       const Tap& tx = cols[static_cast<size_t>(c)];
-      row[c] = tx.w0 * src[tx.i0] + tx.w1 * src[tx.i1];
+      row[c] = tx.w0 * static_cast<float>(src[tx.i0]) + tx.w1 * static_cast<float>(src[tx.i1]);
     }
   }
 }
 
-}  // namespace
-
-at::Tensor resize_bilinear(const at::Tensor& x, int64_t height, int64_t width, bool align_corners) {
-  RECORD_FUNCTION("t4t::resize_bilinear", std::vector<c10::IValue>());
-  check(x.dim() == 4, "bilinear resizing needs [N, C, H, W], got " + std::to_string(x.dim()) + " dimensions");
-  check(height > 0 && width > 0, "bilinear resizing to " + std::to_string(height) + "x" + std::to_string(width));
-  if (x.size(2) == height && x.size(3) == width) return x;
-  const bool fast = x.device().is_cpu() && x.scalar_type() == at::kFloat && x.is_contiguous() && x.numel() > 0 &&
-                    !(c10::GradMode::is_enabled() && x.requires_grad());
-  if (!fast) return at::upsample_bilinear2d(x, {height, width}, align_corners);
-  const int64_t planes = x.size(0) * x.size(1), H = x.size(2), W = x.size(3);
-  const std::vector<Tap> rows = taps(H, height, align_corners), cols = taps(W, width, align_corners);
-  at::Tensor out = at::empty({x.size(0), x.size(1), height, width}, x.options());
-  const float* in = x.data_ptr<float>();
-  float* o = out.data_ptr<float>();
+// The resize of `planes` planes [H, W] -> [height, width]. Sums in float whatever T is (float or
+// bfloat16: the bfloat16 mode's decoder maps, rounded once when written).
+template <class T>
+void resize_planes(const T* in, T* o, int64_t planes, int64_t H, int64_t W, int64_t height, int64_t width,
+                   const std::vector<Tap>& rows, const std::vector<Tap>& cols) {
   if (H <= 2 * height) {
     // Upscaling (the logits): each source row is interpolated across once into a plane buffer,
     // then every output row is a blend of two such rows, a loop the compiler vectorises.
@@ -74,13 +65,13 @@ at::Tensor resize_bilinear(const at::Tensor& x, int64_t height, int64_t width, b
           const Tap& ty = rows[static_cast<size_t>(y)];
           const float* r0 = across.data() + ty.i0 * width;
           const float* r1 = across.data() + ty.i1 * width;
-          float* dst = o + (plane * height + y) * width;
+          T* dst = o + (plane * height + y) * width;
           const float w0 = ty.w0, w1 = ty.w1;
-          for (int64_t c = 0; c < width; ++c) dst[c] = w0 * r0[c] + w1 * r1[c];
+          for (int64_t c = 0; c < width; ++c) dst[c] = static_cast<T>(w0 * r0[c] + w1 * r1[c]);
         }
       }
     });
-    return out;
+    return;
   }
   // Downscaling: one task = one output row of one plane, from its two source rows
   at::parallel_for(0, planes * height, std::max<int64_t>(1, 16384 / std::max<int64_t>(width, 1)),
@@ -88,16 +79,37 @@ at::Tensor resize_bilinear(const at::Tensor& x, int64_t height, int64_t width, b
                      for (int64_t r = begin; r < end; ++r) {
                        const int64_t plane = r / height, y = r % height;
                        const Tap& ty = rows[static_cast<size_t>(y)];
-                       const float* r0 = in + (plane * H + ty.i0) * W;
-                       const float* r1 = in + (plane * H + ty.i1) * W;
-                       float* dst = o + r * width;
+                       const T* r0 = in + (plane * H + ty.i0) * W;
+                       const T* r1 = in + (plane * H + ty.i1) * W;
+                       T* dst = o + r * width;
                        for (int64_t c = 0; c < width; ++c) {
                          const Tap& tx = cols[static_cast<size_t>(c)];
-                         dst[c] = ty.w0 * (tx.w0 * r0[tx.i0] + tx.w1 * r0[tx.i1]) +
-                                  ty.w1 * (tx.w0 * r1[tx.i0] + tx.w1 * r1[tx.i1]);
+                         dst[c] = static_cast<T>(
+                             ty.w0 * (tx.w0 * static_cast<float>(r0[tx.i0]) + tx.w1 * static_cast<float>(r0[tx.i1])) +
+                             ty.w1 * (tx.w0 * static_cast<float>(r1[tx.i0]) + tx.w1 * static_cast<float>(r1[tx.i1])));
                        }
                      }
                    });
+}
+
+}  // namespace
+
+at::Tensor resize_bilinear(const at::Tensor& x, int64_t height, int64_t width, bool align_corners) {
+  RECORD_FUNCTION("t4t::resize_bilinear", std::vector<c10::IValue>());
+  check(x.dim() == 4, "bilinear resizing needs [N, C, H, W], got " + std::to_string(x.dim()) + " dimensions");
+  check(height > 0 && width > 0, "bilinear resizing to " + std::to_string(height) + "x" + std::to_string(width));
+  if (x.size(2) == height && x.size(3) == width) return x;
+  const at::ScalarType type = x.scalar_type();
+  const bool fast = x.device().is_cpu() && (type == at::kFloat || type == at::kBFloat16) && x.is_contiguous() &&
+                    x.numel() > 0 && !(c10::GradMode::is_enabled() && x.requires_grad());
+  if (!fast) return at::upsample_bilinear2d(x, {height, width}, align_corners);
+  const int64_t planes = x.size(0) * x.size(1), H = x.size(2), W = x.size(3);
+  const std::vector<Tap> rows = taps(H, height, align_corners), cols = taps(W, width, align_corners);
+  at::Tensor out = at::empty({x.size(0), x.size(1), height, width}, x.options());
+  if (type == at::kFloat)
+    resize_planes(x.data_ptr<float>(), out.data_ptr<float>(), planes, H, W, height, width, rows, cols);
+  else
+    resize_planes(x.data_ptr<at::BFloat16>(), out.data_ptr<at::BFloat16>(), planes, H, W, height, width, rows, cols);
   return out;
 }
 

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -63,6 +64,39 @@ TEST(DefaultModel, BenchRunsTheDemoModelAtItsSizeAndPrintsOnlyJson) {
   ASSERT_EQ(random.rc, 0) << random.err;
   EXPECT_EQ(json_of(random).value("model", ""), "pvt_tiny");
   EXPECT_EQ(random.err.find("demo model"), std::string::npos) << random.err;
+}
+
+// --profile writes where a frame's time goes per op (self times, which add up to the frame) to its
+// file, and stdout stays the JSON asked for.
+TEST(BenchProfile, WritesEveryOpsShareOfTheFrame) {
+  TempDir dir;
+  const fs::path table = dir.path() / "profile.md";
+  for (const char* dtype : {"float32", "bfloat16"}) {
+    const Output r = t4t_run(std::string("bench --model pvt_tiny --classes 12,13 --random-weights --size 64x64 --runs 2 "
+                                         "--warmup 0 --threads 1 --json --dtype ") +
+                                 dtype + " --profile " + table.string(),
+                             dir.path());
+    ASSERT_EQ(r.rc, 0) << r.err;
+    EXPECT_EQ(json_of(r).value("dtype", ""), dtype);
+    EXPECT_NE(r.err.find("wrote the profile to '" + table.string() + "'"), std::string::npos) << r.err;
+    std::ifstream in(table);
+    ASSERT_TRUE(in) << table;
+    std::string line;
+    double shares = 0;
+    std::set<std::string> ops;
+    while (std::getline(in, line)) {
+      if (line.rfind("| ", 0) != 0 || line.find("| op |") == 0) continue;
+      std::vector<std::string> cells;
+      std::stringstream cs(line.substr(2));
+      for (std::string c; std::getline(cs, c, '|');) cells.push_back(c);
+      ASSERT_EQ(cells.size(), 5u) << line;
+      ops.insert(cells[0].substr(0, cells[0].find(' ')));
+      shares += std::stod(cells[3]);  // "12.3% "
+    }
+    for (const char* op : {"t4t::linear", "t4t::attention", "t4t::layer_norm", "t4t::resize_bilinear"})
+      EXPECT_EQ(ops.count(op), 1u) << dtype << ": no row for " << op;
+    EXPECT_NEAR(shares, 100.0, 1.0) << dtype << ": self times do not add up to the frame";
+  }
 }
 
 TEST(DefaultModel, SegmentSaysWhichWeightsItRuns) {

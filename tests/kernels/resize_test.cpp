@@ -34,6 +34,35 @@ TEST(KernelsResize, EqualsInterpolateForEverySizeAndCornerRule) {
   }
 }
 
+// bfloat16 maps (the bfloat16 mode's decoder) are resized here too, not by ATen's bfloat16 kernel
+// (25 of a 71 ms frame, and less exact): read as bfloat16, summed in float, rounded once. So the result
+// is the float32 resize of the same values rounded to bfloat16, within one rounding step.
+TEST(KernelsResize, Bfloat16IsTheFloatResizeRoundedOnce) {
+  torch::manual_seed(5);
+  torch::NoGradGuard ng;
+  struct Case { int64_t n, c, h, w, oh, ow; };
+  for (const Case& k : {Case{1, 13, 64, 64, 256, 256}, Case{2, 3, 37, 23, 100, 61}, Case{1, 5, 50, 40, 17, 9},
+                        Case{1, 64, 16, 16, 64, 64}}) {
+    const torch::Tensor x = torch::randn({k.n, k.c, k.h, k.w}).to(torch::kBFloat16);
+    for (bool align : {true, false}) {
+      const torch::Tensor ours = kernels::resize_bilinear(x, k.oh, k.ow, align);
+      ASSERT_EQ(ours.scalar_type(), torch::kBFloat16);
+      const torch::Tensor exact = aten_resize(x.to(torch::kFloat), k.oh, k.ow, align);
+      // one bfloat16 rounding of a value v is at most 2^-8 |v|
+      const torch::Tensor error = (ours.to(torch::kFloat) - exact).abs();
+      EXPECT_TRUE((error <= exact.abs() * (1.0 / 256) + 1e-5).all().item<bool>())
+          << k.h << "x" << k.w << " -> " << k.oh << "x" << k.ow << " align_corners " << align
+          << ": worst error " << error.max().item<double>() << " at "
+          << exact.flatten()[(error - exact.abs() / 256).argmax()].item<double>() << " -> "
+          << ours.to(torch::kFloat).flatten()[(error - exact.abs() / 256).argmax()].item<double>();
+      // ATen's own bfloat16 kernel sums in bfloat16 and lands farther from the exact values
+      EXPECT_LE(error.max().item<double>(),
+                (aten_resize(x, k.oh, k.ow, align).to(torch::kFloat) - exact).abs().max().item<double>())
+          << k.h << "x" << k.w << " -> " << k.oh << "x" << k.ow << " align_corners " << align;
+    }
+  }
+}
+
 TEST(KernelsResize, OtherInputsTakeTheAtenPathAndBadSizesAreErrors) {
   torch::manual_seed(2);
   const torch::Tensor x = torch::randn({1, 3, 10, 12});

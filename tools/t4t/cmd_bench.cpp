@@ -1,12 +1,14 @@
 // t4t bench: latency of a model per frame as the paper measures it (batch 1, 300 samples), the
 // achieved arithmetic rate on the full multiply-accumulate count, the machine's own matrix-product
 // rate for comparison, and optionally the same for the eager reference path side by side.
+#include <torch/csrc/autograd/profiler_legacy.h>
 #include <torch/torch.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <iostream>
+#include <map>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -14,6 +16,7 @@
 #include "command.h"
 #include "model_args.h"
 #include "t4t/core/error.h"
+#include "t4t/core/fs.h"
 #include "t4t/core/progress.h"
 #include "t4t/kernels/attention.h"
 #include "t4t/kernels/linear.h"
@@ -24,7 +27,7 @@ namespace t4t::cli {
 namespace {
 struct BenchArgs {
   ModelArgs model;
-  std::string size = "512x512", dtype = "float32", checkpoint;
+  std::string size = "512x512", dtype = "float32", checkpoint, profile;
   const CLI::Option* size_flag = nullptr;
   int runs = 300, warmup = 10, threads = 0;
   bool json = false, stages = false, baseline = false;
@@ -109,6 +112,57 @@ RunResult run_model(Trans4Trans& model, const torch::Tensor& input, const BenchA
   return r;
 }
 
+// --profile: where a frame's time goes, per operation (ATen ops and t4t's own kernels, which record
+// themselves), from PyTorch's profiler on the calling thread. Self time: an op's time less the ops it
+// called. Work of the heads decoded on other threads of the team is not seen; time with --threads 1
+// for the whole picture.
+std::string profile_table(Trans4Trans& model, const torch::Tensor& input, int frames, const std::string& title) {
+  namespace prof = torch::autograd::profiler;
+  torch::InferenceMode guard;
+  model->forward(input);
+  prof::enableProfilerLegacy(torch::profiler::impl::ProfilerConfig(torch::profiler::impl::ProfilerState::CPU));
+  for (int i = 0; i < frames; ++i) model->forward(input);
+  const prof::thread_event_lists lists = prof::disableProfilerLegacy();
+  struct OpTime {
+    double self_us = 0, total_us = 0;
+    int64_t calls = 0;
+  };
+  std::map<std::string, OpTime> ops;
+  double all_us = 0;
+  for (const auto& list : lists) {
+    struct Open {
+      const prof::LegacyEvent* push;
+      double child_us;
+    };
+    std::vector<Open> open;
+    for (const auto& e : list) {
+      if (e.kind() == prof::EventKind::PushRange) {
+        open.push_back({&e, 0.0});
+      } else if (e.kind() == prof::EventKind::PopRange) {
+        auto it = std::find_if(open.rbegin(), open.rend(), [&](const Open& o) { return o.push->handle() == e.handle(); });
+        if (it == open.rend()) continue;
+        const Open o = *it;
+        open.erase(std::next(it).base(), open.end());
+        const double us = o.push->cpuElapsedUs(e);
+        OpTime& t = ops[o.push->name()];
+        t.total_us += us;
+        t.self_us += us - o.child_us;
+        ++t.calls;
+        if (!open.empty()) open.back().child_us += us;
+        else all_us += us;
+      }
+    }
+  }
+  std::vector<std::pair<std::string, OpTime>> rows(ops.begin(), ops.end());
+  std::sort(rows.begin(), rows.end(), [](const auto& x, const auto& y) { return x.second.self_us > y.second.self_us; });
+  std::string out = fmt::format("{}: {} frames profiled, {:.2f} ms a frame recorded\n\n", title, frames, all_us / frames / 1000);
+  out += "| op | calls a frame | self ms a frame | share | total ms a frame |\n|---|---|---|---|---|\n";
+  for (const auto& [name, t] : rows)
+    out += fmt::format("| {} | {:.0f} | {:.3f} | {:.1f}% | {:.3f} |\n", name, static_cast<double>(t.calls) / frames,
+                       t.self_us / frames / 1000, 100 * t.self_us / std::max(all_us, 1e-9), t.total_us / frames / 1000);
+  return out;
+}
+
 int run_bench(const BenchArgs& a) {
   // The checkpoint is read once: bench may build the model twice (the float32 reference of a lower
   // precision), both times from the weights read here.
@@ -143,6 +197,12 @@ int run_bench(const BenchArgs& a) {
     const ModelOutput r32 = reference->forward(x32), rlow = model->forward(input);
     for (size_t k = 0; k < r32.logits.size(); ++k)
       agreement.push_back(r32.logits[k].argmax(1).eq(rlow.logits[k].to(torch::kFloat32).argmax(1)).to(torch::kFloat64).mean().item<double>());
+  }
+  if (!a.profile.empty()) {
+    write_file_atomically(a.profile, profile_table(model, input, std::min(a.runs, 20),
+                                                   fmt::format("{} at {}x{}, {}, {} threads", config.describe(), h, w,
+                                                               a.dtype, torch::get_num_threads())));
+    std::cerr << "bench: wrote the profile to '" << a.profile << "'\n";
   }
   RunResult ours = run_model(model, input, a, "t4t");
   RunResult eager;
@@ -223,6 +283,9 @@ T4T_COMMAND(bench) {
   cmd->add_flag("--stages", args.stages, "time each encoder stage and each decoder");
   cmd->add_flag("--baseline", args.baseline, "also time the eager reference path (plain ATen ops) side by side");
   cmd->add_flag("--json", args.json, "print JSON");
+  cmd->add_option("--profile", args.profile,
+                  "also write where a frame's time goes, per operation (self and total ms, Markdown), to this file "
+                  "(up to 20 frames of the calling thread: use --threads 1 to see all of it)");
   cmd->callback([] { exit_code() = run_bench(args); });
 }
 

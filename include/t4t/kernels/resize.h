@@ -4,8 +4,9 @@
 // ATen's NCHW bilinear kernel recomputes the source indices and weights for every output element;
 // here they are computed once per output row and column, and an upscaling interpolates each source
 // row across once, then blends pairs of those rows (vectorised), plane by plane in parallel.
-// The result equals ATen's up to float rounding. Other dtypes, devices, non-contiguous inputs and
-// tensors that need gradients take ATen's path.
+// The result equals ATen's up to float rounding. bfloat16 maps (the bfloat16 mode) are read and written
+// as bfloat16 with float sums. Other dtypes, devices, non-contiguous inputs and tensors that need
+// gradients take ATen's path.
 #include <ATen/core/Tensor.h>
 
 namespace t4t::kernels {
