@@ -92,7 +92,7 @@ using PreparedMatmul = Prepared<dnnl::matmul>;
 using PreparedGelu = Prepared<dnnl::eltwise_forward>;
 
 std::map<MatmulKey, std::shared_ptr<PreparedMatmul>> g_matmuls;  // nullptr: oneDNN refused the shape
-std::map<std::pair<int64_t, int>, std::shared_ptr<PreparedGelu>> g_gelus;  // (count, threads)
+std::map<std::tuple<int64_t, int, bool>, std::shared_ptr<PreparedGelu>> g_gelus;  // (count, threads, bfloat16)
 using PreparedLayerNorm = Prepared<dnnl::layer_normalization_forward>;
 std::map<std::tuple<int64_t, int64_t, float, int, bool>, std::shared_ptr<PreparedLayerNorm>>
     g_layer_norms;  // rows, C, eps, threads, bfloat16
@@ -177,9 +177,9 @@ bool run_matmul(const at::Tensor& x, const at::Tensor& weight, const at::Tensor&
   return true;
 }
 
-std::shared_ptr<PreparedGelu> gelu_for(int64_t count) {
-  return cached(g_gelus, std::make_pair(count, omp_get_max_threads()), [count] {
-    const dnnl::memory::desc md({count}, dnnl::memory::data_type::f32, dnnl::memory::format_tag::a);
+std::shared_ptr<PreparedGelu> gelu_for(int64_t count, bool bf16) {
+  return cached(g_gelus, std::make_tuple(count, omp_get_max_threads(), bf16), [count, bf16] {
+    const dnnl::memory::desc md({count}, data_type(bf16), dnnl::memory::format_tag::a);
     return PreparedGelu(dnnl::eltwise_forward::primitive_desc(
         dnnl::eltwise_forward::desc(dnnl::prop_kind::forward_inference, dnnl::algorithm::eltwise_gelu_erf, md, 0.0f,
                                     0.0f),
@@ -306,11 +306,11 @@ at::Tensor layer_norm(const at::Tensor& x, const at::Tensor& weight, const at::T
 at::Tensor gelu(at::Tensor x) {
   RECORD_FUNCTION("t4t::gelu", std::vector<c10::IValue>());
 #if T4T_HAVE_DNNL
-  if (onednn_linear_enabled() && x.device().is_cpu() && x.scalar_type() == at::kFloat && x.is_contiguous() &&
+  const bool bf16 = x.scalar_type() == at::kBFloat16;
+  if (onednn_linear_enabled() && x.device().is_cpu() && (x.scalar_type() == at::kFloat || bf16) && x.is_contiguous() &&
       x.numel() > 0 && !(c10::GradMode::is_enabled() && x.requires_grad())) {
-    if (auto prim = gelu_for(x.numel())) {
-      const dnnl::memory m({{x.numel()}, dnnl::memory::data_type::f32, dnnl::memory::format_tag::a}, cpu_engine(),
-                           x.data_ptr());
+    if (auto prim = gelu_for(x.numel(), bf16)) {
+      const dnnl::memory m({{x.numel()}, data_type(bf16), dnnl::memory::format_tag::a}, cpu_engine(), x.data_ptr());
       std::unordered_map<int, dnnl::memory> args{{DNNL_ARG_SRC, m}, {DNNL_ARG_DST, m}};
       execute_with_scratchpad(*prim, args);
       return x;

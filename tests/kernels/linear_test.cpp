@@ -81,6 +81,14 @@ TEST(KernelsLinear, GeluInPlaceEqualsAten) {
   torch::Tensor m = torch::randn({30, 20});
   const torch::Tensor mt = m.t();
   EXPECT_LT(max_diff(t4t::kernels::gelu(mt), torch::gelu(m).t()), 1e-6);
+  // bfloat16 (the mode's pvtv2 MLPs): in place too, within one bfloat16 rounding of the exact GELU
+  torch::Tensor xb = x.to(torch::kBFloat16);
+  const torch::Tensor exact = torch::gelu(xb.to(torch::kFloat));
+  const torch::Tensor yb = t4t::kernels::gelu(xb);
+  ASSERT_EQ(yb.scalar_type(), torch::kBFloat16);
+  if (onednn_linear_enabled()) EXPECT_EQ(yb.data_ptr(), xb.data_ptr());
+  EXPECT_TRUE(((yb.to(torch::kFloat) - exact).abs() <= exact.abs() / 128 + 1e-6).all().item<bool>())
+      << "worst " << max_diff(yb.to(torch::kFloat), exact);
 }
 
 TEST(KernelsLinear, GradientsTakeTheAtenPath) {
