@@ -7,9 +7,13 @@
 #endif
 
 #include <cstdlib>
+#include <mutex>
 #include <thread>
 
+#include <spdlog/spdlog.h>
+
 #include "t4t/core/error.h"
+#include "t4t/kernels/attention.h"
 #include "t4t/kernels/resize.h"
 
 namespace t4t {
@@ -97,6 +101,23 @@ torch::ScalarType parse_dtype(const std::string& name) {
   if (name == "float32" || name == "fp32" || name == "float") return torch::kFloat32;
   if (name == "bfloat16" || name == "bf16") return torch::kBFloat16;
   throw Error("--dtype: '" + name + "' is not supported; expected float32 or bfloat16");
+}
+
+bool cpu_has_bfloat16() {
+  const char* off = std::getenv("T4T_NO_BF16");
+  if (off != nullptr && *off != '\0' && std::string(off) != "0") return false;
+  return kernels::attention_kernel_available(kernels::AttentionKernel::Avx512Bf16);
+}
+
+torch::ScalarType inference_dtype(const std::string& name, const torch::Device& device) {
+  const torch::ScalarType type = parse_dtype(name);
+  if (type != torch::kBFloat16 || !device.is_cpu() || cpu_has_bfloat16()) return type;
+  static std::once_flag said;
+  std::call_once(said, [] {
+    spdlog::warn("--dtype bfloat16: this CPU has no AVX512-BF16 instructions, so bfloat16 products would be emulated "
+                 "and slower than float32; running float32");
+  });
+  return torch::kFloat32;
 }
 
 torch::Device parse_device(const std::string& name) {

@@ -31,7 +31,7 @@ ModelSegmenter::ModelSegmenter(const SegmenterOptions& options) : impl_(std::mak
   check_input_size(options.height, options.width);
   if (options.threads > 0) torch::set_num_threads(options.threads);
   impl_->device = parse_device(options.device);
-  impl_->dtype = parse_dtype(options.dtype);
+  impl_->dtype = inference_dtype(options.dtype, impl_->device);
   ModelConfig config;
   config.encoder = options.model;
   config.classes = options.classes;

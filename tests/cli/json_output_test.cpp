@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "t4t/assist/voice.h"
+#include "t4t/runtime/inference.h"
 #include "test_util.h"
 
 using namespace t4t;
@@ -22,11 +23,14 @@ struct Output {
   std::string out, err;  // stdout and stderr apart
 };
 
-Output t4t_run(const std::string& args, const fs::path& dir) {
+// `env`: variable assignments put before the command ("NAME=value ...")
+Output t4t_run(const std::string& args, const fs::path& dir, const std::string& env = "") {
   const fs::path err = dir / "stderr.txt";
   Output r;
   // (run_command adds 2>&1 after the command: the group keeps stderr in its file)
-  r.rc = run_command("{ " + (build_dir() / "t4t").string() + " " + args + " 2>" + err.string() + "; }", &r.out);
+  r.rc = run_command("{ " + env + (env.empty() ? "" : " ") + (build_dir() / "t4t").string() + " " + args + " 2>" +
+                         err.string() + "; }",
+                     &r.out);
   std::ifstream in(err);
   std::stringstream s;
   s << in.rdbuf();
@@ -97,6 +101,33 @@ TEST(BenchProfile, WritesEveryOpsShareOfTheFrame) {
       EXPECT_EQ(ops.count(op), 1u) << dtype << ": no row for " << op;
     EXPECT_NEAR(shares, 100.0, 1.0) << dtype << ": self times do not add up to the frame";
   }
+}
+
+// --dtype bfloat16 where the CPU has no AVX512-BF16 (forced here with T4T_NO_BF16=1): said once on
+// stderr, and the model runs float32 (bench's JSON names what ran); where it has them, bfloat16 runs.
+TEST(BenchDtype, Bfloat16WithoutTheInstructionsRunsFloat32AndSaysSo) {
+  TempDir dir;
+  const std::string args = "bench --model pvt_tiny --classes 12,13 --random-weights --size 64x64 --runs 1 --warmup 0 "
+                           "--threads 1 --json --dtype bfloat16";
+  const Output forced = t4t_run(args, dir.path(), "T4T_NO_BF16=1");
+  ASSERT_EQ(forced.rc, 0) << forced.err;
+  const auto j = json_of(forced);
+  EXPECT_EQ(j.value("dtype", ""), "float32");
+  EXPECT_FALSE(j.contains("argmax_agreement_vs_float32"));
+  EXPECT_NE(forced.err.find("no AVX512-BF16"), std::string::npos) << forced.err;
+  EXPECT_NE(forced.err.find("running float32"), std::string::npos) << forced.err;
+  const std::string image = (source_dir() / "assets" / "samples" / "room_1.png").string();
+  const Output segment = t4t_run("segment --dtype bfloat16 --input " + image + " --out " + (dir.path() / "seg").string(),
+                                 dir.path(), "T4T_NO_BF16=1");
+  ASSERT_EQ(segment.rc, 0) << segment.err;
+  EXPECT_NE(segment.err.find("no AVX512-BF16"), std::string::npos) << segment.err;
+  const Output native = t4t_run(args, dir.path());
+  ASSERT_EQ(native.rc, 0) << native.err;
+  if (!cpu_has_bfloat16()) GTEST_SKIP() << "this CPU has no AVX512-BF16: only the fallback can be tested here";
+  const auto n = json_of(native);
+  EXPECT_EQ(n.value("dtype", ""), "bfloat16");
+  EXPECT_TRUE(n.contains("argmax_agreement_vs_float32"));
+  EXPECT_EQ(native.err.find("no AVX512-BF16"), std::string::npos) << native.err;
 }
 
 TEST(DefaultModel, SegmentSaysWhichWeightsItRuns) {

@@ -39,6 +39,15 @@ cv::Mat overlay_ids(const cv::Mat& bgr, const cv::Mat& ids, const std::vector<cv
 // Parses "float32" / "bfloat16" (or "fp32"/"bf16"); throws t4t::Error otherwise.
 torch::ScalarType parse_dtype(const std::string& name);
 
+// Whether this CPU computes bfloat16 products natively (AVX512-BF16). T4T_NO_BF16=1 in the
+// environment makes it answer no, as on a CPU without them (the fallback's tests).
+bool cpu_has_bfloat16();
+
+// The precision a model runs in for --dtype `name` on `device`: parse_dtype's, except that bfloat16
+// on a CPU without AVX512-BF16 (where oneDNN would emulate the products, slower than float32) runs
+// float32, said once on stderr.
+torch::ScalarType inference_dtype(const std::string& name, const torch::Device& device);
+
 // The CPUs this process may run on: its affinity mask (taskset, cgroup cpusets), else the hardware count.
 int available_cpus();
 
