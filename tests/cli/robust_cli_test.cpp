@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "t4t/runtime/inference.h"
 #include "t4t/sim/dataset.h"
 #include "test_util.h"
 
@@ -73,4 +74,39 @@ TEST(RobustCli, RobustScoresCleanAndCorruptedAsEvalDoes) {
     EXPECT_NE(log.find(bad), std::string::npos) << log;
     EXPECT_EQ(log.find("mIoU"), std::string::npos) << log;
   }
+}
+
+// eval --dtype bfloat16 on the shipped model (issue 41): its JSON names the precision and the arg-max
+// agreement with the same weights in float32 over every scored pixel (about 99.9% on this model: a
+// few border pixels of about 49,000 change class, none would mean the low precision never ran).
+TEST(RobustCli, EvalInBfloat16ReportsItsAgreementWithFloat32) {
+  TempDir dir;
+  sim::DatasetOptions d;
+  d.format = "trans10k";
+  d.out = dir.path() / "t10k";
+  d.train = 0;
+  d.val = 0;
+  d.test = 4;
+  d.height = 96;
+  d.width = 128;
+  d.seed = 17;
+  d.threads = 1;
+  sim::write_dataset(d);
+  const std::string common = " --dataset trans10k --data-root " + d.out.string() + " --split test --threads 1 --json";
+  std::string log;
+  ASSERT_EQ(run_command(t4t_bin() + " eval" + common, &log), 0) << log;
+  const auto f32 = json_of(log);
+  EXPECT_EQ(f32["dtype"], "float32");
+  EXPECT_FALSE(f32.contains("argmax_agreement_vs_float32"));
+  ASSERT_EQ(run_command(t4t_bin() + " eval" + common + " --dtype bfloat16", &log), 0) << log;
+  const auto low = json_of(log);
+  if (!cpu_has_bfloat16()) {  // the fallback: float32 ran, said on stderr
+    EXPECT_EQ(low["dtype"], "float32");
+    return;
+  }
+  EXPECT_EQ(low["dtype"], "bfloat16");
+  const double agreement = low["argmax_agreement_vs_float32"].get<double>();
+  EXPECT_GT(agreement, 0.98) << "the shipped model in bfloat16 disagrees with itself in float32";
+  EXPECT_LT(agreement, 1.0) << "bfloat16 gave float32's classes on every pixel: did it run?";
+  EXPECT_NEAR(low["mIoU"].get<double>(), f32["mIoU"].get<double>(), 0.02);
 }

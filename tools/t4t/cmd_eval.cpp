@@ -77,6 +77,11 @@ EvalSetup prepare_eval(const EvalArgs& a) {
   if (!a.classes.empty() && parse_int_list(a.classes, "--classes") != held.classes) disagree("--classes", a.classes);
   if (a.emb > 0 && a.emb != held.emb) disagree("--emb", std::to_string(a.emb));
   e.model = build_model(mc, weights, checkpoint, torch::kCPU, /*strict=*/true);
+  e.po.dtype = inference_dtype(a.dtype, torch::kCPU);
+  if (e.po.dtype != torch::kFloat32) {
+    e.reference = build_model(mc, weights, checkpoint, torch::kCPU, /*strict=*/true);
+    e.model->to(e.po.dtype);
+  }
   // which head scores this dataset: --head, else the one with the dataset's class count
   size_t& head = e.head;
   if (a.head > 0) {
@@ -121,7 +126,7 @@ int run_eval_corrupted(const EvalArgs& a, const std::vector<Corruption>& corrupt
     throw Error("--confusion-plot draws one matrix: give one --corrupt NAME:SEVERITY with it, not " +
                 std::to_string(corruptions.size()));
   EvalSetup e = prepare_eval(a);
-  const auto& [cfg, checkpoint, ds, mc, model, head, eo, po] = e;
+  const auto& [cfg, checkpoint, ds, mc, model, reference, head, eo, po] = e;
   const BatchPredictor predict = make_batch_predictor(model, head, po);
   RobustnessReport report;
   nlohmann::json results = nlohmann::json::array();
@@ -158,11 +163,37 @@ int run_eval_corrupted(const EvalArgs& a, const std::vector<Corruption>& corrupt
   return 0;
 }
 
+// With a lower precision: the model's predictor, counting the pixels whose class agrees with the
+// float32 model's on the same input (`agree` of `pixels`).
+BatchPredictor agreement_counting(const EvalSetup& e, std::shared_ptr<std::pair<int64_t, int64_t>> counts) {
+  PredictOptions reference_options = e.po;
+  reference_options.dtype = torch::kFloat32;
+  const BatchPredictor low = make_batch_predictor(e.model, e.head, e.po);
+  const BatchPredictor reference = make_batch_predictor(e.reference, e.head, reference_options);
+  auto mutex = std::make_shared<std::mutex>();
+  return [low, reference, counts, mutex](const Batch& batch, const std::vector<cv::Size>& sizes) {
+    std::vector<cv::Mat> ids = low(batch, sizes);
+    const std::vector<cv::Mat> ref = reference(batch, sizes);
+    int64_t agree = 0, pixels = 0;
+    for (size_t i = 0; i < ids.size(); ++i) {
+      agree += static_cast<int64_t>(ids[i].total()) - cv::countNonZero(ids[i] != ref[i]);
+      pixels += static_cast<int64_t>(ids[i].total());
+    }
+    std::lock_guard<std::mutex> lock(*mutex);
+    counts->first += agree;
+    counts->second += pixels;
+    return ids;
+  };
+}
+
 int run_eval(const EvalArgs& a) {
   if (!a.corrupt.empty()) return run_eval_corrupted(a, parse_corruptions(a.corrupt));
   EvalSetup e = prepare_eval(a);
-  const auto& [cfg, checkpoint, ds, mc, model, head, eo, po] = e;
-  const ConfusionMatrix m = evaluate(ds, make_batch_predictor(model, head, po), eo);
+  const auto& [cfg, checkpoint, ds, mc, model, reference, head, eo, po] = e;
+  auto counts = std::make_shared<std::pair<int64_t, int64_t>>(0, 0);
+  const ConfusionMatrix m =
+      evaluate(ds, reference ? agreement_counting(e, counts) : make_batch_predictor(model, head, po), eo);
+  const double agreement = counts->second > 0 ? static_cast<double>(counts->first) / counts->second : 1.0;
   const std::string protocol = protocol_name(eo);
   if (!a.confusion_plot.empty())
     write_confusion_plot(a.confusion_plot, m, ds->classes().class_names,
@@ -171,13 +202,19 @@ int run_eval(const EvalArgs& a) {
   if (a.json) {
     nlohmann::json extra = {{"dataset", ds->name()}, {"split", a.split}, {"checkpoint", checkpoint},
                             {"model", mc.encoder}, {"head", head + 1}, {"protocol", protocol},
-                            {"scales", po.scales}, {"flip", po.flip}, {"images", ds->size()}};
+                            {"scales", po.scales}, {"flip", po.flip}, {"images", ds->size()},
+                            {"dtype", po.dtype == torch::kBFloat16 ? "bfloat16" : "float32"}};
+    if (reference) extra["argmax_agreement_vs_float32"] = agreement;
     std::cout << results_json(m, ds->classes().class_names, extra).dump(2) << "\n";
   } else {
     std::cout << results_table_markdown(m, ds->classes().class_names,
-                                        fmt::format("{} {} ({} images), {}, head {}, {}{}", ds->name(), a.split, ds->size(),
+                                        fmt::format("{} {} ({} images), {}, head {}, {}{}{}", ds->name(), a.split, ds->size(),
                                                     mc.encoder, head + 1, protocol,
-                                                    po.scales.size() > 1 || po.flip ? ", multi-scale/flip" : ""));
+                                                    po.scales.size() > 1 || po.flip ? ", multi-scale/flip" : "",
+                                                    po.dtype == torch::kBFloat16 ? ", bfloat16" : ""));
+    if (reference)
+      std::cout << fmt::format("arg-max agreement with the float32 model: {:.3f}% of {} pixels\n", 100 * agreement,
+                               counts->second);
     if (!a.confusion_plot.empty()) std::cout << "confusion matrix: " << a.confusion_plot << "\n";
   }
   return 0;
@@ -316,6 +353,12 @@ std::string corruption_names() {
   return names;
 }
 
+void add_dtype_option(CLI::App* cmd, EvalArgs& args) {
+  cmd->add_option("--dtype", args.dtype,
+                  "float32 or bfloat16 (the model's products in bfloat16; float32 where the CPU lacks AVX512-BF16)")
+      ->capture_default_str();
+}
+
 void add_corrupt_options(CLI::App* cmd, EvalArgs& args) {
   cmd->add_option("--corrupt", args.corrupt,
                   "score the images corrupted, NAME:SEVERITY (1..5), NAME (all five), all or all:SEVERITY; repeatable. "
@@ -330,6 +373,7 @@ T4T_COMMAND(eval) {
   cmd->add_option("--save-predictions", args.save_predictions, "write prediction PNGs here");
   cmd->add_option("--confusion-plot", args.confusion_plot,
                   "write the confusion matrix as a PNG heat map (row: labelled class, column: predicted)");
+  add_dtype_option(cmd, args);
   add_corrupt_options(cmd, args);
   cmd->callback([] { exit_code() = run_eval(args); });
 }

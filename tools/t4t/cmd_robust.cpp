@@ -64,6 +64,7 @@ T4T_COMMAND(robust) {
       "robust", "corruption benchmark: mIoU clean and under noise, blur, weather and digital corruptions at 5 severities");
   args.eval.command = "robust";
   add_eval_options(cmd, args.eval, "val or test", "which head (1-based) to score (default: the one with the dataset's classes)");
+  add_dtype_option(cmd, args.eval);
   add_corrupt_options(cmd, args.eval);
   cmd->add_option("--plot", args.plot, "write mIoU against severity per corruption as a PNG");
   cmd->callback([] { exit_code() = run_robust(args); });

@@ -19,6 +19,7 @@ namespace t4t::cli {
 struct EvalArgs {
   std::string config, dataset, data_root, split = "val", checkpoint, size, scales = "1", save_predictions;
   std::string confusion_plot;
+  std::string dtype = "float32";  // --dtype (eval, robust)
   std::string model, classes;
   int emb = 0, head = 0, workers = 2, threads = 0;
   bool flip = false, json = false, original_resolution = false;
@@ -34,6 +35,7 @@ struct EvalSetup {
   std::shared_ptr<const SegmentationDataset> ds;
   ModelConfig mc;
   Trans4Trans model{nullptr};
+  Trans4Trans reference{nullptr};  // with a lower --dtype: the same weights in float32, for the agreement
   size_t head = 0;
   EvalOptions eo;
   PredictOptions po;
@@ -44,6 +46,8 @@ EvalSetup prepare_eval(const EvalArgs& args);
 
 // The options eval, calibrate and robust share (the split's and the head's help differ).
 void add_eval_options(CLI::App* cmd, EvalArgs& args, const std::string& split_help, const std::string& head_help);
+// --dtype (eval and robust): the precision the model runs in.
+void add_dtype_option(CLI::App* cmd, EvalArgs& args);
 // --corrupt and --corrupt-seed (eval and robust).
 void add_corrupt_options(CLI::App* cmd, EvalArgs& args);
 // "gaussian_noise, shot_noise, ..." (the suite's names, for help texts).

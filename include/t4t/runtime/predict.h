@@ -13,6 +13,8 @@ namespace t4t {
 struct PredictOptions {
   std::vector<double> scales{1.0};  // each scale's input is rounded to a multiple of 32
   bool flip = false;                // also the mirrored image
+  // the model's precision: inputs are converted to it, logits back to float32 (--dtype bfloat16)
+  torch::ScalarType dtype = torch::kFloat32;
 };
 
 // input [B, 3, H, W] normalised -> head's logits [B, C, H, W], averaged over scales and flips.
