@@ -17,6 +17,7 @@
 #include "model_args.h"
 #include "t4t/core/error.h"
 #include "t4t/core/fs.h"
+#include "t4t/core/image_io.h"
 #include "t4t/core/progress.h"
 #include "t4t/kernels/attention.h"
 #include "t4t/kernels/linear.h"
@@ -27,7 +28,7 @@ namespace t4t::cli {
 namespace {
 struct BenchArgs {
   ModelArgs model;
-  std::string size = "512x512", dtype = "float32", checkpoint, profile;
+  std::string size = "512x512", dtype = "float32", checkpoint, profile, image;
   const CLI::Option* size_flag = nullptr;
   int runs = 300, warmup = 10, threads = 0;
   bool json = false, stages = false, baseline = false;
@@ -183,7 +184,9 @@ int run_bench(const BenchArgs& a) {
   Trans4Trans model = build();
   if (dtype != torch::kFloat32) model->to(dtype);
   torch::manual_seed(0);
-  const torch::Tensor input = torch::randn({1, 3, h, w}).to(dtype);
+  // a real image (resized and normalised as every command feeds the model), else random input
+  const torch::Tensor input =
+      (a.image.empty() ? torch::randn({1, 3, h, w}) : image_to_input(read_image(a.image), h, w)).to(dtype);
   const Complexity cx = count_complexity(config, h, w);
   const double full_gflop = 2.0 * cx.full_macs() / 1e9;
   const double mm_rate = measure_matmul_gflops();
@@ -233,6 +236,7 @@ int run_bench(const BenchArgs& a) {
     j["fraction_of_matmul"] = rate / mm_rate;
     for (const auto& [n, t] : ours.stages) j["stages_ms"][n] = t;
     if (!agreement.empty()) j["argmax_agreement_vs_float32"] = agreement;
+    j["input"] = a.image.empty() ? "random" : a.image;
     if (a.baseline) {
       j["eager_latency_ms"] = {{"median", eager.latency.median}, {"min", eager.latency.min}, {"max", eager.latency.max}};
       j["speedup_vs_eager"] = eager.latency.median / ours.latency.median;
@@ -256,7 +260,8 @@ int run_bench(const BenchArgs& a) {
                            cx.full_macs() / 1e9, full_gflop, mm_rate);
   if (a.baseline) std::cout << fmt::format("speed-up over the eager reference: {:.2f}x\n", eager.latency.median / ours.latency.median);
   for (size_t k = 0; k < agreement.size(); ++k)
-    std::cout << fmt::format("head {}: arg-max agrees with float32 on {:.2f}% of pixels\n", k + 1, 100 * agreement[k]);
+    std::cout << fmt::format("head {}: arg-max agrees with float32 on {:.2f}% of pixels ({})\n", k + 1, 100 * agreement[k],
+                             a.image.empty() ? "random input" : "'" + a.image + "'");
   if (a.stages) {
     std::cout << "\n| stage | t4t median ms |" << (a.baseline ? " eager median ms |" : "") << "\n|---|---|"
               << (a.baseline ? "---|" : "") << "\n";
@@ -284,6 +289,10 @@ T4T_COMMAND(bench) {
   cmd->add_flag("--stages", args.stages, "time each encoder stage and each decoder");
   cmd->add_flag("--baseline", args.baseline, "also time the eager reference path (plain ATen ops) side by side");
   cmd->add_flag("--json", args.json, "print JSON");
+  cmd->add_option("--image", args.image,
+                  "the input: this image (resized and normalised as segment does it; the bfloat16 agreement is "
+                  "measured on it), instead of random values")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--profile", args.profile,
                   "also write where a frame's time goes, per operation (self and total ms, Markdown), to this file "
                   "(up to 20 frames of the calling thread: use --threads 1 to see all of it)");

@@ -1,0 +1,82 @@
+#!/usr/bin/env bash
+# Reduced precision against float32 (issue 41): `t4t bench` in float32 and bfloat16 on one model at
+# each size (2 threads, batch 1, median of RUNS frames, the bfloat16 arg-max agreement with float32 on
+# a real image), beside ONNX Runtime float32 on `t4t export`'s graph of the same model, in the same
+# run. With EVAL="DATASET:ROOT ..." also `t4t eval --split test --dtype` on those splits: mIoU per
+# precision and the pixels' arg-max agreement. Prints Markdown tables; progress on stderr.
+# The model: the shipped demo model by default; MODEL_ARGS="--model pvt_tiny --classes 12,13
+# --random-weights" for the issue's pvt_tiny (speed does not depend on the weights).
+# Needs tests/onnx's onnxruntime-node (cd tests/onnx && npm ci --ignore-scripts); NO_ORT=1 skips it.
+# Usage: scripts/bench_dtypes.sh [BUILD_DIR] [RUNS] [SIZES...]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+BUILD=${1:-build}
+RUNS=${2:-40}
+shift $(( $# > 2 ? 2 : $# ))
+SIZES=("$@")
+[ ${#SIZES[@]} -gt 0 ] || SIZES=(512x512 256x256)
+read -r -a MODEL <<< "${MODEL_ARGS:---checkpoint models/demo/t4t_demo.pth}"
+IMAGE=${IMAGE:-assets/samples/glass_closeup_1.jpg}
+THREADS=2
+T4T="$BUILD/t4t"
+ORT=tests/onnx/ort.mjs
+[ -x "$T4T" ] || { echo "bench_dtypes: no '$T4T' (build the t4t target first)" >&2; exit 1; }
+USE_ORT=1
+[ -n "${NO_ORT:-}" ] && USE_ORT=0
+if [ $USE_ORT = 1 ] && [ ! -d tests/onnx/node_modules/onnxruntime-node ]; then
+  echo "bench_dtypes: onnxruntime-node is missing: (cd tests/onnx && npm ci --ignore-scripts), or NO_ORT=1" >&2; exit 1
+fi
+TMP=$(mktemp -d)
+trap 'rm -rf "$TMP"' EXIT
+
+field() {  # field FILE EXPRESSION: a value of a JSON file
+  python3 -c "import json, sys; j = json.load(open(sys.argv[1])); print($2)" "$1"
+}
+
+rows=()
+for size in "${SIZES[@]}"; do
+  h=${size%x*}; w=${size#*x}
+  for dtype in float32 bfloat16; do
+    echo "bench_dtypes: $size $dtype, $RUNS runs" >&2
+    "$T4T" bench "${MODEL[@]}" --size "$size" --runs "$RUNS" --warmup 5 --threads "$THREADS" --dtype "$dtype" \
+      --image "$IMAGE" --json > "$TMP/${dtype}_$size.json"
+  done
+  f=$(field "$TMP/float32_$size.json" "'%.1f' % j['latency_ms']['median']")
+  for dtype in float32 bfloat16; do
+    J="$TMP/${dtype}_$size.json"
+    ran=$(field "$J" "j['dtype']")
+    agree=$(field "$J" "' / '.join('%.2f%%' % (100 * a) for a in j.get('argmax_agreement_vs_float32', [])) or '-'")
+    t=$(field "$J" "'%.1f' % j['latency_ms']['median']")
+    rows+=("| $size | t4t $ran | $t | $(field "$J" "'%.2f' % j['fps']") | $(python3 -c "print('%.2fx' % ($t / $f))") | $agree |")
+  done
+  if [ $USE_ORT = 1 ]; then
+    echo "bench_dtypes: $size ONNX Runtime float32, $RUNS runs" >&2
+    "$T4T" export "${MODEL[@]}" --size "$size" --out "$TMP/model_$size.onnx" >&2
+    node "$ORT" bench "$TMP/model_$size.onnx" "1x3x${h}x${w}" --threads "$THREADS" --runs "$RUNS" --warmup 3 > "$TMP/ort_$size.json"
+    o=$(field "$TMP/ort_$size.json" "'%.1f' % j['latency_ms']['median']")
+    rows+=("| $size | ONNX Runtime $(field "$TMP/ort_$size.json" "j['onnxruntime']") float32 | $o | $(field "$TMP/ort_$size.json" "'%.2f' % j['fps']") | $(python3 -c "print('%.2fx' % ($o / $f))") | - |")
+  fi
+done
+
+echo "$(field "$TMP/float32_${SIZES[0]}.json" "j['model'] + ', heads ' + ','.join(map(str, j['classes']))"), batch 1, $THREADS threads, median of $RUNS runs; agreement on '$IMAGE' (head 1 / head 2)"
+echo "machine: $(nproc) CPUs ($(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//')), load average at the end: $(cut -d' ' -f1-3 /proc/loadavg)"
+echo
+echo "| size | path | median ms | frames/s | of float32's time | arg-max agreement with float32 |"
+echo "|---|---|---|---|---|---|"
+printf '%s\n' "${rows[@]}"
+
+read -r -a SPLITS <<< "${EVAL:-}"
+[ ${#SPLITS[@]} -gt 0 ] || exit 0
+echo
+echo "| split | float32 mIoU | bfloat16 mIoU | difference | pixels' arg-max agreement |"
+echo "|---|---|---|---|---|"
+for s in "${SPLITS[@]}"; do
+  ds=${s%%:*}; root=${s#*:}
+  echo "bench_dtypes: eval $root" >&2
+  for dtype in float32 bfloat16; do
+    "$T4T" eval "${MODEL[@]}" --dataset "$ds" --data-root "$root" --split test --threads "$THREADS" --dtype "$dtype" --json \
+      > "$TMP/eval_$dtype.json"
+  done
+  a=$(field "$TMP/eval_float32.json" "100 * j['mIoU']"); b=$(field "$TMP/eval_bfloat16.json" "100 * j['mIoU']")
+  echo "| $ds $root | $(printf %.2f "$a")% | $(printf %.2f "$b")% | $(python3 -c "print('%+.2f' % ($b - $a))") | $(field "$TMP/eval_bfloat16.json" "'%.3f%%' % (100 * j.get('argmax_agreement_vs_float32', float('nan')))") |"
+done
