@@ -2,13 +2,13 @@
 # Regenerates the figures of the README's "Results beside the paper", section by section, into
 # OUT/ (default runs/readme): one Markdown file per section. Usage:
 #   scripts/readme_tables.sh [BUILD_DIR] [SECTION ...]
-# Sections: complexity exactness demo robust simbench faults speed onnx timing voice fuzz soak
+# Sections: complexity exactness demo robust simbench faults speed onnx dtypes timing voice fuzz soak
 # (default: all; simbench, robust, speed, voice, fuzz and soak take from minutes to an hour here).
 set -euo pipefail
 BUILD=${1:-build}
 shift || true
 SECTIONS=("$@")
-[ ${#SECTIONS[@]} -eq 0 ] && SECTIONS=(complexity exactness demo robust simbench faults speed onnx timing voice fuzz soak)
+[ ${#SECTIONS[@]} -eq 0 ] && SECTIONS=(complexity exactness demo robust simbench faults speed onnx dtypes timing voice fuzz soak)
 OUT=${OUT:-runs/readme}
 T4T="$BUILD/t4t"
 REF=../shared/fixtures/reference
@@ -47,10 +47,11 @@ for s in "${SECTIONS[@]}"; do
         --faults stall:1-2.5,nodepth:3.5-5.5,gone:6.5-8.5,black:9.5-10.5,slow:11-12:900,drop:12.5-14 > "$OUT/faults.md" ;;
     speed) scripts/bench_vs_eager.sh "$BUILD" 40 > "$OUT/speed.md" ;;
     onnx) [ -x scripts/bench_vs_onnxruntime.sh ] && scripts/bench_vs_onnxruntime.sh "$BUILD" > "$OUT/onnx.md" ;;
+    dtypes) scripts/bench_dtypes.sh "$BUILD" 40 > "$OUT/dtypes.md" ;;
     timing) OUT_DEMO="$OUT/demo_run" ; OUT="$OUT_DEMO" scripts/demo.sh "$BUILD" > "$OUT/timing.md" ;;
     voice) scripts/voice_accuracy.sh "$T4T" 40 > "$OUT/voice.md" ;;
     fuzz) make fuzz FUZZ_SECONDS=600 > "$OUT/fuzz.md" 2>&1 ;;
     soak) [ -x scripts/soak.sh ] && scripts/soak.sh "$BUILD" > "$OUT/soak.md" ;;
-    *) echo "unknown section '$s' (expected: complexity exactness demo robust simbench faults speed onnx timing voice fuzz soak)" >&2; exit 2 ;;
+    *) echo "unknown section '$s' (expected: complexity exactness demo robust simbench faults speed onnx dtypes timing voice fuzz soak)" >&2; exit 2 ;;
   esac
 done
