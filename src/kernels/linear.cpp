@@ -18,6 +18,8 @@
 #include <oneapi/dnnl/dnnl.hpp>
 #endif
 
+#include "t4t/kernels/tensor_cache.h"
+
 namespace t4t::kernels {
 
 namespace {
@@ -203,22 +205,8 @@ std::shared_ptr<PreparedLayerNorm> layer_norm_for(int64_t rows, int64_t channels
 // were converted on every call (112 small copies a frame).
 at::Tensor as_float_cached(const at::Tensor& t) {
   if (t.scalar_type() == at::kFloat) return t;
-  struct Entry {
-    at::Tensor source;
-    int64_t version;
-    at::Tensor converted;
-  };
-  static std::mutex mutex;
-  static std::unordered_map<const c10::TensorImpl*, Entry> cache;
-  std::lock_guard<std::mutex> lock(mutex);
-  const auto it = cache.find(t.unsafeGetTensorImpl());
-  if (it != cache.end() && it->second.version == t._version() && it->second.source.data_ptr() == t.data_ptr())
-    return it->second.converted;
-  for (auto e = cache.begin(); e != cache.end();) e = e->second.source.use_count() == 1 ? cache.erase(e) : std::next(e);
-  if (cache.size() >= 1024) cache.clear();
-  at::Tensor converted = t.to(at::kFloat);
-  cache[t.unsafeGetTensorImpl()] = Entry{t, t._version(), converted};
-  return converted;
+  static DerivedTensorCache cache;
+  return cache.get(t, [](const at::Tensor& source) { return source.to(at::kFloat); });
 }
 
 // x's shape with the last size replaced by n

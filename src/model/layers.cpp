@@ -2,11 +2,10 @@
 #include <torch/torch.h>
 
 #include <atomic>
-#include <mutex>
-#include <unordered_map>
 
 #include "t4t/kernels/attention.h"
 #include "t4t/kernels/linear.h"
+#include "t4t/kernels/tensor_cache.h"
 #include "t4t/model/trans4trans.h"
 
 namespace t4t {
@@ -62,22 +61,10 @@ bool is_patch_conv(const torch::nn::Conv2d& conv) {
 // in-place updates count), since permuting a large weight costs more than its product; entries
 // only the cache still refers to (a destroyed model's) are dropped.
 torch::Tensor channels_last_patch_weight(const torch::Tensor& w) {
-  struct Entry {
-    torch::Tensor source;
-    int64_t version;
-    torch::Tensor permuted;
-  };
-  static std::mutex mutex;
-  static std::unordered_map<const c10::TensorImpl*, Entry> cache;
-  std::lock_guard<std::mutex> lock(mutex);
-  const auto it = cache.find(w.unsafeGetTensorImpl());
-  if (it != cache.end() && it->second.version == w._version() && it->second.source.data_ptr() == w.data_ptr())
-    return it->second.permuted;
-  for (auto e = cache.begin(); e != cache.end();) e = e->second.source.use_count() == 1 ? cache.erase(e) : std::next(e);
-  if (cache.size() >= 256) cache.clear();
-  torch::Tensor permuted = w.permute({0, 2, 3, 1}).contiguous().view({w.size(0), -1});
-  cache[w.unsafeGetTensorImpl()] = Entry{w, w._version(), permuted};
-  return permuted;
+  static kernels::DerivedTensorCache cache(256);
+  return cache.get(w, [](const torch::Tensor& source) {
+    return source.permute({0, 2, 3, 1}).contiguous().view({source.size(0), -1});
+  });
 }
 
 // Such a conv is one matrix product over its non-overlapping patches: no im2col, no weight reorder

@@ -22,20 +22,6 @@ constexpr double kPi = 3.14159265358979323846;
 
 Vec3 to_linear(const Vec3& srgb) { return {std::pow(srgb.x, 2.2), std::pow(srgb.y, 2.2), std::pow(srgb.z, 2.2)}; }
 
-// HSV (all 0..1) as linear RGB, as SceneBuilder::random_color makes its colours
-Vec3 hsv_linear(double h, double s, double v) {
-  h -= std::floor(h);
-  const double c = v * s, hp = h * 6, x = c * (1 - std::abs(std::fmod(hp, 2.0) - 1)), m = v - c;
-  Vec3 rgb;
-  if (hp < 1) rgb = {c, x, 0};
-  else if (hp < 2) rgb = {x, c, 0};
-  else if (hp < 3) rgb = {0, c, x};
-  else if (hp < 4) rgb = {0, x, c};
-  else if (hp < 5) rgb = {x, 0, c};
-  else rgb = {c, 0, x};
-  return to_linear(rgb + Vec3{m, m, m});
-}
-
 double luminance(const Vec3& c) { return 0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z; }
 
 // A black body's colour at `kelvin` (2200..8000), linear RGB of luminance 1: the sRGB colours of

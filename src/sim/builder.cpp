@@ -95,10 +95,8 @@ int SceneBuilder::box_at(int obj, int mat, const Placement& f, const Vec3& c, co
 }
 
 // ---------------------------------------------------------------- materials
-Vec3 SceneBuilder::random_color(double h_lo, double h_hi, double s_lo, double s_hi, double v_lo, double v_hi) {
-  double h = rng_.uniform(h_lo, h_hi);
+Vec3 hsv_linear(double h, double s, double v) {
   h -= std::floor(h);
-  const double s = rng_.uniform(s_lo, s_hi), v = rng_.uniform(v_lo, v_hi);
   const double c = v * s, hp = h * 6, x = c * (1 - std::abs(std::fmod(hp, 2.0) - 1)), m = v - c;
   Vec3 rgb;
   if (hp < 1) rgb = {c, x, 0};
@@ -110,6 +108,12 @@ Vec3 SceneBuilder::random_color(double h_lo, double h_hi, double s_lo, double s_
   // to linear light, so that the renderer's gamma gives back the chosen colour
   rgb = rgb + Vec3{m, m, m};
   return {std::pow(rgb.x, 2.2), std::pow(rgb.y, 2.2), std::pow(rgb.z, 2.2)};
+}
+
+Vec3 SceneBuilder::random_color(double h_lo, double h_hi, double s_lo, double s_hi, double v_lo, double v_hi) {
+  const double h = rng_.uniform(h_lo, h_hi);
+  const double s = rng_.uniform(s_lo, s_hi), v = rng_.uniform(v_lo, v_hi);
+  return hsv_linear(h, s, v);
 }
 
 int SceneBuilder::wall_material() {

@@ -16,21 +16,27 @@ namespace fs = std::filesystem;
 namespace {
 std::string t4t_bin() { return (build_dir() / "t4t").string(); }
 nlohmann::json json_of(const std::string& out) { return nlohmann::json::parse(out.substr(out.find('{'))); }
+
+// A generated Trans10K-v2 layout with only a test split, written to `out`.
+sim::DatasetOptions test_split(const fs::path& out, int images, int height, int width, uint64_t seed) {
+  sim::DatasetOptions d;
+  d.format = "trans10k";
+  d.out = out;
+  d.train = 0;
+  d.val = 0;
+  d.test = images;
+  d.height = height;
+  d.width = width;
+  d.seed = seed;
+  d.threads = 1;
+  sim::write_dataset(d);
+  return d;
+}
 }  // namespace
 
 TEST(RobustCli, RobustScoresCleanAndCorruptedAsEvalDoes) {
   TempDir dir;
-  sim::DatasetOptions d;
-  d.format = "trans10k";
-  d.out = dir.path() / "t10k";
-  d.train = 0;
-  d.val = 0;
-  d.test = 3;
-  d.height = 64;
-  d.width = 64;
-  d.seed = 9;
-  d.threads = 1;
-  sim::write_dataset(d);
+  const sim::DatasetOptions d = test_split(dir.path() / "t10k", 3, 64, 64, 9);
   const std::string ck = (reference_dir() / "pvt_tiny_dual_e64_c12_c13.pth").string();
   const std::string common =
       " --dataset trans10k --data-root " + d.out.string() + " --split test --checkpoint " + ck + " --size 64x64 --threads 2";
@@ -81,17 +87,7 @@ TEST(RobustCli, RobustScoresCleanAndCorruptedAsEvalDoes) {
 // few border pixels of about 49,000 change class, none would mean the low precision never ran).
 TEST(RobustCli, EvalInBfloat16ReportsItsAgreementWithFloat32) {
   TempDir dir;
-  sim::DatasetOptions d;
-  d.format = "trans10k";
-  d.out = dir.path() / "t10k";
-  d.train = 0;
-  d.val = 0;
-  d.test = 4;
-  d.height = 96;
-  d.width = 128;
-  d.seed = 17;
-  d.threads = 1;
-  sim::write_dataset(d);
+  const sim::DatasetOptions d = test_split(dir.path() / "t10k", 4, 96, 128, 17);
   const std::string common = " --dataset trans10k --data-root " + d.out.string() + " --split test --threads 1 --json";
   std::string log;
   ASSERT_EQ(run_command(t4t_bin() + " eval" + common, &log), 0) << log;

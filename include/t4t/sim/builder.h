@@ -31,6 +31,10 @@ class Rng {
 
 uint64_t mix_seed(uint64_t x);
 
+// The colour of hue h (0..1, wrapping), saturation s and value v (0..1) in linear light, so that the
+// renderer's gamma gives back the chosen colour.
+Vec3 hsv_linear(double h, double s, double v);
+
 // A placement frame on the floor: origin (x, z) and a yaw; local +z is "forward" (into the room for
 // things standing at a wall), local +x is "right".
 struct Placement {

@@ -1,0 +1,43 @@
+#pragma once
+// A tensor derived from another once and kept while the source lives: weights permuted or converted
+// for a kernel, which cost more to make than the product that uses them. An entry is remade when the
+// source changes in place (its version) or its memory; entries only the cache still refers to (a
+// destroyed model's) are dropped. One cache per kind of derived tensor; thread-safe.
+#include <ATen/ATen.h>
+
+#include <mutex>
+#include <unordered_map>
+
+namespace t4t::kernels {
+
+class DerivedTensorCache {
+ public:
+  explicit DerivedTensorCache(size_t max_entries = 1024) : max_entries_(max_entries) {}
+
+  // make(source), made once per source tensor (and version)
+  template <class Make>
+  at::Tensor get(const at::Tensor& source, Make make) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto it = entries_.find(source.unsafeGetTensorImpl());
+    if (it != entries_.end() && it->second.version == source._version() &&
+        it->second.source.data_ptr() == source.data_ptr())
+      return it->second.derived;
+    for (auto e = entries_.begin(); e != entries_.end();) e = e->second.source.use_count() == 1 ? entries_.erase(e) : std::next(e);
+    if (entries_.size() >= max_entries_) entries_.clear();
+    at::Tensor derived = make(source);
+    entries_[source.unsafeGetTensorImpl()] = Entry{source, source._version(), derived};
+    return derived;
+  }
+
+ private:
+  struct Entry {
+    at::Tensor source;
+    int64_t version;
+    at::Tensor derived;
+  };
+  size_t max_entries_;
+  std::mutex mutex_;
+  std::unordered_map<const c10::TensorImpl*, Entry> entries_;
+};
+
+}  // namespace t4t::kernels
