@@ -36,18 +36,15 @@ std::string trim(const std::string& s) {
   return s.substr(a, b - a + 1);
 }
 
-StageTiming stats(const std::string& stage, std::vector<double> v, double paper) {
+StageTiming stats(const std::string& stage, const BoundedSample& v, double paper) {
   StageTiming t;
   t.stage = stage;
   t.paper_ms = paper;
-  if (v.empty()) return t;
-  std::sort(v.begin(), v.end());
-  double sum = 0;
-  for (double x : v) sum += x;
-  t.mean_ms = sum / v.size();
-  t.median_ms = v[v.size() / 2];
-  t.p95_ms = v[std::min(v.size() - 1, static_cast<size_t>(0.95 * (v.size() - 1) + 0.5))];
-  t.max_ms = v.back();
+  if (v.count() == 0) return t;
+  t.mean_ms = v.mean();
+  t.median_ms = v.quantile(0.5);
+  t.p95_ms = v.quantile(0.95);
+  t.max_ms = v.max();
   return t;
 }
 
@@ -186,7 +183,7 @@ AssistPipeline::AssistPipeline(const AssistOptions& options, FrameSegmenter* seg
   monitor_ = std::make_unique<FaultMonitor>(options_.settings, source_->has_depth());
   std::stable_sort(options_.commands.begin(), options_.commands.end(),
                    [](const UserCommand& a, const UserCommand& b) { return a.t < b.t; });
-  stage_ms_.assign(kNumStages, {});
+  stage_ms_.assign(kNumStages, BoundedSample());
 }
 
 AssistPipeline::~AssistPipeline() {
@@ -245,7 +242,11 @@ void AssistPipeline::deliveries(AssistSummary& summary) {
     if (d.what == "started" || d.what == "vibrated") {
       (d.what == "started" ? summary.started : summary.vibrated) += 1;
       const bool fault = d.key.rfind("fault:", 0) == 0;
-      if (d.latency_ms >= 0 && !fault) latencies_ms_.push_back(d.latency_ms);
+      if (d.latency_ms >= 0 && !fault) {
+        latencies_ms_.add(d.latency_ms);
+        recent_latencies_ms_.push_back(d.latency_ms);
+        if (recent_latencies_ms_.size() > 200) recent_latencies_ms_.pop_front();
+      }
       // said later than its cycle after its decision: must never happen (such a sound is dropped)
       if (!fault) {
         AssistFunction f = AssistFunction::object;
@@ -346,7 +347,7 @@ AssistSummary AssistPipeline::run() {
     }
     ++summary.frames;
     summary.frames_dropped += frame->dropped_before;
-    stage_ms_[kAcquisition].push_back(acquisition_ms);
+    stage_ms_[kAcquisition].add(acquisition_ms);
     process(*frame, summary);
     if (live_ && !options_.thermal_dir.empty() && s.fault_thermal_c > 0) {
       const double t = now(nullptr);
@@ -375,7 +376,7 @@ AssistSummary AssistPipeline::run() {
   for (FaultKind k : monitor_->active_faults()) summary.faults_at_end.push_back(fault_name(k));
   summary.muted = engine_->muted_messages();
   const StageTiming latency = stats("latency", latencies_ms_, -1);
-  summary.latency_n = static_cast<int>(latencies_ms_.size());
+  summary.latency_n = static_cast<int>(latencies_ms_.count());
   summary.latency_median_ms = latency.median_ms;
   summary.latency_p95_ms = latency.p95_ms;
   // acquisition counts every frame; the later stages only the frames that got that far
@@ -384,10 +385,7 @@ AssistSummary AssistPipeline::run() {
     summary.total_mean_ms += summary.timing.back().mean_ms;
   }
   // What the paper's 74.47 ms measured: everything after the segmentation, per frame.
-  const size_t n = std::min({stage_ms_[kDecision].size(), stage_ms_[kFeedback].size(), stage_ms_[kView].size()});
-  std::vector<double> logic(n);
-  for (size_t i = 0; i < n; ++i) logic[i] = stage_ms_[kDecision][i] + stage_ms_[kFeedback][i] + stage_ms_[kView][i];
-  summary.timing.push_back(stats("assistance logic", logic, kPaperAssistanceLogicMs));
+  summary.timing.push_back(stats("assistance logic", logic_ms_, kPaperAssistanceLogicMs));
   emit({{"summary", nlohmann::ordered_json(summary.to_json())}});
   if (log_) log_->close();
   view_.reset();  // finishes a video file
@@ -637,17 +635,18 @@ void AssistPipeline::process(Frame& frame, AssistSummary& summary) {
   }
   const double view_ms = ms_since(t0);
 
-  stage_ms_[kSegmentation].push_back(segmentation_ms);
-  stage_ms_[kDecision].push_back(decision_ms);
-  stage_ms_[kFeedback].push_back(feedback_ms);
-  stage_ms_[kView].push_back(view_ms);
+  stage_ms_[kSegmentation].add(segmentation_ms);
+  stage_ms_[kDecision].add(decision_ms);
+  stage_ms_[kFeedback].add(feedback_ms);
+  stage_ms_[kView].add(view_ms);
+  logic_ms_.add(decision_ms + feedback_ms + view_ms);
   if (log_ && options_.log_frames) {
     nlohmann::ordered_json line = {
         {"t", frame.t},
         {"frame", frame.index},
         {"name", frame.name},
         {"timing_ms",
-         {{"acquisition", stage_ms_[kAcquisition].back()},
+         {{"acquisition", stage_ms_[kAcquisition].last()},
           {"segmentation", segmentation_ms},
           {"decision", decision_ms},
           {"feedback", feedback_ms},
@@ -667,8 +666,9 @@ void AssistPipeline::process(Frame& frame, AssistSummary& summary) {
     recent_t_.push_back(frame.t);
     while (recent_t_.size() > 1 && recent_t_.front() < frame.t - 1.0) recent_t_.pop_front();
     const double span = recent_t_.back() - recent_t_.front();
-    const StageTiming recent = stats(
-        "latency", {latencies_ms_.end() - std::min<size_t>(latencies_ms_.size(), 200), latencies_ms_.end()}, -1);
+    BoundedSample last_latencies;
+    for (double ms : recent_latencies_ms_) last_latencies.add(ms);
+    const StageTiming recent = stats("latency", last_latencies, -1);
     const nlohmann::json live = {{"t", frame.t},
                                  {"fps", span > 0 ? (recent_t_.size() - 1) / span : 0.0},
                                  {"latency_median_ms", recent.median_ms},

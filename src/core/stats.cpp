@@ -36,4 +36,32 @@ std::string Proportion::text() const {
   return fmt::format("{:.1f}% [{:.1f}, {:.1f}] (n={})", 100.0 * rate(), 100.0 * lower(), 100.0 * upper(), n);
 }
 
+BoundedSample::BoundedSample(size_t capacity) : capacity_(capacity < 2 ? 2 : capacity) { kept_.reserve(capacity_); }
+
+void BoundedSample::add(double x) {
+  if (count_ == 0 || x > max_) max_ = x;
+  sum_ += x;
+  last_ = x;
+  if (count_ % stride_ == 0) {
+    kept_.push_back(x);
+    if (kept_.size() >= capacity_) {  // keep every other one: the sample stays uniform at twice the stride
+      size_t j = 0;
+      for (size_t i = 0; i < kept_.size(); i += 2) kept_[j++] = kept_[i];
+      kept_.resize(j);
+      stride_ *= 2;
+    }
+  }
+  ++count_;
+}
+
+double BoundedSample::quantile(double q) const {
+  if (kept_.empty()) return 0.0;
+  std::vector<double> v = kept_;
+  const double clamped = q < 0 ? 0 : (q > 1 ? 1 : q);
+  const size_t k = std::min(v.size() - 1, static_cast<size_t>(clamped * static_cast<double>(v.size() - 1) + 0.5));
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return v[k];
+}
+
 }  // namespace t4t
+

@@ -15,6 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "t4t/core/stats.h"
 #include "t4t/assist/control.h"
 #include "t4t/assist/decision.h"
 #include "t4t/assist/faults.h"
@@ -146,7 +147,9 @@ class AssistPipeline {
   std::unique_ptr<ViewSink> view_;
   std::unique_ptr<HapticSink> haptic_override_;
   bool haptic_overridden_ = false;
-  std::vector<std::vector<double>> stage_ms_;  // per stage, per good frame
+  // per stage, per good frame (and decision + feedback + view per frame): bounded, for all-day runs
+  std::vector<BoundedSample> stage_ms_;
+  BoundedSample logic_ms_;
   double last_t_ = 0;
   bool have_last_t_ = false;
   size_t next_command_ = 0;
@@ -160,7 +163,8 @@ class AssistPipeline {
   int speech_rate_wpm_ = 175;
   double tone_volume_ = 0.8;
   double last_thermal_t_ = -1e9;
-  std::vector<double> latencies_ms_;
+  BoundedSample latencies_ms_;
+  std::deque<double> recent_latencies_ms_;  // the last 200, for the live figures
   std::deque<double> recent_t_;
   // Live: a watchdog thread says "system slow" while one frame takes too long (the frame loop is
   // stuck in the model then, and cannot say it itself).
