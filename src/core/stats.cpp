@@ -64,4 +64,3 @@ double BoundedSample::quantile(double q) const {
 }
 
 }  // namespace t4t
-

@@ -103,6 +103,12 @@ torch::ScalarType parse_dtype(const std::string& name) {
   throw Error("--dtype: '" + name + "' is not supported; expected float32 or bfloat16");
 }
 
+std::string dtype_name(torch::ScalarType type) {
+  if (type == torch::kFloat32) return "float32";
+  if (type == torch::kBFloat16) return "bfloat16";
+  return c10::toString(type);
+}
+
 bool cpu_has_bfloat16() {
   const char* off = std::getenv("T4T_NO_BF16");
   if (off != nullptr && *off != '\0' && std::string(off) != "0") return false;

@@ -180,7 +180,7 @@ int run_bench(const BenchArgs& a) {
   if (a.threads < 0) throw Error("--threads must be 0 (one per available core) or more");
   if (a.threads > 0) torch::set_num_threads(a.threads);
   const torch::ScalarType dtype = inference_dtype(a.dtype, torch::kCPU);
-  const std::string dtype_name = dtype == torch::kBFloat16 ? "bfloat16" : "float32";  // what runs
+  const std::string ran = dtype_name(dtype);  // what runs: float32 where bfloat16 cannot be had
   Trans4Trans model = build();
   if (dtype != torch::kFloat32) model->to(dtype);
   torch::manual_seed(0);
@@ -205,7 +205,7 @@ int run_bench(const BenchArgs& a) {
   if (!a.profile.empty()) {
     write_file_atomically(a.profile, profile_table(model, input, std::min(a.runs, 20),
                                                    fmt::format("{} at {}x{}, {}, {} threads", config.describe(), h, w,
-                                                               dtype_name, torch::get_num_threads())));
+                                                               ran, torch::get_num_threads())));
     std::cerr << "bench: wrote the profile to '" << a.profile << "'\n";
   }
   RunResult ours = run_model(model, input, a, "t4t");
@@ -223,7 +223,7 @@ int run_bench(const BenchArgs& a) {
     j["model"] = config.encoder;
     j["classes"] = config.classes;
     j["size"] = {h, w};
-    j["dtype"] = dtype_name;
+    j["dtype"] = ran;
     j["threads"] = torch::get_num_threads();
     j["runs"] = a.runs;
     j["attention_kernel"] = kernel;
@@ -246,7 +246,7 @@ int run_bench(const BenchArgs& a) {
     return 0;
   }
   std::cout << fmt::format("{} at {}x{}, {}, batch 1, {} threads, {} runs, attention kernel {}\n\n", config.describe(), h, w,
-                           dtype_name, torch::get_num_threads(), a.runs, kernel);
+                           ran, torch::get_num_threads(), a.runs, kernel);
   std::cout << "| path | median ms | min ms | max ms | frames/s | GFLOP/s (full count) | of matmul rate |\n";
   std::cout << "|---|---|---|---|---|---|---|\n";
   auto row = [&](const char* name, const LatencyStats& s) {

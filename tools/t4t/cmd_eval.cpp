@@ -31,7 +31,7 @@
 
 namespace t4t::cli {
 
-EvalSetup prepare_eval(const EvalArgs& a) {
+EvalSetup prepare_eval(const EvalArgs& a, bool float32_reference) {
   EvalSetup e;
   Config& cfg = e.cfg;
   cfg = a.config.empty() ? Config{} : load_config(a.config);
@@ -79,7 +79,7 @@ EvalSetup prepare_eval(const EvalArgs& a) {
   e.model = build_model(mc, weights, checkpoint, torch::kCPU, /*strict=*/true);
   e.po.dtype = inference_dtype(a.dtype, torch::kCPU);
   if (e.po.dtype != torch::kFloat32) {
-    e.reference = build_model(mc, weights, checkpoint, torch::kCPU, /*strict=*/true);
+    if (float32_reference) e.reference = build_model(mc, weights, checkpoint, torch::kCPU, /*strict=*/true);
     e.model->to(e.po.dtype);
   }
   // which head scores this dataset: --head, else the one with the dataset's class count
@@ -188,7 +188,7 @@ BatchPredictor agreement_counting(const EvalSetup& e, std::shared_ptr<std::pair<
 
 int run_eval(const EvalArgs& a) {
   if (!a.corrupt.empty()) return run_eval_corrupted(a, parse_corruptions(a.corrupt));
-  EvalSetup e = prepare_eval(a);
+  EvalSetup e = prepare_eval(a, /*float32_reference=*/true);
   const auto& [cfg, checkpoint, ds, mc, model, reference, head, eo, po] = e;
   auto counts = std::make_shared<std::pair<int64_t, int64_t>>(0, 0);
   const ConfusionMatrix m =
@@ -203,7 +203,7 @@ int run_eval(const EvalArgs& a) {
     nlohmann::json extra = {{"dataset", ds->name()}, {"split", a.split}, {"checkpoint", checkpoint},
                             {"model", mc.encoder}, {"head", head + 1}, {"protocol", protocol},
                             {"scales", po.scales}, {"flip", po.flip}, {"images", ds->size()},
-                            {"dtype", po.dtype == torch::kBFloat16 ? "bfloat16" : "float32"}};
+                            {"dtype", dtype_name(po.dtype)}};
     if (reference) extra["argmax_agreement_vs_float32"] = agreement;
     std::cout << results_json(m, ds->classes().class_names, extra).dump(2) << "\n";
   } else {
@@ -211,7 +211,7 @@ int run_eval(const EvalArgs& a) {
                                         fmt::format("{} {} ({} images), {}, head {}, {}{}{}", ds->name(), a.split, ds->size(),
                                                     mc.encoder, head + 1, protocol,
                                                     po.scales.size() > 1 || po.flip ? ", multi-scale/flip" : "",
-                                                    po.dtype == torch::kBFloat16 ? ", bfloat16" : ""));
+                                                    po.dtype != torch::kFloat32 ? ", " + dtype_name(po.dtype) : ""));
     if (reference)
       std::cout << fmt::format("arg-max agreement with the float32 model: {:.3f}% of {} pixels\n", 100 * agreement,
                                counts->second);

@@ -35,14 +35,15 @@ struct EvalSetup {
   std::shared_ptr<const SegmentationDataset> ds;
   ModelConfig mc;
   Trans4Trans model{nullptr};
-  Trans4Trans reference{nullptr};  // with a lower --dtype: the same weights in float32, for the agreement
+  Trans4Trans reference{nullptr};  // see prepare_eval: the same weights in float32, for the agreement
   size_t head = 0;
   EvalOptions eo;
   PredictOptions po;
 };
 
 // Reads the config, the split and the checkpoint (the model is the checkpoint's); throws t4t::Error.
-EvalSetup prepare_eval(const EvalArgs& args);
+// With a lower --dtype and `float32_reference`, also the same weights in float32 (EvalSetup::reference).
+EvalSetup prepare_eval(const EvalArgs& args, bool float32_reference = false);
 
 // The options eval, calibrate and robust share (the split's and the head's help differ).
 void add_eval_options(CLI::App* cmd, EvalArgs& args, const std::string& split_help, const std::string& head_help);

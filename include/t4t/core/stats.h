@@ -1,7 +1,8 @@
 #pragma once
-// A measured rate with its uncertainty: k successes out of n trials and the Wilson score interval
-// (95% by default), which stays inside [0, 1] and is honest for small n and for rates near 0 or 1
-// (13/13 has a lower bound of 0.77, not 1).
+// Measurements summarised: a rate with its uncertainty (Proportion: k successes out of n trials and
+// the Wilson score interval, 95% by default, which stays inside [0, 1] and is honest for small n and
+// for rates near 0 or 1: 13/13 has a lower bound of 0.77, not 1), and a stream of values in bounded
+// memory (BoundedSample).
 #include <cstddef>
 #include <string>
 #include <vector>

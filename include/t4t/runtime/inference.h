@@ -38,6 +38,8 @@ cv::Mat overlay_ids(const cv::Mat& bgr, const cv::Mat& ids, const std::vector<cv
 
 // Parses "float32" / "bfloat16" (or "fp32"/"bf16"); throws t4t::Error otherwise.
 torch::ScalarType parse_dtype(const std::string& name);
+// The name parse_dtype reads for a precision: "float32", "bfloat16" (c10's name for any other).
+std::string dtype_name(torch::ScalarType type);
 
 // Whether this CPU computes bfloat16 products natively (AVX512-BF16). T4T_NO_BF16=1 in the
 // environment makes it answer no, as on a CPU without them (the fallback's tests).
