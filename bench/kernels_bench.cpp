@@ -1,3 +1,6 @@
+// Linear: the products of pvtv2_b1 at 512x512 in float32, bfloat16 and int8 (input quantised per
+// call, as the int8 mode runs them).
+//   t4t_bench --benchmark_filter=Linear
 // Attention: the reference (matmul + softmax) against the fused kernels, on the shapes of
 // pvt_tiny dual-head at 512x512. Threads: T4T_BENCH_THREADS (default 2).
 //   t4t_bench --benchmark_filter=Attention            (all)
@@ -11,6 +14,7 @@
 #include <string>
 
 #include "t4t/kernels/attention.h"
+#include "t4t/kernels/linear.h"
 #include "t4t/kernels/resize.h"
 
 namespace {
@@ -67,6 +71,36 @@ BENCHMARK(BM_Attention)->Apply(attention_args);
 // size (128x128 for the demo model) resized to the frame, then arg-max (args: C, h, w, out_h, out_w,
 // fused 0/1).
 //   t4t_bench --benchmark_filter=LogitsToIds
+// args: M, K, N, precision (0 float32, 1 bfloat16, 2 int8 from and to float32, 3 int8 from and to bfloat16)
+void BM_Linear(benchmark::State& state) {
+  const int64_t m = state.range(0), k = state.range(1), n = state.range(2), precision = state.range(3);
+  at::set_num_threads(bench_threads());
+  torch::NoGradGuard no_grad;
+  torch::manual_seed(0);
+  const at::Tensor x = torch::randn({1, m, k}), w = torch::randn({n, k}) * 0.05, b = torch::randn({n});
+  const at::Tensor xb = x.to(torch::kBFloat16), wb = w.to(torch::kBFloat16), bb = b.to(torch::kBFloat16);
+  const t4t::kernels::Int8Weight q = t4t::kernels::quantize_weight_int8(w);
+  const float scale = x.abs().max().item<float>() / 127;
+  for (auto _ : state) {
+    at::Tensor out = precision == 0   ? t4t::kernels::linear(x, w, b)
+                     : precision == 1 ? t4t::kernels::linear(xb, wb, bb)
+                     : precision == 2 ? t4t::kernels::linear_int8(x, q, scale, b)
+                                      : t4t::kernels::linear_int8(xb, q, scale, bb);
+    benchmark::DoNotOptimize(out.data_ptr());
+  }
+  state.counters["GFLOP/s"] = benchmark::Counter(2.0 * m * k * n * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
+  state.SetLabel(precision == 0 ? "float32" : precision == 1 ? "bfloat16" : precision == 2 ? "int8" : "int8, bfloat16 in and out");
+}
+BENCHMARK(BM_Linear)
+    ->ArgsProduct({{16384}, {64}, {256}, {0, 1, 2, 3}})
+    ->ArgsProduct({{16384}, {256}, {64}, {0, 1, 2, 3}})
+    ->ArgsProduct({{16384}, {64}, {64, 128}, {0, 1, 2, 3}})
+    ->ArgsProduct({{4096}, {128}, {512}, {0, 1, 2, 3}})
+    ->ArgsProduct({{1024}, {320}, {1280}, {0, 1, 2, 3}})
+    ->ArgsProduct({{256}, {512}, {2048}, {0, 1, 2, 3}})
+    ->ArgNames({"M", "K", "N", "precision"})
+    ->Unit(benchmark::kMillisecond);
+
 void BM_LogitsToIds(benchmark::State& state) {
   const int64_t c = state.range(0), h = state.range(1), w = state.range(2), oh = state.range(3), ow = state.range(4);
   const bool fused = state.range(5) != 0;

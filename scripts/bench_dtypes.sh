@@ -1,9 +1,12 @@
 #!/usr/bin/env bash
-# Reduced precision against float32 (issue 41): `t4t bench` in float32 and bfloat16 on one model at
-# each size (2 threads, batch 1, median of RUNS frames, the bfloat16 arg-max agreement with float32 on
-# a real image), beside ONNX Runtime float32 on `t4t export`'s graph of the same model, in the same
+# Reduced precision against float32 (issue 41): `t4t bench` in float32, bfloat16 and int8 on one model
+# at each size (2 threads, batch 1, median of RUNS frames, the arg-max agreement with float32 on a real
+# image), beside ONNX Runtime float32 on `t4t export`'s graph of the same model, in the same
 # run. With EVAL="DATASET:ROOT ..." also `t4t eval --split test --dtype` on those splits: mIoU per
-# precision and the pixels' arg-max agreement. Prints Markdown tables; progress on stderr.
+# precision and the pixels' arg-max agreement. int8 needs calibrated input scales: `t4t calibrate-int8`
+# on CALIBRATE="DATASET:ROOT:SPLIT" (default: 32 generated close-ups of seed 5, none of the test
+# splits' scenes) into a temporary copy of the checkpoint; int8 is left out for --random-weights.
+# Prints Markdown tables; progress on stderr.
 # The model: the shipped demo model by default; MODEL_ARGS="--model pvt_tiny --classes 12,13
 # --random-weights" for the issue's pvt_tiny (speed does not depend on the weights).
 # Needs tests/onnx's onnxruntime-node (cd tests/onnx && npm ci --ignore-scripts); NO_ORT=1 skips it.
@@ -33,16 +36,38 @@ field() {  # field FILE EXPRESSION: a value of a JSON file
   python3 -c "import json, sys; j = json.load(open(sys.argv[1])); print($2)" "$1"
 }
 
+DTYPES=(float32 bfloat16)
+INT8_MODEL=()
+if [ "${MODEL[0]}" = "--checkpoint" ]; then
+  if [ -n "${CALIBRATE:-}" ]; then
+    IFS=: read -r cds croot csplit <<< "$CALIBRATE"
+  else
+    cds=trans10k; croot="$TMP/calibration"; csplit=val
+    echo "bench_dtypes: generating 32 close-ups to calibrate int8 on" >&2
+    "$T4T" sim dataset --format trans10k --out "$croot" --train 0 --val 32 --test 0 --size 256x256 --seed 5 >&2
+  fi
+  echo "bench_dtypes: calibrate-int8 on $croot ($csplit)" >&2
+  "$T4T" calibrate-int8 "${MODEL[@]}" --dataset "$cds" --data-root "$croot" --split "$csplit" --images 32 \
+    --threads "$THREADS" --out "$TMP/int8.pth" >&2
+  cp "$(dirname "${MODEL[1]}")/size.txt" "$TMP/" 2>/dev/null || true  # the model's input size
+  INT8_MODEL=(--checkpoint "$TMP/int8.pth")
+  DTYPES+=(int8)
+fi
+model_for() {  # model_for DTYPE: the model arguments of that precision
+  if [ "$1" = int8 ]; then echo "${INT8_MODEL[@]}"; else echo "${MODEL[@]}"; fi
+}
+
 rows=()
 for size in "${SIZES[@]}"; do
   h=${size%x*}; w=${size#*x}
-  for dtype in float32 bfloat16; do
+  for dtype in "${DTYPES[@]}"; do
     echo "bench_dtypes: $size $dtype, $RUNS runs" >&2
-    "$T4T" bench "${MODEL[@]}" --size "$size" --runs "$RUNS" --warmup 5 --threads "$THREADS" --dtype "$dtype" \
+    read -r -a M <<< "$(model_for "$dtype")"
+    "$T4T" bench "${M[@]}" --size "$size" --runs "$RUNS" --warmup 5 --threads "$THREADS" --dtype "$dtype" \
       --image "$IMAGE" --json > "$TMP/${dtype}_$size.json"
   done
   f=$(field "$TMP/float32_$size.json" "'%.1f' % j['latency_ms']['median']")
-  for dtype in float32 bfloat16; do
+  for dtype in "${DTYPES[@]}"; do
     J="$TMP/${dtype}_$size.json"
     ran=$(field "$J" "j['dtype']")
     agree=$(field "$J" "' / '.join('%.2f%%' % (100 * a) for a in j.get('argmax_agreement_vs_float32', [])) or '-'")
@@ -68,15 +93,23 @@ printf '%s\n' "${rows[@]}"
 read -r -a SPLITS <<< "${EVAL:-}"
 [ ${#SPLITS[@]} -gt 0 ] || exit 0
 echo
-echo "| split | float32 mIoU | bfloat16 mIoU | difference | pixels' arg-max agreement |"
-echo "|---|---|---|---|---|"
+header="| split | float32 mIoU |"; rule="|---|---|"
+for dtype in "${DTYPES[@]:1}"; do header+=" $dtype mIoU (difference) | $dtype pixels' arg-max agreement |"; rule+="---|---|"; done
+echo "$header"
+echo "$rule"
 for s in "${SPLITS[@]}"; do
   ds=${s%%:*}; root=${s#*:}
   echo "bench_dtypes: eval $root" >&2
-  for dtype in float32 bfloat16; do
-    "$T4T" eval "${MODEL[@]}" --dataset "$ds" --data-root "$root" --split test --threads "$THREADS" --dtype "$dtype" --json \
+  for dtype in "${DTYPES[@]}"; do
+    read -r -a M <<< "$(model_for "$dtype")"
+    "$T4T" eval "${M[@]}" --dataset "$ds" --data-root "$root" --split test --threads "$THREADS" --dtype "$dtype" --json \
       > "$TMP/eval_$dtype.json"
   done
-  a=$(field "$TMP/eval_float32.json" "100 * j['mIoU']"); b=$(field "$TMP/eval_bfloat16.json" "100 * j['mIoU']")
-  echo "| $ds $root | $(printf %.2f "$a")% | $(printf %.2f "$b")% | $(python3 -c "print('%+.2f' % ($b - $a))") | $(field "$TMP/eval_bfloat16.json" "'%.3f%%' % (100 * j.get('argmax_agreement_vs_float32', float('nan')))") |"
+  a=$(field "$TMP/eval_float32.json" "100 * j['mIoU']")
+  row="| $ds $root | $(printf %.2f "$a")% |"
+  for dtype in "${DTYPES[@]:1}"; do
+    b=$(field "$TMP/eval_$dtype.json" "100 * j['mIoU']")
+    row+=" $(printf %.2f "$b")% ($(python3 -c "print('%+.2f' % ($b - $a))")) | $(field "$TMP/eval_$dtype.json" "'%.3f%%' % (100 * j.get('argmax_agreement_vs_float32', float('nan')))") |"
+  done
+  echo "$row"
 done

@@ -291,7 +291,7 @@ at::Tensor attention_with(AttentionKernel kernel, const at::Tensor& q, const at:
 }
 
 at::Tensor attention(const at::Tensor& q, const at::Tensor& kv, int64_t heads, double scale) {
-  RECORD_FUNCTION("t4t::attention", std::vector<c10::IValue>());  // visible to the PyTorch profiler
+  RECORD_FUNCTION("t4t::attention", std::vector<c10::IValue>({q, kv}));  // visible to the PyTorch profiler
   check_arguments(q, kv, heads);
   const AttentionKernel kernel = selected_attention_kernel(q.scalar_type());
   const bool needs_grad =

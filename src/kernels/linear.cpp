@@ -5,7 +5,11 @@
 #include <c10/core/GradMode.h>
 #include <omp.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
+#include <stdexcept>
+#include <string>
 #include <cstring>
 #include <map>
 #include <memory>
@@ -179,6 +183,101 @@ bool run_matmul(const at::Tensor& x, const at::Tensor& weight, const at::Tensor&
   return true;
 }
 
+// The int8 product: s8 input x s8 weights (oneDNN adds the +128 shift and its compensation for a
+// signed input), float32 output scaled per output channel at run time (input scale x weight scale).
+struct Int8MatmulKey {
+  int64_t m, k, n;
+  bool bias, sum;
+  Epilogue epilogue;
+  int threads;
+  bool bf16;  // the output (and residual) in bfloat16
+  // oneDNN 2's fast int8 kernels take the output scales when the primitive is built (with scales given
+  // at run time it falls back to a slower gemm, or to its reference code for a bfloat16 output): a
+  // primitive per weight's scales (the entry holds that tensor, so its address is not reused) and
+  // input scale
+  const c10::TensorImpl* weight_scale;
+  int64_t weight_scale_version;
+  float input_scale;
+  bool operator<(const Int8MatmulKey& o) const {
+    return std::tie(m, k, n, bias, sum, epilogue, threads, bf16, weight_scale, weight_scale_version, input_scale) <
+           std::tie(o.m, o.k, o.n, o.bias, o.sum, o.epilogue, o.threads, o.bf16, o.weight_scale,
+                    o.weight_scale_version, o.input_scale);
+  }
+};
+// The int8 primitive with the weight layout it chose (oneDNN's blocked int8 kernels want the
+// weights packed in its own layout, with the signed input's compensation beside them).
+struct PreparedInt8Matmul : PreparedMatmul {
+  dnnl::memory::desc weights;
+  at::Tensor weight_scale;  // the key's: kept alive with the primitive
+  PreparedInt8Matmul(const dnnl::matmul::primitive_desc& pd, at::Tensor scale)
+      : PreparedMatmul(pd), weights(pd.weights_desc()), weight_scale(std::move(scale)) {}
+};
+std::map<Int8MatmulKey, std::shared_ptr<PreparedInt8Matmul>> g_int8_matmuls;
+
+// q [N, K] int8 in the layout `desc`, packed once per weight tensor and layout.
+at::Tensor packed_int8_weight(const at::Tensor& q, const dnnl::memory::desc& desc) {
+  using dt = dnnl::memory::data_type;
+  const dnnl::memory::desc plain({q.size(1), q.size(0)}, dt::s8, dnnl::memory::format_tag::ba);
+  if (desc == plain) return q;
+  struct Entry {
+    at::Tensor source;
+    int64_t version;
+    dnnl::memory::desc desc;
+    at::Tensor packed;
+  };
+  static std::mutex mutex;
+  static std::vector<Entry> entries;
+  std::lock_guard<std::mutex> lock(mutex);
+  for (const Entry& e : entries)
+    if (e.source.unsafeGetTensorImpl() == q.unsafeGetTensorImpl() && e.version == q._version() && e.desc == desc)
+      return e.packed;
+  // drop the weights of models gone
+  entries.erase(std::remove_if(entries.begin(), entries.end(), [](const Entry& e) { return e.source.use_count() == 1; }),
+                entries.end());
+  if (entries.size() >= kMaxCachedPrimitives) entries.clear();
+  at::Tensor packed = at::empty({static_cast<int64_t>(desc.get_size())}, q.options().dtype(at::kByte));
+  auto& eng = cpu_engine();
+  dnnl::memory from(plain, eng, q.data_ptr()), to(desc, eng, packed.data_ptr());
+  dnnl::reorder(from, to).execute(cpu_stream(), from, to);
+  cpu_stream().wait();
+  entries.push_back({q, q._version(), desc, packed});
+  return packed;
+}
+using PreparedReorder = Prepared<dnnl::reorder>;
+std::map<std::tuple<int64_t, int, bool>, std::shared_ptr<PreparedReorder>> g_quantizers;  // (count, threads, bf16)
+
+std::shared_ptr<PreparedInt8Matmul> int8_matmul_for(const Int8MatmulKey& key, const at::Tensor& weight_scale) {
+  return cached(g_int8_matmuls, key, [&key, &weight_scale] {
+    using dt = dnnl::memory::data_type;
+    using tag = dnnl::memory::format_tag;
+    const dnnl::memory::desc src({key.m, key.k}, dt::s8, tag::ab);
+    const dnnl::memory::desc weights({key.k, key.n}, dt::s8, tag::any);  // packed from q [N, K] once
+    const dnnl::memory::desc bias = key.bias ? dnnl::memory::desc({1, key.n}, dt::f32, tag::ab) : dnnl::memory::desc();
+    const dnnl::memory::desc dst({key.m, key.n}, data_type(key.bf16), tag::ab);
+    dnnl::post_ops ops;
+    if (key.sum) ops.append_sum(1.0f);
+    if (key.epilogue == Epilogue::Gelu) ops.append_eltwise(1.0f, dnnl::algorithm::eltwise_gelu_erf, 0.0f, 0.0f);
+    if (key.epilogue == Epilogue::Hardswish) ops.append_eltwise(1.0f, dnnl::algorithm::eltwise_hardswish, 0.0f, 0.0f);
+    dnnl::primitive_attr attr = user_scratchpad();
+    const at::Tensor scales = (weight_scale.to(at::kFloat) * key.input_scale).contiguous();
+    attr.set_output_scales(1 << 1, std::vector<float>(scales.data_ptr<float>(), scales.data_ptr<float>() + key.n));
+    attr.set_post_ops(ops);
+    return PreparedInt8Matmul(dnnl::matmul::primitive_desc(dnnl::matmul::desc(src, weights, bias, dst), attr, cpu_engine()),
+                              weight_scale);
+  });
+}
+
+std::shared_ptr<PreparedReorder> quantizer_for(int64_t count, bool bf16) {
+  return cached(g_quantizers, std::make_tuple(count, omp_get_max_threads(), bf16), [count, bf16] {
+    using dt = dnnl::memory::data_type;
+    const dnnl::memory::desc from({count}, data_type(bf16), dnnl::memory::format_tag::a);
+    const dnnl::memory::desc to({count}, dt::s8, dnnl::memory::format_tag::a);
+    dnnl::primitive_attr attr = user_scratchpad();
+    attr.set_output_scales(0, {DNNL_RUNTIME_F32_VAL});
+    return PreparedReorder(dnnl::reorder::primitive_desc(cpu_engine(), from, cpu_engine(), to, attr));
+  });
+}
+
 std::shared_ptr<PreparedGelu> gelu_for(int64_t count, bool bf16) {
   return cached(g_gelus, std::make_tuple(count, omp_get_max_threads(), bf16), [count, bf16] {
     const dnnl::memory::desc md({count}, data_type(bf16), dnnl::memory::format_tag::a);
@@ -209,6 +308,11 @@ at::Tensor as_float_cached(const at::Tensor& t) {
   return cache.get(t, [](const at::Tensor& source) { return source.to(at::kFloat); });
 }
 
+void check_int8_weight_source(const at::Tensor& weight) {
+  if (weight.dim() != 2 || weight.numel() == 0 || !at::isFloatingType(weight.scalar_type()))
+    throw std::invalid_argument("quantize_weight_int8: expected a floating weight [N, K], got " + c10::str(weight.sizes()));
+}
+
 // x's shape with the last size replaced by n
 [[maybe_unused]] std::vector<int64_t> output_shape(const at::Tensor& x, int64_t n) {
   std::vector<int64_t> shape(x.sizes().begin(), x.sizes().end());
@@ -228,7 +332,7 @@ bool onednn_linear_enabled() {
 }
 
 at::Tensor linear(const at::Tensor& x, const at::Tensor& weight, const at::Tensor& bias, Epilogue epilogue) {
-  RECORD_FUNCTION("t4t::linear", std::vector<c10::IValue>());  // visible to the PyTorch profiler
+  RECORD_FUNCTION("t4t::linear", std::vector<c10::IValue>({x, weight}));  // visible to the PyTorch profiler
 #if T4T_HAVE_DNNL
   if (fast_path(x, weight, bias)) {
     const at::Tensor xc = x.contiguous(), wc = weight.contiguous();
@@ -242,7 +346,7 @@ at::Tensor linear(const at::Tensor& x, const at::Tensor& weight, const at::Tenso
 
 at::Tensor linear_residual(const at::Tensor& x, const at::Tensor& weight, const at::Tensor& bias,
                            const at::Tensor& residual, bool reuse_residual) {
-  RECORD_FUNCTION("t4t::linear_residual", std::vector<c10::IValue>());
+  RECORD_FUNCTION("t4t::linear_residual", std::vector<c10::IValue>({x, weight}));
 #if T4T_HAVE_DNNL
   if (fast_path(x, weight, bias) && residual.defined() && residual.scalar_type() == x.scalar_type() &&
       residual.device().is_cpu() && !(c10::GradMode::is_enabled() && residual.requires_grad())) {
@@ -258,7 +362,7 @@ at::Tensor linear_residual(const at::Tensor& x, const at::Tensor& weight, const 
 }
 
 at::Tensor layer_norm(const at::Tensor& x, const at::Tensor& weight, const at::Tensor& bias, double eps) {
-  RECORD_FUNCTION("t4t::layer_norm", std::vector<c10::IValue>());
+  RECORD_FUNCTION("t4t::layer_norm", std::vector<c10::IValue>({x}));
   const int64_t channels = x.dim() > 0 ? x.size(-1) : 0;
 #if T4T_HAVE_DNNL
   const at::ScalarType type = x.scalar_type();
@@ -291,8 +395,104 @@ at::Tensor layer_norm(const at::Tensor& x, const at::Tensor& weight, const at::T
   return at::layer_norm(x, {channels}, weight, bias, eps);
 }
 
+Int8Weight quantize_weight_int8(const at::Tensor& weight) {
+  check_int8_weight_source(weight);
+  const at::Tensor w = weight.detach().to(at::kFloat).contiguous();
+  at::Tensor scale = std::get<0>(w.abs().max(1)).div_(127.0f);
+  scale.masked_fill_(scale == 0, 1.0f);
+  const at::Tensor q = w.div(scale.unsqueeze(1)).round_().clamp_(-127, 127).to(at::kChar);
+  return {q, scale};
+}
+
+at::Tensor quantize_int8(const at::Tensor& x, float scale) {
+  if (!(scale > 0.0f) || !std::isfinite(scale))
+    throw std::invalid_argument("quantize_int8: the scale must be a positive finite number, got " + std::to_string(scale));
+  const bool bf16 = x.scalar_type() == at::kBFloat16;
+  const at::Tensor xf = (bf16 ? x : x.to(at::kFloat)).contiguous();
+#if T4T_HAVE_DNNL
+  if (onednn_linear_enabled() && xf.device().is_cpu() && xf.numel() > 0) {
+    if (auto prim = quantizer_for(xf.numel(), bf16)) {
+      at::Tensor q = at::empty(xf.sizes(), xf.options().dtype(at::kChar));
+      const float inverse = 1.0f / scale;
+      using dt = dnnl::memory::data_type;
+      using tag = dnnl::memory::format_tag;
+      auto& eng = cpu_engine();
+      std::unordered_map<int, dnnl::memory> args{
+          {DNNL_ARG_FROM, dnnl::memory({{xf.numel()}, data_type(bf16), tag::a}, eng, xf.data_ptr())},
+          {DNNL_ARG_TO, dnnl::memory({{xf.numel()}, dt::s8, tag::a}, eng, q.data_ptr())},
+          {DNNL_ARG_ATTR_OUTPUT_SCALES, dnnl::memory({{1}, dt::f32, tag::a}, eng, const_cast<float*>(&inverse))}};
+      execute_with_scratchpad(*prim, args);
+      return q;
+    }
+  }
+#endif
+  // rounding half to even and saturating, as oneDNN's reorder does
+  return xf.to(at::kFloat).mul(1.0f / scale).round_().clamp_(-128, 127).to(at::kChar);
+}
+
+at::Tensor linear_int8(const at::Tensor& x, const Int8Weight& w, float input_scale, const at::Tensor& bias,
+                       Epilogue epilogue, const at::Tensor& residual, bool reuse_residual) {
+  RECORD_FUNCTION("t4t::linear_int8", std::vector<c10::IValue>({x, w.q}));
+  const int64_t n = w.q.size(0), k = w.q.size(1);
+  const at::ScalarType type = x.scalar_type();
+  if (x.dim() < 1 || x.size(-1) != k || (type != at::kFloat && type != at::kBFloat16))
+    throw std::invalid_argument("linear_int8: expected a float32 or bfloat16 input [..., " + std::to_string(k) +
+                                "], got " + c10::str(x.sizes()) + " " + c10::toString(type));
+  const bool bf16 = type == at::kBFloat16;
+  const std::vector<int64_t> shape = output_shape(x, n);
+  const bool with_residual = residual.defined();
+  if (with_residual && (residual.sizes().vec() != shape || residual.scalar_type() != type))
+    throw std::invalid_argument("linear_int8: the residual must be " + std::string(c10::toString(type)) + " " +
+                                c10::str(at::IntArrayRef(shape)));
+  const at::Tensor xq = quantize_int8(x, input_scale);  // [..., K] int8
+  const at::Tensor scales = w.scale * input_scale;      // [N]: an int32 sum times this is the float product
+#if T4T_HAVE_DNNL
+  if (onednn_linear_enabled() && x.device().is_cpu() && x.numel() > 0 &&
+      (!bias.defined() || bias.numel() == n)) {
+    const int64_t m = x.numel() / k;
+    const Int8MatmulKey key{m, k, n, bias.defined(), with_residual, epilogue, omp_get_max_threads(), bf16,
+                            w.scale.unsafeGetTensorImpl(), w.scale._version(), input_scale};
+    if (auto prim = int8_matmul_for(key, w.scale)) {
+      at::Tensor out = !with_residual ? at::empty(shape, x.options())
+                       : reuse_residual && residual.is_contiguous() ? residual
+                                                                    : residual.contiguous().clone();
+      // oneDNN 2's int8 matmul adds the bias before the output scale: dst = scale (sum + bias)
+      const at::Tensor wq = w.q.contiguous(), bc = bias.defined() ? bias.to(at::kFloat).div(scales).contiguous() : bias;
+      using dt = dnnl::memory::data_type;
+      using tag = dnnl::memory::format_tag;
+      auto& eng = cpu_engine();
+      std::unordered_map<int, dnnl::memory> args{
+          {DNNL_ARG_SRC, dnnl::memory({{m, k}, dt::s8, tag::ab}, eng, xq.data_ptr())},
+          {DNNL_ARG_WEIGHTS, dnnl::memory(prim->weights, eng, packed_int8_weight(wq, prim->weights).data_ptr())},
+          {DNNL_ARG_DST, dnnl::memory({{m, n}, data_type(bf16), tag::ab}, eng, out.data_ptr())}};
+      if (bc.defined()) args.emplace(DNNL_ARG_BIAS, dnnl::memory({{1, n}, dt::f32, tag::ab}, eng, bc.data_ptr()));
+      execute_with_scratchpad(*prim, args);
+      return out;
+    }
+  }
+#endif
+  // the same integer products in float: exact while K * 127 * 128 stays under 2^24, close beyond
+  at::Tensor y = at::linear(xq.to(at::kFloat), w.q.to(at::kFloat)).mul_(scales);
+  if (bias.defined()) y.add_(bias.to(at::kFloat));
+  y = aten_epilogue(y, epilogue);
+  if (with_residual) y.add_(residual.to(at::kFloat));
+  return y.to(type);
+}
+
+bool cpu_has_int8_products() {
+  const char* off = std::getenv("T4T_NO_VNNI");
+  if (off != nullptr && *off != '\0' && std::string(off) != "0") return false;
+#if T4T_HAVE_DNNL
+  const dnnl::cpu_isa isa = dnnl::get_effective_cpu_isa();
+  return isa == dnnl::cpu_isa::avx512_core_vnni || isa == dnnl::cpu_isa::avx512_core_bf16 ||
+         isa == dnnl::cpu_isa::avx512_core_amx || isa == dnnl::cpu_isa::avx2_vnni;
+#else
+  return false;
+#endif
+}
+
 at::Tensor gelu(at::Tensor x) {
-  RECORD_FUNCTION("t4t::gelu", std::vector<c10::IValue>());
+  RECORD_FUNCTION("t4t::gelu", std::vector<c10::IValue>({x}));
 #if T4T_HAVE_DNNL
   const bool bf16 = x.scalar_type() == at::kBFloat16;
   if (onednn_linear_enabled() && x.device().is_cpu() && (x.scalar_type() == at::kFloat || bf16) && x.is_contiguous() &&

@@ -95,7 +95,7 @@ void resize_planes(const T* in, T* o, int64_t planes, int64_t H, int64_t W, int6
 }  // namespace
 
 at::Tensor resize_bilinear(const at::Tensor& x, int64_t height, int64_t width, bool align_corners) {
-  RECORD_FUNCTION("t4t::resize_bilinear", std::vector<c10::IValue>());
+  RECORD_FUNCTION("t4t::resize_bilinear", std::vector<c10::IValue>({x}));
   check(x.dim() == 4, "bilinear resizing needs [N, C, H, W], got " + std::to_string(x.dim()) + " dimensions");
   check(height > 0 && width > 0, "bilinear resizing to " + std::to_string(height) + "x" + std::to_string(width));
   if (x.size(2) == height && x.size(3) == width) return x;
@@ -114,7 +114,7 @@ at::Tensor resize_bilinear(const at::Tensor& x, int64_t height, int64_t width, b
 }
 
 at::Tensor resize_bilinear_argmax(const at::Tensor& logits, int64_t height, int64_t width, bool align_corners) {
-  RECORD_FUNCTION("t4t::resize_bilinear_argmax", std::vector<c10::IValue>());
+  RECORD_FUNCTION("t4t::resize_bilinear_argmax", std::vector<c10::IValue>({logits}));
   check(logits.dim() == 3 || (logits.dim() == 4 && logits.size(0) == 1),
         "arg-max of resized logits needs [C, H, W] or [1, C, H, W], got " + std::to_string(logits.dim()) +
             " dimensions" + (logits.dim() == 4 ? " with a batch of " + std::to_string(logits.size(0)) : ""));

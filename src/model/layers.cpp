@@ -6,6 +6,7 @@
 #include "t4t/kernels/attention.h"
 #include "t4t/kernels/linear.h"
 #include "t4t/kernels/tensor_cache.h"
+#include "t4t/model/int8.h"
 #include "t4t/model/trans4trans.h"
 
 namespace t4t {
@@ -27,13 +28,27 @@ torch::Tensor apply_norm(torch::nn::LayerNorm& norm, const torch::Tensor& x) {
   return kernels::layer_norm(x.is_contiguous() ? x : x.contiguous(), norm->weight, norm->bias, norm->options.eps());
 }
 
-namespace {
 using kernels::Epilogue;
+namespace {
 torch::Tensor bias_of(const torch::nn::Linear& l) { return l->options.bias() ? l->bias : torch::Tensor(); }
 torch::Tensor run_linear(const torch::nn::Linear& l, const torch::Tensor& x, Epilogue e = Epilogue::None) {
-  return kernels::linear(x, l->weight, bias_of(l), e);
+  return inference_linear(l, x, e);
 }
 }  // namespace
+
+torch::Tensor inference_linear(const torch::nn::Linear& l, const torch::Tensor& x, Epilogue e) {
+  if (const auto p = int8_product_for(l->weight)) return kernels::linear_int8(x, p->weight, p->input_scale, bias_of(l), e);
+  observe_product_input(l->weight, x);
+  return kernels::linear(x, l->weight, bias_of(l), e);
+}
+
+torch::Tensor inference_linear_residual(const torch::nn::Linear& l, const torch::Tensor& x, const torch::Tensor& residual,
+                                        bool reuse) {
+  if (const auto p = int8_product_for(l->weight))
+    return kernels::linear_int8(x, p->weight, p->input_scale, bias_of(l), Epilogue::None, residual, reuse);
+  observe_product_input(l->weight, x);
+  return kernels::linear_residual(x, l->weight, bias_of(l), residual, reuse);
+}
 
 torch::Tensor tokens_to_grid(const torch::Tensor& tokens, int64_t H, int64_t W) {
   if (reference_execution()) return tokens.transpose(1, 2).reshape({tokens.size(0), tokens.size(2), H, W});
@@ -82,6 +97,9 @@ torch::Tensor patch_conv_tokens(const torch::nn::Conv2d& conv, const torch::Tens
   if (channels_last) {
     const torch::Tensor patches =
         g.reshape({B, C, Ho, kh, Wo, kw}).permute({0, 2, 4, 3, 5, 1}).reshape({B, Ho * Wo, kh * kw * C});
+    if (const auto p = int8_product_for(conv->weight))
+      return kernels::linear_int8(patches, p->weight, p->input_scale, bias);
+    observe_product_input(conv->weight, patches);
     return kernels::linear(patches, channels_last_patch_weight(conv->weight), bias);
   }
   const torch::Tensor patches =
@@ -128,7 +146,7 @@ torch::Tensor AttentionImpl::forward_residual(const torch::Tensor& x, const torc
   const torch::Tensor keys_values = run_linear(kv, sr_ratio > 1 ? reduced : x);
   const torch::Tensor heads_out = kernels::attention(queries, keys_values, heads, scale);
   if (!residual.defined()) return run_linear(proj, heads_out);
-  return kernels::linear_residual(heads_out, proj->weight, bias_of(proj), residual, reuse);
+  return inference_linear_residual(proj, heads_out, residual, reuse);
 }
 
 MlpImpl::MlpImpl(int64_t dim, int64_t hidden, bool depthwise, Activation act_) : act(act_) {
@@ -154,7 +172,7 @@ torch::Tensor MlpImpl::forward_residual(const torch::Tensor& x, const torch::Ten
     h = run_linear(fc1, x, act == Activation::Gelu ? Epilogue::Gelu : Epilogue::Hardswish);
   }
   if (!residual.defined()) return run_linear(fc2, h);
-  return kernels::linear_residual(h, fc2->weight, bias_of(fc2), residual, reuse);
+  return inference_linear_residual(fc2, h, residual, reuse);
 }
 
 torch::Tensor MlpImpl::forward_norm_residual(torch::nn::LayerNorm& norm, torch::Tensor x, int64_t H,

@@ -22,7 +22,7 @@ TokenProjectionImpl::TokenProjectionImpl(int64_t in, int64_t out) {
 }
 
 torch::Tensor TokenProjectionImpl::forward(const torch::Tensor& tokens) {
-  if (fused_inference(*this)) return apply_norm(norm, kernels::linear(tokens, proj->weight, proj->bias));
+  if (fused_inference(*this)) return apply_norm(norm, inference_linear(proj, tokens));
   return norm(proj(tokens));
 }
 

@@ -14,6 +14,8 @@
 
 #include "t4t/core/error.h"
 #include "t4t/kernels/attention.h"
+#include "t4t/kernels/linear.h"
+#include "t4t/model/int8.h"
 #include "t4t/kernels/resize.h"
 
 namespace t4t {
@@ -100,12 +102,67 @@ cv::Mat overlay_ids(const cv::Mat& bgr, const cv::Mat& ids, const std::vector<cv
 torch::ScalarType parse_dtype(const std::string& name) {
   if (name == "float32" || name == "fp32" || name == "float") return torch::kFloat32;
   if (name == "bfloat16" || name == "bf16") return torch::kBFloat16;
-  throw Error("--dtype: '" + name + "' is not supported; expected float32 or bfloat16");
+  if (name == "int8") return torch::kChar;
+  throw Error("--dtype: '" + name + "' is not supported; expected float32, bfloat16 or int8");
+}
+
+torch::ScalarType activation_dtype(torch::ScalarType mode) { return mode == torch::kChar ? torch::kFloat32 : mode; }
+
+bool cpu_has_int8() { return kernels::cpu_has_int8_products(); }
+
+namespace {
+constexpr const char* kInt8ScalesKey = "int8_input_scales";
+}
+
+std::map<std::string, float> read_int8_scales(const std::string& checkpoint) {
+  const pickle::ValuePtr root = read_torch_file(checkpoint);
+  std::map<std::string, float> scales;
+  const pickle::ValuePtr entry = root && root->kind == pickle::Kind::Dict ? root->get(kInt8ScalesKey) : nullptr;
+  if (!entry) return scales;
+  if (entry->kind != pickle::Kind::Dict)
+    throw Error("'" + checkpoint + "': its " + kInt8ScalesKey + " entry is a " + entry->kind_name() + "; expected a dict of scalars");
+  for (const auto& [k, v] : entry->dict) {
+    if (k->kind != pickle::Kind::String || v->kind != pickle::Kind::Tensor || v->tensor.numel() != 1 ||
+        !at::isFloatingType(v->tensor.scalar_type()))
+      throw Error("'" + checkpoint + "': " + kInt8ScalesKey + " must map names to one floating scalar each; '" +
+                  (k->kind == pickle::Kind::String ? k->s : k->kind_name()) + "' is not one");
+    scales[k->s] = v->tensor.to(at::kFloat).item<float>();
+  }
+  return scales;
+}
+
+void write_int8_scales(const std::string& checkpoint, const std::string& out, const std::map<std::string, float>& scales) {
+  pickle::ValuePtr root = read_torch_file(checkpoint);
+  StateDict table;
+  for (const auto& [name, scale] : scales) table.insert(name, at::full({}, scale, at::kFloat));
+  if (state_dict_location(root, checkpoint).empty()) {  // a bare state dict: wrap it
+    auto wrapped = pickle::Value::dictionary(false);
+    wrapped->set("state_dict", root);
+    root = wrapped;
+  }
+  root->set(kInt8ScalesKey, state_dict_value(table));
+  write_torch_file(out, *root);
+}
+
+void to_precision(Trans4Trans& model, torch::ScalarType mode, const std::string& checkpoint) {
+  if (mode == torch::kBFloat16) model->to(torch::kBFloat16);
+  if (mode != torch::kChar) return;
+  if (checkpoint.empty()) throw Error("--dtype int8 needs a checkpoint calibrated with t4t calibrate-int8");
+  const std::map<std::string, float> scales = read_int8_scales(checkpoint);
+  if (scales.empty())
+    throw Error("'" + checkpoint + "' holds no int8 input scales: calibrate it first (t4t calibrate-int8 --checkpoint " +
+                checkpoint + " --dataset ... --data-root ... --split val --out CALIBRATED.pth)");
+  try {
+    quantize_int8(model, scales);
+  } catch (const Error& e) {
+    throw Error("'" + checkpoint + "': " + e.what());
+  }
 }
 
 std::string dtype_name(torch::ScalarType type) {
   if (type == torch::kFloat32) return "float32";
   if (type == torch::kBFloat16) return "bfloat16";
+  if (type == torch::kChar) return "int8";
   return c10::toString(type);
 }
 
@@ -117,6 +174,16 @@ bool cpu_has_bfloat16() {
 
 torch::ScalarType inference_dtype(const std::string& name, const torch::Device& device) {
   const torch::ScalarType type = parse_dtype(name);
+  if (type == torch::kChar) {
+    if (device.is_cpu() && cpu_has_int8()) return type;
+    static std::once_flag said_int8;
+    std::call_once(said_int8, [&device] {
+      spdlog::warn(device.is_cpu() ? "--dtype int8: this CPU has no VNNI instructions, so int8 products would be slower "
+                                     "than float32; running float32"
+                                   : "--dtype int8 runs on the CPU only; running float32");
+    });
+    return torch::kFloat32;
+  }
   if (type != torch::kBFloat16 || !device.is_cpu() || cpu_has_bfloat16()) return type;
   static std::once_flag said;
   std::call_once(said, [] {

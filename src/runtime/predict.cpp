@@ -24,7 +24,7 @@ torch::Tensor predict_logits(Trans4Trans& model, size_t head, const torch::Tenso
     const torch::Tensor scaled = resize_bilinear(input, h, w, /*align_corners=*/false);
     for (int f = 0; f < (options.flip ? 2 : 1); ++f) {
       torch::Tensor x = f ? scaled.flip({3}) : scaled;
-      if (x.scalar_type() != options.dtype) x = x.to(options.dtype);
+      if (x.scalar_type() != activation_dtype(options.dtype)) x = x.to(activation_dtype(options.dtype));
       const std::vector<torch::Tensor> features = model->encoder->forward(x);
       torch::Tensor logits = model->decode(head, features, h, w);
       if (logits.scalar_type() != torch::kFloat32) logits = logits.to(torch::kFloat32);

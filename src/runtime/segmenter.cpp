@@ -40,7 +40,7 @@ ModelSegmenter::ModelSegmenter(const SegmenterOptions& options) : impl_(std::mak
     spdlog::warn("no checkpoint given: {} runs with RANDOM weights, its masks mean nothing", config.describe());
   impl_->model = options.weights ? build_model(config, *options.weights, options.checkpoint, impl_->device)
                                  : build_model(config, options.checkpoint, impl_->device);
-  if (impl_->dtype != torch::kFloat32) impl_->model->to(impl_->dtype);
+  to_precision(impl_->model, impl_->dtype, options.checkpoint);
 }
 
 ModelSegmenter::~ModelSegmenter() = default;
@@ -50,7 +50,7 @@ const SegmenterOptions& ModelSegmenter::options() const { return impl_->options;
 std::vector<cv::Mat> ModelSegmenter::segment_heads(const cv::Mat& bgr) {
   torch::InferenceMode guard;
   torch::Tensor input = image_to_input(bgr, impl_->options.height, impl_->options.width)
-                            .to(impl_->device, impl_->dtype);
+                            .to(impl_->device, activation_dtype(impl_->dtype));
   ModelOutput out = impl_->model->forward(input);
   std::vector<cv::Mat> ids;
   for (const auto& l : out.logits) ids.push_back(logits_to_ids(l, bgr.size()));

@@ -6,6 +6,8 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "t4t/checkpoint/checkpoint.h"
+#include "t4t/core/paths.h"
 #include "t4t/runtime/inference.h"
 #include "t4t/sim/dataset.h"
 #include "test_util.h"
@@ -105,4 +107,52 @@ TEST(RobustCli, EvalInBfloat16ReportsItsAgreementWithFloat32) {
   EXPECT_GT(agreement, 0.98) << "the shipped model in bfloat16 disagrees with itself in float32";
   EXPECT_LT(agreement, 1.0) << "bfloat16 gave float32's classes on every pixel: did it run?";
   EXPECT_NEAR(low["mIoU"].get<double>(), f32["mIoU"].get<double>(), 0.02);
+}
+
+// The int8 mode end to end on the shipped model: calibrate-int8 writes the scales beside the
+// weights (the state dict unchanged), eval --dtype int8 scores with them and reports its agreement
+// with float32 (high, but below 100%: the int8 products ran), a checkpoint without scales is a clear
+// error naming it, and without VNNI (forced) int8 says so and runs float32.
+TEST(RobustCli, Int8CalibratesScoresAndFallsBack) {
+  TempDir dir;
+  const sim::DatasetOptions cal = test_split(dir.path() / "cal", 3, 96, 128, 23);
+  const sim::DatasetOptions d = test_split(dir.path() / "t10k", 4, 96, 128, 17);
+  const std::string calibrated = (dir.path() / "int8.pth").string();
+  std::string log;
+  ASSERT_EQ(run_command(t4t_bin() + " calibrate-int8 --dataset trans10k --data-root " + cal.out.string() +
+                            " --split test --images 3 --threads 1 --json --out " + calibrated, &log), 0) << log;
+  const auto scales = json_of(log)["input_scales"];
+  EXPECT_GT(scales.size(), 50u) << "every product of the encoder and both decoders has a scale";
+  for (const auto& [name, s] : scales.items()) EXPECT_GT(s.get<double>(), 0.0) << name;
+  // the weights are the shipped model's, untouched
+  const StateDict shipped = load_state_dict(demo_checkpoint().string()), written = load_state_dict(calibrated);
+  ASSERT_EQ(written.size(), shipped.size());
+  for (size_t i = 0; i < shipped.size(); ++i) {
+    EXPECT_EQ(written.entries[i].first, shipped.entries[i].first);
+    EXPECT_TRUE(torch::equal(written.entries[i].second, shipped.entries[i].second)) << shipped.entries[i].first;
+  }
+  EXPECT_EQ(read_int8_scales(calibrated).size(), scales.size());
+  EXPECT_TRUE(read_int8_scales(demo_checkpoint().string()).empty());
+
+  const std::string common = " --dataset trans10k --data-root " + d.out.string() + " --split test --threads 1 --json";
+  ASSERT_EQ(run_command(t4t_bin() + " eval" + common + " --checkpoint " + calibrated, &log), 0) << log;
+  const auto f32 = json_of(log);
+  ASSERT_EQ(run_command(t4t_bin() + " eval" + common + " --checkpoint " + calibrated + " --dtype int8", &log), 0) << log;
+  const auto low = json_of(log);
+  if (cpu_has_int8()) {
+    EXPECT_EQ(low["dtype"], "int8");
+    const double agreement = low["argmax_agreement_vs_float32"].get<double>();
+    EXPECT_GT(agreement, 0.97) << "int8 disagrees with float32 far more than quantisation explains";
+    EXPECT_LT(agreement, 1.0) << "int8 gave float32's classes on every pixel: did it run?";
+    EXPECT_NEAR(low["mIoU"].get<double>(), f32["mIoU"].get<double>(), 0.05);
+  }
+  // no scales: an error naming the checkpoint and the way out
+  EXPECT_NE(run_command(t4t_bin() + " eval" + common + " --dtype int8", &log), 0);
+  EXPECT_NE(log.find("holds no int8 input scales"), std::string::npos) << log;
+  EXPECT_NE(log.find("calibrate-int8"), std::string::npos) << log;
+  // forced fallback: said on stderr, float32 ran (and named so)
+  ASSERT_EQ(run_command("T4T_NO_VNNI=1 " + t4t_bin() + " eval" + common + " --checkpoint " + calibrated + " --dtype int8", &log), 0) << log;
+  EXPECT_NE(log.find("no VNNI"), std::string::npos) << log;
+  EXPECT_EQ(json_of(log)["dtype"], "float32");
+  EXPECT_EQ(json_of(log)["mIoU"], f32["mIoU"]);
 }

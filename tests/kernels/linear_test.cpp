@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include <array>
+#include <cmath>
 #include <thread>
 #include <vector>
 
@@ -168,6 +170,71 @@ TEST(KernelsLinear, ConcurrentCallsOfOneShapeFromTwoThreadsAreRight) {
   for (auto& t : threads) t.join();
   EXPECT_LT(worst[0], 1e-4);
   EXPECT_LT(worst[1], 1e-4);
+}
+
+// The int8 product against the same quantised numbers multiplied in double: the kernel must compute
+// exactly the integer sums (any shape, both epilogues, bias, residual), and the quantisation must be
+// the documented one.
+TEST(KernelsLinearInt8, QuantisesAsDocumentedAndMultipliesExactly) {
+  using t4t::kernels::Epilogue;
+  torch::NoGradGuard no_grad;
+  torch::manual_seed(3);
+  // per output channel: max |w| / 127, the largest maps to +-127, an all-zero row gets scale 1
+  torch::Tensor wt = torch::randn({5, 7});
+  wt[2].zero_();
+  const auto qw = t4t::kernels::quantize_weight_int8(wt);
+  ASSERT_EQ(qw.q.scalar_type(), torch::kChar);
+  EXPECT_FLOAT_EQ(qw.scale[2].item<float>(), 1.0f);
+  EXPECT_FLOAT_EQ(qw.scale[0].item<float>(), wt[0].abs().max().item<float>() / 127);
+  EXPECT_EQ(qw.q.abs().amax(1)[0].item<int>(), 127);
+  EXPECT_LT(max_diff(qw.q.to(torch::kFloat) * qw.scale.unsqueeze(1), wt), qw.scale.max().item<float>() / 2 + 1e-6);
+  // the input: round half to even, saturated at [-128, 127]
+  const torch::Tensor xs = torch::tensor({0.5f, 1.5f, -2.5f, 1000.0f, -1000.0f, 0.26f});
+  const torch::Tensor xq = t4t::kernels::quantize_int8(xs, 0.5f);
+  EXPECT_TRUE(torch::equal(xq.to(torch::kInt), torch::tensor({1, 3, -5, 127, -128, 1}, torch::kInt))) << xq;
+  EXPECT_THROW(t4t::kernels::quantize_int8(xs, 0.0f), std::invalid_argument);
+  EXPECT_THROW(t4t::kernels::quantize_int8(xs, std::nanf("")), std::invalid_argument);
+
+  for (const auto& [m, k, n] : std::vector<std::array<int64_t, 3>>{{1, 8, 4}, {37, 64, 24}, {300, 130, 70}, {16, 512, 64}}) {
+    const torch::Tensor x = torch::randn({1, m, k}) * 2;
+    const torch::Tensor w = torch::randn({n, k}) * 0.1;
+    const torch::Tensor b = torch::randn({n});
+    const auto q = t4t::kernels::quantize_weight_int8(w);
+    const float s = x.abs().max().item<float>() / 127;
+    // what the product must be: the integer sums, exact in double, times the two scales
+    const torch::Tensor sums = torch::matmul(t4t::kernels::quantize_int8(x, s).to(torch::kDouble), q.q.to(torch::kDouble).t());
+    const torch::Tensor exact = (sums * (q.scale.to(torch::kDouble) * s) + b.to(torch::kDouble)).to(torch::kFloat);
+    const torch::Tensor y = t4t::kernels::linear_int8(x, q, s, b);
+    ASSERT_EQ(y.sizes(), torch::IntArrayRef({1, m, n}));
+    EXPECT_LT(max_diff(y, exact), 1e-4 * (1 + exact.abs().max().item<float>())) << m << "x" << k << "x" << n;
+    // and it is close to the float product (quantisation error only)
+    const torch::Tensor fp = torch::linear(x, w, b);
+    EXPECT_LT(max_diff(y, fp), 0.05 * fp.abs().max().item<float>()) << m << "x" << k << "x" << n;
+    EXPECT_LT(max_diff(t4t::kernels::linear_int8(x, q, s, b, Epilogue::Gelu), torch::gelu(exact)), 1e-3);
+    EXPECT_LT(max_diff(t4t::kernels::linear_int8(x, q, s, torch::Tensor(), Epilogue::Hardswish),
+                       torch::hardswish((sums * (q.scale.to(torch::kDouble) * s)).to(torch::kFloat))), 1e-3);
+    // residual: into its own memory when given to reuse
+    torch::Tensor r = torch::randn({1, m, n});
+    const torch::Tensor expected = r + exact;
+    const torch::Tensor kept = t4t::kernels::linear_int8(x, q, s, b, Epilogue::None, r, /*reuse_residual=*/false);
+    EXPECT_LT(max_diff(kept, expected), 1e-3);
+    EXPECT_LT(max_diff(r, expected - exact), 1e-6) << "the residual was overwritten without leave";
+    const torch::Tensor reused = t4t::kernels::linear_int8(x, q, s, b, Epilogue::None, r, /*reuse_residual=*/true);
+    EXPECT_LT(max_diff(reused, expected), 1e-3);
+    if (onednn_linear_enabled()) EXPECT_EQ(reused.data_ptr(), r.data_ptr());
+    // bfloat16 in and out (the int8 mode's activations): the same sums, rounded once to bfloat16
+    const torch::Tensor xb = x.to(torch::kBFloat16), rb = torch::randn({1, m, n}).to(torch::kBFloat16);
+    const torch::Tensor sums_b =
+        torch::matmul(t4t::kernels::quantize_int8(xb, s).to(torch::kDouble), q.q.to(torch::kDouble).t());
+    const torch::Tensor exact_b = sums_b * (q.scale.to(torch::kDouble) * s) + b.to(torch::kDouble) + rb.to(torch::kDouble);
+    const torch::Tensor yb = t4t::kernels::linear_int8(xb, q, s, b.to(torch::kBFloat16), Epilogue::None, rb, true);
+    ASSERT_EQ(yb.scalar_type(), torch::kBFloat16);
+    EXPECT_TRUE(((yb.to(torch::kDouble) - exact_b).abs() <= exact_b.abs() / 128 + 0.02).all().item<bool>())
+        << m << "x" << k << "x" << n << " worst " << max_diff(yb.to(torch::kDouble), exact_b);
+  }
+  EXPECT_THROW(t4t::kernels::linear_int8(torch::randn({3, 6}), qw, 0.1f, torch::Tensor()), std::invalid_argument);
+  EXPECT_THROW(t4t::kernels::linear_int8(torch::randn({3, 7}).to(torch::kDouble), qw, 0.1f, torch::Tensor()),
+               std::invalid_argument);
 }
 
 }  // namespace

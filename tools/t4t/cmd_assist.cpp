@@ -156,7 +156,7 @@ T4T_COMMAND(assist) {
                                    "model input size HEIGHTxWIDTH, multiples of 32 (default: the size.txt beside the checkpoint, else this)")
                        ->capture_default_str();
   cmd->add_option("--device", args.device, "cpu, cuda, cuda:N")->capture_default_str();
-  cmd->add_option("--dtype", args.dtype, "float32 or bfloat16")->capture_default_str();
+  cmd->add_option("--dtype", args.dtype, "float32, bfloat16 or int8 (int8: a checkpoint calibrated by t4t calibrate-int8)")->capture_default_str();
   cmd->add_option("--threads", args.threads, "CPU threads for the model (0: one per available core)");
   cmd->add_option("--config", args.config, "assistance settings (YAML, see configs/assist.yaml)");
   cmd->add_option("--events", args.events, "JSON-lines event log to write");

@@ -11,6 +11,7 @@
 #include <map>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <nlohmann/json.hpp>
 
 #include "command.h"
@@ -117,18 +118,29 @@ RunResult run_model(Trans4Trans& model, const torch::Tensor& input, const BenchA
 // themselves), from PyTorch's profiler on the calling thread. Self time: an op's time less the ops it
 // called. Work of the heads decoded on other threads of the team is not seen; time with --threads 1
 // for the whole picture.
+// "[1, 16384, 64] [512, 64]": the shapes of an op's tensor inputs ([] for other arguments dropped)
+std::string shapes_text(const std::vector<std::vector<int64_t>>& shapes) {
+  std::string s;
+  for (const auto& shape : shapes) {
+    if (shape.empty()) continue;
+    s += (s.empty() ? "[" : " [") + fmt::format("{}", fmt::join(shape, ", ")) + "]";
+  }
+  return s;
+}
+
 std::string profile_table(Trans4Trans& model, const torch::Tensor& input, int frames, const std::string& title) {
   namespace prof = torch::autograd::profiler;
   torch::InferenceMode guard;
   model->forward(input);
-  prof::enableProfilerLegacy(torch::profiler::impl::ProfilerConfig(torch::profiler::impl::ProfilerState::CPU));
+  prof::enableProfilerLegacy(
+      torch::profiler::impl::ProfilerConfig(torch::profiler::impl::ProfilerState::CPU, /*report_input_shapes=*/true));
   for (int i = 0; i < frames; ++i) model->forward(input);
   const prof::thread_event_lists lists = prof::disableProfilerLegacy();
   struct OpTime {
     double self_us = 0, total_us = 0;
     int64_t calls = 0;
   };
-  std::map<std::string, OpTime> ops;
+  std::map<std::pair<std::string, std::string>, OpTime> ops;  // (op, its inputs' shapes)
   double all_us = 0;
   for (const auto& list : lists) {
     struct Open {
@@ -145,7 +157,7 @@ std::string profile_table(Trans4Trans& model, const torch::Tensor& input, int fr
         const Open o = *it;
         open.erase(std::next(it).base(), open.end());
         const double us = o.push->cpuElapsedUs(e);
-        OpTime& t = ops[o.push->name()];
+        OpTime& t = ops[{o.push->name(), shapes_text(o.push->shapes())}];
         t.total_us += us;
         t.self_us += us - o.child_us;
         ++t.calls;
@@ -154,12 +166,13 @@ std::string profile_table(Trans4Trans& model, const torch::Tensor& input, int fr
       }
     }
   }
-  std::vector<std::pair<std::string, OpTime>> rows(ops.begin(), ops.end());
+  std::vector<std::pair<std::pair<std::string, std::string>, OpTime>> rows(ops.begin(), ops.end());
   std::sort(rows.begin(), rows.end(), [](const auto& x, const auto& y) { return x.second.self_us > y.second.self_us; });
   std::string out = fmt::format("{}: {} frames profiled, {:.2f} ms a frame recorded\n\n", title, frames, all_us / frames / 1000);
-  out += "| op | calls a frame | self ms a frame | share | total ms a frame |\n|---|---|---|---|---|\n";
-  for (const auto& [name, t] : rows)
-    out += fmt::format("| {} | {:.0f} | {:.3f} | {:.1f}% | {:.3f} |\n", name, static_cast<double>(t.calls) / frames,
+  out += "| op | input shapes | calls a frame | self ms a frame | share | total ms a frame |\n|---|---|---|---|---|---|\n";
+  for (const auto& [op, t] : rows)
+    out += fmt::format("| {} | {} | {:.0f} | {:.3f} | {:.1f}% | {:.3f} |\n", op.first, op.second,
+                       static_cast<double>(t.calls) / frames,
                        t.self_us / frames / 1000, 100 * t.self_us / std::max(all_us, 1e-9), t.total_us / frames / 1000);
   return out;
 }
@@ -182,17 +195,17 @@ int run_bench(const BenchArgs& a) {
   const torch::ScalarType dtype = inference_dtype(a.dtype, torch::kCPU);
   const std::string ran = dtype_name(dtype);  // what runs: float32 where bfloat16 cannot be had
   Trans4Trans model = build();
-  if (dtype != torch::kFloat32) model->to(dtype);
+  to_precision(model, dtype, checkpoint);
   torch::manual_seed(0);
   // a real image (resized and normalised as every command feeds the model), else random input
   const torch::Tensor input =
-      (a.image.empty() ? torch::randn({1, 3, h, w}) : image_to_input(read_image(a.image), h, w)).to(dtype);
+      (a.image.empty() ? torch::randn({1, 3, h, w}) : image_to_input(read_image(a.image), h, w)).to(activation_dtype(dtype));
   const Complexity cx = count_complexity(config, h, w);
   const double full_gflop = 2.0 * cx.full_macs() / 1e9;
   const double mm_rate = measure_matmul_gflops();
   const std::string kernel = kernels::name(kernels::selected_attention_kernel());
 
-  // bfloat16: how often each head's arg-max agrees with float32 (the accuracy cost of the mode)
+  // bfloat16, int8: how often each head's arg-max agrees with float32 (the accuracy cost of the mode)
   std::vector<double> agreement;
   if (dtype != torch::kFloat32) {
     Trans4Trans reference = build();
@@ -284,7 +297,7 @@ T4T_COMMAND(bench) {
   cmd->add_option("--runs", args.runs, "timed frames")->capture_default_str();
   cmd->add_option("--warmup", args.warmup, "untimed frames first")->capture_default_str();
   cmd->add_option("--threads", args.threads, "intra-op threads (0: one per available core)")->capture_default_str();
-  cmd->add_option("--dtype", args.dtype, "float32 or bfloat16")->capture_default_str();
+  cmd->add_option("--dtype", args.dtype, "float32, bfloat16 or int8 (int8: a checkpoint calibrated by t4t calibrate-int8)")->capture_default_str();
   add_weights_options(cmd, args.model, args.checkpoint);  // speed does not depend on the weights: --random-weights times any model
   cmd->add_flag("--stages", args.stages, "time each encoder stage and each decoder");
   cmd->add_flag("--baseline", args.baseline, "also time the eager reference path (plain ATen ops) side by side");

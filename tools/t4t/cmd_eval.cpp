@@ -80,7 +80,7 @@ EvalSetup prepare_eval(const EvalArgs& a, bool float32_reference) {
   e.po.dtype = inference_dtype(a.dtype, torch::kCPU);
   if (e.po.dtype != torch::kFloat32) {
     if (float32_reference) e.reference = build_model(mc, weights, checkpoint, torch::kCPU, /*strict=*/true);
-    e.model->to(e.po.dtype);
+    to_precision(e.model, e.po.dtype, checkpoint);
   }
   // which head scores this dataset: --head, else the one with the dataset's class count
   size_t& head = e.head;
@@ -355,7 +355,8 @@ std::string corruption_names() {
 
 void add_dtype_option(CLI::App* cmd, EvalArgs& args) {
   cmd->add_option("--dtype", args.dtype,
-                  "float32 or bfloat16 (the model's products in bfloat16; float32 where the CPU lacks AVX512-BF16)")
+                  "float32, bfloat16 (the model in bfloat16; float32 where the CPU lacks AVX512-BF16) or int8 (int8 products, "
+                  "a checkpoint calibrated by t4t calibrate-int8; float32 where the CPU lacks VNNI)")
       ->capture_default_str();
 }
 

@@ -94,7 +94,7 @@ T4T_COMMAND(segment) {
                        ->capture_default_str();
   cmd->add_option("--palette", args.palette, "class set per head: trans10k, stanford2d3d, cityscapes (default: by class count)");
   cmd->add_option("--device", args.device, "cpu, cuda, cuda:N")->capture_default_str();
-  cmd->add_option("--dtype", args.dtype, "float32 or bfloat16")->capture_default_str();
+  cmd->add_option("--dtype", args.dtype, "float32, bfloat16 or int8 (int8: a checkpoint calibrated by t4t calibrate-int8)")->capture_default_str();
   cmd->callback([] { exit_code() = run_segment(args); });
 }
 

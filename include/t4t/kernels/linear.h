@@ -34,6 +34,28 @@ at::Tensor layer_norm(const at::Tensor& x, const at::Tensor& weight, const at::T
 // The exact (erf) GELU, in place where the fast path applies, else out of place; returns the result.
 at::Tensor gelu(at::Tensor x);
 
+// int8 products (the int8 mode). Weights are quantised symmetrically per output channel, the input
+// per tensor with a scale calibrated beforehand (t4t calibrate-int8); the product runs in oneDNN's
+// int8 matmul (VNNI: 4 multiply-adds of int8 pairs per 32-bit lane) and comes out in float32 with the
+// scales, bias, activation and residual applied in its epilogue.
+struct Int8Weight {
+  at::Tensor q;      // [N, K] int8, weight[n, k] ~= q[n, k] * scale[n]
+  at::Tensor scale;  // [N] float32: max |weight[n, :]| / 127 (1 for an all-zero row)
+};
+Int8Weight quantize_weight_int8(const at::Tensor& weight);
+// round(x / scale) (half to even) saturated to [-128, 127], as int8; x float32 or bfloat16, any shape.
+at::Tensor quantize_int8(const at::Tensor& x, float scale);
+// epilogue(dequant(quantize_int8(x, input_scale)) dequant(w)^T + b) [+ residual]: x [..., K] float32
+// or bfloat16, the result (and the residual) of x's type, summed in int32 and scaled in float32.
+// With a residual the sum is written into its memory when `reuse_residual` (the caller's to give).
+// Without oneDNN the same integer products are computed in float (slower, for tests and fallbacks).
+at::Tensor linear_int8(const at::Tensor& x, const Int8Weight& w, float input_scale, const at::Tensor& bias,
+                       Epilogue epilogue = Epilogue::None, const at::Tensor& residual = at::Tensor(),
+                       bool reuse_residual = false);
+// Whether this CPU runs int8 products natively (AVX512-VNNI) through oneDNN. T4T_NO_VNNI=1 in the
+// environment makes it answer no, as on a CPU without them (the fallback's tests).
+bool cpu_has_int8_products();
+
 // Whether the fast path is compiled in and enabled (T4T_LINEAR unset or "onednn").
 bool onednn_linear_enabled();
 

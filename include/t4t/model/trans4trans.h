@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "t4t/kernels/linear.h"
+
 #include "t4t/model/config.h"
 
 namespace t4t {
@@ -38,6 +40,13 @@ bool fused_inference(const torch::nn::Module& module);
 
 // norm(x); at fused inference through kernels::layer_norm (oneDNN), else the module itself.
 torch::Tensor apply_norm(torch::nn::LayerNorm& norm, const torch::Tensor& x);
+// A Linear's product for inference (fused_inference): oneDNN's, or the int8 mode's when the weight is
+// registered for it (t4t/model/int8.h); with `residual`, residual + product (in residual's memory
+// when `reuse`).
+torch::Tensor inference_linear(const torch::nn::Linear& l, const torch::Tensor& x,
+                               kernels::Epilogue epilogue = kernels::Epilogue::None);
+torch::Tensor inference_linear_residual(const torch::nn::Linear& l, const torch::Tensor& x,
+                                        const torch::Tensor& residual, bool reuse);
 
 // ------------------------------------------------------------------------------------------------
 // Building blocks

@@ -4,6 +4,7 @@
 #include <torch/torch.h>
 
 #include <opencv2/core.hpp>
+#include <map>
 #include <string>
 
 #include "t4t/checkpoint/checkpoint.h"
@@ -36,18 +37,36 @@ cv::Mat logits_to_ids(const torch::Tensor& logits, const cv::Size& size);
 // Colour overlay of a class map on the image (alpha blend with the palette).
 cv::Mat overlay_ids(const cv::Mat& bgr, const cv::Mat& ids, const std::vector<cv::Vec3b>& palette_rgb, double alpha = 0.5);
 
-// Parses "float32" / "bfloat16" (or "fp32"/"bf16"); throws t4t::Error otherwise.
+// Parses "float32" / "bfloat16" / "int8" (or "fp32"/"bf16"); throws t4t::Error otherwise. The int8
+// mode is torch::kChar: int8 products (t4t/model/int8.h) with float32 activations.
 torch::ScalarType parse_dtype(const std::string& name);
-// The name parse_dtype reads for a precision: "float32", "bfloat16" (c10's name for any other).
+// The name parse_dtype reads for a precision: "float32", "bfloat16", "int8" (c10's name for any other).
 std::string dtype_name(torch::ScalarType type);
+// The type of a mode's activations (the model's tensors, its input): float32 for the int8 mode.
+torch::ScalarType activation_dtype(torch::ScalarType mode);
+// Puts a model built in float32 into `mode`: bfloat16 converts it; int8 quantises its products with
+// the input scales calibrated into `checkpoint` (t4t calibrate-int8), and throws t4t::Error naming
+// the file when it holds none.
+void to_precision(Trans4Trans& model, torch::ScalarType mode, const std::string& checkpoint);
+
+// The calibrated int8 input scales a checkpoint holds (its top-level "int8_input_scales" entry: one
+// float32 scalar per product, by the product weight's name); empty when it holds none.
+std::map<std::string, float> read_int8_scales(const std::string& checkpoint);
+// Writes `checkpoint` to `out` with `scales` as its "int8_input_scales" entry (the state dict and
+// everything else it held unchanged; a bare state dict becomes {"state_dict": ..., "int8_input_scales": ...},
+// which torch.load reads as any checkpoint). Atomic.
+void write_int8_scales(const std::string& checkpoint, const std::string& out, const std::map<std::string, float>& scales);
+
+// Whether this CPU multiplies int8 natively (AVX512-VNNI or AVX-VNNI; T4T_NO_VNNI=1: no).
+bool cpu_has_int8();
 
 // Whether this CPU computes bfloat16 products natively (AVX512-BF16). T4T_NO_BF16=1 in the
 // environment makes it answer no, as on a CPU without them (the fallback's tests).
 bool cpu_has_bfloat16();
 
 // The precision a model runs in for --dtype `name` on `device`: parse_dtype's, except that bfloat16
-// on a CPU without AVX512-BF16 (where oneDNN would emulate the products, slower than float32) runs
-// float32, said once on stderr.
+// on a CPU without AVX512-BF16 (where oneDNN would emulate the products, slower than float32), and
+// int8 on one without VNNI, run float32, said once on stderr.
 torch::ScalarType inference_dtype(const std::string& name, const torch::Device& device);
 
 // The CPUs this process may run on: its affinity mask (taskset, cgroup cpusets), else the hardware count.

@@ -1,0 +1,153 @@
+#include "t4t/model/int8.h"
+
+#include <atomic>
+#include <cmath>
+#include <mutex>
+#include <unordered_map>
+
+#include "t4t/core/error.h"
+
+namespace t4t {
+
+namespace {
+
+// weight's TensorImpl -> its product. Each entry holds the weight itself, so an address cannot be
+// reused by another tensor while its entry lives; entries only this table still refers to are dropped.
+struct Registry {
+  std::mutex mutex;
+  std::unordered_map<const c10::TensorImpl*, std::pair<torch::Tensor, std::shared_ptr<const Int8Product>>> products;
+};
+Registry& registry() {
+  static Registry r;
+  return r;
+}
+
+struct Calibration {
+  std::atomic<bool> active{false};
+  std::mutex mutex;
+  std::unordered_map<const c10::TensorImpl*, float> max_abs;
+};
+Calibration& calibration() {
+  static Calibration c;
+  return c;
+}
+
+// The products: name -> the weight as the layer multiplies it ([N, K]), for every nn::Linear and
+// every spatial-reduction convolution (kernel = stride, the "sr" of an attention).
+struct ProductParam {
+  std::string name;
+  torch::Tensor param;    // the module's parameter (the registry's key)
+  torch::Tensor as_used;  // [N, K] in the order of the layer's product
+};
+
+std::vector<ProductParam> products_of(const Trans4Trans& model) {
+  std::vector<ProductParam> out;
+  for (const auto& item : model->named_modules("", /*include_self=*/false)) {
+    const std::string& name = item.key();
+    const auto& module = item.value();
+    if (auto* lin = module->as<torch::nn::LinearImpl>()) {
+      out.push_back({name + ".weight", lin->weight, lin->weight});
+    } else if (auto* conv = module->as<torch::nn::Conv2dImpl>()) {
+      const auto& o = conv->options;
+      const bool sr = name.size() >= 3 && name.compare(name.size() - 3, 3, ".sr") == 0;
+      if (sr && *o.kernel_size() == *o.stride() && o.groups() == 1)  // channels-last patches: (kh, kw, C)
+        out.push_back({name + ".weight", conv->weight,
+                       conv->weight.permute({0, 2, 3, 1}).contiguous().view({conv->weight.size(0), -1})});
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+std::shared_ptr<const Int8Product> int8_product_for(const torch::Tensor& weight) {
+  Registry& r = registry();
+  std::lock_guard<std::mutex> lock(r.mutex);
+  if (r.products.empty()) return nullptr;
+  const auto it = r.products.find(weight.unsafeGetTensorImpl());
+  return it == r.products.end() ? nullptr : it->second.second;
+}
+
+std::vector<std::string> int8_product_names(const Trans4Trans& model) {
+  std::vector<std::string> names;
+  for (const auto& p : products_of(model)) names.push_back(p.name);
+  return names;
+}
+
+void quantize_int8(Trans4Trans& model, const std::map<std::string, float>& input_scales) {
+  const std::vector<ProductParam> products = products_of(model);
+  std::map<std::string, const ProductParam*> by_name;
+  for (const auto& p : products) by_name[p.name] = &p;
+  for (const auto& [name, scale] : input_scales) {
+    if (!by_name.count(name)) throw Error("int8 scales: '" + name + "' is no matrix product of this " + model->config.describe() + " model");
+    if (!(scale > 0.0f) || !std::isfinite(scale))
+      throw Error("int8 scales: '" + name + "' has input scale " + std::to_string(scale) + "; expected a positive finite number");
+  }
+  std::vector<std::pair<torch::Tensor, std::shared_ptr<const Int8Product>>> made;
+  torch::NoGradGuard no_grad;
+  for (const auto& p : products) {
+    const auto it = input_scales.find(p.name);
+    if (it == input_scales.end())
+      throw Error("int8 scales: none for '" + p.name + "' (calibrate this checkpoint with t4t calibrate-int8)");
+    auto product = std::make_shared<Int8Product>();
+    product->weight = kernels::quantize_weight_int8(p.as_used.to(torch::kFloat));
+    product->input_scale = it->second;
+    made.emplace_back(p.param, std::move(product));
+  }
+  Registry& r = registry();
+  std::lock_guard<std::mutex> lock(r.mutex);
+  for (auto e = r.products.begin(); e != r.products.end();)
+    e = e->second.first.use_count() == 1 ? r.products.erase(e) : std::next(e);
+  for (auto& [param, product] : made) r.products[param.unsafeGetTensorImpl()] = {param, product};
+}
+
+void unquantize_int8(Trans4Trans& model) {
+  Registry& r = registry();
+  std::lock_guard<std::mutex> lock(r.mutex);
+  for (const auto& p : products_of(model)) r.products.erase(p.param.unsafeGetTensorImpl());
+}
+
+void observe_product_input(const torch::Tensor& weight, const torch::Tensor& x) {
+  Calibration& c = calibration();
+  if (!c.active.load(std::memory_order_relaxed)) return;
+  const float m = x.numel() == 0 ? 0.0f : x.detach().abs().max().item<float>();
+  std::lock_guard<std::mutex> lock(c.mutex);
+  float& slot = c.max_abs[weight.unsafeGetTensorImpl()];
+  if (std::isfinite(m)) slot = std::max(slot, m);
+}
+
+std::map<std::string, float> calibrate_int8(Trans4Trans& model, const std::vector<torch::Tensor>& images,
+                                            const std::function<void(size_t)>& progress) {
+  check(!images.empty(), "int8 calibration needs at least one image");
+  Calibration& c = calibration();
+  check(!c.active.exchange(true), "an int8 calibration is already running in this process");
+  struct Done {
+    Calibration& c;
+    ~Done() {
+      c.active = false;
+      std::lock_guard<std::mutex> lock(c.mutex);
+      c.max_abs.clear();
+    }
+  } done{c};
+  {
+    std::lock_guard<std::mutex> lock(c.mutex);
+    c.max_abs.clear();
+  }
+  unquantize_int8(model);  // calibrate the float32 products
+  model->eval();
+  torch::InferenceMode guard;
+  for (size_t i = 0; i < images.size(); ++i) {
+    model->forward(images[i].to(torch::kFloat));
+    if (progress) progress(i);
+  }
+  std::map<std::string, float> scales;
+  std::lock_guard<std::mutex> lock(c.mutex);
+  for (const auto& p : products_of(model)) {
+    const auto it = c.max_abs.find(p.param.unsafeGetTensorImpl());
+    if (it == c.max_abs.end()) throw Error("int8 calibration: the product '" + p.name + "' never ran");
+    scales[p.name] = it->second > 0.0f ? it->second / 127.0f : 1.0f;
+  }
+  return scales;
+}
+
+}  // namespace t4t

@@ -1,0 +1,94 @@
+// The int8 mode of a model: calibration gives a scale for every product, quantising makes the
+// products int8 (close to float32, not equal), unquantising gives float32 back exactly, and bad
+// scale tables are errors naming the product.
+#include "t4t/model/int8.h"
+
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include "t4t/core/error.h"
+#include "t4t/runtime/inference.h"
+
+namespace t4t {
+namespace {
+
+Trans4Trans small_model(const std::string& encoder) {
+  ModelConfig config;
+  config.encoder = encoder;
+  config.classes = {5, 3};
+  config.emb = 32;
+  return build_model(config, "", torch::kCPU);
+}
+
+TEST(ModelInt8, CalibrateQuantiseAndBack) {
+  torch::manual_seed(1);
+  for (const std::string encoder : {"pvtv2_b1", "pvt_tiny"}) {
+    Trans4Trans model = small_model(encoder);
+    const std::vector<torch::Tensor> images = {torch::randn({1, 3, 64, 96}), torch::randn({1, 3, 64, 96})};
+    const torch::Tensor x = torch::randn({1, 3, 64, 96});
+    torch::Tensor f32;
+    {
+      torch::InferenceMode guard;
+      f32 = model->forward(x).logits[0].clone();
+    }
+    size_t seen = 0;
+    const auto scales = calibrate_int8(model, images, [&](size_t) { ++seen; });
+    EXPECT_EQ(seen, images.size());
+    const std::vector<std::string> names = int8_product_names(model);
+    ASSERT_EQ(scales.size(), names.size()) << encoder;
+    EXPECT_GT(names.size(), 40u) << encoder;  // every Linear and spatial-reduction conv of encoder and heads
+    for (const auto& n : names) {
+      ASSERT_TRUE(scales.count(n)) << n;
+      EXPECT_GT(scales.at(n), 0.0f) << n;
+    }
+    // a scale is the largest |input| seen / 127: the patch embedding's output normalised by a LayerNorm
+    // feeds the first q, so its scale is far from 1/127 and from 0
+    quantize_int8(model, scales);
+    EXPECT_NE(int8_product_for(model->named_parameters()[names.front()]), nullptr);
+    torch::InferenceMode guard;
+    const torch::Tensor q = model->forward(x).logits[0];
+    const double err = (q - f32).abs().max().item<double>(), range = f32.abs().max().item<double>();
+    EXPECT_GT(err, 0.0) << encoder << ": the int8 products did not run";
+    EXPECT_LT(err, 0.1 * range) << encoder;
+    unquantize_int8(model);
+    EXPECT_TRUE(torch::equal(model->forward(x).logits[0], f32)) << encoder;
+  }
+}
+
+TEST(ModelInt8, BadScaleTablesNameTheProduct) {
+  Trans4Trans model = small_model("pvtv2_b1");
+  const auto scales = calibrate_int8(model, {torch::randn({1, 3, 64, 64})});
+  auto missing = scales;
+  missing.erase(missing.begin());
+  try {
+    quantize_int8(model, missing);
+    FAIL() << "a missing scale was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(scales.begin()->first), std::string::npos) << e.what();
+  }
+  auto bad = scales;
+  bad.begin()->second = -1.0f;
+  EXPECT_THROW(quantize_int8(model, bad), Error);
+  bad.begin()->second = std::nanf("");
+  EXPECT_THROW(quantize_int8(model, bad), Error);
+  auto extra = scales;
+  extra["encoder.no.such.weight"] = 0.1f;
+  EXPECT_THROW(quantize_int8(model, extra), Error);
+  EXPECT_EQ(int8_product_for(model->named_parameters()[scales.begin()->first]), nullptr) << "a failed quantise left products";
+}
+
+TEST(ModelInt8, DtypeParsesAndFallsBackWithoutVnni) {
+  EXPECT_EQ(parse_dtype("int8"), torch::kChar);
+  EXPECT_EQ(dtype_name(torch::kChar), "int8");
+  EXPECT_EQ(activation_dtype(torch::kChar), torch::kFloat32);
+  EXPECT_EQ(activation_dtype(torch::kBFloat16), torch::kBFloat16);
+  EXPECT_THROW(parse_dtype("int4"), Error);
+  setenv("T4T_NO_VNNI", "1", 1);
+  EXPECT_FALSE(cpu_has_int8());
+  EXPECT_EQ(inference_dtype("int8", torch::kCPU), torch::kFloat32);
+  unsetenv("T4T_NO_VNNI");
+  if (cpu_has_int8()) EXPECT_EQ(inference_dtype("int8", torch::kCPU), torch::kChar);
+}
+
+}  // namespace
+}  // namespace t4t
