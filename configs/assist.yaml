@@ -87,10 +87,11 @@ control:                # live commands (t4t assist --control stdin | evdev:/dev
     wake_threshold: -4
     command_threshold: -4.4
     margin_threshold: 10
-    noisy_wake_threshold: -4.5
-    noisy_command_threshold: -5.5
-    noisy_margin_threshold: 70
+    noisy_wake_threshold: -5
+    noisy_command_threshold: -5.25
+    noisy_margin_threshold: 50
     noisy_below_snr_db: 40
+    denoise: true            # a noisy utterance: decoded twice after noise suppression, both must agree
     confirm: true            # obstacle/glass warnings off and mute wait for "yes"
     confirm_timeout_s: 5
     extra_classes: []        # more search/count classes (spoken = command words)

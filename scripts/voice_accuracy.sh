@@ -8,7 +8,8 @@
 #   command or question; rejected: none ("say again" or nothing).
 # Usage: scripts/voice_accuracy.sh [T4T_BINARY] [N] [-- extra t4t listen options]
 # Environment: VOICES, RATES, NOISES, SNR_DB, FALSE_S, BABBLE_SEED (another babble mix), ORDER_SEED
-# (another draw of the commands), FALSE_SET=2 (other sentences for the false commands); KEEP=1 keeps
+# (another draw of the commands), FALSE_SET=2 (other sentences for the false commands), NOISY_FALSE=0
+# (not the same sentences again under white and babble noise at SNR_DB); KEEP=1 keeps
 # the work files (condition WAVs, truth, events); with RENDER_ONLY=1 (and KEEP=1) it only renders
 # them, for tuning on a development set apart from the one reported.
 set -euo pipefail
@@ -189,32 +190,44 @@ done
 
 # False commands: FALSE_S seconds of ordinary speech (both voices, both rates, 1 s apart) followed by
 # babble and white noise alone, half as long again.
-files=(); total=0; k=0
+files=(); total=0; k=0; sum_rms=0
 while awk -v t="$total" -v f="$FALSE_S" 'BEGIN {exit !(t < f * 2 / 3)}'; do
   for voice in $VOICES; do
     for rate in $RATES; do
       f="$WORK/s_$k.wav"; render "${FALSE_SENTENCES[$((k % ${#FALSE_SENTENCES[@]}))]}" "$voice" "$rate" "$f"
       files+=("$f" "$WORK/gap.wav"); total=$(awk -v t="$total" -v d="$(soxi -D "$f")" 'BEGIN {print t + d + 2.0}'); k=$((k + 1))
+      sum_rms=$(awk -v a="$sum_rms" -v r="$(rms "$f")" 'BEGIN {print a + r}')
     done
   done
 done
 sox "${files[@]}" "$WORK/talk.wav"
+# the same talk under white and babble noise at SNR_DB (NOISY_FALSE=0: not)
+if [ "${NOISY_FALSE:-1}" = 1 ]; then
+  srms=$(awk -v a="$sum_rms" -v n="$k" 'BEGIN {print a / n}')
+  for noise in white babble; do add_noise "$noise" "$WORK/talk.wav" "$srms" "$WORK/talk_$noise.wav"; done
+fi
 half=$(awk -v f="$FALSE_S" -v t="$total" 'BEGIN {r = f - t; if (r < 10) r = 10; print r / 2}')
 make_babble "$half" "$WORK/babble_only.wav"
 sox -n -r 16000 -c 1 -b 16 "$WORK/white_only.wav" synth "$half" whitenoise vol 0.05
 sox "$WORK/talk.wav" "$WORK/babble_only.wav" "$WORK/white_only.wav" "$WORK/false.wav"
 [ -n "${RENDER_ONLY:-}" ] && exit 0
-"$T4T" listen --wav "$WORK/false.wav" --json "${LISTEN_ARGS[@]}" > "$WORK/false.jsonl"
-[ -n "${KEEP:-}" ] && cp "$WORK/false.jsonl" "$WORK/ev_false.jsonl"
-echo
-echo "| non-command audio | seconds | false commands | confirmation questions | 'say again' prompts |"
-echo "|---|---|---|---|---|"
-python3 - "$WORK/false.jsonl" "$(soxi -D "$WORK/false.wav")" "$k" <<'EOF'
+false_row() {  # wav label
+  "$T4T" listen --wav "$1" --json "${LISTEN_ARGS[@]}" > "$WORK/false.jsonl"
+  [ -n "${KEEP:-}" ] && cp "$WORK/false.jsonl" "$WORK/ev_$(basename "$1" .wav).jsonl"
+  python3 - "$WORK/false.jsonl" "$(soxi -D "$1")" "$2" <<'EOF'
 import json, sys
 ev = [json.loads(l) for l in open(sys.argv[1]) if l.strip()]
 cmds = [e for e in ev if e.get("command")]
 asks = [e for e in ev if e.get("asked")]
 again = [e for e in ev if e.get("say") == "say again"]
 for e in cmds + asks: print(f"  false at {e['t']:.1f}: heard {e['heard']!r}", file=sys.stderr)
-print(f"| {sys.argv[3]} sentences, then babble and white noise | {float(sys.argv[2]):.0f} | {len(cmds)} | {len(asks)} | {len(again)} |")
+print(f"| {sys.argv[3]} | {float(sys.argv[2]):.0f} | {len(cmds)} | {len(asks)} | {len(again)} |")
 EOF
+}
+echo
+echo "| non-command audio | seconds | false commands | confirmation questions | 'say again' prompts |"
+echo "|---|---|---|---|---|"
+false_row "$WORK/false.wav" "$k sentences, then babble and white noise"
+if [ "${NOISY_FALSE:-1}" = 1 ]; then
+  for noise in white babble; do false_row "$WORK/talk_$noise.wav" "the $k sentences in $noise noise at $SNR_DB dB"; done
+fi

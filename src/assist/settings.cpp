@@ -339,6 +339,7 @@ AssistSettings parse_assist_settings(const std::string& yaml_text, const std::st
                                 {"noisy_command_threshold", num(s.voice.noisy_command_threshold)},
                                 {"noisy_margin_threshold", num(s.voice.noisy_margin_threshold)},
                                 {"noisy_below_snr_db", num(s.voice.noisy_below_snr_db)},
+                                {"denoise", flag(s.voice.denoise)},
                                 {"confirm", flag(s.voice.confirm)},
                                 {"confirm_timeout_s", num(s.voice.confirm_timeout_s)},
                                 {"extra_classes", [&r, &s](const YAML::Node& n, const std::string& k) {
@@ -460,7 +461,7 @@ std::string assist_settings_to_yaml(const AssistSettings& s) {
       << YAML::Key << "margin_threshold" << YAML::Value << v.margin_threshold << YAML::Key << "noisy_wake_threshold"
       << YAML::Value << v.noisy_wake_threshold << YAML::Key << "noisy_command_threshold" << YAML::Value
       << v.noisy_command_threshold << YAML::Key << "noisy_margin_threshold" << YAML::Value << v.noisy_margin_threshold << YAML::Key << "noisy_below_snr_db"
-      << YAML::Value << v.noisy_below_snr_db << YAML::Key << "confirm"
+      << YAML::Value << v.noisy_below_snr_db << YAML::Key << "denoise" << YAML::Value << v.denoise << YAML::Key << "confirm"
       << YAML::Value << v.confirm << YAML::Key << "confirm_timeout_s" << YAML::Value << v.confirm_timeout_s
       << YAML::Key << "extra_classes" << YAML::Value << YAML::Flow << v.extra_classes << YAML::Key
       << "pronunciations" << YAML::Value << YAML::BeginMap;

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <random>
 #include <thread>
 
 #include "t4t/assist/feedback.h"
@@ -219,6 +220,71 @@ TEST_F(VoiceTest, UtterancesEndInBabble) {
   EXPECT_EQ(second_heard, 1);
 }
 
+// `audio` with white noise at `snr_db` under its speech (the speech power taken over its non-silent samples).
+std::vector<int16_t> with_white_noise(const std::vector<int16_t>& audio, double snr_db, unsigned seed) {
+  double ps = 0;
+  size_t n = 0;
+  for (int16_t x : audio)
+    if (x != 0) ps += double(x) * x, ++n;
+  const double rms = std::sqrt(ps / std::max<size_t>(n, 1)) / std::pow(10.0, snr_db / 20);
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> g(0.0, rms);
+  std::vector<int16_t> out(audio.size());
+  for (size_t i = 0; i < audio.size(); ++i) out[i] = static_cast<int16_t>(std::clamp(audio[i] + g(rng), -32768.0, 32767.0));
+  return out;
+}
+
+TEST_F(VoiceTest, NoisyUtterancesAreDenoisedAndDecodedTwice) {
+  // white noise at 10 dB: each utterance is noisy, decoded after noise suppression twice; the
+  // commands are heard (the raw decode got about half of such commands past its thresholds)
+  const std::vector<std::string> said = {"navigator search chair", "navigator louder", "navigator count water bottle",
+                                         "navigator on obstacles", "navigator status", "navigator search door"};
+  const auto audio = with_white_noise(stream(said), 10, 7);
+  VoiceSettings s;
+  VoiceRecognizer rec{s};
+  const auto events = run(rec, audio);
+  int right = 0, wrong = 0;
+  const std::vector<std::string> expected = {"search chair", "louder", "count water bottle", "on obstacle", "status",
+                                             "search door"};
+  for (const auto& e : events) {
+    EXPECT_LT(e.snr_db, s.noisy_below_snr_db) << e.heard;
+    EXPECT_FALSE(e.second_heard.empty()) << "not decoded twice: " << e.heard;
+    if (e.command.empty()) continue;
+    if (std::find(expected.begin(), expected.end(), e.command) != expected.end()) ++right;
+    else ++wrong;
+  }
+  EXPECT_EQ(wrong, 0);
+  EXPECT_GE(right, 5) << ::testing::PrintToString(commands(events));
+  // without noise suppression: one decode, nothing in second_heard
+  s.denoise = false;
+  VoiceRecognizer once{s};
+  for (const auto& e : run(once, audio)) EXPECT_TRUE(e.second_heard.empty()) << e.second_heard;
+}
+
+TEST_F(VoiceTest, BothDenoisedDecodesMustHearTheCommand) {
+  // in strong noise the two decodes often disagree: none of those may give a command
+  const auto clean = stream({"navigator search chair", "navigator louder", "navigator search door", "navigator count cup",
+                             "navigator off walkable", "navigator repeat"});
+  VoiceSettings s;
+  s.noisy_wake_threshold = s.noisy_command_threshold = -50;  // the agreement is tested here, not the confidence
+  s.noisy_margin_threshold = 0;
+  int heard = 0, disagreed = 0;
+  for (const double snr : {2.0, 4.0, 6.0}) {
+    VoiceRecognizer rec{s};
+    for (const auto& e : run(rec, with_white_noise(clean, snr, 11))) {
+      ++heard;
+      const auto a = e.heard, b = e.second_heard;
+      if (a == b) continue;
+      ++disagreed;
+      // "navigator on obstacles" and "navigator on obstacle" are one command; others differ
+      if (a.rfind("navigator on obstacle", 0) == 0 && b.rfind("navigator on obstacle", 0) == 0) continue;
+      EXPECT_TRUE(e.command.empty()) << snr << " dB: " << a << " / " << b << " gave " << e.command;
+      EXPECT_TRUE(e.asked.empty()) << snr << " dB: " << a << " / " << b;
+    }
+  }
+  EXPECT_GT(disagreed, 0) << "no disagreement in " << heard << " utterances: the test shows nothing";
+}
+
 TEST_F(VoiceTest, TheConfigsVoiceSettingsReachTheInput) {
   const auto wav = dir_.path() / "quiet.wav";
   Pcm pcm;
@@ -228,6 +294,14 @@ TEST_F(VoiceTest, TheConfigsVoiceSettingsReachTheInput) {
   AssistSettings s = parse_assist_settings("control:\n  voice:\n    wake_word: computer\n");
   const auto input = make_control_input("voice:" + wav.string(), s);
   EXPECT_NE(input->describe().find("wake word 'computer'"), std::string::npos) << input->describe();
+  EXPECT_TRUE(s.voice.denoise);
+  EXPECT_FALSE(parse_assist_settings("control:\n  voice:\n    denoise: false\n").voice.denoise);
+  try {
+    parse_assist_settings("control:\n  voice:\n    denoise: sometimes\n");
+    FAIL() << "denoise: sometimes was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("control.voice.denoise"), std::string::npos) << e.what();
+  }
 }
 
 TEST_F(VoiceTest, BadSpecsSayWhatIsExpected) {

@@ -13,7 +13,7 @@ namespace t4t::cli {
 namespace {
 struct ListenArgs {
   std::string wav, config;
-  bool json = false, all = false, push_to_talk = false, no_confirm = false;
+  bool json = false, all = false, push_to_talk = false, no_confirm = false, no_denoise = false;
   VoiceSettings voice;
   std::vector<std::string> decoder_args;
 };
@@ -31,6 +31,7 @@ int run_listen(ListenArgs& a) {
   a.voice.real_time = false;
   if (a.push_to_talk) a.voice.push_to_talk = true;
   if (a.no_confirm) a.voice.confirm = false;
+  if (a.no_denoise) a.voice.denoise = false;
   if (!a.decoder_args.empty()) a.voice.decoder_args = a.decoder_args;
   for (const VoiceEvent& e : listen_wav(a.wav, a.voice)) {
     if (!a.all && e.command.empty() && e.say.empty()) continue;
@@ -43,9 +44,15 @@ int run_listen(ListenArgs& a) {
                           {"command_confidence", e.command_confidence},
                           {"margin", e.margin},
                           {"snr_db", e.snr_db}};
+      if (!e.second_heard.empty()) j["second_heard"] = e.second_heard;
       if (!e.command.empty()) j["command"] = e.command;
       if (!e.say.empty()) j["say"] = e.say;
       if (!e.asked.empty()) j["asked"] = e.asked;
+      if (a.all) {  // the best path word by word: [word, start s, end s, confidence]
+        nlohmann::json w = nlohmann::json::array();
+        for (const auto& v : e.words) w.push_back({v.word, v.start, v.end, v.confidence});
+        j["words"] = w;
+      }
       std::cout << j.dump() << "\n";
     } else if (!e.command.empty()) {
       std::cout << fmt::format("{:8.2f}  command  {}\n", e.t, e.command);
@@ -103,6 +110,7 @@ T4T_COMMAND(listen) {
            ->capture_default_str(),
        &VoiceSettings::confirm_timeout_s);
   cmd->add_flag("--no-confirm", args.no_confirm, "run safety-off commands at once (measurements)");
+  cmd->add_flag("--no-denoise", args.no_denoise, "decode noisy utterances as they are, once (no noise suppression)");
   cmd->add_option("--decoder-arg", args.decoder_args, "a pocketsphinx option, repeated: --decoder-arg=-lw --decoder-arg=2");
   cmd->callback([] { exit_code() = run_listen(args); });
 }

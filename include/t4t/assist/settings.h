@@ -44,14 +44,19 @@ struct VoiceSettings {
   //    Below `margin_threshold`: "say again".
   // 3. Quiet or noisy: an utterance less than `noisy_below_snr_db` over the noise floor (its
   //    loudest 100 ms over the 20th percentile of the 3 s before it) is held to the noisy_*
-  //    thresholds: in noise the decoder's mistakes come with larger margins.
+  //    thresholds, on the lower of the two denoised decodes' measures (`denoise`).
   double wake_threshold = -4.0;
   double command_threshold = -4.4;
   double margin_threshold = 10;
-  double noisy_wake_threshold = -4.5;
-  double noisy_command_threshold = -5.5;
-  double noisy_margin_threshold = 70;
+  double noisy_wake_threshold = -5.0;
+  double noisy_command_threshold = -5.25;
+  double noisy_margin_threshold = 50;
   double noisy_below_snr_db = 40;
+  // Noise suppression for noisy utterances: decoded twice after a log-MMSE filter (the noise
+  // spectrum of the pause before the utterance, held fixed and tracked through it), and a command
+  // counts only when both decodes hear it; the noisy_* thresholds apply to the lower of their
+  // measures. false: noisy utterances are decoded as they are, once.
+  bool denoise = true;
   // A safety-off command (off obstacle, off transparency, mute) waits this long for "yes".
   double confirm_timeout_s = 5.0;
   bool confirm = true;  // false: run those at once (measurements only)

@@ -31,6 +31,14 @@ namespace t4t {
 // VoiceSettings (the wake word, thresholds, ...) is in t4t/assist/settings.h: configs/assist.yaml
 // sets it under control.voice.
 
+// One word of the grammar's best path: its time in the utterance and its acoustic log-likelihood
+// per frame against the free phone loop over the same frames (as wake / command confidence).
+struct VoiceWord {
+  std::string word;  // "navigator", "search", "<sil>", "[NOISE]"
+  double start = 0, end = 0;  // seconds from the utterance's start
+  double confidence = 0;
+};
+
 // One decision of the recogniser, with what it heard (for logs, `t4t listen` and measurements).
 struct VoiceEvent {
   double t = 0;           // end of the utterance (audio time + start)
@@ -45,6 +53,10 @@ struct VoiceEvent {
   std::string say;        // the prompt emitted ("say again", "glass warnings off? say yes", ...), or ""
   std::string asked;      // with a confirmation question: the command that waits for "yes"
   std::string decision;   // command | confirm | cancelled | say_again | ignored
+  std::vector<VoiceWord> words;  // the best path, word by word (fillers and silence too)
+  // A noisy utterance decoded twice after noise suppression: the second decode's words (a command
+  // counts only when both give it); "" for a quiet one.
+  std::string second_heard;
 };
 
 // The recogniser itself, on 16 kHz mono samples stamped by the caller (no thread, no clock):

@@ -25,6 +25,7 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include "assist/control/denoise.h"
 #include "assist/control/sphinx.h"
 #include "assist/feedback/process.h"
 #include "t4t/assist/feedback.h"
@@ -213,6 +214,7 @@ class Segmenter {
     if (ignored) {
       if (in_speech_) drop();
       pre_.clear();
+      noise_.clear();
       return false;
     }
     double e = 0;
@@ -235,12 +237,17 @@ class Segmenter {
     const bool loud = db > floor_ + kStartDb && db > kMinDb;
     if (!in_speech_) {
       pre_.insert(pre_.end(), x, x + kFrame);
-      if (pre_.size() > kPreFrames * kFrame) pre_.erase(pre_.begin(), pre_.begin() + kFrame);
+      if (pre_.size() > kPreFrames * kFrame) {  // the frame that leaves the lead-in: the pause before
+        noise_.insert(noise_.end(), pre_.begin(), pre_.begin() + kFrame);
+        if (noise_.size() > kNoiseFrames * kFrame) noise_.erase(noise_.begin(), noise_.begin() + kFrame);
+        pre_.erase(pre_.begin(), pre_.begin() + kFrame);
+      }
       loud_run_ = loud ? loud_run_ + 1 : 0;
       if (loud_run_ >= kStartFrames && hist_pos_ >= kCalibrationFrames) {  // the first second: the floor
         in_speech_ = true;
         audio_ = pre_;
         pre_.clear();
+        utterance_noise_ = noise_;
         start_t_ = t - (audio_.size() / kFrame - 1) * 0.01;
         quiet_run_ = 0;
         level_ = db_smooth;
@@ -268,6 +275,8 @@ class Segmenter {
     return true;
   }
   std::vector<int16_t> take() { return std::move(audio_); }
+  // Up to 1 s of the audio before the utterance's lead-in, without speech (for the noise spectrum).
+  const std::vector<int16_t>& noise() const { return utterance_noise_; }
   bool in_speech() const { return in_speech_; }
   double start_t() const { return start_t_; }
   // The utterance's loudest 100 ms over the noise floor before it (the last 3 s), dB.
@@ -284,6 +293,7 @@ class Segmenter {
   static constexpr double kDropDb = 12;
   static constexpr size_t kCalibrationFrames = 100;
   static constexpr size_t kStartFrames = 4, kHangFrames = 40, kPreFrames = 25, kMaxFrames = 600;
+  static constexpr size_t kNoiseFrames = 100;
   std::array<double, 10> smooth_{};
   size_t smooth_pos_ = 0;
   double level_ = 0, start_floor_ = 0;
@@ -293,7 +303,7 @@ class Segmenter {
   std::vector<double> sorted_;
   double floor_ = 0, start_t_ = 0, end_t_ = 0;
   size_t loud_run_ = 0, quiet_run_ = 0;
-  std::vector<int16_t> pre_, audio_;
+  std::vector<int16_t> pre_, audio_, noise_, utterance_noise_;
 };
 
 }  // namespace
@@ -323,6 +333,9 @@ struct VoiceRecognizer::Impl {
   struct Decoded {
     std::vector<std::string> words;
     double wake_conf = 0, command_conf = 0, margin = 0, snr_db = 0;
+    std::vector<VoiceWord> path;
+    bool agree = true;          // the front ends (denoised twice) heard the same command
+    std::string second_heard;   // the second front end's words
   };
 
   explicit Impl(const VoiceSettings& s) : settings(s), vocab(make_vocabulary(s)),
@@ -357,8 +370,9 @@ struct VoiceRecognizer::Impl {
     if (!dict_path.empty()) std::filesystem::remove(dict_path);
   }
 
-  // Decodes one utterance: the grammar's words and the confidences of the wake word and the command.
-  Decoded decode(const std::vector<int16_t>& audio) {
+  // Decodes one utterance as it is: the grammar's words and the confidences of the wake word and
+  // the command.
+  Decoded decode_audio(const std::vector<int16_t>& audio) {
     Decoded d;
     std::string hyp;
     const auto t0 = std::chrono::steady_clock::now();
@@ -366,7 +380,6 @@ struct VoiceRecognizer::Impl {
     const bool answering = pending.has_value();
     const auto words = decoder->decode(answering ? "answer" : "commands", audio, &hyp, &best);
     d.words = words_of(hyp);
-    d.snr_db = utterance_snr_db(audio);
     if (debug && d.words.empty()) fmt::print(stderr, "voice debug: {} frames, no path through the grammar\n", audio.size() / kFrame);
     if (d.words.empty()) return d;
     {  // the margin over the best other command
@@ -399,8 +412,9 @@ struct VoiceRecognizer::Impl {
     bool first = true;
     const bool has_wake = !settings.push_to_talk && d.words.size() > 1;
     for (const auto& s : words) {
-      if (s.word.empty() || s.word[0] == '<' || s.word[0] == '[') continue;  // silence and fillers
       const int n = s.ef - s.sf + 1;
+      d.path.push_back(VoiceWord{s.word, s.sf * 0.01, (s.ef + 1) * 0.01, (s.ascr - phone_score(s.sf, s.ef)) / n});
+      if (s.word.empty() || s.word[0] == '<' || s.word[0] == '[') continue;  // silence and fillers
       if (first && has_wake) {
         wake_g += s.ascr, wake_p += phone_score(s.sf, s.ef), wake_n += n;
       } else {
@@ -419,6 +433,41 @@ struct VoiceRecognizer::Impl {
     d.wake_conf = has_wake ? per_frame(wake_g, wake_p, wake_n) : 0;
     d.command_conf = per_frame(cmd_g, cmd_p, cmd_n);
     return d;
+  }
+
+  // The command the words give (after the wake word), and whether they hold a wake word.
+  std::pair<bool, std::string> command_in(const std::vector<std::string>& words) const {
+    const bool woke = settings.push_to_talk || words.size() > 1;  // a bare yes / no has no wake word
+    const std::vector<std::string> cw(words.begin() + (settings.push_to_talk || !woke ? 0 : 1), words.end());
+    return {woke, command_of(cw, vocab)};
+  }
+
+  // A quiet utterance is decoded as it is. A noisy one (under noisy_below_snr_db), with
+  // `settings.denoise`, twice after noise suppression: with the noise spectrum of the pause before
+  // it held fixed (steady noise), and tracked through it with a deeper gain floor (babble); each
+  // measure is the lower of the two, and the two must hear the same command (`agree`).
+  Decoded decode(const std::vector<int16_t>& raw, const std::vector<int16_t>& noise, double snr_db) {
+    if (!settings.denoise || snr_db >= settings.noisy_below_snr_db) {
+      Decoded d = decode_audio(raw);
+      d.snr_db = snr_db;
+      return d;
+    }
+    detail::DenoiseSettings fixed, tracked;
+    fixed.track_noise = false;
+    fixed.min_gain_db = -20;
+    tracked.track_noise = true;
+    tracked.min_gain_db = -30;
+    Decoded a = decode_audio(detail::denoise(raw, noise, fixed));
+    const Decoded b = decode_audio(detail::denoise(raw, noise, tracked));
+    a.snr_db = snr_db;
+    a.second_heard = join(b.words);
+    a.agree = !a.words.empty() && !b.words.empty() && command_in(a.words) == command_in(b.words);
+    a.wake_conf = std::min(a.wake_conf, b.wake_conf);
+    a.command_conf = std::min(a.command_conf, b.command_conf);
+    a.margin = std::min(a.margin, b.margin);
+    if (debug) fmt::print(stderr, "voice debug: denoised twice: '{}' / '{}'{}\n", join(a.words), a.second_heard,
+                          a.agree ? "" : " (disagree)");
+    return a;
   }
 
   // The thresholds for this utterance: quiet or noisy.
@@ -444,10 +493,9 @@ struct VoiceRecognizer::Impl {
 
   // `snr_db`: the segmenter's estimate, or < 0 to estimate it from the utterance alone (push-to-talk).
   void utterance(const std::vector<int16_t>& audio, double start_t, double end_t, std::vector<VoiceEvent>& out,
-                 double snr_db = -1) {
+                 double snr_db = -1, const std::vector<int16_t>& noise = {}) {
     timeout_check(end_t, start_t, out);
-    Decoded d = decode(audio);
-    if (snr_db >= 0) d.snr_db = snr_db;
+    Decoded d = decode(audio, noise, snr_db >= 0 ? snr_db : utterance_snr_db(audio));
     if (d.words.empty()) return;
     VoiceEvent e;
     e.t = end_t;
@@ -457,12 +505,12 @@ struct VoiceRecognizer::Impl {
     e.command_confidence = d.command_conf;
     e.margin = d.margin;
     e.snr_db = d.snr_db;
-    const bool woke = settings.push_to_talk || d.words.size() > 1;  // a bare yes / no has no wake word
-    std::vector<std::string> cmd_words(d.words.begin() + (settings.push_to_talk || !woke ? 0 : 1), d.words.end());
-    const std::string command = command_of(cmd_words, vocab);
+    e.words = d.path;
+    e.second_heard = d.second_heard;
+    const auto [woke, command] = command_in(d.words);
     e.decision = "ignored";
     if (!woke) {  // a bare answer: only to a pending question, only when clear
-      if (pending && d.command_conf >= needed_command(d) && d.margin >= needed_margin(d) &&
+      if (pending && d.agree && d.command_conf >= needed_command(d) && d.margin >= needed_margin(d) &&
           start_t <= pending->deadline)
         answer(command, e);
       out.push_back(e);
@@ -472,7 +520,7 @@ struct VoiceRecognizer::Impl {
       out.push_back(e);
       return;
     }
-    if (command.empty() || d.command_conf < needed_command(d) || d.margin < needed_margin(d)) {
+    if (command.empty() || !d.agree || d.command_conf < needed_command(d) || d.margin < needed_margin(d)) {
       e.say = "say again";
       e.decision = "say_again";
       out.push_back(e);
@@ -537,7 +585,7 @@ struct VoiceRecognizer::Impl {
           ptt_audio.clear();
         }
       } else if (seg.frame(f, t, ignored)) {
-        utterance(seg.take(), seg.start_t(), seg.end_t(), out, seg.snr_db());
+        utterance(seg.take(), seg.start_t(), seg.end_t(), out, seg.snr_db(), seg.noise());
       }
       if (!seg.in_speech() && !ptt_active) timeout_check(t, t, out);
     }
@@ -552,7 +600,7 @@ struct VoiceRecognizer::Impl {
       if (ptt_active && ptt_audio.size() >= 20 * kFrame) utterance(ptt_audio, ptt_start, t, out);
       ptt_active = false;
     } else if (seg.flush(t)) {
-      utterance(seg.take(), seg.start_t(), seg.end_t(), out);
+      utterance(seg.take(), seg.start_t(), seg.end_t(), out, seg.snr_db(), seg.noise());
     }
     if (pending) {
       VoiceEvent e;
