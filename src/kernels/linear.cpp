@@ -1,9 +1,14 @@
 #include "t4t/kernels/linear.h"
 
 #include <ATen/ATen.h>
+#include <ATen/Parallel.h>
 #include <ATen/record_function.h>
 #include <c10/core/GradMode.h>
 #include <omp.h>
+
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#endif
 
 #include <algorithm>
 #include <cmath>
@@ -404,11 +409,53 @@ Int8Weight quantize_weight_int8(const at::Tensor& weight) {
   return {q, scale};
 }
 
+#if defined(__x86_64__) && defined(__GNUC__)
+namespace {
+// bfloat16 -> int8 with AVX512 (oneDNN 2.6's reorder of bfloat16 to int8 runs at half the speed of
+// its float32 one): 16 values a step, float32 products, round half to even, saturated.
+__attribute__((target("avx512f,avx512bw"))) void quantize_bf16_avx512(const uint16_t* x, int8_t* q, int64_t n,
+                                                                     float inverse) {
+  const __m512 s = _mm512_set1_ps(inverse);
+  int64_t i = 0;
+  for (; i + 16 <= n; i += 16) {
+    const __m512i bits = _mm512_slli_epi32(_mm512_cvtepu16_epi32(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(x + i))), 16);
+    const __m512 v = _mm512_mul_ps(_mm512_castsi512_ps(bits), s);
+    const __m512i r = _mm512_cvt_roundps_epi32(v, _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(q + i), _mm512_cvtsepi32_epi8(r));
+  }
+  for (; i < n; ++i) {
+    uint32_t b = static_cast<uint32_t>(x[i]) << 16;
+    float f;
+    std::memcpy(&f, &b, 4);
+    const float r = std::nearbyint(f * inverse);
+    q[i] = static_cast<int8_t>(std::min(127.0f, std::max(-128.0f, r)));
+  }
+}
+bool has_avx512bw() {
+  static const bool yes = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw");
+  return yes;
+}
+}  // namespace
+#endif
+
 at::Tensor quantize_int8(const at::Tensor& x, float scale) {
   if (!(scale > 0.0f) || !std::isfinite(scale))
     throw std::invalid_argument("quantize_int8: the scale must be a positive finite number, got " + std::to_string(scale));
   const bool bf16 = x.scalar_type() == at::kBFloat16;
   const at::Tensor xf = (bf16 ? x : x.to(at::kFloat)).contiguous();
+#if defined(__x86_64__) && defined(__GNUC__)
+  if (bf16 && xf.device().is_cpu() && has_avx512bw()) {
+    at::Tensor q = at::empty(xf.sizes(), xf.options().dtype(at::kChar));
+    const auto* in = reinterpret_cast<const uint16_t*>(xf.data_ptr());
+    auto* out = reinterpret_cast<int8_t*>(q.data_ptr());
+    const int64_t n = xf.numel();
+    const float inverse = 1.0f / scale;
+    at::parallel_for(0, n, 1 << 16, [&](int64_t begin, int64_t end) {
+      quantize_bf16_avx512(in + begin, out + begin, end - begin, inverse);
+    });
+    return q;
+  }
+#endif
 #if T4T_HAVE_DNNL
   if (onednn_linear_enabled() && xf.device().is_cpu() && xf.numel() > 0) {
     if (auto prim = quantizer_for(xf.numel(), bf16)) {

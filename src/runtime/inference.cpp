@@ -106,7 +106,10 @@ torch::ScalarType parse_dtype(const std::string& name) {
   throw Error("--dtype: '" + name + "' is not supported; expected float32, bfloat16 or int8");
 }
 
-torch::ScalarType activation_dtype(torch::ScalarType mode) { return mode == torch::kChar ? torch::kFloat32 : mode; }
+torch::ScalarType activation_dtype(torch::ScalarType mode) {
+  if (mode != torch::kChar) return mode;
+  return cpu_has_bfloat16() ? torch::kBFloat16 : torch::kFloat32;  // bfloat16: half the memory traffic
+}
 
 bool cpu_has_int8() { return kernels::cpu_has_int8_products(); }
 
@@ -157,6 +160,7 @@ void to_precision(Trans4Trans& model, torch::ScalarType mode, const std::string&
   } catch (const Error& e) {
     throw Error("'" + checkpoint + "': " + e.what());
   }
+  if (activation_dtype(mode) != torch::kFloat32) model->to(activation_dtype(mode));
 }
 
 std::string dtype_name(torch::ScalarType type) {

@@ -145,6 +145,14 @@ TEST(RobustCli, Int8CalibratesScoresAndFallsBack) {
     EXPECT_GT(agreement, 0.97) << "int8 disagrees with float32 far more than quantisation explains";
     EXPECT_LT(agreement, 1.0) << "int8 gave float32's classes on every pixel: did it run?";
     EXPECT_NEAR(low["mIoU"].get<double>(), f32["mIoU"].get<double>(), 0.05);
+    EXPECT_EQ(low["activations"], cpu_has_bfloat16() ? "bfloat16" : "float32");
+    // without AVX512-BF16 the rest of the model stays float32, the products int8
+    ASSERT_EQ(run_command("T4T_NO_BF16=1 " + t4t_bin() + " eval" + common + " --checkpoint " + calibrated + " --dtype int8", &log), 0) << log;
+    const auto f32_rest = json_of(log);
+    EXPECT_EQ(f32_rest["dtype"], "int8");
+    EXPECT_EQ(f32_rest["activations"], "float32");
+    EXPECT_LT(f32_rest["argmax_agreement_vs_float32"].get<double>(), 1.0);
+    EXPECT_GT(f32_rest["argmax_agreement_vs_float32"].get<double>(), 0.97);
   }
   // no scales: an error naming the checkpoint and the way out
   EXPECT_NE(run_command(t4t_bin() + " eval" + common + " --dtype int8", &log), 0);

@@ -192,6 +192,12 @@ TEST(KernelsLinearInt8, QuantisesAsDocumentedAndMultipliesExactly) {
   const torch::Tensor xs = torch::tensor({0.5f, 1.5f, -2.5f, 1000.0f, -1000.0f, 0.26f});
   const torch::Tensor xq = t4t::kernels::quantize_int8(xs, 0.5f);
   EXPECT_TRUE(torch::equal(xq.to(torch::kInt), torch::tensor({1, 3, -5, 127, -128, 1}, torch::kInt))) << xq;
+  // from bfloat16 (the int8 mode's activations): the same rule on the bfloat16 values, any length
+  EXPECT_TRUE(torch::equal(t4t::kernels::quantize_int8(xs.to(torch::kBFloat16), 0.5f).to(torch::kInt),
+                           torch::tensor({1, 3, -5, 127, -128, 1}, torch::kInt)));
+  const torch::Tensor xl = (torch::randn({3, 100003}) * 40).to(torch::kBFloat16);
+  EXPECT_TRUE(torch::equal(t4t::kernels::quantize_int8(xl, 0.37f),
+                           xl.to(torch::kFloat).mul(1.0f / 0.37f).round().clamp(-128, 127).to(torch::kChar)));
   EXPECT_THROW(t4t::kernels::quantize_int8(xs, 0.0f), std::invalid_argument);
   EXPECT_THROW(t4t::kernels::quantize_int8(xs, std::nanf("")), std::invalid_argument);
 

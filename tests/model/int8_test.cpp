@@ -80,7 +80,11 @@ TEST(ModelInt8, BadScaleTablesNameTheProduct) {
 TEST(ModelInt8, DtypeParsesAndFallsBackWithoutVnni) {
   EXPECT_EQ(parse_dtype("int8"), torch::kChar);
   EXPECT_EQ(dtype_name(torch::kChar), "int8");
+  // the rest of the int8 mode runs in bfloat16 where the CPU has it, else float32
+  EXPECT_EQ(activation_dtype(torch::kChar), cpu_has_bfloat16() ? torch::kBFloat16 : torch::kFloat32);
+  setenv("T4T_NO_BF16", "1", 1);
   EXPECT_EQ(activation_dtype(torch::kChar), torch::kFloat32);
+  unsetenv("T4T_NO_BF16");
   EXPECT_EQ(activation_dtype(torch::kBFloat16), torch::kBFloat16);
   EXPECT_THROW(parse_dtype("int4"), Error);
   setenv("T4T_NO_VNNI", "1", 1);

@@ -237,6 +237,7 @@ int run_bench(const BenchArgs& a) {
     j["classes"] = config.classes;
     j["size"] = {h, w};
     j["dtype"] = ran;
+    j["activations"] = dtype_name(activation_dtype(dtype));  // int8: the tensors between the products
     j["threads"] = torch::get_num_threads();
     j["runs"] = a.runs;
     j["attention_kernel"] = kernel;

@@ -203,7 +203,7 @@ int run_eval(const EvalArgs& a) {
     nlohmann::json extra = {{"dataset", ds->name()}, {"split", a.split}, {"checkpoint", checkpoint},
                             {"model", mc.encoder}, {"head", head + 1}, {"protocol", protocol},
                             {"scales", po.scales}, {"flip", po.flip}, {"images", ds->size()},
-                            {"dtype", dtype_name(po.dtype)}};
+                            {"dtype", dtype_name(po.dtype)}, {"activations", dtype_name(activation_dtype(po.dtype))}};
     if (reference) extra["argmax_agreement_vs_float32"] = agreement;
     std::cout << results_json(m, ds->classes().class_names, extra).dump(2) << "\n";
   } else {

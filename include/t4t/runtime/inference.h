@@ -38,11 +38,13 @@ cv::Mat logits_to_ids(const torch::Tensor& logits, const cv::Size& size);
 cv::Mat overlay_ids(const cv::Mat& bgr, const cv::Mat& ids, const std::vector<cv::Vec3b>& palette_rgb, double alpha = 0.5);
 
 // Parses "float32" / "bfloat16" / "int8" (or "fp32"/"bf16"); throws t4t::Error otherwise. The int8
-// mode is torch::kChar: int8 products (t4t/model/int8.h) with float32 activations.
+// mode is torch::kChar: int8 products (t4t/model/int8.h), the rest in bfloat16 where the CPU has
+// AVX512-BF16 (else float32).
 torch::ScalarType parse_dtype(const std::string& name);
 // The name parse_dtype reads for a precision: "float32", "bfloat16", "int8" (c10's name for any other).
 std::string dtype_name(torch::ScalarType type);
-// The type of a mode's activations (the model's tensors, its input): float32 for the int8 mode.
+// The type of a mode's activations (the model's tensors, its input). The int8 mode's: bfloat16 where
+// the CPU computes it natively (cpu_has_bfloat16; T4T_NO_BF16=1 makes it float32), else float32.
 torch::ScalarType activation_dtype(torch::ScalarType mode);
 // Puts a model built in float32 into `mode`: bfloat16 converts it; int8 quantises its products with
 // the input scales calibrated into `checkpoint` (t4t calibrate-int8), and throws t4t::Error naming
