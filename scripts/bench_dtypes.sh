@@ -49,7 +49,6 @@ if [ "${MODEL[0]}" = "--checkpoint" ]; then
   echo "bench_dtypes: calibrate-int8 on $croot ($csplit)" >&2
   "$T4T" calibrate-int8 "${MODEL[@]}" --dataset "$cds" --data-root "$croot" --split "$csplit" --images 32 \
     --threads "$THREADS" --out "$TMP/int8.pth" >&2
-  cp "$(dirname "${MODEL[1]}")/size.txt" "$TMP/" 2>/dev/null || true  # the model's input size
   INT8_MODEL=(--checkpoint "$TMP/int8.pth")
   DTYPES+=(int8)
 fi

@@ -1,6 +1,7 @@
 // t4t calibrate-int8: the input scales of the int8 mode's products, measured on a labelled split's
 // images in float32 and written into a copy of the checkpoint (its "int8_input_scales" entry).
 #include <algorithm>
+#include <filesystem>
 #include <iostream>
 
 #include <fmt/format.h>
@@ -41,6 +42,15 @@ int run_calibrate_int8(CalibrateInt8Args& a) {
   const std::map<std::string, float> scales = calibrate_int8(e.model, inputs, [&](size_t) { bar.advance(); });
   bar.finish();
   write_int8_scales(e.checkpoint, a.out, scales);
+  // the model's input size (size.txt beside a checkpoint) travels with it, unless one is there already
+  namespace fs = std::filesystem;
+  const fs::path size_in = fs::path(e.checkpoint).parent_path() / "size.txt";
+  const fs::path size_out = fs::absolute(a.out).parent_path() / "size.txt";
+  std::error_code ec;
+  if (fs::exists(size_in) && !fs::exists(size_out)) {
+    fs::copy_file(size_in, size_out, ec);
+    if (!ec) std::cerr << "calibrate-int8: copied the model's input size to '" << size_out.string() << "'\n";
+  }
   std::cerr << fmt::format("calibrate-int8: {} products' input scales from {} images of {} {}, written with the weights to '{}'\n",
                            scales.size(), count, e.ds->name(), a.eval.split, a.out);
   if (a.eval.json) {  // add_eval_options' --json
