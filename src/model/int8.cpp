@@ -1,5 +1,6 @@
 #include "t4t/model/int8.h"
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <mutex>
@@ -24,6 +25,7 @@ Registry& registry() {
 
 struct Calibration {
   std::atomic<bool> active{false};
+  double percentile = 100.0;
   std::mutex mutex;
   std::unordered_map<const c10::TensorImpl*, float> max_abs;
 };
@@ -110,15 +112,26 @@ void unquantize_int8(Trans4Trans& model) {
 void observe_product_input(const torch::Tensor& weight, const torch::Tensor& x) {
   Calibration& c = calibration();
   if (!c.active.load(std::memory_order_relaxed)) return;
-  const float m = x.numel() == 0 ? 0.0f : x.detach().abs().max().item<float>();
+  float m = 0.0f;
+  if (x.numel() > 0) {
+    const torch::Tensor a = x.detach().abs().flatten().to(torch::kFloat);
+    if (c.percentile >= 100.0) {
+      m = a.max().item<float>();
+    } else {  // the k-th smallest |x|: the values above it will saturate
+      const int64_t k = std::clamp<int64_t>(static_cast<int64_t>(std::ceil(c.percentile / 100.0 * a.numel())), 1, a.numel());
+      m = std::get<0>(a.kthvalue(k)).item<float>();
+    }
+  }
   std::lock_guard<std::mutex> lock(c.mutex);
   float& slot = c.max_abs[weight.unsafeGetTensorImpl()];
   if (std::isfinite(m)) slot = std::max(slot, m);
 }
 
 std::map<std::string, float> calibrate_int8(Trans4Trans& model, const std::vector<torch::Tensor>& images,
-                                            const std::function<void(size_t)>& progress) {
+                                            const std::function<void(size_t)>& progress, double percentile) {
   check(!images.empty(), "int8 calibration needs at least one image");
+  check(percentile > 0.0 && percentile <= 100.0,
+        "int8 calibration: the percentile must be in (0, 100], got " + std::to_string(percentile));
   Calibration& c = calibration();
   check(!c.active.exchange(true), "an int8 calibration is already running in this process");
   struct Done {
@@ -132,6 +145,7 @@ std::map<std::string, float> calibrate_int8(Trans4Trans& model, const std::vecto
   {
     std::lock_guard<std::mutex> lock(c.mutex);
     c.max_abs.clear();
+    c.percentile = percentile;
   }
   unquantize_int8(model);  // calibrate the float32 products
   model->eval();

@@ -55,6 +55,27 @@ TEST(ModelInt8, CalibrateQuantiseAndBack) {
   }
 }
 
+// A percentile below 100 lets the rarest values saturate: every scale is at most the maximum's, and
+// most are smaller; a percentile outside (0, 100] is an error.
+TEST(ModelInt8, PercentileCalibrationScalesBelowTheMaximum) {
+  torch::manual_seed(2);
+  Trans4Trans model = small_model("pvtv2_b1");
+  const std::vector<torch::Tensor> images = {torch::randn({1, 3, 64, 64}), torch::randn({1, 3, 64, 64})};
+  const auto full = calibrate_int8(model, images);
+  const auto p99 = calibrate_int8(model, images, {}, 99.0);
+  ASSERT_EQ(full.size(), p99.size());
+  size_t smaller = 0;
+  for (const auto& [name, s] : full) {
+    EXPECT_LE(p99.at(name), s * (1 + 1e-6)) << name;
+    EXPECT_GT(p99.at(name), 0.0f) << name;
+    smaller += p99.at(name) < 0.99f * s;
+  }
+  EXPECT_GT(smaller, full.size() / 2);
+  EXPECT_THROW(calibrate_int8(model, images, {}, 0.0), Error);
+  EXPECT_THROW(calibrate_int8(model, images, {}, 100.5), Error);
+  EXPECT_THROW(calibrate_int8(model, {}), Error);
+}
+
 TEST(ModelInt8, BadScaleTablesNameTheProduct) {
   Trans4Trans model = small_model("pvtv2_b1");
   const auto scales = calibrate_int8(model, {torch::randn({1, 3, 64, 64})});

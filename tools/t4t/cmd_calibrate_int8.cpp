@@ -22,6 +22,7 @@ struct CalibrateInt8Args {
   EvalArgs eval;
   std::string out;
   int images = 32;
+  double percentile = 100.0;
 };
 
 int run_calibrate_int8(CalibrateInt8Args& a) {
@@ -39,7 +40,7 @@ int run_calibrate_int8(CalibrateInt8Args& a) {
     inputs.push_back(image_to_input(image, size.height, size.width));
   }
   ProgressBar bar("calibrate-int8", static_cast<int64_t>(count), "img");
-  const std::map<std::string, float> scales = calibrate_int8(e.model, inputs, [&](size_t) { bar.advance(); });
+  const std::map<std::string, float> scales = calibrate_int8(e.model, inputs, [&](size_t) { bar.advance(); }, a.percentile);
   bar.finish();
   write_int8_scales(e.checkpoint, a.out, scales);
   // the model's input size (size.txt beside a checkpoint) travels with it, unless one is there already
@@ -54,7 +55,8 @@ int run_calibrate_int8(CalibrateInt8Args& a) {
   std::cerr << fmt::format("calibrate-int8: {} products' input scales from {} images of {} {}, written with the weights to '{}'\n",
                            scales.size(), count, e.ds->name(), a.eval.split, a.out);
   if (a.eval.json) {  // add_eval_options' --json
-    nlohmann::json j = {{"checkpoint", e.checkpoint}, {"out", a.out}, {"images", count}, {"split", a.eval.split}};
+    nlohmann::json j = {{"checkpoint", e.checkpoint}, {"out", a.out},         {"images", count},
+                        {"split", a.eval.split},   {"percentile", a.percentile}};
     for (const auto& [name, s] : scales) j["input_scales"][name] = s;
     std::cout << j.dump(2) << "\n";
   }
@@ -71,6 +73,9 @@ T4T_COMMAND(calibrate_int8) {
   add_eval_options(cmd, args.eval, "the split whose images calibrate (val or test); score another one",
                    "unused (every head's products are calibrated)");
   cmd->add_option("--out", args.out, "the calibrated checkpoint (.pth): the input's contents and the scales")->required();
+  cmd->add_option("--percentile", args.percentile,
+                  "scale each input by this percentile of |value| per image (100: the largest; 99.99 lets the rarest saturate)")
+      ->capture_default_str();
   cmd->add_option("--images", args.images, "images of the split to calibrate on, spread evenly over it")->capture_default_str();
   cmd->callback([] { exit_code() = run_calibrate_int8(args); });
 }

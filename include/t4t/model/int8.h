@@ -38,10 +38,13 @@ void quantize_int8(Trans4Trans& model, const std::map<std::string, float>& input
 void unquantize_int8(Trans4Trans& model);
 
 // Calibration: runs `images` ([1, 3, H, W] float32, normalised like every input) through the model in
-// float32 and returns, per product, the input scale: the largest |input| it saw over all images, / 127.
-// `progress(i)` is called after image i.
+// float32 and returns, per product, the input scale: the largest |input| it saw over all images, / 127;
+// with `percentile` < 100, the largest over the images of each image's `percentile`-th percentile of
+// |input| (the rarer larger values saturate, the common ones get finer steps). `progress(i)` is called
+// after image i. Throws t4t::Error for no images or a percentile outside (0, 100].
 std::map<std::string, float> calibrate_int8(Trans4Trans& model, const std::vector<torch::Tensor>& images,
-                                            const std::function<void(size_t)>& progress = {});
+                                            const std::function<void(size_t)>& progress = {},
+                                            double percentile = 100.0);
 
 // For the layers: records `x`'s largest |value| for `weight`'s product while a calibration runs.
 void observe_product_input(const torch::Tensor& weight, const torch::Tensor& x);
