@@ -235,8 +235,8 @@ std::vector<int16_t> with_white_noise(const std::vector<int16_t>& audio, double 
 }
 
 TEST_F(VoiceTest, NoisyUtterancesAreDenoisedAndDecodedTwice) {
-  // white noise at 10 dB: each utterance is noisy, decoded after noise suppression twice; the
-  // commands are heard (the raw decode got about half of such commands past its thresholds)
+  // white noise at 10 dB: each utterance is noisy, decoded after noise suppression twice, and the
+  // commands are heard (decoded as they are, about 45% of such commands passed: docs/assist.md)
   const std::vector<std::string> said = {"navigator search chair", "navigator louder", "navigator count water bottle",
                                          "navigator on obstacles", "navigator status", "navigator search door"};
   const auto audio = with_white_noise(stream(said), 10, 7);
