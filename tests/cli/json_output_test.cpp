@@ -86,20 +86,34 @@ TEST(BenchProfile, WritesEveryOpsShareOfTheFrame) {
     std::ifstream in(table);
     ASSERT_TRUE(in) << table;
     std::string line;
-    double shares = 0;
+    double shares = 0, self_ms = 0, frame_ms = -1;
     std::set<std::string> ops;
+    size_t linear_rows = 0, rows = 0;
     while (std::getline(in, line)) {
+      const size_t recorded = line.find(" ms a frame recorded");
+      if (recorded != std::string::npos) frame_ms = std::stod(line.substr(line.rfind(' ', recorded - 1) + 1));
       if (line.rfind("| ", 0) != 0 || line.find("| op |") == 0) continue;
-      std::vector<std::string> cells;
+      std::vector<std::string> cells;  // op, input shapes, calls, self ms, share, total ms
       std::stringstream cs(line.substr(2));
       for (std::string c; std::getline(cs, c, '|');) cells.push_back(c);
-      ASSERT_EQ(cells.size(), 5u) << line;
-      ops.insert(cells[0].substr(0, cells[0].find(' ')));
-      shares += std::stod(cells[3]);  // "12.3% "
+      ASSERT_EQ(cells.size(), 6u) << line;
+      const std::string op = cells[0].substr(0, cells[0].find(' '));
+      ops.insert(op);
+      if (op == "t4t::linear") {  // one row per shape: [1, N, K] [Nout, K]
+        ++linear_rows;
+        EXPECT_NE(cells[1].find("] ["), std::string::npos) << line;
+      }
+      shares += std::stod(cells[4]);  // "12.3% "
+      self_ms += std::stod(cells[3]);
+      ++rows;
     }
+    EXPECT_GT(linear_rows, 3u) << dtype << ": the products of different shapes share a row";
     for (const char* op : {"t4t::linear", "t4t::attention", "t4t::layer_norm", "t4t::resize_bilinear"})
       EXPECT_EQ(ops.count(op), 1u) << dtype << ": no row for " << op;
-    EXPECT_NEAR(shares, 100.0, 1.0) << dtype << ": self times do not add up to the frame";
+    // the self times add up to the frame (each is rounded to 0.001 ms, each share to 0.1%)
+    ASSERT_GT(frame_ms, 0.0) << "no 'ms a frame recorded' line";
+    EXPECT_NEAR(self_ms, frame_ms, 0.01 + 0.0005 * static_cast<double>(rows)) << dtype << ": self times do not add up to the frame";
+    EXPECT_NEAR(shares, 100.0, 0.1 + 0.05 * static_cast<double>(rows)) << dtype;
   }
 }
 
