@@ -61,16 +61,17 @@ inline float to_float(uint16_t x) {
 inline void store_as(float* p, float x) { *p = x; }
 inline void store_as(uint16_t* p, float x) { *p = to_bf16(x); }
 
-inline __m512 exp2_ps(__m512 x) {  // as in attention_avx512.cpp
+// 2^x for the probabilities, which are rounded to bfloat16 (relative error up to 2^-9) right after:
+// a degree-4 polynomial for 2^f on [-0.5, 0.5] (relative error 3.1e-6, fitted on Chebyshev nodes),
+// two multiply-adds fewer than the float32 kernel's degree 6.
+inline __m512 exp2_ps(__m512 x) {
   x = _mm512_max_ps(_mm512_set1_ps(-125.0f), x);
   const __m512 n = _mm512_roundscale_ps(x, _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
   const __m512 f = _mm512_sub_ps(x, n);
-  __m512 p = _mm512_set1_ps(1.5461444854736328e-04f);
-  p = _mm512_fmadd_ps(p, f, _mm512_set1_ps(1.3400427997112274e-03f));
-  p = _mm512_fmadd_ps(p, f, _mm512_set1_ps(9.6180569380521774e-03f));
-  p = _mm512_fmadd_ps(p, f, _mm512_set1_ps(5.5503271520137787e-02f));
-  p = _mm512_fmadd_ps(p, f, _mm512_set1_ps(2.4022650718688965e-01f));
-  p = _mm512_fmadd_ps(p, f, _mm512_set1_ps(6.9314718246459961e-01f));
+  __m512 p = _mm512_set1_ps(9.600409235263486e-03f);
+  p = _mm512_fmadd_ps(p, f, _mm512_set1_ps(5.591697745691318e-02f));
+  p = _mm512_fmadd_ps(p, f, _mm512_set1_ps(2.402371862538657e-01f));
+  p = _mm512_fmadd_ps(p, f, _mm512_set1_ps(6.931219847076985e-01f));
   p = _mm512_fmadd_ps(p, f, _mm512_set1_ps(1.0f));
   return _mm512_scalef_ps(p, n);
 }
