@@ -189,7 +189,8 @@ bool run_matmul(const at::Tensor& x, const at::Tensor& weight, const at::Tensor&
 }
 
 // The int8 product: s8 input x s8 weights (oneDNN adds the +128 shift and its compensation for a
-// signed input), float32 output scaled per output channel at run time (input scale x weight scale).
+// signed input), the int32 sums scaled per output channel (input scale x weight scale) into a
+// float32 or bfloat16 output.
 struct Int8MatmulKey {
   int64_t m, k, n;
   bool bias, sum;
@@ -313,11 +314,6 @@ at::Tensor as_float_cached(const at::Tensor& t) {
   return cache.get(t, [](const at::Tensor& source) { return source.to(at::kFloat); });
 }
 
-void check_int8_weight_source(const at::Tensor& weight) {
-  if (weight.dim() != 2 || weight.numel() == 0 || !at::isFloatingType(weight.scalar_type()))
-    throw std::invalid_argument("quantize_weight_int8: expected a floating weight [N, K], got " + c10::str(weight.sizes()));
-}
-
 // x's shape with the last size replaced by n
 [[maybe_unused]] std::vector<int64_t> output_shape(const at::Tensor& x, int64_t n) {
   std::vector<int64_t> shape(x.sizes().begin(), x.sizes().end());
@@ -401,7 +397,8 @@ at::Tensor layer_norm(const at::Tensor& x, const at::Tensor& weight, const at::T
 }
 
 Int8Weight quantize_weight_int8(const at::Tensor& weight) {
-  check_int8_weight_source(weight);
+  if (weight.dim() != 2 || weight.numel() == 0 || !at::isFloatingType(weight.scalar_type()))
+    throw std::invalid_argument("quantize_weight_int8: expected a floating weight [N, K], got " + c10::str(weight.sizes()));
   const at::Tensor w = weight.detach().to(at::kFloat).contiguous();
   at::Tensor scale = std::get<0>(w.abs().max(1)).div_(127.0f);
   scale.masked_fill_(scale == 0, 1.0f);
@@ -492,7 +489,6 @@ at::Tensor linear_int8(const at::Tensor& x, const Int8Weight& w, float input_sca
     throw std::invalid_argument("linear_int8: the residual must be " + std::string(c10::toString(type)) + " " +
                                 c10::str(at::IntArrayRef(shape)));
   const at::Tensor xq = quantize_int8(x, input_scale);  // [..., K] int8
-  const at::Tensor scales = w.scale * input_scale;      // [N]: an int32 sum times this is the float product
 #if T4T_HAVE_DNNL
   if (onednn_linear_enabled() && x.device().is_cpu() && x.numel() > 0 &&
       (!bias.defined() || bias.numel() == n)) {
@@ -504,7 +500,8 @@ at::Tensor linear_int8(const at::Tensor& x, const Int8Weight& w, float input_sca
                        : reuse_residual && residual.is_contiguous() ? residual
                                                                     : residual.contiguous().clone();
       // oneDNN 2's int8 matmul adds the bias before the output scale: dst = scale (sum + bias)
-      const at::Tensor wq = w.q.contiguous(), bc = bias.defined() ? bias.to(at::kFloat).div(scales).contiguous() : bias;
+      const at::Tensor wq = w.q.contiguous();
+      const at::Tensor bc = bias.defined() ? bias.to(at::kFloat).div(w.scale * input_scale).contiguous() : bias;
       using dt = dnnl::memory::data_type;
       using tag = dnnl::memory::format_tag;
       auto& eng = cpu_engine();
@@ -518,8 +515,9 @@ at::Tensor linear_int8(const at::Tensor& x, const Int8Weight& w, float input_sca
     }
   }
 #endif
-  // the same integer products in float: exact while K * 127 * 128 stays under 2^24, close beyond
-  at::Tensor y = at::linear(xq.to(at::kFloat), w.q.to(at::kFloat)).mul_(scales);
+  // the same integer products in float: exact while K * 127 * 128 stays under 2^24, close beyond;
+  // an int32 sum times input scale x weight scale is the float product
+  at::Tensor y = at::linear(xq.to(at::kFloat), w.q.to(at::kFloat)).mul_(w.scale * input_scale);
   if (bias.defined()) y.add_(bias.to(at::kFloat));
   y = aten_epilogue(y, epilogue);
   if (with_residual) y.add_(residual.to(at::kFloat));

@@ -34,12 +34,12 @@ Calibration& calibration() {
   return c;
 }
 
-// The products: name -> the weight as the layer multiplies it ([N, K]), for every nn::Linear and
-// every spatial-reduction convolution (kernel = stride, the "sr" of an attention).
+// The products: every nn::Linear and every spatial-reduction convolution that runs as a product
+// over channels-last patches (is_patch_conv; the "sr" of an attention, whose input is tokens).
 struct ProductParam {
   std::string name;
-  torch::Tensor param;    // the module's parameter (the registry's key)
-  torch::Tensor as_used;  // [N, K] in the order of the layer's product
+  torch::Tensor param;  // the module's parameter (the registry's key)
+  bool patch_conv;      // multiplied as channels_last_patch_matrix(param), else as param itself
 };
 
 std::vector<ProductParam> products_of(const Trans4Trans& model) {
@@ -48,13 +48,10 @@ std::vector<ProductParam> products_of(const Trans4Trans& model) {
     const std::string& name = item.key();
     const auto& module = item.value();
     if (auto* lin = module->as<torch::nn::LinearImpl>()) {
-      out.push_back({name + ".weight", lin->weight, lin->weight});
+      out.push_back({name + ".weight", lin->weight, false});
     } else if (auto* conv = module->as<torch::nn::Conv2dImpl>()) {
-      const auto& o = conv->options;
       const bool sr = name.size() >= 3 && name.compare(name.size() - 3, 3, ".sr") == 0;
-      if (sr && *o.kernel_size() == *o.stride() && o.groups() == 1)  // channels-last patches: (kh, kw, C)
-        out.push_back({name + ".weight", conv->weight,
-                       conv->weight.permute({0, 2, 3, 1}).contiguous().view({conv->weight.size(0), -1})});
+      if (sr && is_patch_conv(*conv)) out.push_back({name + ".weight", conv->weight, true});
     }
   }
   return out;
@@ -92,7 +89,7 @@ void quantize_int8(Trans4Trans& model, const std::map<std::string, float>& input
     if (it == input_scales.end())
       throw Error("int8 scales: none for '" + p.name + "' (calibrate this checkpoint with t4t calibrate-int8)");
     auto product = std::make_shared<Int8Product>();
-    product->weight = kernels::quantize_weight_int8(p.as_used.to(torch::kFloat));
+    product->weight = kernels::quantize_weight_int8(p.patch_conv ? channels_last_patch_matrix(p.param) : p.param);
     product->input_scale = it->second;
     made.emplace_back(p.param, std::move(product));
   }

@@ -31,9 +31,6 @@ torch::Tensor apply_norm(torch::nn::LayerNorm& norm, const torch::Tensor& x) {
 using kernels::Epilogue;
 namespace {
 torch::Tensor bias_of(const torch::nn::Linear& l) { return l->options.bias() ? l->bias : torch::Tensor(); }
-torch::Tensor run_linear(const torch::nn::Linear& l, const torch::Tensor& x, Epilogue e = Epilogue::None) {
-  return inference_linear(l, x, e);
-}
 }  // namespace
 
 torch::Tensor inference_linear(const torch::nn::Linear& l, const torch::Tensor& x, Epilogue e) {
@@ -61,25 +58,26 @@ torch::Tensor grid_to_tokens(const torch::Tensor& grid) {
   return grid.permute({0, 2, 3, 1}).reshape({grid.size(0), grid.size(2) * grid.size(3), grid.size(1)});
 }
 
-namespace {
-// A convolution whose kernel is its stride, without padding, dilation or groups: PVT v1's patch
-// embeddings and every spatial-reduction conv.
-bool is_patch_conv(const torch::nn::Conv2d& conv) {
-  const auto& o = conv->options;
+bool is_patch_conv(const torch::nn::Conv2dImpl& conv) {
+  const auto& o = conv.options;
   const auto* padding = c10::get_if<torch::ExpandingArray<2>>(&o.padding());
   return *o.kernel_size() == *o.stride() && padding != nullptr && (**padding)[0] == 0 && (**padding)[1] == 0 &&
          (*o.dilation())[0] == 1 && (*o.dilation())[1] == 1 && o.groups() == 1;
 }
 
-// The weight [Cout, C, kh, kw] as [Cout, kh * kw * C]: the order of patches gathered from
-// channels-last tokens, whose runs of C values are contiguous. Cached per weight (and its version:
+torch::Tensor channels_last_patch_matrix(const torch::Tensor& w) {
+  return w.permute({0, 2, 3, 1}).contiguous().view({w.size(0), -1});
+}
+
+namespace {
+
+// channels_last_patch_matrix(w): the order of patches gathered from channels-last tokens, whose runs
+// of C values are contiguous. Cached per weight (and its version:
 // in-place updates count), since permuting a large weight costs more than its product; entries
 // only the cache still refers to (a destroyed model's) are dropped.
 torch::Tensor channels_last_patch_weight(const torch::Tensor& w) {
   static kernels::DerivedTensorCache cache(256);
-  return cache.get(w, [](const torch::Tensor& source) {
-    return source.permute({0, 2, 3, 1}).contiguous().view({source.size(0), -1});
-  });
+  return cache.get(w, [](const torch::Tensor& source) { return channels_last_patch_matrix(source); });
 }
 
 // Such a conv is one matrix product over its non-overlapping patches: no im2col, no weight reorder
@@ -136,16 +134,16 @@ torch::Tensor AttentionImpl::forward(const torch::Tensor& x, int64_t H, int64_t 
 torch::Tensor AttentionImpl::forward_residual(const torch::Tensor& x, const torch::Tensor& residual, int64_t H,
                                               int64_t W, bool reuse) {
   if (!fused_inference(*this)) return residual + forward(x, H, W);
-  const torch::Tensor queries = run_linear(q, x);
+  const torch::Tensor queries = inference_linear(q, x);
   torch::Tensor reduced;
   if (sr_ratio > 1) {
     int64_t h = 0, w = 0;
     const torch::Tensor grid = tokens_to_grid(x, H, W);
-    reduced = apply_norm(norm, is_patch_conv(sr) ? patch_conv_tokens(sr, grid, h, w) : grid_to_tokens(sr(grid)));
+    reduced = apply_norm(norm, is_patch_conv(*sr) ? patch_conv_tokens(sr, grid, h, w) : grid_to_tokens(sr(grid)));
   }
-  const torch::Tensor keys_values = run_linear(kv, sr_ratio > 1 ? reduced : x);
+  const torch::Tensor keys_values = inference_linear(kv, sr_ratio > 1 ? reduced : x);
   const torch::Tensor heads_out = kernels::attention(queries, keys_values, heads, scale);
-  if (!residual.defined()) return run_linear(proj, heads_out);
+  if (!residual.defined()) return inference_linear(proj, heads_out);
   return inference_linear_residual(proj, heads_out, residual, reuse);
 }
 
@@ -166,12 +164,12 @@ torch::Tensor MlpImpl::forward_residual(const torch::Tensor& x, const torch::Ten
   if (!fused_inference(*this)) return residual.defined() ? residual + forward(x, H, W) : forward(x, H, W);
   torch::Tensor h;
   if (dwconv) {  // v2: the activation follows the depthwise conv, in place
-    h = grid_to_tokens(dwconv(tokens_to_grid(run_linear(fc1, x), H, W)));
+    h = grid_to_tokens(dwconv(tokens_to_grid(inference_linear(fc1, x), H, W)));
     h = act == Activation::Gelu ? kernels::gelu(h) : torch::hardswish_(h);
   } else {       // v1: the activation is the product's epilogue
-    h = run_linear(fc1, x, act == Activation::Gelu ? Epilogue::Gelu : Epilogue::Hardswish);
+    h = inference_linear(fc1, x, act == Activation::Gelu ? Epilogue::Gelu : Epilogue::Hardswish);
   }
-  if (!residual.defined()) return run_linear(fc2, h);
+  if (!residual.defined()) return inference_linear(fc2, h);
   return inference_linear_residual(fc2, h, residual, reuse);
 }
 
@@ -240,7 +238,7 @@ PatchEmbedImpl::PatchEmbedImpl(int64_t in, int64_t out, int64_t kernel, int64_t 
 }
 
 torch::Tensor PatchEmbedImpl::forward(const torch::Tensor& x, int64_t& H, int64_t& W) {
-  if (fused_inference(*this) && is_patch_conv(proj)) return apply_norm(norm, patch_conv_tokens(proj, x, H, W));
+  if (fused_inference(*this) && is_patch_conv(*proj)) return apply_norm(norm, patch_conv_tokens(proj, x, H, W));
   torch::Tensor y = proj(x);
   H = y.size(2);
   W = y.size(3);

@@ -148,17 +148,17 @@ void write_int8_scales(const std::string& checkpoint, const std::string& out, co
 }
 
 void to_precision(Trans4Trans& model, torch::ScalarType mode, const std::string& checkpoint) {
-  if (mode == torch::kBFloat16) model->to(torch::kBFloat16);
-  if (mode != torch::kChar) return;
-  if (checkpoint.empty()) throw Error("--dtype int8 needs a checkpoint calibrated with t4t calibrate-int8");
-  const std::map<std::string, float> scales = read_int8_scales(checkpoint);
-  if (scales.empty())
-    throw Error("'" + checkpoint + "' holds no int8 input scales: calibrate it first (t4t calibrate-int8 --checkpoint " +
-                checkpoint + " --dataset ... --data-root ... --split val --out CALIBRATED.pth)");
-  try {
-    quantize_int8(model, scales);
-  } catch (const Error& e) {
-    throw Error("'" + checkpoint + "': " + e.what());
+  if (mode == torch::kChar) {  // quantised from the float32 weights, before any conversion
+    if (checkpoint.empty()) throw Error("--dtype int8 needs a checkpoint calibrated with t4t calibrate-int8");
+    const std::map<std::string, float> scales = read_int8_scales(checkpoint);
+    if (scales.empty())
+      throw Error("'" + checkpoint + "' holds no int8 input scales: calibrate it first (t4t calibrate-int8 --checkpoint " +
+                  checkpoint + " --dataset ... --data-root ... --split val --out CALIBRATED.pth)");
+    try {
+      quantize_int8(model, scales);
+    } catch (const Error& e) {
+      throw Error("'" + checkpoint + "': " + e.what());
+    }
   }
   if (activation_dtype(mode) != torch::kFloat32) model->to(activation_dtype(mode));
 }

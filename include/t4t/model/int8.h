@@ -3,7 +3,8 @@
 // spatial-reduction convolutions, which are products over patches) run on int8 weights, quantised per
 // output channel, and int8 inputs, quantised per tensor with a scale calibrated on real images
 // (t4t calibrate-int8). Everything else (attention, softmax, LayerNorm, the depthwise and overlapping
-// convolutions, resizing) stays in float32.
+// convolutions, resizing) stays in the model's floating type (t4t/runtime/inference.h's to_precision
+// makes it bfloat16 where the CPU has AVX512-BF16).
 //
 // The quantised weights are kept beside the model, not in it: the model's parameters and state dict
 // are unchanged, and a model leaves the int8 mode when its products are unregistered (or it dies).

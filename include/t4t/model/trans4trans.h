@@ -47,6 +47,12 @@ torch::Tensor inference_linear(const torch::nn::Linear& l, const torch::Tensor& 
                                kernels::Epilogue epilogue = kernels::Epilogue::None);
 torch::Tensor inference_linear_residual(const torch::nn::Linear& l, const torch::Tensor& x,
                                         const torch::Tensor& residual, bool reuse);
+// A convolution whose kernel is its stride, without padding, dilation or groups (PVT v1's patch
+// embeddings and every spatial-reduction conv): at fused inference one product over its patches.
+bool is_patch_conv(const torch::nn::Conv2dImpl& conv);
+// Such a conv's weight [Cout, C, kh, kw] as the matrix [Cout, kh * kw * C] its product over
+// channels-last patches multiplies (made anew on each call; the layers keep theirs cached).
+torch::Tensor channels_last_patch_matrix(const torch::Tensor& weight);
 
 // ------------------------------------------------------------------------------------------------
 // Building blocks
