@@ -1,6 +1,16 @@
 // Fused attention with bfloat16 matrix products (AVX512-BF16 vdpbf16ps: pairs of bf16 products
 // accumulated in float32), the softmax in float32. q, k, v and the probabilities are rounded to
 // bfloat16 (8 bits of mantissa), so results differ from float32 by ~1e-2: an inference mode.
+//
+// The softmax needs an offset per query that no score exceeds. Instead of each row's running
+// maximum (scores stored, a pass for the maximum, rescaling the sums as it grows), the kernel takes
+// a bound known before the products: |q| * max_j |k_j| >= q . k_j (Cauchy-Schwarz). The
+// probabilities 2^(q.k - bound) are then made in the score tile's registers, straight from its
+// accumulators, with no pass over stored scores and no rescaling. Where the bound is far above the
+// true maximum, the probabilities would lose range (bfloat16 and float32 flush under 2^-126): a
+// row whose sum falls under 2^-96 (or is not finite) is computed again the usual way, with the
+// running maximum (online softmax), so the result never depends on how tight the bound was.
+//
 // Same blocking as attention_kernel_inl.h; the layouts interleave pairs along the reduced dim:
 //   keys   [Mpad/32][dp/2][32 keys][2]  (pairs of channels)  -> score tile over 32 keys
 //   values [Mpad/2][dp][2]              (pairs of keys)      -> value tile over 16 channels
@@ -17,6 +27,7 @@
 #include "kernels/attention_internal.h"
 
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
 
 namespace t4t::kernels::detail {
 namespace {
@@ -58,21 +69,38 @@ inline float to_float(uint16_t x) {
   std::memcpy(&f, &bits, 4);
   return f;
 }
-inline void store_as(float* p, float x) { *p = x; }
-inline void store_as(uint16_t* p, float x) { *p = to_bf16(x); }
+// 16-lane helpers of the query packing and the output: the first n lanes (all for n >= 16)
+inline __mmask16 lanes_below(int64_t n) {
+  return n >= 16 ? static_cast<__mmask16>(0xffff)
+                 : n <= 0 ? static_cast<__mmask16>(0) : static_cast<__mmask16>((1u << n) - 1);
+}
+inline __m512 load_floats(const float* p, __mmask16 m) { return _mm512_maskz_loadu_ps(m, p); }
+inline __m512 load_floats(const uint16_t* p, __mmask16 m) {
+  const __m512i x = _mm512_cvtepu16_epi32(_mm256_maskz_loadu_epi16(m, p));
+  return _mm512_castsi512_ps(_mm512_slli_epi32(x, 16));
+}
+// float -> bfloat16 bits in the low half of each 32-bit lane, round to nearest even (as to_bf16)
+inline __m512i round_to_bf16(__m512 x) {
+  const __m512i bits = _mm512_castps_si512(x);
+  const __m512i odd = _mm512_and_si512(_mm512_srli_epi32(bits, 16), _mm512_set1_epi32(1));
+  return _mm512_srli_epi32(_mm512_add_epi32(bits, _mm512_add_epi32(odd, _mm512_set1_epi32(0x7fff))), 16);
+}
+inline void store_floats(float* p, __m512 x, __mmask16 m) { _mm512_mask_storeu_ps(p, m, x); }
+inline void store_floats(uint16_t* p, __m512 x, __mmask16 m) {
+  _mm256_mask_storeu_epi16(p, m, _mm512_cvtepi32_epi16(round_to_bf16(x)));
+}
 
 // 2^x for the probabilities, which are rounded to bfloat16 (relative error up to 2^-9) right after:
-// a degree-4 polynomial for 2^f on [-0.5, 0.5] (relative error 3.1e-6, fitted on Chebyshev nodes),
-// two multiply-adds fewer than the float32 kernel's degree 6.
+// a degree-3 polynomial for 2^f on [-0.5, 0.5] (relative error 7.5e-5, fitted for the relative
+// error on Chebyshev nodes), three multiply-adds fewer than the float32 kernel's degree 6. x is
+// finite or NaN here (scalef gives 0 for any large negative n); -inf would give NaN.
 inline __m512 exp2_ps(__m512 x) {
-  x = _mm512_max_ps(_mm512_set1_ps(-125.0f), x);
   const __m512 n = _mm512_roundscale_ps(x, _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
   const __m512 f = _mm512_sub_ps(x, n);
-  __m512 p = _mm512_set1_ps(9.600409235263486e-03f);
-  p = _mm512_fmadd_ps(p, f, _mm512_set1_ps(5.591697745691318e-02f));
-  p = _mm512_fmadd_ps(p, f, _mm512_set1_ps(2.402371862538657e-01f));
-  p = _mm512_fmadd_ps(p, f, _mm512_set1_ps(6.931219847076985e-01f));
-  p = _mm512_fmadd_ps(p, f, _mm512_set1_ps(1.0f));
+  __m512 p = _mm512_set1_ps(0.05517166713926362f);
+  p = _mm512_fmadd_ps(p, f, _mm512_set1_ps(0.24261112204764668f));
+  p = _mm512_fmadd_ps(p, f, _mm512_set1_ps(0.6932609858149104f));
+  p = _mm512_fmadd_ps(p, f, _mm512_set1_ps(0.9999280735573232f));
   return _mm512_scalef_ps(p, n);
 }
 
@@ -89,11 +117,14 @@ inline int32_t load_pair(const uint16_t* p) {
 constexpr int kRows = 12;        // rows of both register tiles
 constexpr int kPanel = 32;       // keys per score tile (2 vectors)
 constexpr int kTileRows = 48;    // queries per task
-constexpr int kKeyBlock = 256;   // keys per online-softmax block
+constexpr int kKeyBlock = 512;   // keys per block (probabilities kept for the value tile)
+// a row whose probabilities add up to less than this is computed again with its running maximum
+constexpr float kMinSum = 0x1p-96f;
 
-// S[r][0..32) = sum over channel pairs of Q[r] . K-panel, for kRows rows.
+// S[r][0..32) = sum over channel pairs of Q[r] . K-panel, for kRows rows (-inf past the valid keys:
+// m0, m1 are the valid lanes of the two vectors); mx[r] (16 lanes) takes their running max.
 inline void score_tile(const uint16_t* q, int64_t dp, const uint16_t* panel, float* s,
-                       int64_t s_stride) {
+                       int64_t s_stride, float* mx, __mmask16 m0, __mmask16 m1) {
   __m512 acc[kRows][2];
 #pragma GCC unroll 16
   for (int r = 0; r < kRows; ++r) acc[r][0] = acc[r][1] = _mm512_setzero_ps();
@@ -107,14 +138,53 @@ inline void score_tile(const uint16_t* q, int64_t dp, const uint16_t* panel, flo
       acc[r][1] = dot_pairs(acc[r][1], a, k1);
     }
   }
+  const __m512 pad = _mm512_set1_ps(-std::numeric_limits<float>::infinity());
 #pragma GCC unroll 16
   for (int r = 0; r < kRows; ++r) {
-    _mm512_storeu_ps(s + r * s_stride, acc[r][0]);
-    _mm512_storeu_ps(s + r * s_stride + 16, acc[r][1]);
+    const __m512 a0 = _mm512_mask_mov_ps(pad, m0, acc[r][0]);
+    const __m512 a1 = _mm512_mask_mov_ps(pad, m1, acc[r][1]);
+    _mm512_storeu_ps(s + r * s_stride, a0);
+    _mm512_storeu_ps(s + r * s_stride + 16, a1);
+    _mm512_storeu_ps(mx + 16 * r, _mm512_max_ps(_mm512_loadu_ps(mx + 16 * r), _mm512_max_ps(a0, a1)));
   }
 }
 
-// O[r][c0..c0+16*NV) = alpha[r] O + sum over key pairs of P[r] . V, for kRows rows.
+// P[r][0..32) = 2^(Q[r] . K-panel - bound[r]) as bfloat16 (lanes past the valid keys 0) for kRows
+// rows; sums[r] (16 lanes) adds up the probabilities as rounded, so the weights add up to 1.
+template <bool kMasked>
+inline void score_exp_tile(const uint16_t* q, int64_t dp, const uint16_t* panel, const float* bound,
+                           uint16_t* p, int64_t p_stride, float* sums, __mmask16 m0, __mmask16 m1) {
+  __m512 acc[kRows][2];
+#pragma GCC unroll 16
+  for (int r = 0; r < kRows; ++r) acc[r][0] = acc[r][1] = _mm512_set1_ps(-bound[r]);
+  for (int64_t kp = 0; kp < dp / 2; ++kp) {
+    const __m512i k0 = _mm512_loadu_si512(panel + kp * 2 * kPanel);
+    const __m512i k1 = _mm512_loadu_si512(panel + kp * 2 * kPanel + 32);
+#pragma GCC unroll 16
+    for (int r = 0; r < kRows; ++r) {
+      const __m512i a = _mm512_set1_epi32(load_pair(q + r * dp + 2 * kp));
+      acc[r][0] = dot_pairs(acc[r][0], a, k0);
+      acc[r][1] = dot_pairs(acc[r][1], a, k1);
+    }
+  }
+  const __m512i high = _mm512_set1_epi32(-65536);
+#pragma GCC unroll 16
+  for (int r = 0; r < kRows; ++r) {
+    __m512 e0 = exp2_ps(acc[r][0]), e1 = exp2_ps(acc[r][1]);
+    if (kMasked) {
+      e0 = _mm512_maskz_mov_ps(m0, e0);
+      e1 = _mm512_maskz_mov_ps(m1, e1);
+    }
+    const __m512i bits = (__m512i)_mm512_cvtne2ps_pbh(e1, e0);
+    _mm512_storeu_si512(p + r * p_stride, bits);
+    const __m512 lo = _mm512_castsi512_ps(_mm512_slli_epi32(bits, 16));
+    const __m512 hi = _mm512_castsi512_ps(_mm512_and_si512(bits, high));
+    _mm512_storeu_ps(sums + 16 * r, _mm512_add_ps(_mm512_loadu_ps(sums + 16 * r), _mm512_add_ps(lo, hi)));
+  }
+}
+
+// O[r][c0..c0+16*NV) = alpha[r] O (O without alpha) + sum over key pairs of P[r] . V, for kRows
+// rows.
 template <int NV>
 inline void value_tile(const uint16_t* p, int64_t p_stride, const uint16_t* v, int64_t dp,
                        int64_t pairs, float* o, int64_t o_stride, const float* alpha,
@@ -122,11 +192,15 @@ inline void value_tile(const uint16_t* p, int64_t p_stride, const uint16_t* v, i
   __m512 acc[kRows][NV];
 #pragma GCC unroll 16
   for (int r = 0; r < kRows; ++r) {
-    const __m512 a = _mm512_set1_ps(first ? 0.0f : alpha[r]);
 #pragma GCC unroll 4
-    for (int c = 0; c < NV; ++c)
-      acc[r][c] = first ? _mm512_setzero_ps()
-                        : _mm512_mul_ps(_mm512_loadu_ps(o + r * o_stride + 16 * c), a);
+    for (int c = 0; c < NV; ++c) {
+      if (first) {
+        acc[r][c] = _mm512_setzero_ps();
+      } else {
+        acc[r][c] = _mm512_loadu_ps(o + r * o_stride + 16 * c);
+        if (alpha) acc[r][c] = _mm512_mul_ps(acc[r][c], _mm512_set1_ps(alpha[r]));
+      }
+    }
   }
   for (int64_t jp = 0; jp < pairs; ++jp) {
     __m512i vv[NV];
@@ -145,19 +219,26 @@ inline void value_tile(const uint16_t* p, int64_t p_stride, const uint16_t* v, i
     for (int c = 0; c < NV; ++c) _mm512_storeu_ps(o + r * o_stride + 16 * c, acc[r][c]);
 }
 
+// Packs one head's keys and values; returns the largest squared norm of a key as rounded.
 template <class T>
-void pack_head(const AttentionProblem& pr, const T* kv, int64_t b, int64_t h, int64_t dp,
-               int64_t mpad, uint16_t* kt, uint16_t* vp) {
+float pack_head(const AttentionProblem& pr, const T* kv, int64_t b, int64_t h, int64_t dp,
+                int64_t mpad, uint16_t* kt, uint16_t* vp) {
   const int64_t d = pr.head_dim, m = pr.keys, c = pr.heads * d;
   const T* base = kv + b * pr.kv_batch_stride + h * d;
+  float max_norm2 = 0.0f;
   for (int64_t j0 = 0; j0 < mpad; j0 += kPanel) {
     uint16_t* panel = kt + (j0 / kPanel) * dp * kPanel;
     for (int64_t jj = 0; jj < kPanel; ++jj) {
       const int64_t j = j0 + jj;
       const T* row = base + j * pr.kv_row_stride;
-      for (int64_t k = 0; k < dp; ++k)
-        panel[(k / 2) * 2 * kPanel + jj * 2 + (k & 1)] =
-            (j < m && k < d) ? to_bf16(to_float(row[k])) : 0;
+      float norm2 = 0.0f;
+      for (int64_t k = 0; k < dp; ++k) {
+        const uint16_t x = (j < m && k < d) ? to_bf16(to_float(row[k])) : 0;
+        panel[(k / 2) * 2 * kPanel + jj * 2 + (k & 1)] = x;
+        norm2 += to_float(x) * to_float(x);
+      }
+      // NaN propagates (a NaN bound sends every row to the running-maximum path)
+      if (!(norm2 <= max_norm2)) max_norm2 = norm2;
     }
   }
   for (int64_t j = 0; j < mpad; ++j) {
@@ -165,6 +246,131 @@ void pack_head(const AttentionProblem& pr, const T* kv, int64_t b, int64_t h, in
     uint16_t* dst = vp + (j / 2) * 2 * dp + (j & 1);
     for (int64_t k = 0; k < dp; ++k) dst[2 * k] = (j < m && k < d) ? to_bf16(to_float(row[k])) : 0;
   }
+  return max_norm2;
+}
+
+// Scratch of one task (kTileRows queries of one head).
+struct TileBuffers {
+  explicit TileBuffers(int64_t dp, int64_t key_block)
+      : q(kTileRows * dp), p(kTileRows * key_block), s(kTileRows * key_block), o(kTileRows * dp),
+        sums(kTileRows * 16), stats(kTileRows * 4) {}
+  AlignedArray<uint16_t> q, p;
+  AlignedArray<float> s, o, sums, stats;
+};
+
+// The rows' masks of valid keys in the panel at j0 of a block with `valid` keys.
+inline void panel_masks(int64_t valid, int64_t j0, __mmask16* m0, __mmask16* m1) {
+  const int64_t left = valid - j0;
+  *m0 = left >= 16 ? 0xffff : static_cast<__mmask16>((1u << left) - 1);
+  *m1 = left >= 32 ? 0xffff
+                   : left <= 16 ? 0 : static_cast<__mmask16>((1u << (left - 16)) - 1);
+}
+
+// O = P . V over one block of keys for rows_c rows (P in buf.p), accumulated onto O unless first.
+inline void value_block(const uint16_t* pb, int64_t key_block, const uint16_t* vblock, int64_t dp,
+                        int64_t pairs, float* o, int64_t rows_c, const float* alpha, bool first) {
+  int64_t c0 = 0;
+  for (; c0 + 32 <= dp; c0 += 32)
+    for (int64_t r0 = 0; r0 < rows_c; r0 += kRows)
+      value_tile<2>(pb + r0 * key_block, key_block, vblock + 2 * c0, dp, pairs, o + r0 * dp + c0,
+                    dp, alpha ? alpha + r0 : nullptr, first);
+  if (c0 < dp)
+    for (int64_t r0 = 0; r0 < rows_c; r0 += kRows)
+      value_tile<1>(pb + r0 * key_block, key_block, vblock + 2 * c0, dp, pairs, o + r0 * dp + c0,
+                    dp, alpha ? alpha + r0 : nullptr, first);
+}
+
+// The tile with each row's running maximum: scores stored, the maximum taken, the sums and
+// outputs rescaled as it grows. Leaves the unnormalised outputs in buf.o, the sums in row_sum.
+void online_tile(const uint16_t* qs, const uint16_t* kt, const uint16_t* vp, int64_t dp,
+                 int64_t m, int64_t key_block, int64_t rows_c, TileBuffers& buf, float* row_sum) {
+  uint16_t* const pb = buf.p.get();
+  float* const s = buf.s.get();
+  float* const mxb = buf.sums.get();
+  float* const row_max = buf.stats.get() + 2 * kTileRows;
+  float* const alpha = row_max + kTileRows;
+  for (int64_t r = 0; r < rows_c; ++r) {
+    row_max[r] = -std::numeric_limits<float>::infinity();
+    row_sum[r] = 0.0f;
+  }
+  for (int64_t kb0 = 0; kb0 < m; kb0 += key_block) {
+    const int64_t valid = std::min<int64_t>(key_block, m - kb0);
+    const int64_t width = round_up(valid, kPanel);
+    for (int64_t r = 0; r < rows_c * 16; r += 16)
+      _mm512_storeu_ps(mxb + r, _mm512_set1_ps(-std::numeric_limits<float>::infinity()));
+    for (int64_t j0 = 0; j0 < width; j0 += kPanel) {
+      const uint16_t* panel = kt + ((kb0 + j0) / kPanel) * dp * kPanel;
+      __mmask16 m0, m1;
+      panel_masks(valid, j0, &m0, &m1);
+      for (int64_t r0 = 0; r0 < rows_c; r0 += kRows)
+        score_tile(qs + r0 * dp, dp, panel, s + r0 * key_block + j0, key_block, mxb + 16 * r0,
+                   m0, m1);
+    }
+    for (int64_t r = 0; r < rows_c; ++r) {
+      const float* srow = s + r * key_block;
+      const float new_max =
+          std::max(row_max[r], _mm512_reduce_max_ps(_mm512_loadu_ps(mxb + 16 * r)));
+      alpha[r] = std::exp2(row_max[r] - new_max);
+      row_max[r] = new_max;
+      const __m512 sub = _mm512_set1_ps(new_max);
+      // the padding's -inf (and any score far under the maximum) clamped to 2^-125
+      const __m512 low = _mm512_set1_ps(-125.0f);
+      __m512 sum = _mm512_setzero_ps();
+      uint16_t* prow = pb + r * key_block;
+      for (int64_t j = 0; j < width; j += 32) {
+        const __m512 e0 = exp2_ps(_mm512_max_ps(low, _mm512_sub_ps(_mm512_loadu_ps(srow + j), sub)));
+        const __m512 e1 =
+            exp2_ps(_mm512_max_ps(low, _mm512_sub_ps(_mm512_loadu_ps(srow + j + 16), sub)));
+        // the sum uses the probabilities as rounded, so the weights still add up to 1
+        const __m512bh pair = _mm512_cvtne2ps_pbh(e1, e0);
+        _mm512_storeu_si512(prow + j, (__m512i)pair);
+        const __m512i bits = (__m512i)pair;
+        const __m512 lo = _mm512_castsi512_ps(_mm512_slli_epi32(bits, 16));
+        const __m512 hi = _mm512_castsi512_ps(_mm512_and_si512(bits, _mm512_set1_epi32(-65536)));
+        sum = _mm512_add_ps(sum, _mm512_add_ps(lo, hi));
+      }
+      row_sum[r] = row_sum[r] * alpha[r] + _mm512_reduce_add_ps(sum);
+    }
+    // an odd tail pairs with a zero value row
+    value_block(pb, key_block, vp + kb0 * dp, dp, (valid + 1) / 2, buf.o.get(), rows_c, alpha,
+                kb0 == 0);
+  }
+}
+
+// The tile with the bound as every row's offset (see the top). Returns false where a row's sum is
+// under kMinSum or not finite: then the caller runs online_tile.
+bool bounded_tile(const uint16_t* qs, const uint16_t* kt, const uint16_t* vp, int64_t dp, int64_t m,
+                  int64_t key_block, int64_t rows, int64_t rows_c, const float* bound,
+                  TileBuffers& buf, float* row_sum) {
+  uint16_t* const pb = buf.p.get();
+  float* const sums = buf.sums.get();
+  for (int64_t r = 0; r < rows_c * 16; r += 16) _mm512_storeu_ps(sums + r, _mm512_setzero_ps());
+  for (int64_t kb0 = 0; kb0 < m; kb0 += key_block) {
+    const int64_t valid = std::min<int64_t>(key_block, m - kb0);
+    const int64_t width = round_up(valid, kPanel);
+    for (int64_t j0 = 0; j0 < width; j0 += kPanel) {
+      const uint16_t* panel = kt + ((kb0 + j0) / kPanel) * dp * kPanel;
+      if (j0 + kPanel <= valid) {
+        for (int64_t r0 = 0; r0 < rows_c; r0 += kRows)
+          score_exp_tile<false>(qs + r0 * dp, dp, panel, bound + r0, pb + r0 * key_block + j0,
+                                key_block, sums + 16 * r0, 0, 0);
+      } else {
+        __mmask16 m0, m1;
+        panel_masks(valid, j0, &m0, &m1);
+        for (int64_t r0 = 0; r0 < rows_c; r0 += kRows)
+          score_exp_tile<true>(qs + r0 * dp, dp, panel, bound + r0, pb + r0 * key_block + j0,
+                               key_block, sums + 16 * r0, m0, m1);
+      }
+    }
+    value_block(pb, key_block, vp + kb0 * dp, dp, (valid + 1) / 2, buf.o.get(), rows_c, nullptr,
+                kb0 == 0);
+  }
+  bool ok = true;
+  for (int64_t r = 0; r < rows; ++r) {
+    row_sum[r] = _mm512_reduce_add_ps(_mm512_loadu_ps(sums + 16 * r));
+    if (!(row_sum[r] >= kMinSum && row_sum[r] <= std::numeric_limits<float>::max())) ok = false;
+  }
+  return ok;
 }
 
 template <class T>
@@ -177,26 +383,24 @@ void run_attention(const AttentionProblem& pr, const T* q, const T* kv, T* out) 
   const int64_t head_elems = mpad * dp * 2;
   const int64_t pairs_bh = pr.batch * heads;
   AlignedArray<uint16_t> packed(pairs_bh * head_elems);
+  AlignedArray<float> key_norm2(pairs_bh);
   uint16_t* const packed_ptr = packed.get();
+  float* const key_norm2_ptr = key_norm2.get();
   parallel_tasks(pairs_bh, [&](int64_t begin, int64_t end) {
     for (int64_t bh = begin; bh < end; ++bh) {
       uint16_t* kt = packed_ptr + bh * head_elems;
-      pack_head(pr, kv, bh / heads, bh % heads, dp, mpad, kt, kt + mpad * dp);
+      key_norm2_ptr[bh] = pack_head(pr, kv, bh / heads, bh % heads, dp, mpad, kt, kt + mpad * dp);
     }
   });
 
   const int64_t tiles = (n + kTileRows - 1) / kTileRows;
   const float q_scale = static_cast<float>(static_cast<double>(pr.scale) * 1.4426950408889634);
   parallel_tasks(pairs_bh * tiles, [&](int64_t begin, int64_t end) {
-    AlignedArray<uint16_t> q_buf(kTileRows * dp), p_buf(kTileRows * key_block);
-    AlignedArray<float> s_buf(kTileRows * key_block), o_buf(kTileRows * dp), stats(kTileRows * 3);
-    uint16_t* const qs = q_buf.get();
-    uint16_t* const pb = p_buf.get();
-    float* const s = s_buf.get();
-    float* const o = o_buf.get();
-    float* const row_max = stats.get();
-    float* const row_sum = row_max + kTileRows;
-    float* const alpha = row_sum + kTileRows;
+    const __m512 scale_v = _mm512_set1_ps(q_scale);
+    TileBuffers buf(dp, key_block);
+    uint16_t* const qs = buf.q.get();
+    float* const bound = buf.stats.get();
+    float* const row_sum = bound + kTileRows;
     for (int64_t task = begin; task < end; ++task) {
       const int64_t bh = task / tiles, tile = task % tiles;
       const int64_t b = bh / heads, h = bh % heads;
@@ -208,64 +412,33 @@ void run_attention(const AttentionProblem& pr, const T* q, const T* kv, T* out) 
 
       for (int64_t r = 0; r < rows_c; ++r) {
         uint16_t* dst = qs + r * dp;
+        if (r >= rows) {
+          std::memset(dst, 0, dp * sizeof(uint16_t));
+          bound[r] = 0.0f;
+          continue;
+        }
         const T* src = q + b * pr.q_batch_stride + (n0 + r) * pr.q_row_stride + h * d;
-        for (int64_t k = 0; k < dp; ++k)
-          dst[k] = (r < rows && k < d) ? to_bf16(to_float(src[k]) * q_scale) : 0;
-        row_max[r] = -std::numeric_limits<float>::infinity();
-        row_sum[r] = 0.0f;
-      }
-
-      for (int64_t kb0 = 0; kb0 < m; kb0 += key_block) {
-        const int64_t valid = std::min<int64_t>(key_block, m - kb0);
-        const int64_t width = round_up(valid, kPanel);
-        for (int64_t j0 = 0; j0 < width; j0 += kPanel) {
-          const uint16_t* panel = kt + ((kb0 + j0) / kPanel) * dp * kPanel;
-          for (int64_t r0 = 0; r0 < rows_c; r0 += kRows)
-            score_tile(qs + r0 * dp, dp, panel, s + r0 * key_block + j0, key_block);
+        __m512 norm2 = _mm512_setzero_ps();
+        for (int64_t k = 0; k < dp; k += 16) {
+          const __mmask16 valid = lanes_below(d - k);
+          const __m512i x = round_to_bf16(_mm512_mul_ps(load_floats(src + k, valid), scale_v));
+          _mm256_storeu_si256(reinterpret_cast<__m256i*>(dst + k), _mm512_cvtepi32_epi16(x));
+          const __m512 rounded = _mm512_castsi512_ps(_mm512_slli_epi32(x, 16));
+          norm2 = _mm512_fmadd_ps(rounded, rounded, norm2);
         }
-        for (int64_t r = 0; r < rows_c; ++r) {
-          float* srow = s + r * key_block;
-          for (int64_t j = valid; j < width; ++j) srow[j] = -std::numeric_limits<float>::infinity();
-          __m512 mx = _mm512_loadu_ps(srow);
-          for (int64_t j = 16; j < width; j += 16) mx = _mm512_max_ps(mx, _mm512_loadu_ps(srow + j));
-          const float new_max = std::max(row_max[r], _mm512_reduce_max_ps(mx));
-          alpha[r] = std::exp2(row_max[r] - new_max);
-          row_max[r] = new_max;
-          const __m512 sub = _mm512_set1_ps(new_max);
-          __m512 sum = _mm512_setzero_ps();
-          uint16_t* prow = pb + r * key_block;
-          for (int64_t j = 0; j < width; j += 32) {
-            const __m512 e0 = exp2_ps(_mm512_sub_ps(_mm512_loadu_ps(srow + j), sub));
-            const __m512 e1 = exp2_ps(_mm512_sub_ps(_mm512_loadu_ps(srow + j + 16), sub));
-            // the sum uses the probabilities as rounded, so the weights still add up to 1
-            const __m512bh pair = _mm512_cvtne2ps_pbh(e1, e0);
-            _mm512_storeu_si512(prow + j, (__m512i)pair);
-            const __m512i bits = (__m512i)pair;
-            const __m512 lo = _mm512_castsi512_ps(_mm512_slli_epi32(bits, 16));
-            const __m512 hi = _mm512_castsi512_ps(_mm512_and_si512(bits, _mm512_set1_epi32(-65536)));
-            sum = _mm512_add_ps(sum, _mm512_add_ps(lo, hi));
-          }
-          row_sum[r] = row_sum[r] * alpha[r] + _mm512_reduce_add_ps(sum);
-        }
-        const int64_t pairs = (valid + 1) / 2;  // an odd tail pairs with a zero value row
-        const uint16_t* vblock = vp + kb0 * dp;
-        const bool first = kb0 == 0;
-        int64_t c0 = 0;
-        for (; c0 + 32 <= dp; c0 += 32)
-          for (int64_t r0 = 0; r0 < rows_c; r0 += kRows)
-            value_tile<2>(pb + r0 * key_block, key_block, vblock + 2 * c0, dp, pairs,
-                          o + r0 * dp + c0, dp, alpha + r0, first);
-        if (c0 < dp)
-          for (int64_t r0 = 0; r0 < rows_c; r0 += kRows)
-            value_tile<1>(pb + r0 * key_block, key_block, vblock + 2 * c0, dp, pairs,
-                          o + r0 * dp + c0, dp, alpha + r0, first);
+        // the scale may be negative: |q . k| <= |q| |k| either way
+        bound[r] = std::sqrt(_mm512_reduce_add_ps(norm2) * key_norm2_ptr[bh]);
       }
+      if (!bounded_tile(qs, kt, vp, dp, m, key_block, rows, rows_c, bound, buf, row_sum))
+        online_tile(qs, kt, vp, dp, m, key_block, rows_c, buf, row_sum);
 
+      const float* o = buf.o.get();
       for (int64_t r = 0; r < rows; ++r) {
-        const float inv = 1.0f / row_sum[r];
+        const __m512 inv = _mm512_set1_ps(1.0f / row_sum[r]);
         T* dst = out + b * pr.out_batch_stride + (n0 + r) * pr.out_row_stride + h * d;
         const float* src = o + r * dp;
-        for (int64_t k = 0; k < d; ++k) store_as(dst + k, src[k] * inv);
+        for (int64_t k = 0; k < d; k += 16)
+          store_floats(dst + k, _mm512_mul_ps(_mm512_loadu_ps(src + k), inv), lanes_below(d - k));
       }
     }
   });

@@ -251,6 +251,28 @@ TEST(Attention, BFloat16KernelIsCloseToFloat32) {
   EXPECT_EQ(selected_attention_kernel(at::kFloat), best_attention_kernel());
 }
 
+// The bfloat16 kernel offsets each query's scores by the bound |q| max|k| instead of their running
+// maximum; where that bound is far above the true scores (here head 0's keys are long along
+// channels its queries do not use: the bound is ~200 in log2 units above every score, the
+// probabilities would all flush to 0) the rows are computed again with the running maximum. Head
+// 1 is ordinary and keeps the bound.
+TEST(Attention, BFloat16KernelWhereTheNormBoundIsFarAboveTheScores) {
+  if (!attention_kernel_available(AttentionKernel::Avx512Bf16)) GTEST_SKIP() << "no AVX512-BF16";
+  torch::manual_seed(15);
+  for (int64_t keys : {40, 600}) {
+    at::Tensor q = torch::randn({2, 100, 64});
+    at::Tensor kv = torch::randn({2, keys, 128});
+    q.slice(2, 16, 32).zero_();
+    kv.slice(2, 16, 32).mul_(200.0);
+    const double scale = 1.0 / std::sqrt(32.0);
+    const at::Tensor expected = attention_reference(q, kv, 2, scale);
+    const at::Tensor got = attention_with(AttentionKernel::Avx512Bf16, q, kv, 2, scale);
+    ASSERT_TRUE(torch::isfinite(got).all().item<bool>()) << keys << " keys";
+    EXPECT_LT(max_abs_diff(got, expected), 2e-2) << keys << " keys";
+    EXPECT_LT((got - expected).abs().mean().item<double>(), 3e-3) << keys << " keys";
+  }
+}
+
 TEST(Attention, BFloat16TensorsGiveBFloat16) {
   torch::manual_seed(12);
   const at::Tensor q = torch::randn({1, 90, 64}).to(at::kBFloat16);
