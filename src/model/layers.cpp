@@ -80,6 +80,22 @@ torch::Tensor channels_last_patch_weight(const torch::Tensor& w) {
   return cache.get(w, [](const torch::Tensor& source) { return channels_last_patch_matrix(source); });
 }
 
+// conv(x) for channels-last x, with the weight in channels-last memory too, made once per weight
+// (and version): given a plain weight ATen copies it to that layout on every call (0.5-1 ms a frame
+// for patch_embed4's at 512x512). Other inputs, paddings and modes take conv(x) itself.
+torch::Tensor conv_channels_last(torch::nn::Conv2d& conv, const torch::Tensor& x) {
+  const auto& o = conv->options;
+  const auto* padding = c10::get_if<torch::ExpandingArray<2>>(&o.padding());
+  if (x.dim() != 4 || padding == nullptr || !c10::get_if<torch::enumtype::kZeros>(&o.padding_mode()))
+    return conv->forward(x);
+  static kernels::DerivedTensorCache cache(256);
+  const torch::Tensor weight = cache.get(conv->weight, [](const torch::Tensor& source) {
+    return source.contiguous(at::MemoryFormat::ChannelsLast);
+  });
+  return torch::conv2d(x, weight, o.bias() ? conv->bias : torch::Tensor(), *o.stride(), **padding, *o.dilation(),
+                       o.groups());
+}
+
 // Such a conv is one matrix product over its non-overlapping patches: no im2col, no weight reorder
 // per call, and the result comes out as tokens. Patches are gathered in the order the memory has:
 // (kh, kw, C) from channels-last grids (tokens), the weight's own (C, kh, kw) from NCHW (an image).
@@ -164,7 +180,7 @@ torch::Tensor MlpImpl::forward_residual(const torch::Tensor& x, const torch::Ten
   if (!fused_inference(*this)) return residual.defined() ? residual + forward(x, H, W) : forward(x, H, W);
   torch::Tensor h;
   if (dwconv) {  // v2: the activation follows the depthwise conv, in place
-    h = grid_to_tokens(dwconv(tokens_to_grid(inference_linear(fc1, x), H, W)));
+    h = grid_to_tokens(conv_channels_last(dwconv, tokens_to_grid(inference_linear(fc1, x), H, W)));
     h = act == Activation::Gelu ? kernels::gelu(h) : torch::hardswish_(h);
   } else {       // v1: the activation is the product's epilogue
     h = inference_linear(fc1, x, act == Activation::Gelu ? Epilogue::Gelu : Epilogue::Hardswish);
@@ -239,7 +255,7 @@ PatchEmbedImpl::PatchEmbedImpl(int64_t in, int64_t out, int64_t kernel, int64_t 
 
 torch::Tensor PatchEmbedImpl::forward(const torch::Tensor& x, int64_t& H, int64_t& W) {
   if (fused_inference(*this) && is_patch_conv(*proj)) return apply_norm(norm, patch_conv_tokens(proj, x, H, W));
-  torch::Tensor y = proj(x);
+  torch::Tensor y = fused_inference(*this) ? conv_channels_last(proj, x) : proj(x);
   H = y.size(2);
   W = y.size(3);
   return apply_norm(norm, grid_to_tokens(y));
