@@ -101,6 +101,43 @@ BENCHMARK(BM_Linear)
     ->ArgNames({"M", "K", "N", "precision"})
     ->Unit(benchmark::kMillisecond);
 
+// The passes between the products: LayerNorm, GELU, Hardswish on the model's shapes at 256x256 and
+// 512x512 (args: rows, C, op 0 LayerNorm / 1 GELU / 2 Hardswish, dtype 0 float32 / 1 bfloat16)
+//   t4t_bench --benchmark_filter=Eltwise
+void BM_Eltwise(benchmark::State& state) {
+  const int64_t rows = state.range(0), c = state.range(1), op = state.range(2);
+  const bool bf16 = state.range(3) != 0;
+  at::set_num_threads(bench_threads());
+  torch::NoGradGuard no_grad;
+  torch::manual_seed(0);
+  const auto type = bf16 ? torch::kBFloat16 : torch::kFloat;
+  const at::Tensor x = torch::randn({1, rows, c}).to(type);
+  const at::Tensor w = torch::randn({c}).to(type), b = torch::randn({c}).to(type);
+  at::Tensor work = x.clone();
+  for (auto _ : state) {
+    if (op == 0) {
+      at::Tensor y = t4t::kernels::layer_norm(x, w, b, 1e-5);
+      benchmark::DoNotOptimize(y.data_ptr());
+    } else {
+      // in place, on the same values each time (GELU's fixed point is 0, Hardswish's too)
+      state.PauseTiming();
+      work.copy_(x);
+      state.ResumeTiming();
+      at::Tensor y = op == 1 ? t4t::kernels::gelu(work) : t4t::kernels::hardswish_(work);
+      benchmark::DoNotOptimize(y.data_ptr());
+    }
+  }
+  state.SetBytesProcessed(state.iterations() * x.numel() * x.element_size() * 2);
+  state.SetLabel(std::string(op == 0 ? "layer_norm" : op == 1 ? "gelu" : "hardswish") + (bf16 ? ", bfloat16" : ", float32"));
+}
+BENCHMARK(BM_Eltwise)
+    ->ArgsProduct({{4096, 16384}, {64}, {0}, {0, 1}})
+    ->ArgsProduct({{1024}, {128}, {0}, {0, 1}})
+    ->ArgsProduct({{4096, 16384}, {256}, {1}, {0, 1}})
+    ->ArgsProduct({{4096}, {128}, {2}, {0, 1}})
+    ->ArgNames({"rows", "C", "op", "bf16"})
+    ->Unit(benchmark::kMicrosecond);
+
 void BM_LogitsToIds(benchmark::State& state) {
   const int64_t c = state.range(0), h = state.range(1), w = state.range(2), oh = state.range(3), ow = state.range(4);
   const bool fused = state.range(5) != 0;

@@ -27,6 +27,7 @@
 #include <oneapi/dnnl/dnnl.hpp>
 #endif
 
+#include "kernels/eltwise_bf16.h"
 #include "t4t/kernels/tensor_cache.h"
 
 namespace t4t::kernels {
@@ -375,6 +376,19 @@ at::Tensor layer_norm(const at::Tensor& x, const at::Tensor& weight, const at::T
       bias.size(0) == channels &&
       !(c10::GradMode::is_enabled() && (x.requires_grad() || weight.requires_grad() || bias.requires_grad()))) {
     const bool bf16 = type == at::kBFloat16;
+    if (bf16 && detail::cpu_has_avx512bw()) {
+      at::Tensor y = at::empty_like(x);
+      const at::Tensor scale = as_float_cached(weight), shift = as_float_cached(bias);
+      const auto* in = reinterpret_cast<const uint16_t*>(x.data_ptr());
+      auto* out = reinterpret_cast<uint16_t*>(y.data_ptr());
+      const float* w = scale.data_ptr<float>();
+      const float* b = shift.data_ptr<float>();
+      at::parallel_for(0, x.numel() / channels, std::max<int64_t>(1, 8192 / channels), [&](int64_t begin, int64_t end) {
+        detail::layer_norm_bf16_avx512(in + begin * channels, out + begin * channels, end - begin, channels, w, b,
+                                       static_cast<float>(eps));
+      });
+      return y;
+    }
     if (auto prim = layer_norm_for(x.numel() / channels, channels, static_cast<float>(eps), bf16)) {
       at::Tensor y = at::empty_like(x);
       using dt = dnnl::memory::data_type;
@@ -407,6 +421,8 @@ Int8Weight quantize_weight_int8(const at::Tensor& weight) {
 }
 
 #if defined(__x86_64__) && defined(__GNUC__)
+// GCC 12's intrinsics headers trip -Wmaybe-uninitialized on their own undefined-vector idiom
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 namespace {
 // bfloat16 -> int8 with AVX512 (oneDNN 2.6's reorder of bfloat16 to int8 runs at half the speed of
 // its float32 one): 16 values a step, float32 products, round half to even, saturated.
@@ -536,8 +552,34 @@ bool cpu_has_int8_products() {
 #endif
 }
 
+namespace {
+// x's values in place by fn(begin pointer, count) over chunks on the ATen thread pool
+template <class Fn>
+void map_in_place_bf16(at::Tensor& x, Fn fn) {
+  auto* p = reinterpret_cast<uint16_t*>(x.data_ptr());
+  at::parallel_for(0, x.numel(), 1 << 14, [&](int64_t begin, int64_t end) { fn(p + begin, end - begin); });
+}
+bool bf16_in_place_ok(const at::Tensor& x) {
+  return x.scalar_type() == at::kBFloat16 && x.device().is_cpu() && x.is_contiguous() && x.numel() > 0 &&
+         !(c10::GradMode::is_enabled() && x.requires_grad()) && detail::cpu_has_avx512bw();
+}
+}  // namespace
+
+at::Tensor hardswish_(at::Tensor x) {
+  RECORD_FUNCTION("t4t::hardswish_", std::vector<c10::IValue>({x}));
+  if (bf16_in_place_ok(x)) {
+    map_in_place_bf16(x, detail::hardswish_bf16_avx512);
+    return x;
+  }
+  return at::hardswish_(x);
+}
+
 at::Tensor gelu(at::Tensor x) {
   RECORD_FUNCTION("t4t::gelu", std::vector<c10::IValue>({x}));
+  if (bf16_in_place_ok(x)) {
+    map_in_place_bf16(x, detail::gelu_bf16_avx512);
+    return x;
+  }
 #if T4T_HAVE_DNNL
   const bool bf16 = x.scalar_type() == at::kBFloat16;
   if (onednn_linear_enabled() && x.device().is_cpu() && (x.scalar_type() == at::kFloat || bf16) && x.is_contiguous() &&

@@ -181,7 +181,7 @@ torch::Tensor MlpImpl::forward_residual(const torch::Tensor& x, const torch::Ten
   torch::Tensor h;
   if (dwconv) {  // v2: the activation follows the depthwise conv, in place
     h = grid_to_tokens(conv_channels_last(dwconv, tokens_to_grid(inference_linear(fc1, x), H, W)));
-    h = act == Activation::Gelu ? kernels::gelu(h) : torch::hardswish_(h);
+    h = act == Activation::Gelu ? kernels::gelu(h) : kernels::hardswish_(h);
   } else {       // v1: the activation is the product's epilogue
     h = inference_linear(fc1, x, act == Activation::Gelu ? Epilogue::Gelu : Epilogue::Hardswish);
   }

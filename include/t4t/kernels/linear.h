@@ -28,11 +28,16 @@ at::Tensor linear_residual(const at::Tensor& x, const at::Tensor& weight, const 
                            const at::Tensor& residual, bool reuse_residual);
 
 // LayerNorm over the last dim (weight and bias [C]) through oneDNN's layer normalisation, 1.5-3x
-// faster than ATen's on the model's shapes; other inputs take at::layer_norm.
+// faster than ATen's on the model's shapes; bfloat16 on an AVX512 CPU through t4t's own kernel
+// (float32 math, one rounding), oneDNN's being no faster than its float32 one there; other inputs
+// take at::layer_norm.
 at::Tensor layer_norm(const at::Tensor& x, const at::Tensor& weight, const at::Tensor& bias, double eps);
 
 // The exact (erf) GELU, in place where the fast path applies, else out of place; returns the result.
+// bfloat16 on an AVX512 CPU: t4t's kernel (a rational erf of a few float32 ulps, rounded once).
 at::Tensor gelu(at::Tensor x);
+// Hardswish in place (bfloat16 on an AVX512 CPU through t4t's kernel, else ATen's); returns x.
+at::Tensor hardswish_(at::Tensor x);
 
 // int8 products (the int8 mode). Weights are quantised symmetrically per output channel, the input
 // per tensor with a scale calibrated beforehand (t4t calibrate-int8); the product runs in oneDNN's

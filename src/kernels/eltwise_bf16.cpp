@@ -1,0 +1,147 @@
+// bfloat16 LayerNorm, GELU and Hardswish with AVX512 (the bfloat16 and int8 modes' passes between
+// the products). oneDNN 2.6's bfloat16 layer normalisation and GELU ran no faster than its float32
+// ones on the model's shapes (LayerNorm over 64 channels: per-row overhead; GELU: the same float32
+// erf), ATen's bfloat16 Hardswish at half its float32 speed. Here each value is read as float32,
+// computed in float32 and rounded once to bfloat16 (to nearest even; NaN stays NaN).
+#include "kernels/eltwise_bf16.h"
+
+#include <cmath>
+#include <cstdint>
+
+#include <immintrin.h>
+
+// GCC 12's intrinsics headers trip -Wmaybe-uninitialized on their own undefined-vector idiom
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
+
+namespace t4t::kernels::detail {
+
+bool cpu_has_avx512bw() {
+  static const bool yes = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
+                          __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512dq");
+  return yes;
+}
+
+// Everything below is compiled for AVX512; callers check cpu_has_avx512bw() first.
+#pragma GCC push_options
+#pragma GCC target("avx512f,avx512bw,avx512dq,avx512vl,fma")
+
+namespace {
+
+inline __mmask16 lanes_below(int64_t n) {
+  return n >= 16 ? static_cast<__mmask16>(0xffff)
+                 : n <= 0 ? static_cast<__mmask16>(0) : static_cast<__mmask16>((1u << n) - 1);
+}
+
+inline __m512 load_bf16(const uint16_t* p, __mmask16 m) {
+  const __m512i x = _mm512_cvtepu16_epi32(_mm256_maskz_loadu_epi16(m, p));
+  return _mm512_castsi512_ps(_mm512_slli_epi32(x, 16));
+}
+
+inline void store_bf16(uint16_t* p, __m512 x, __mmask16 m) {
+  const __m512i bits = _mm512_castps_si512(x);
+  const __m512i odd = _mm512_and_si512(_mm512_srli_epi32(bits, 16), _mm512_set1_epi32(1));
+  __m512i r = _mm512_srli_epi32(_mm512_add_epi32(bits, _mm512_add_epi32(odd, _mm512_set1_epi32(0x7fff))), 16);
+  r = _mm512_mask_mov_epi32(r, _mm512_cmp_ps_mask(x, x, _CMP_UNORD_Q), _mm512_set1_epi32(0x7fc0));
+  _mm256_mask_storeu_epi16(p, m, _mm512_cvtepi32_epi16(r));
+}
+
+// erf(x) for float32, a rational approximation on [-4, 4] (+-1 outside; the one of Eigen and XLA,
+// a few float32 ulps): odd numerator of degree 13 over an even denominator of degree 8.
+inline __m512 erf_ps(__m512 a) {
+  const __m512 x = _mm512_max_ps(_mm512_set1_ps(-4.0f), _mm512_min_ps(_mm512_set1_ps(4.0f), a));
+  const __m512 x2 = _mm512_mul_ps(x, x);
+  __m512 p = _mm512_fmadd_ps(x2, _mm512_set1_ps(-2.72614225801306e-10f), _mm512_set1_ps(2.77068142495902e-08f));
+  p = _mm512_fmadd_ps(x2, p, _mm512_set1_ps(-2.10102402082508e-06f));
+  p = _mm512_fmadd_ps(x2, p, _mm512_set1_ps(-5.69250639462346e-05f));
+  p = _mm512_fmadd_ps(x2, p, _mm512_set1_ps(-7.34990630326855e-04f));
+  p = _mm512_fmadd_ps(x2, p, _mm512_set1_ps(-2.95459980854025e-03f));
+  p = _mm512_fmadd_ps(x2, p, _mm512_set1_ps(-1.60960333262415e-02f));
+  p = _mm512_mul_ps(x, p);
+  __m512 q = _mm512_fmadd_ps(x2, _mm512_set1_ps(-1.45660718464996e-05f), _mm512_set1_ps(-2.13374055278905e-04f));
+  q = _mm512_fmadd_ps(x2, q, _mm512_set1_ps(-1.68282697438203e-03f));
+  q = _mm512_fmadd_ps(x2, q, _mm512_set1_ps(-7.37332916720468e-03f));
+  q = _mm512_fmadd_ps(x2, q, _mm512_set1_ps(-1.42647390514189e-02f));
+  // p / q with a reciprocal estimate (14 bits) and one Newton step (~23 bits): a division's
+  // throughput is the loop's limit otherwise
+  const __m512 r0 = _mm512_rcp14_ps(q);
+  const __m512 r = _mm512_fmadd_ps(r0, _mm512_fnmadd_ps(q, r0, _mm512_set1_ps(1.0f)), r0);
+  return _mm512_mul_ps(p, r);
+}
+
+inline __m512 gelu_ps(__m512 x) {
+  const __m512 e = erf_ps(_mm512_mul_ps(x, _mm512_set1_ps(0.70710678118654752f)));
+  const __m512 half_x = _mm512_mul_ps(x, _mm512_set1_ps(0.5f));
+  return _mm512_fmadd_ps(half_x, e, half_x);
+}
+
+// x * relu6(x + 3) / 6, as ATen writes it
+inline __m512 hardswish_ps(__m512 x) {
+  const __m512 r = _mm512_min_ps(_mm512_max_ps(_mm512_add_ps(x, _mm512_set1_ps(3.0f)), _mm512_setzero_ps()),
+                                 _mm512_set1_ps(6.0f));
+  return _mm512_mul_ps(_mm512_mul_ps(x, r), _mm512_set1_ps(1.0f / 6.0f));
+}
+
+// x[i] = F(x[i]) in place, F one of the functions above
+template <__m512 (*F)(__m512)>
+void map_bf16(uint16_t* x, int64_t n) {
+  int64_t i = 0;
+  for (; i + 16 <= n; i += 16) store_bf16(x + i, F(load_bf16(x + i, 0xffff)), 0xffff);
+  if (i < n) {
+    const __mmask16 m = lanes_below(n - i);
+    store_bf16(x + i, F(load_bf16(x + i, m)), m);
+  }
+}
+
+}  // namespace
+
+// kGroup rows at a time: one row's passes are a chain of dependent sums (two horizontal ones, a
+// square root), so rows are interleaved for the out-of-order core to overlap them.
+template <int kGroup>
+void layer_norm_rows(const uint16_t* x, uint16_t* y, int64_t channels, const float* weight, const float* bias,
+                     float eps) {
+  const float inv_c = 1.0f / static_cast<float>(channels);
+  __m512 sum[kGroup], var[kGroup], mean[kGroup], rstd[kGroup];
+  for (int g = 0; g < kGroup; ++g) sum[g] = var[g] = _mm512_setzero_ps();
+  for (int64_t c = 0; c < channels; c += 16) {
+    const __mmask16 m = lanes_below(channels - c);
+    for (int g = 0; g < kGroup; ++g) sum[g] = _mm512_add_ps(sum[g], load_bf16(x + g * channels + c, m));
+  }
+  for (int g = 0; g < kGroup; ++g) mean[g] = _mm512_set1_ps(_mm512_reduce_add_ps(sum[g]) * inv_c);
+  for (int64_t c = 0; c < channels; c += 16) {
+    const __mmask16 m = lanes_below(channels - c);
+    for (int g = 0; g < kGroup; ++g) {
+      const __m512 d = _mm512_maskz_sub_ps(m, load_bf16(x + g * channels + c, m), mean[g]);
+      var[g] = _mm512_fmadd_ps(d, d, var[g]);
+    }
+  }
+  for (int g = 0; g < kGroup; ++g)
+    rstd[g] = _mm512_set1_ps(1.0f / std::sqrt(_mm512_reduce_add_ps(var[g]) * inv_c + eps));
+  for (int64_t c = 0; c < channels; c += 16) {
+    const __mmask16 m = lanes_below(channels - c);
+    const __m512 w = _mm512_maskz_loadu_ps(m, weight + c), b = _mm512_maskz_loadu_ps(m, bias + c);
+    for (int g = 0; g < kGroup; ++g) {
+      const __m512 n = _mm512_mul_ps(_mm512_sub_ps(load_bf16(x + g * channels + c, m), mean[g]), rstd[g]);
+      store_bf16(y + g * channels + c, _mm512_fmadd_ps(n, w, b), m);
+    }
+  }
+}
+
+void layer_norm_bf16_avx512(const uint16_t* x, uint16_t* y, int64_t rows, int64_t channels, const float* weight,
+                            const float* bias, float eps) {
+  int64_t r = 0;
+  for (; r + 4 <= rows; r += 4) layer_norm_rows<4>(x + r * channels, y + r * channels, channels, weight, bias, eps);
+  for (; r < rows; ++r) layer_norm_rows<1>(x + r * channels, y + r * channels, channels, weight, bias, eps);
+}
+
+void gelu_bf16_avx512(uint16_t* x, int64_t n) {
+  map_bf16<gelu_ps>(x, n);
+}
+
+void hardswish_bf16_avx512(uint16_t* x, int64_t n) {
+  map_bf16<hardswish_ps>(x, n);
+}
+
+#pragma GCC pop_options
+
+}  // namespace t4t::kernels::detail

@@ -1,0 +1,17 @@
+#pragma once
+// Private interface of eltwise_bf16.cpp (AVX512 bfloat16 LayerNorm, GELU, Hardswish) for linear.cpp
+// and the tests. Call only where cpu_has_avx512bw().
+#include <cstdint>
+
+namespace t4t::kernels::detail {
+
+bool cpu_has_avx512bw();  // AVX512 F, BW, VL and DQ
+
+// y[r] = (x[r] - mean) / sqrt(var + eps) * weight + bias over rows of `channels` values (float32 math)
+void layer_norm_bf16_avx512(const uint16_t* x, uint16_t* y, int64_t rows, int64_t channels, const float* weight,
+                            const float* bias, float eps);
+// in place: the exact-form GELU x/2 (1 + erf(x / sqrt 2)) and x relu6(x + 3) / 6
+void gelu_bf16_avx512(uint16_t* x, int64_t n);
+void hardswish_bf16_avx512(uint16_t* x, int64_t n);
+
+}  // namespace t4t::kernels::detail
