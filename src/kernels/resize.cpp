@@ -50,9 +50,9 @@ void interpolate_across(const T* plane, int64_t H, int64_t W, const std::vector<
 }
 
 // The resize of `planes` planes [H, W] -> [height, width]. Sums in float whatever T is (float or
-// bfloat16: the bfloat16 mode's decoder maps, rounded once when written).
-template <class T>
-void resize_planes(const T* in, T* o, int64_t planes, int64_t H, int64_t W, int64_t height, int64_t width,
+// bfloat16: the bfloat16 mode's decoder maps, rounded once when written as U).
+template <class T, class U>
+void resize_planes(const T* in, U* o, int64_t planes, int64_t H, int64_t W, int64_t height, int64_t width,
                    const std::vector<Tap>& rows, const std::vector<Tap>& cols) {
   if (H <= 2 * height) {
     // Upscaling (the logits): each source row is interpolated across once into a plane buffer,
@@ -65,9 +65,9 @@ void resize_planes(const T* in, T* o, int64_t planes, int64_t H, int64_t W, int6
           const Tap& ty = rows[static_cast<size_t>(y)];
           const float* r0 = across.data() + ty.i0 * width;
           const float* r1 = across.data() + ty.i1 * width;
-          T* dst = o + (plane * height + y) * width;
+          U* dst = o + (plane * height + y) * width;
           const float w0 = ty.w0, w1 = ty.w1;
-          for (int64_t c = 0; c < width; ++c) dst[c] = static_cast<T>(w0 * r0[c] + w1 * r1[c]);
+          for (int64_t c = 0; c < width; ++c) dst[c] = static_cast<U>(w0 * r0[c] + w1 * r1[c]);
         }
       }
     });
@@ -81,10 +81,10 @@ void resize_planes(const T* in, T* o, int64_t planes, int64_t H, int64_t W, int6
                        const Tap& ty = rows[static_cast<size_t>(y)];
                        const T* r0 = in + (plane * H + ty.i0) * W;
                        const T* r1 = in + (plane * H + ty.i1) * W;
-                       T* dst = o + r * width;
+                       U* dst = o + r * width;
                        for (int64_t c = 0; c < width; ++c) {
                          const Tap& tx = cols[static_cast<size_t>(c)];
-                         dst[c] = static_cast<T>(
+                         dst[c] = static_cast<U>(
                              ty.w0 * (tx.w0 * static_cast<float>(r0[tx.i0]) + tx.w1 * static_cast<float>(r0[tx.i1])) +
                              ty.w1 * (tx.w0 * static_cast<float>(r1[tx.i0]) + tx.w1 * static_cast<float>(r1[tx.i1])));
                        }
@@ -94,23 +94,38 @@ void resize_planes(const T* in, T* o, int64_t planes, int64_t H, int64_t W, int6
 
 }  // namespace
 
-at::Tensor resize_bilinear(const at::Tensor& x, int64_t height, int64_t width, bool align_corners) {
+namespace {
+at::Tensor resize(const at::Tensor& x, int64_t height, int64_t width, bool align_corners, bool float_out) {
   RECORD_FUNCTION("t4t::resize_bilinear", std::vector<c10::IValue>({x}));
   check(x.dim() == 4, "bilinear resizing needs [N, C, H, W], got " + std::to_string(x.dim()) + " dimensions");
   check(height > 0 && width > 0, "bilinear resizing to " + std::to_string(height) + "x" + std::to_string(width));
-  if (x.size(2) == height && x.size(3) == width) return x;
   const at::ScalarType type = x.scalar_type();
+  if (x.size(2) == height && x.size(3) == width) return float_out ? x.to(at::kFloat) : x;
   const bool fast = x.device().is_cpu() && (type == at::kFloat || type == at::kBFloat16) && x.is_contiguous() &&
                     x.numel() > 0 && !(c10::GradMode::is_enabled() && x.requires_grad());
-  if (!fast) return at::upsample_bilinear2d(x, {height, width}, align_corners);
+  if (!fast) {
+    const at::Tensor y = at::upsample_bilinear2d(float_out ? x.to(at::kFloat) : x, {height, width}, align_corners);
+    return y;
+  }
   const int64_t planes = x.size(0) * x.size(1), H = x.size(2), W = x.size(3);
   const std::vector<Tap> rows = taps(H, height, align_corners), cols = taps(W, width, align_corners);
-  at::Tensor out = at::empty({x.size(0), x.size(1), height, width}, x.options());
+  at::Tensor out = at::empty({x.size(0), x.size(1), height, width}, x.options().dtype(float_out ? at::kFloat : type));
   if (type == at::kFloat)
     resize_planes(x.data_ptr<float>(), out.data_ptr<float>(), planes, H, W, height, width, rows, cols);
+  else if (float_out)
+    resize_planes(x.data_ptr<at::BFloat16>(), out.data_ptr<float>(), planes, H, W, height, width, rows, cols);
   else
     resize_planes(x.data_ptr<at::BFloat16>(), out.data_ptr<at::BFloat16>(), planes, H, W, height, width, rows, cols);
   return out;
+}
+}  // namespace
+
+at::Tensor resize_bilinear(const at::Tensor& x, int64_t height, int64_t width, bool align_corners) {
+  return resize(x, height, width, align_corners, false);
+}
+
+at::Tensor resize_bilinear_float(const at::Tensor& x, int64_t height, int64_t width, bool align_corners) {
+  return resize(x, height, width, align_corners, true);
 }
 
 at::Tensor resize_bilinear_argmax(const at::Tensor& logits, int64_t height, int64_t width, bool align_corners) {

@@ -113,7 +113,11 @@ std::string Trans4TransImpl::head_name(size_t k) const {
 }
 
 torch::Tensor Trans4TransImpl::decode(size_t k, const std::vector<torch::Tensor>& features, int64_t H, int64_t W) {
-  return upsample_to(heads.at(k)->forward(features), H, W);
+  const torch::Tensor logits = heads.at(k)->forward(features);
+  // reduced precision's logits are resized straight into float32, the type their readers take
+  if (logits.scalar_type() == torch::kBFloat16 && !reference_execution())
+    return kernels::resize_bilinear_float(logits, H, W, /*align_corners=*/true);
+  return upsample_to(logits, H, W);
 }
 
 std::vector<torch::Tensor> Trans4TransImpl::decode_all(const std::vector<torch::Tensor>& features, int64_t H,

@@ -30,8 +30,17 @@ TEST(KernelsResize, EqualsInterpolateForEverySizeAndCornerRule) {
       ASSERT_EQ(ours.sizes(), theirs.sizes());
       EXPECT_LE((ours - theirs).abs().max().item<double>(), 1e-5)
           << k.h << "x" << k.w << " -> " << k.oh << "x" << k.ow << " align_corners " << align;
+      // into float32 (the bfloat16 mode's logits): the float resize of the same values, bit for bit
+      const torch::Tensor as_float = kernels::resize_bilinear_float(x, k.oh, k.ow, align);
+      ASSERT_EQ(as_float.scalar_type(), torch::kFloat);
+      EXPECT_TRUE(torch::equal(as_float, kernels::resize_bilinear(x.to(torch::kFloat), k.oh, k.ow, align)));
     }
   }
+  // already the size asked: a float32 copy (not x itself, which is bfloat16)
+  const torch::Tensor same = torch::randn({1, 2, 8, 8}).to(torch::kBFloat16);
+  const torch::Tensor same_float = kernels::resize_bilinear_float(same, 8, 8, true);
+  EXPECT_EQ(same_float.scalar_type(), torch::kFloat);
+  EXPECT_TRUE(torch::equal(same_float, same.to(torch::kFloat)));
 }
 
 // bfloat16 maps (the bfloat16 mode's decoder) are resized here too, not by ATen's bfloat16 kernel

@@ -13,6 +13,9 @@ namespace t4t::kernels {
 
 // x: [N, C, H, W] -> [N, C, height, width]; returns x itself when the size is already right.
 at::Tensor resize_bilinear(const at::Tensor& x, int64_t height, int64_t width, bool align_corners);
+// The same with a float32 result whatever x's floating type (bfloat16 logits come out in float32,
+// as their users read them: no bfloat16 rounding of the full-size planes, no conversion after).
+at::Tensor resize_bilinear_float(const at::Tensor& x, int64_t height, int64_t width, bool align_corners);
 
 // logits [C, H, W] or [1, C, H, W] -> uint8 class ids [height, width]: resize_bilinear, then arg-max
 // over the classes (torch's rule: the first maximum, NaN counts as the maximum), fused so that the C
