@@ -121,13 +121,8 @@ constexpr int kKeyBlock = 512;   // keys per block (probabilities kept for the v
 // a row whose probabilities add up to less than this is computed again with its running maximum
 constexpr float kMinSum = 0x1p-96f;
 
-// S[r][0..32) = sum over channel pairs of Q[r] . K-panel, for kRows rows (-inf past the valid keys:
-// m0, m1 are the valid lanes of the two vectors); mx[r] (16 lanes) takes their running max.
-inline void score_tile(const uint16_t* q, int64_t dp, const uint16_t* panel, float* s,
-                       int64_t s_stride, float* mx, __mmask16 m0, __mmask16 m1) {
-  __m512 acc[kRows][2];
-#pragma GCC unroll 16
-  for (int r = 0; r < kRows; ++r) acc[r][0] = acc[r][1] = _mm512_setzero_ps();
+// acc[r][0..2) += sum over channel pairs of Q[r] . K-panel (32 keys), for kRows rows.
+inline void score_products(const uint16_t* q, int64_t dp, const uint16_t* panel, __m512 (&acc)[kRows][2]) {
   for (int64_t kp = 0; kp < dp / 2; ++kp) {
     const __m512i k0 = _mm512_loadu_si512(panel + kp * 2 * kPanel);
     const __m512i k1 = _mm512_loadu_si512(panel + kp * 2 * kPanel + 32);
@@ -138,6 +133,16 @@ inline void score_tile(const uint16_t* q, int64_t dp, const uint16_t* panel, flo
       acc[r][1] = dot_pairs(acc[r][1], a, k1);
     }
   }
+}
+
+// S[r][0..32) = sum over channel pairs of Q[r] . K-panel, for kRows rows (-inf past the valid keys:
+// m0, m1 are the valid lanes of the two vectors); mx[r] (16 lanes) takes their running max.
+inline void score_tile(const uint16_t* q, int64_t dp, const uint16_t* panel, float* s,
+                       int64_t s_stride, float* mx, __mmask16 m0, __mmask16 m1) {
+  __m512 acc[kRows][2];
+#pragma GCC unroll 16
+  for (int r = 0; r < kRows; ++r) acc[r][0] = acc[r][1] = _mm512_setzero_ps();
+  score_products(q, dp, panel, acc);
   const __m512 pad = _mm512_set1_ps(-std::numeric_limits<float>::infinity());
 #pragma GCC unroll 16
   for (int r = 0; r < kRows; ++r) {
@@ -157,16 +162,7 @@ inline void score_exp_tile(const uint16_t* q, int64_t dp, const uint16_t* panel,
   __m512 acc[kRows][2];
 #pragma GCC unroll 16
   for (int r = 0; r < kRows; ++r) acc[r][0] = acc[r][1] = _mm512_set1_ps(-bound[r]);
-  for (int64_t kp = 0; kp < dp / 2; ++kp) {
-    const __m512i k0 = _mm512_loadu_si512(panel + kp * 2 * kPanel);
-    const __m512i k1 = _mm512_loadu_si512(panel + kp * 2 * kPanel + 32);
-#pragma GCC unroll 16
-    for (int r = 0; r < kRows; ++r) {
-      const __m512i a = _mm512_set1_epi32(load_pair(q + r * dp + 2 * kp));
-      acc[r][0] = dot_pairs(acc[r][0], a, k0);
-      acc[r][1] = dot_pairs(acc[r][1], a, k1);
-    }
-  }
+  score_products(q, dp, panel, acc);
   const __m512i high = _mm512_set1_epi32(-65536);
 #pragma GCC unroll 16
   for (int r = 0; r < kRows; ++r) {
