@@ -6,6 +6,7 @@
 #include <c10/core/GradMode.h>
 
 #include <algorithm>
+#include <type_traits>
 #include <vector>
 
 #include "t4t/core/error.h"
@@ -59,8 +60,16 @@ void resize_planes(const T* in, U* o, int64_t planes, int64_t H, int64_t W, int6
     // then every output row is a blend of two such rows, a loop the compiler vectorises.
     at::parallel_for(0, planes, 1, [&](int64_t begin, int64_t end) {
       std::vector<float> across(static_cast<size_t>(H * width));
+      // a bfloat16 plane is widened once, so that the taps read plain floats
+      std::vector<float> source(std::is_same_v<T, float> ? 0 : static_cast<size_t>(H * W));
       for (int64_t plane = begin; plane < end; ++plane) {
-        interpolate_across(in + plane * H * W, H, W, cols, across.data());
+        if constexpr (std::is_same_v<T, float>) {
+          interpolate_across(in + plane * H * W, H, W, cols, across.data());
+        } else {
+          const T* p = in + plane * H * W;
+          for (int64_t i = 0; i < H * W; ++i) source[static_cast<size_t>(i)] = static_cast<float>(p[i]);
+          interpolate_across(source.data(), H, W, cols, across.data());
+        }
         for (int64_t y = 0; y < height; ++y) {
           const Tap& ty = rows[static_cast<size_t>(y)];
           const float* r0 = across.data() + ty.i0 * width;
