@@ -80,6 +80,14 @@ torch::Tensor TpmDecoderImpl::forward(const std::vector<torch::Tensor>& c) {
     // the projections are channels-last views; at classes channels a copy to NCHW is cheap and
     // lets the resizing and the sums run on plain contiguous planes
     torch::Tensor out = project(0, pred->bias).contiguous();
+    if (out.scalar_type() == torch::kBFloat16 && !reference_execution()) {
+      // reduced precision: the class maps are resized into float32 and summed there (the logits'
+      // type: one rounding less per map, and no rounding loop in the resizing)
+      out = out.to(torch::kFloat);
+      for (int k = 3; k >= 1; --k)
+        out.add_(kernels::resize_bilinear_float(project(k, torch::Tensor()).contiguous(), H, W, /*align_corners=*/true));
+      return out;
+    }
     for (int k = 3; k >= 1; --k) out.add_(upsample_to(project(k, torch::Tensor()).contiguous(), H, W));
     return out;
   }
@@ -114,7 +122,8 @@ std::string Trans4TransImpl::head_name(size_t k) const {
 
 torch::Tensor Trans4TransImpl::decode(size_t k, const std::vector<torch::Tensor>& features, int64_t H, int64_t W) {
   const torch::Tensor logits = heads.at(k)->forward(features);
-  // reduced precision's logits are resized straight into float32, the type their readers take
+  // reduced precision's logits (float32 from the fused decoder) are resized into float32, the type
+  // their readers take
   if (logits.scalar_type() == torch::kBFloat16 && !reference_execution())
     return kernels::resize_bilinear_float(logits, H, W, /*align_corners=*/true);
   return upsample_to(logits, H, W);
