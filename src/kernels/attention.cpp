@@ -15,6 +15,7 @@
 #include <sstream>
 
 #include "kernels/attention_internal.h"
+#include "kernels/cpu.h"
 #include "t4t/core/error.h"
 
 namespace t4t::kernels {
@@ -89,6 +90,13 @@ void parallel_tasks(int64_t n, const std::function<void(int64_t, int64_t)>& fn) 
 #endif
 }
 
+bool cpu_has_avx512() {
+  static const bool yes = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
+                          __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl") &&
+                          __builtin_cpu_supports("fma");
+  return yes;
+}
+
 }  // namespace detail
 
 namespace {
@@ -132,13 +140,7 @@ bool cpu_has_avx2() {
   return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
 }
 
-bool cpu_has_avx512() {
-  return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
-         __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl") &&
-         __builtin_cpu_supports("fma");
-}
-
-bool cpu_has_avx512_bf16() { return cpu_has_avx512() && __builtin_cpu_supports("avx512bf16"); }
+bool cpu_has_avx512_bf16() { return detail::cpu_has_avx512() && __builtin_cpu_supports("avx512bf16"); }
 
 constexpr AttentionKernel kAllKernels[] = {
     AttentionKernel::Reference, AttentionKernel::Scalar, AttentionKernel::Avx2,
@@ -249,14 +251,14 @@ bool attention_kernel_available(AttentionKernel kernel) {
     case AttentionKernel::Reference:
     case AttentionKernel::Scalar: return true;
     case AttentionKernel::Avx2: return cpu_has_avx2();
-    case AttentionKernel::Avx512: return cpu_has_avx512();
+    case AttentionKernel::Avx512: return detail::cpu_has_avx512();
     case AttentionKernel::Avx512Bf16: return cpu_has_avx512_bf16();
   }
   return false;
 }
 
 AttentionKernel best_attention_kernel() {
-  static const AttentionKernel best = cpu_has_avx512() ? AttentionKernel::Avx512
+  static const AttentionKernel best = detail::cpu_has_avx512() ? AttentionKernel::Avx512
                                       : cpu_has_avx2() ? AttentionKernel::Avx2
                                                        : AttentionKernel::Scalar;
   return best;

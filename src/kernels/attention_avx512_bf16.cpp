@@ -69,26 +69,13 @@ inline float to_float(uint16_t x) {
   std::memcpy(&f, &bits, 4);
   return f;
 }
-// 16-lane helpers of the query packing and the output: the first n lanes (all for n >= 16)
-inline __mmask16 lanes_below(int64_t n) {
-  return n >= 16 ? static_cast<__mmask16>(0xffff)
-                 : n <= 0 ? static_cast<__mmask16>(0) : static_cast<__mmask16>((1u << n) - 1);
-}
+#include "kernels/bf16_avx512_inl.h"
+
+// 16-lane loads and stores of the query packing and the output, for either tensor type
 inline __m512 load_floats(const float* p, __mmask16 m) { return _mm512_maskz_loadu_ps(m, p); }
-inline __m512 load_floats(const uint16_t* p, __mmask16 m) {
-  const __m512i x = _mm512_cvtepu16_epi32(_mm256_maskz_loadu_epi16(m, p));
-  return _mm512_castsi512_ps(_mm512_slli_epi32(x, 16));
-}
-// float -> bfloat16 bits in the low half of each 32-bit lane, round to nearest even (as to_bf16)
-inline __m512i round_to_bf16(__m512 x) {
-  const __m512i bits = _mm512_castps_si512(x);
-  const __m512i odd = _mm512_and_si512(_mm512_srli_epi32(bits, 16), _mm512_set1_epi32(1));
-  return _mm512_srli_epi32(_mm512_add_epi32(bits, _mm512_add_epi32(odd, _mm512_set1_epi32(0x7fff))), 16);
-}
+inline __m512 load_floats(const uint16_t* p, __mmask16 m) { return load_bf16(p, m); }
 inline void store_floats(float* p, __m512 x, __mmask16 m) { _mm512_mask_storeu_ps(p, m, x); }
-inline void store_floats(uint16_t* p, __m512 x, __mmask16 m) {
-  _mm256_mask_storeu_epi16(p, m, _mm512_cvtepi32_epi16(round_to_bf16(x)));
-}
+inline void store_floats(uint16_t* p, __m512 x, __mmask16 m) { store_bf16(p, x, m); }
 
 // 2^x for the probabilities, which are rounded to bfloat16 (relative error up to 2^-9) right after:
 // a degree-3 polynomial for 2^f on [-0.5, 0.5] (relative error 7.5e-5, fitted for the relative

@@ -16,35 +16,13 @@
 
 namespace t4t::kernels::detail {
 
-bool cpu_has_avx512bw() {
-  static const bool yes = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
-                          __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512dq");
-  return yes;
-}
-
-// Everything below is compiled for AVX512; callers check cpu_has_avx512bw() first.
+// Everything below is compiled for AVX512; callers check cpu_has_avx512() (kernels/cpu.h) first.
 #pragma GCC push_options
 #pragma GCC target("avx512f,avx512bw,avx512dq,avx512vl,fma")
 
 namespace {
 
-inline __mmask16 lanes_below(int64_t n) {
-  return n >= 16 ? static_cast<__mmask16>(0xffff)
-                 : n <= 0 ? static_cast<__mmask16>(0) : static_cast<__mmask16>((1u << n) - 1);
-}
-
-inline __m512 load_bf16(const uint16_t* p, __mmask16 m) {
-  const __m512i x = _mm512_cvtepu16_epi32(_mm256_maskz_loadu_epi16(m, p));
-  return _mm512_castsi512_ps(_mm512_slli_epi32(x, 16));
-}
-
-inline void store_bf16(uint16_t* p, __m512 x, __mmask16 m) {
-  const __m512i bits = _mm512_castps_si512(x);
-  const __m512i odd = _mm512_and_si512(_mm512_srli_epi32(bits, 16), _mm512_set1_epi32(1));
-  __m512i r = _mm512_srli_epi32(_mm512_add_epi32(bits, _mm512_add_epi32(odd, _mm512_set1_epi32(0x7fff))), 16);
-  r = _mm512_mask_mov_epi32(r, _mm512_cmp_ps_mask(x, x, _CMP_UNORD_Q), _mm512_set1_epi32(0x7fc0));
-  _mm256_mask_storeu_epi16(p, m, _mm512_cvtepi32_epi16(r));
-}
+#include "kernels/bf16_avx512_inl.h"
 
 // erf(x) for float32, a rational approximation on [-4, 4] (+-1 outside; the one of Eigen and XLA,
 // a few float32 ulps): odd numerator of degree 13 over an even denominator of degree 8.

@@ -1,11 +1,9 @@
 #pragma once
 // Private interface of eltwise_bf16.cpp (AVX512 bfloat16 LayerNorm, GELU, Hardswish) for linear.cpp
-// and the tests. Call only where cpu_has_avx512bw().
+// and the tests. Call only where cpu_has_avx512() (kernels/cpu.h).
 #include <cstdint>
 
 namespace t4t::kernels::detail {
-
-bool cpu_has_avx512bw();  // AVX512 F, BW, VL and DQ
 
 // y[r] = (x[r] - mean) / sqrt(var + eps) * weight + bias over rows of `channels` values (float32 math)
 void layer_norm_bf16_avx512(const uint16_t* x, uint16_t* y, int64_t rows, int64_t channels, const float* weight,

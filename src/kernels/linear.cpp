@@ -27,6 +27,7 @@
 #include <oneapi/dnnl/dnnl.hpp>
 #endif
 
+#include "kernels/cpu.h"
 #include "kernels/eltwise_bf16.h"
 #include "t4t/kernels/tensor_cache.h"
 
@@ -376,7 +377,7 @@ at::Tensor layer_norm(const at::Tensor& x, const at::Tensor& weight, const at::T
       bias.size(0) == channels &&
       !(c10::GradMode::is_enabled() && (x.requires_grad() || weight.requires_grad() || bias.requires_grad()))) {
     const bool bf16 = type == at::kBFloat16;
-    if (bf16 && detail::cpu_has_avx512bw()) {
+    if (bf16 && detail::cpu_has_avx512()) {
       at::Tensor y = at::empty_like(x);
       const at::Tensor scale = as_float_cached(weight), shift = as_float_cached(bias);
       const auto* in = reinterpret_cast<const uint16_t*>(x.data_ptr());
@@ -444,10 +445,6 @@ __attribute__((target("avx512f,avx512bw"))) void quantize_bf16_avx512(const uint
     q[i] = static_cast<int8_t>(std::min(127.0f, std::max(-128.0f, r)));
   }
 }
-bool has_avx512bw() {
-  static const bool yes = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw");
-  return yes;
-}
 }  // namespace
 #endif
 
@@ -457,7 +454,7 @@ at::Tensor quantize_int8(const at::Tensor& x, float scale) {
   const bool bf16 = x.scalar_type() == at::kBFloat16;
   const at::Tensor xf = (bf16 ? x : x.to(at::kFloat)).contiguous();
 #if defined(__x86_64__) && defined(__GNUC__)
-  if (bf16 && xf.device().is_cpu() && has_avx512bw()) {
+  if (bf16 && xf.device().is_cpu() && detail::cpu_has_avx512()) {
     at::Tensor q = at::empty(xf.sizes(), xf.options().dtype(at::kChar));
     const auto* in = reinterpret_cast<const uint16_t*>(xf.data_ptr());
     auto* out = reinterpret_cast<int8_t*>(q.data_ptr());
@@ -559,9 +556,10 @@ void map_in_place_bf16(at::Tensor& x, Fn fn) {
   auto* p = reinterpret_cast<uint16_t*>(x.data_ptr());
   at::parallel_for(0, x.numel(), 1 << 14, [&](int64_t begin, int64_t end) { fn(p + begin, end - begin); });
 }
+// (T4T_LINEAR=aten turns these off too: every function here then takes the plain ATen formula)
 bool bf16_in_place_ok(const at::Tensor& x) {
-  return x.scalar_type() == at::kBFloat16 && x.device().is_cpu() && x.is_contiguous() && x.numel() > 0 &&
-         !(c10::GradMode::is_enabled() && x.requires_grad()) && detail::cpu_has_avx512bw();
+  return onednn_linear_enabled() && x.scalar_type() == at::kBFloat16 && x.device().is_cpu() && x.is_contiguous() &&
+         x.numel() > 0 && !(c10::GradMode::is_enabled() && x.requires_grad()) && detail::cpu_has_avx512();
 }
 }  // namespace
 

@@ -112,10 +112,7 @@ at::Tensor resize(const at::Tensor& x, int64_t height, int64_t width, bool align
   if (x.size(2) == height && x.size(3) == width) return float_out ? x.to(at::kFloat) : x;
   const bool fast = x.device().is_cpu() && (type == at::kFloat || type == at::kBFloat16) && x.is_contiguous() &&
                     x.numel() > 0 && !(c10::GradMode::is_enabled() && x.requires_grad());
-  if (!fast) {
-    const at::Tensor y = at::upsample_bilinear2d(float_out ? x.to(at::kFloat) : x, {height, width}, align_corners);
-    return y;
-  }
+  if (!fast) return at::upsample_bilinear2d(float_out ? x.to(at::kFloat) : x, {height, width}, align_corners);
   const int64_t planes = x.size(0) * x.size(1), H = x.size(2), W = x.size(3);
   const std::vector<Tap> rows = taps(H, height, align_corners), cols = taps(W, width, align_corners);
   at::Tensor out = at::empty({x.size(0), x.size(1), height, width}, x.options().dtype(float_out ? at::kFloat : type));

@@ -80,9 +80,11 @@ torch::Tensor channels_last_patch_weight(const torch::Tensor& w) {
   return cache.get(w, [](const torch::Tensor& source) { return channels_last_patch_matrix(source); });
 }
 
-// conv(x) for channels-last x, with the weight in channels-last memory too, made once per weight
-// (and version): given a plain weight ATen copies it to that layout on every call (0.5-1 ms a frame
-// for patch_embed4's at 512x512). Other inputs, paddings and modes take conv(x) itself.
+// conv(x) with the weight in channels-last memory, made once per weight (and version): for
+// channels-last x ATen otherwise copies a plain weight to that layout on every call (0.5-1 ms a
+// frame for patch_embed4's at 512x512), and for an NCHW image the channels-last weight makes the
+// output channels-last tokens (no copy after it). Padding modes other than zeros and string
+// paddings take conv(x) itself.
 torch::Tensor conv_channels_last(torch::nn::Conv2d& conv, const torch::Tensor& x) {
   const auto& o = conv->options;
   const auto* padding = c10::get_if<torch::ExpandingArray<2>>(&o.padding());

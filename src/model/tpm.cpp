@@ -121,12 +121,8 @@ std::string Trans4TransImpl::head_name(size_t k) const {
 }
 
 torch::Tensor Trans4TransImpl::decode(size_t k, const std::vector<torch::Tensor>& features, int64_t H, int64_t W) {
-  const torch::Tensor logits = heads.at(k)->forward(features);
-  // reduced precision's logits (float32 from the fused decoder) are resized into float32, the type
-  // their readers take
-  if (logits.scalar_type() == torch::kBFloat16 && !reference_execution())
-    return kernels::resize_bilinear_float(logits, H, W, /*align_corners=*/true);
-  return upsample_to(logits, H, W);
+  // (in reduced precision the fused decoder's logits are float32 already)
+  return upsample_to(heads.at(k)->forward(features), H, W);
 }
 
 std::vector<torch::Tensor> Trans4TransImpl::decode_all(const std::vector<torch::Tensor>& features, int64_t H,

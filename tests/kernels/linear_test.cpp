@@ -155,11 +155,13 @@ TEST(KernelsLinear, LayerNormEqualsAten) {
   EXPECT_TRUE(wg.grad().defined());
 }
 
-// bfloat16 LayerNorm, GELU and Hardswish (t4t's AVX512 kernels where the CPU has AVX512-BW, else
-// oneDNN or ATen): the float32 formula on the same bfloat16 values, rounded once, so within one
-// bfloat16 rounding (2^-8 relative) of it, for every channel count (tails of 1-15 channels, rows
-// taken four at a time and one at a time), and NaN stays NaN.
+// bfloat16 LayerNorm, GELU and Hardswish (t4t's AVX512 kernels where the CPU has AVX512, else
+// oneDNN): the float32 formula on the same bfloat16 values, rounded once, so within one bfloat16
+// rounding (2^-8 relative) of it, for every channel count (tails of 1-15 channels, rows taken four
+// at a time and one at a time), and NaN stays NaN. (ATen's own bfloat16 LayerNorm, under
+// T4T_LINEAR=aten, rounds more than once and is not held to this.)
 TEST(KernelsLinear, Bfloat16NormsAndActivationsAreTheFloatOnesRoundedOnce) {
+  if (!onednn_linear_enabled()) GTEST_SKIP() << "T4T_LINEAR=aten: ATen's bfloat16 kernels";
   torch::NoGradGuard no_grad;
   torch::manual_seed(21);
   auto bf = [](const torch::Tensor& t) { return t.to(torch::kBFloat16); };
