@@ -66,6 +66,21 @@ source:
   fps: 10               # frame spacing for sources without timestamps
   tum_max_difference_s: 0.02  # TUM colour/depth association (associate.py's default)
 
+condition:              # the camera front end before the model (docs/robustness.md): a clean frame passes unchanged
+  enabled: true
+  impulse: true         # salt-and-pepper values replaced by their neighbourhood's median ...
+  impulse_min_share: 0.004  # ... when at least this share of the values is one
+  denoise: true         # sensor noise smoothed ...
+  noise_threshold: 6    # ... when its estimated sigma is above this (8-bit levels)
+  denoise_method: gaussian  # gaussian (about 0.5 ms a frame) | nlm (non-local means, about 40 ms: better)
+  blur_per_sqrt_noise: 0.55 # gaussian: sigma = this x sqrt(noise - noise_threshold / 2) px ...
+  max_blur: 3.5         # ... at most this
+  levels: false         # a washed-out frame's levels stretched (off: it stretches clean views of a plain wall too) ...
+  min_range: 50         # ... when its luminance range (0.5th to 99.5th percentile) is under this, to this
+  max_gain: 6           # ... by at most this factor
+  white_balance: false  # grey-world balance of a colour cast above max_cast (off: it also moves clean scenes)
+  max_cast: 1.25
+
 faults:                 # silence must never mean "broken": each fault is said at once, repeated, and its end too
   after_s: 0.5          # a condition (no frames, no depth, black frames, ...) that lasts this long is a fault
   repeat_s: 10          # said again this often while it lasts; 0 = only at its start

@@ -3,7 +3,8 @@
 # through the camera model (t4t/sim/camera.h: noise that grows in the dark, auto-exposure lag,
 # motion blur from the walker's speed, MJPEG), agreement over spoken cycles and glass recall of each.
 # Usage: scripts/sim_bench_camera.sh [BUILD_DIR]   (env: WALKS=40 FRAMES=80 SEED=7001 MODEL_THREADS=0
-#        CHECKPOINT=models/demo/t4t_demo.pth WORK=runs/sim_bench_camera_SEED_WALKSxFRAMES)
+#        CHECKPOINT=models/demo/t4t_demo.pth CONDITION=0 WORK=runs/sim_bench_camera_SEED_WALKSxFRAMES[_condition])
+#        CONDITION=1: the input conditioning before the model (t4t sim-bench --condition, as t4t assist runs)
 # Prints a Markdown table on stdout; each JSON stays in WORK/.
 set -euo pipefail
 BUILD=${1:-build}
@@ -12,13 +13,17 @@ FRAMES=${FRAMES:-80}
 SEED=${SEED:-7001}
 MODEL_THREADS=${MODEL_THREADS:-0}
 CHECKPOINT=${CHECKPOINT:-models/demo/t4t_demo.pth}
-WORK=${WORK:-runs/sim_bench_camera_${SEED}_${WALKS}x${FRAMES}}
+CONDITION=${CONDITION:-0}
+SUFFIX=""
+[ "$CONDITION" = 1 ] && SUFFIX=_condition
+WORK=${WORK:-runs/sim_bench_camera_${SEED}_${WALKS}x${FRAMES}${SUFFIX}}
 mkdir -p "$WORK"
 for mode in clean camera; do
   if [ ! -s "$WORK/$mode.json" ]; then
     echo "== $mode" >&2
     extra=()
     [ "$mode" = camera ] && extra=(--camera)
+    [ "$CONDITION" = 1 ] && extra+=(--condition)
     "$BUILD/t4t" sim-bench --walks "$WALKS" --frames "$FRAMES" --seed "$SEED" --out "$WORK/walks_$mode" --reuse-walks \
       --json --checkpoint "$CHECKPOINT" --model-threads "$MODEL_THREADS" "${extra[@]}" > "$WORK/$mode.json.tmp"
     mv "$WORK/$mode.json.tmp" "$WORK/$mode.json"

@@ -167,7 +167,12 @@ void AssistSettings::validate() const {
       {"source.tum_max_difference_s", tum_max_difference_s}, {"faults.after_s", fault_after_s},
       {"faults.repeat_s", fault_repeat_s}, {"faults.slow_ms", fault_slow_ms}, {"faults.dark_level", fault_dark_level},
       {"faults.dropped_ratio", fault_dropped_ratio}, {"faults.thermal_c", fault_thermal_c},
-      {"control.long_press_s", control_long_press_s}, {"control.double_press_s", control_double_press_s}};
+      {"control.long_press_s", control_long_press_s}, {"control.double_press_s", control_double_press_s},
+      {"condition.impulse_min_share", condition_options.impulse_min_share},
+      {"condition.noise_threshold", condition_options.noise_threshold},
+      {"condition.blur_per_sqrt_noise", condition_options.blur_per_sqrt_noise},
+      {"condition.max_blur", condition_options.max_blur}, {"condition.min_range", condition_options.min_range},
+      {"condition.max_gain", condition_options.max_gain}, {"condition.max_cast", condition_options.max_cast}};
   for (const auto& [key, v] : numbers) need(std::isfinite(v), key, "must be a finite number");
   need(cycle_obstacle_s > 0, "cycles.obstacle", "must be > 0 seconds");
   need(cycle_transparency_s > 0, "cycles.transparency", "must be > 0 seconds");
@@ -198,6 +203,15 @@ void AssistSettings::validate() const {
   need(fault_dropped_ratio > 0 && fault_dropped_ratio <= 1, "faults.dropped_ratio", "must be in (0, 1]");
   need(fault_thermal_c == 0 || (fault_thermal_c >= 40 && fault_thermal_c <= 150), "faults.thermal_c",
        "must be 0 (off) or in 40..150 degrees Celsius");
+  try {
+    check_condition_options(condition_options);
+  } catch (const Error& e) {
+    // "input conditioning: max_blur is ..." -> the YAML key
+    const std::string what = e.what();
+    const std::string prefix = "input conditioning: ";
+    const std::string rest = what.rfind(prefix, 0) == 0 ? what.substr(prefix.size()) : what;
+    throw Error("assist setting 'condition." + rest.substr(0, rest.find(' ')) + "': " + rest);
+  }
   need(control_long_press_s >= 0.2 && control_long_press_s <= 5, "control.long_press_s", "must be in 0.2..5 seconds");
   need(control_double_press_s >= 0.1 && control_double_press_s <= 1, "control.double_press_s",
        "must be in 0.1..1 seconds");
@@ -321,6 +335,19 @@ AssistSettings parse_assist_settings(const std::string& yaml_text, const std::st
              sub("tone", {{"frequency_hz", num(s.tone_frequency_hz)}, {"volume", num(s.tone_volume)}}),
              sub("audio", {{"sample_rate", integer(s.audio_sample_rate)}}),
              sub("source", {{"fps", num(s.source_fps)}, {"tum_max_difference_s", num(s.tum_max_difference_s)}}),
+             sub("condition", {{"enabled", flag(s.condition)},
+                               {"impulse", flag(s.condition_options.impulse)},
+                               {"impulse_min_share", num(s.condition_options.impulse_min_share)},
+                               {"denoise", flag(s.condition_options.denoise)},
+                               {"noise_threshold", num(s.condition_options.noise_threshold)},
+                               {"denoise_method", text(s.condition_options.denoise_method)},
+                               {"blur_per_sqrt_noise", num(s.condition_options.blur_per_sqrt_noise)},
+                               {"max_blur", num(s.condition_options.max_blur)},
+                               {"levels", flag(s.condition_options.levels)},
+                               {"min_range", num(s.condition_options.min_range)},
+                               {"max_gain", num(s.condition_options.max_gain)},
+                               {"white_balance", flag(s.condition_options.white_balance)},
+                               {"max_cast", num(s.condition_options.max_cast)}}),
              sub("faults", {{"after_s", num(s.fault_after_s)},
                             {"repeat_s", num(s.fault_repeat_s)},
                             {"slow_ms", num(s.fault_slow_ms)},
@@ -481,6 +508,17 @@ std::string assist_settings_to_yaml(const AssistSettings& s) {
       e << YAML::EndMap;
     }
     e << YAML::EndMap;
+  });
+  map("condition", [&] {
+    const ConditionOptions& c = s.condition_options;
+    e << YAML::Key << "enabled" << YAML::Value << s.condition << YAML::Key << "impulse" << YAML::Value << c.impulse
+      << YAML::Key << "impulse_min_share" << YAML::Value << c.impulse_min_share << YAML::Key << "denoise"
+      << YAML::Value << c.denoise << YAML::Key << "noise_threshold" << YAML::Value << c.noise_threshold
+      << YAML::Key << "denoise_method" << YAML::Value << c.denoise_method << YAML::Key << "blur_per_sqrt_noise"
+      << YAML::Value << c.blur_per_sqrt_noise << YAML::Key << "max_blur" << YAML::Value << c.max_blur << YAML::Key
+      << "levels" << YAML::Value << c.levels << YAML::Key << "min_range" << YAML::Value << c.min_range << YAML::Key
+      << "max_gain" << YAML::Value << c.max_gain << YAML::Key << "white_balance" << YAML::Value << c.white_balance
+      << YAML::Key << "max_cast" << YAML::Value << c.max_cast;
   });
   map("faults", [&] {
     e << YAML::Key << "after_s" << YAML::Value << s.fault_after_s << YAML::Key << "repeat_s" << YAML::Value

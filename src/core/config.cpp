@@ -408,6 +408,7 @@ const std::vector<Binding>& bindings() {
     b.push_back(aug_number("AUG.BLUR_PROB", &AugSection::blur_prob, 1.0));
     b.push_back(aug_number("AUG.BLUR_RADIUS", &AugSection::blur_radius, 50.0));
     b.push_back(aug_number("AUG.CORRUPT_PROB", &AugSection::corrupt_prob, 1.0));
+    b.push_back(T4T_BOOL("AUG.CONDITION", aug.condition));
     b.push_back({"AUG.CORRUPT_MAX_SEVERITY", true,
                  [](Config& c, const YAML::Node& n, const Origin& o) {
                    const long long v = parse_int(n, o);

@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include "t4t/core/error.h"
+#include "t4t/data/condition.h"
 
 namespace t4t {
 
@@ -386,6 +387,7 @@ void photometric_augment(cv::Mat& bgr, const PhotometricAugmentation& o, std::mt
     c.severity = std::uniform_int_distribution<int>(1, o.corrupt_max_severity)(rng);
     bgr = corrupt(bgr, c, rng);
   }
+  if (o.condition) bgr = condition_image(bgr);
 }
 
 }  // namespace t4t

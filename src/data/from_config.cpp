@@ -42,6 +42,7 @@ TrainTransformOptions train_transform_options(const Config& c) {
   p.corrupt_prob = c.aug.corrupt_prob;
   p.corrupt_max_severity = c.aug.corrupt_max_severity;
   for (const auto& name : c.aug.corrupt_names) p.corrupt_kinds.push_back(parse_corruption_kind(name));
+  p.condition = c.aug.condition;
   return t;
 }
 

@@ -9,8 +9,8 @@
 namespace t4t {
 
 SampleTransform make_eval_sample_transform(cv::Size size, bool original_resolution, std::optional<Corruption> corruption,
-                                           uint64_t corruption_seed) {
-  return [size, original_resolution, corruption, corruption_seed](Sample s, std::mt19937&) {
+                                           uint64_t corruption_seed, std::optional<ConditionOptions> condition) {
+  return [size, original_resolution, corruption, corruption_seed, condition](Sample s, std::mt19937&) {
     if (size.width > 0 && size.height > 0) {
       if (original_resolution) {
         if (s.image.size() != size) cv::resize(s.image, s.image, size, 0, 0, cv::INTER_LINEAR);
@@ -22,6 +22,7 @@ SampleTransform make_eval_sample_transform(cv::Size size, bool original_resoluti
       std::mt19937 rng = corruption_rng(corruption_seed, *corruption, s.index);
       s.image = corrupt(s.image, *corruption, rng);
     }
+    if (condition) s.image = condition_image(s.image, *condition);
     return s;
   };
 }
@@ -56,7 +57,7 @@ ConfusionMatrix evaluate(std::shared_ptr<const SegmentationDataset> dataset, con
         "evaluation with batches larger than 1 needs an evaluation size (images differ in size)");
   DataLoader loader(dataset,
                     make_eval_sample_transform(options.size, options.original_resolution, options.corruption,
-                                               options.corruption_seed),
+                                               options.corruption_seed, options.condition),
                     lo);
   if (!options.save_predictions_dir.empty()) ensure_directory(options.save_predictions_dir);
   ConfusionMatrix matrix(dataset->num_classes());

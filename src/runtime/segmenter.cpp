@@ -1,5 +1,6 @@
 #include "t4t/runtime/segmenter.h"
 
+#include <opencv2/imgproc.hpp>
 #include <spdlog/spdlog.h>
 
 #include "t4t/core/error.h"
@@ -24,11 +25,13 @@ struct ModelSegmenter::Impl {
   torch::Device device{torch::kCPU};
   torch::ScalarType dtype = torch::kFloat32;
   Trans4Trans model{nullptr};
+  ConditionReport last_condition;
 };
 
 ModelSegmenter::ModelSegmenter(const SegmenterOptions& options) : impl_(std::make_unique<Impl>()) {
   impl_->options = options;
   check_input_size(options.height, options.width);
+  if (options.condition) check_condition_options(*options.condition);
   if (options.threads > 0) torch::set_num_threads(options.threads);
   impl_->device = parse_device(options.device);
   impl_->dtype = inference_dtype(options.dtype, impl_->device);
@@ -47,10 +50,22 @@ ModelSegmenter::~ModelSegmenter() = default;
 
 const SegmenterOptions& ModelSegmenter::options() const { return impl_->options; }
 
+const ConditionReport& ModelSegmenter::last_condition() const { return impl_->last_condition; }
+
 std::vector<cv::Mat> ModelSegmenter::segment_heads(const cv::Mat& bgr) {
   torch::InferenceMode guard;
-  torch::Tensor input = image_to_input(bgr, impl_->options.height, impl_->options.width)
-                            .to(impl_->device, activation_dtype(impl_->dtype));
+  const SegmenterOptions& o = impl_->options;
+  cv::Mat frame = bgr;
+  impl_->last_condition = ConditionReport{};
+  if (o.condition) {
+    // at the model's input size, as the robustness benchmark measures it (noise and levels are
+    // measured on what the model sees)
+    check(!bgr.empty() && bgr.type() == CV_8UC3, "expected an 8-bit colour image");
+    if (frame.rows != o.height || frame.cols != o.width)
+      cv::resize(bgr, frame, cv::Size(o.width, o.height), 0, 0, cv::INTER_LINEAR);
+    frame = condition_image(frame, *o.condition, &impl_->last_condition);
+  }
+  torch::Tensor input = image_to_input(frame, o.height, o.width).to(impl_->device, activation_dtype(impl_->dtype));
   ModelOutput out = impl_->model->forward(input);
   std::vector<cv::Mat> ids;
   for (const auto& l : out.logits) ids.push_back(logits_to_ids(l, bgr.size()));

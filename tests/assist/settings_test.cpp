@@ -47,6 +47,25 @@ TEST(AssistSettings, RoundTripsThroughYaml) {
   EXPECT_DOUBLE_EQ(back.transparency_early_ratio, 0.35);
 }
 
+TEST(AssistSettings, TheConditionSectionIsReadAndRoundTrips) {
+  const AssistSettings shipped = load_assist_settings(source_dir() / "configs" / "assist.yaml");
+  EXPECT_TRUE(shipped.condition);  // the walker's pipeline restores degraded frames by default
+  EXPECT_EQ(shipped.condition_options.denoise_method, "gaussian");
+  const AssistSettings s = parse_assist_settings(
+      "condition:\n  enabled: false\n  denoise_method: nlm\n  min_range: 40\n  white_balance: true\n");
+  EXPECT_FALSE(s.condition);
+  EXPECT_EQ(s.condition_options.denoise_method, "nlm");
+  EXPECT_DOUBLE_EQ(s.condition_options.min_range, 40);
+  EXPECT_TRUE(s.condition_options.white_balance);
+  EXPECT_DOUBLE_EQ(s.condition_options.noise_threshold, ConditionOptions{}.noise_threshold);
+  const AssistSettings back = parse_assist_settings(assist_settings_to_yaml(s));
+  EXPECT_EQ(assist_settings_to_yaml(back), assist_settings_to_yaml(s));
+  EXPECT_FALSE(back.condition);
+  EXPECT_EQ(back.condition_options.denoise_method, "nlm");
+  EXPECT_THAT(error_of("condition:\n  denoise_method: wavelet\n"), HasSubstr("condition.denoise_method"));
+  EXPECT_THAT(error_of("condition:\n  max_blurr: 2\n"), HasSubstr("unknown key 'condition.max_blurr'"));
+}
+
 TEST(AssistSettings, PartialFileKeepsDefaults) {
   const AssistSettings s = parse_assist_settings("thresholds:\n  obstacle_m: 1.5\n");
   EXPECT_DOUBLE_EQ(s.obstacle_m, 1.5);

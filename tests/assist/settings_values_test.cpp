@@ -55,6 +55,15 @@ TEST(AssistSettingsValues, NegativeZeroNanAndInfiniteAreRefusedWithFileAndKey) {
       {"faults", "thermal_c", {"-85", "20", ".nan", ".inf"}},
       {"control", "long_press_s", {"0", "-0.6", ".nan", ".inf"}},
       {"control", "double_press_s", {"0", "-0.35", ".nan", ".inf"}},
+      {"condition", "impulse_min_share", {"-0.1", "2", ".nan"}},
+      {"condition", "noise_threshold", {"-1", "300", ".nan", ".inf"}},
+      {"condition", "denoise_method", {"wavelet", "''"}},
+      {"condition", "blur_per_sqrt_noise", {"-0.5", ".nan"}},
+      {"condition", "max_blur", {"-1", "50", ".inf"}},
+      {"condition", "min_range", {"0", "256", ".nan"}},
+      {"condition", "max_gain", {"0.5", ".nan"}},
+      {"condition", "max_cast", {"0.9", ".nan"}},
+      {"condition", "enabled", {"maybe", "2"}},
   };
   for (const auto& c : cases)
     for (const auto& v : c.bad) {

@@ -6,7 +6,10 @@
 #include <opencv2/imgproc.hpp>
 
 #include "t4t/core/error.h"
+#include "t4t/core/config.h"
+#include "t4t/data/condition.h"
 #include "t4t/data/corrupt.h"
+#include "t4t/data/from_config.h"
 #include "t4t/data/transforms.h"
 
 using namespace t4t;
@@ -237,4 +240,32 @@ TEST(CorruptTest, TrainingAugmentationIsOffByDefaultAndDrawsFromTheSuiteWhenOn) 
     photometric_augment(d, p, r);
     EXPECT_LT(cv::mean(d.reshape(1))[0], cv::mean(img.reshape(1))[0]);
   }
+  // AUG.CONDITION: after the corruption, the input conditioning the assistance pipeline applies
+  // (salt and pepper undone), drawing nothing more from the generator
+  p = {};
+  p.corrupt_prob = 1;
+  p.corrupt_max_severity = 3;
+  p.corrupt_kinds = {CorruptionKind::impulse_noise};
+  std::mt19937 g1(4), g2(4);
+  cv::Mat raw = img.clone(), cond = img.clone();
+  photometric_augment(raw, p, g1);
+  p.condition = true;
+  EXPECT_TRUE(p.enabled());
+  photometric_augment(cond, p, g2);
+  EXPECT_EQ(g1(), g2());
+  EXPECT_EQ(mean_abs_diff(cond, condition_image(raw)), 0.0);
+  EXPECT_LT(mean_abs_diff(cond, img), mean_abs_diff(raw, img) / 3);
+}
+
+TEST(CorruptTest, AugConditionIsAConfigKey) {
+  Config c;
+  apply_config_text(c, "AUG:\n  CONDITION: True\n  CORRUPT_PROB: 0.5\n", "t.yaml");
+  EXPECT_TRUE(c.aug.condition);
+  EXPECT_TRUE(train_transform_options(c).photometric.condition);
+  Config d;
+  apply_config_text(d, "AUG:\n  CORRUPT_PROB: 0.5\n", "t.yaml");
+  EXPECT_FALSE(d.aug.condition);
+  EXPECT_FALSE(train_transform_options(d).photometric.condition);
+  Config e;
+  EXPECT_THROW(apply_config_text(e, "AUG:\n  CONDITION: maybe\n", "t.yaml"), Error);
 }

@@ -4,15 +4,20 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include <opencv2/imgproc.hpp>
+
 #include <cstdio>
 #include <fstream>
 #include <string>
 
 #include "t4t/core/error.h"
+#include "t4t/core/image_io.h"
+#include "t4t/data/corrupt.h"
 #include "t4t/data/dataset.h"
 #include "t4t/eval/evaluate.h"
 #include "t4t/runtime/inference.h"
 #include "t4t/runtime/predict.h"
+#include "t4t/runtime/segmenter.h"
 #include "t4t/sim/dataset.h"
 #include "test_util.h"
 
@@ -101,4 +106,49 @@ TEST(DemoModel, ReproducesItsPublishedScores) {
               100 * transparency, 100 * general);
   EXPECT_NEAR(transparency, kPublishedTransparency, kMargin);
   EXPECT_NEAR(general, kPublishedGeneral, kMargin);
+}
+
+// The camera front end in the segmenter (SegmenterOptions::condition, on in t4t assist): on a clean
+// view it changes nothing, and under salt-and-pepper noise it brings the masks back close to the
+// clean ones, which the model alone loses.
+TEST(DemoModel, TheSegmentersInputConditioningRestoresMasksUnderSaltAndPepper) {
+  const std::string size = read_word(kDemoDir / "size.txt");
+  int h = 0, w = 0;
+  ASSERT_EQ(std::sscanf(size.c_str(), "%dx%d", &h, &w), 2) << "size.txt: " << size;
+  SegmenterOptions o;
+  o.model = read_word(kDemoDir / "model.txt");
+  o.classes = {12, 13};
+  o.checkpoint = (kDemoDir / "t4t_demo.pth").string();
+  o.height = h;
+  o.width = w;
+  ModelSegmenter plain(o);
+  o.condition = ConditionOptions{};
+  ModelSegmenter conditioned(o);
+  auto agreement = [](const cv::Mat& a, const cv::Mat& b) {
+    return static_cast<double>(cv::countNonZero(a == b)) / static_cast<double>(a.total());
+  };
+  for (const char* name : {"glass_closeup_1.jpg", "room_1.png"}) {
+    // at the model's input size, as the benchmark corrupts (a larger frame's resizing would blend
+    // the impulses into their neighbours first)
+    cv::Mat clean;
+    cv::resize(read_image(fs::path(T4T_SOURCE_DIR) / "assets" / "samples" / name), clean, cv::Size(w, h), 0, 0,
+               cv::INTER_AREA);
+    const std::vector<cv::Mat> reference = plain.segment_heads(clean);
+    const std::vector<cv::Mat> same = conditioned.segment_heads(clean);
+    EXPECT_FALSE(conditioned.last_condition().changed()) << name << ": " << conditioned.last_condition().describe();
+    for (size_t k = 0; k < 2; ++k) EXPECT_EQ(agreement(reference[k], same[k]), 1.0) << name << " head " << k + 1;
+
+    std::mt19937 rng(5);
+    const cv::Mat noisy = corrupt(clean, {CorruptionKind::impulse_noise, 3}, rng);
+    const std::vector<cv::Mat> lost = plain.segment_heads(noisy), kept = conditioned.segment_heads(noisy);
+    EXPECT_GT(conditioned.last_condition().impulse_replaced, 0.01) << name;
+    EXPECT_EQ(kept[0].size(), clean.size());
+    for (size_t k = 0; k < 2; ++k) {
+      const double without = agreement(reference[k], lost[k]), with = agreement(reference[k], kept[k]);
+      std::printf("%s head %zu under impulse noise: %.1f%% of pixels as on the clean view, %.1f%% conditioned\n", name,
+                  k + 1, 100 * without, 100 * with);
+      EXPECT_GT(with, 0.9) << name << " head " << k + 1;
+      EXPECT_GT(with, without + 0.1) << name << " head " << k + 1;
+    }
+  }
 }

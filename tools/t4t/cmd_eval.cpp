@@ -113,6 +113,7 @@ EvalSetup prepare_eval(const EvalArgs& a, bool float32_reference) {
   eo.save_predictions_dir = a.save_predictions;
   eo.progress = !a.json;
   eo.normalization = normalization(cfg.dataset);
+  if (a.condition) eo.condition = ConditionOptions{};
   PredictOptions& po = e.po;
   po.scales = parse_double_list(a.scales, "--scales");
   po.flip = a.flip || cfg.test.flip;
@@ -365,6 +366,9 @@ void add_corrupt_options(CLI::App* cmd, EvalArgs& args) {
                   "score the images corrupted, NAME:SEVERITY (1..5), NAME (all five), all or all:SEVERITY; repeatable. "
                   "Names: " + corruption_names());
   cmd->add_option("--corrupt-seed", args.corrupt_seed, "seed of the corruptions' random parts")->capture_default_str();
+  cmd->add_flag("--condition", args.condition,
+                "put the input conditioning of the assistance pipeline before the model (impulses, noise, levels, "
+                "colour cast: t4t/data/condition.h)");
 }
 
 T4T_COMMAND(eval) {

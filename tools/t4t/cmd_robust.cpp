@@ -41,14 +41,16 @@ int run_robust(RobustArgs& r) {
     const ConfusionMatrix m = evaluate(e.ds, predict, o);
     report.scores.push_back({c, m.mean_iou(), m.pixel_accuracy()});
   }
-  const std::string title = fmt::format("{} {} ({} images), {} head {}, {}, corruption seed {}", e.ds->name(), a.split,
-                                        e.ds->size(), e.mc.encoder, e.head + 1, protocol_name(e.eo), a.corrupt_seed);
+  const std::string title = fmt::format("{} {} ({} images), {} head {}, {}, corruption seed {}{}", e.ds->name(), a.split,
+                                        e.ds->size(), e.mc.encoder, e.head + 1, protocol_name(e.eo), a.corrupt_seed,
+                                        a.condition ? ", input conditioning on" : "");
   if (!r.plot.empty())
     write_robustness_plot(r.plot, report, fmt::format("{} {}, clean {:.1f}%", e.ds->name(), a.split, 100 * report.clean_miou.value_or(0)));
   if (a.json) {
     const nlohmann::json extra = {{"dataset", e.ds->name()}, {"split", a.split}, {"checkpoint", e.checkpoint},
                                   {"model", e.mc.encoder}, {"head", e.head + 1}, {"protocol", protocol_name(e.eo)},
-                                  {"images", e.ds->size()}, {"corruption_seed", a.corrupt_seed}};
+                                  {"images", e.ds->size()}, {"corruption_seed", a.corrupt_seed},
+                                  {"condition", a.condition}};
     std::cout << robustness_json(report, extra).dump(2) << "\n";
   } else {
     std::cout << robustness_table_markdown(report, title);

@@ -19,6 +19,7 @@ struct SegmentArgs {
   ModelArgs model;
   std::string checkpoint, input, out, size = "512x512", palette, device = "cpu", dtype = "float32";
   const CLI::Option* size_flag = nullptr;
+  bool condition = false;
 };
 
 int run_segment(const SegmentArgs& a) {
@@ -51,6 +52,7 @@ int run_segment(const SegmentArgs& a) {
   opts.width = static_cast<int>(w);
   opts.device = a.device;
   opts.dtype = a.dtype;
+  if (a.condition) opts.condition = ConditionOptions{};
   ModelSegmenter segmenter(opts);
   ensure_directory(a.out);
   ProgressBar bar("segment", static_cast<int64_t>(images.size()), "img");
@@ -66,6 +68,7 @@ int run_segment(const SegmentArgs& a) {
       continue;
     }
     const std::vector<cv::Mat> ids = segmenter.segment_heads(bgr);
+    if (a.condition) spdlog::info("{}: input conditioning: {}", path.filename().string(), segmenter.last_condition().describe());
     const std::string stem = path.stem().string();
     for (size_t k = 0; k < ids.size(); ++k) {
       const std::string tag = ids.size() == 1 ? "" : "_head" + std::to_string(k + 1);
@@ -95,6 +98,9 @@ T4T_COMMAND(segment) {
   cmd->add_option("--palette", args.palette, "class set per head: trans10k, stanford2d3d, cityscapes (default: by class count)");
   cmd->add_option("--device", args.device, "cpu, cuda, cuda:N")->capture_default_str();
   cmd->add_option("--dtype", args.dtype, "float32, bfloat16 or int8 (int8: a checkpoint calibrated by t4t calibrate-int8)")->capture_default_str();
+  cmd->add_flag("--condition", args.condition,
+                "restore camera-degraded images before the model (impulses, noise, washed-out levels: "
+                "t4t/data/condition.h, the condition: defaults of configs/assist.yaml)");
   cmd->callback([] { exit_code() = run_segment(args); });
 }
 

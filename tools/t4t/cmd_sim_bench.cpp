@@ -29,6 +29,7 @@ struct SimBenchArgs {
   bool ground_truth = false, oracle_masks = false, json = false, reuse_walks = false;
   double distance_tolerance = 0.5, approach = 5.0, clear = 3.0;
   bool camera = false;  // --camera (t4t/sim/camera.h)
+  bool condition = false;  // --condition (t4t/data/condition.h)
 };
 
 int run_sim_bench_command(const SimBenchArgs& a) {
@@ -61,7 +62,8 @@ int run_sim_bench_command(const SimBenchArgs& a) {
   if (!a.ground_truth && !a.oracle_masks) {
     const std::string checkpoint = weights_for(a.model, a.checkpoint, "t4t sim-bench");
     segmenter = make_dual_head_segmenter(a.model, checkpoint, input_size_for(a.model_size_flag, a.model_size, checkpoint), a.device, a.dtype, a.model_threads,
-                                         "t4t sim-bench: RANDOM weights (--random-weights): expect poor scores");
+                                         "t4t sim-bench: RANDOM weights (--random-weights): expect poor scores",
+                                         a.condition ? std::optional(o.score.settings.condition_options) : std::nullopt);
   }
 
   const sim::SimBenchResult r = sim::run_sim_bench(o, segmenter.get());
@@ -114,6 +116,9 @@ T4T_COMMAND(sim_bench) {
   cmd->add_flag("--reuse-walks", args.reuse_walks,
                 "with --out: score the walks already rendered there (same seed, frames, fps, size) instead of rendering them again");
   cmd->add_flag("--json", args.json, "print the result as JSON instead of the table");
+  cmd->add_flag("--condition", args.condition,
+                "put the input conditioning before the model, with the condition: settings of --config (t4t assist "
+                "does by default; off here so that the published tables stay comparable)");
   cmd->add_flag("--camera", args.camera,
                 "render the walks through a small-sensor webcam: auto-exposure lag, noise growing in the dark, motion "
                 "blur from the walker's speed, MJPEG compression (t4t/sim/camera.h)");

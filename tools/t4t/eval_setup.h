@@ -27,6 +27,7 @@ struct EvalArgs {
   std::string command = "eval";  // which command runs (for messages)
   std::vector<std::string> corrupt;  // --corrupt NAME:SEVERITY ... (t4t/data/corrupt.h)
   uint64_t corrupt_seed = 0;         // --corrupt-seed
+  bool condition = false;            // --condition (t4t/data/condition.h)
 };
 
 struct EvalSetup {

@@ -107,7 +107,8 @@ std::string encoder_from(const std::string& model_flag, const Config& config) {
 std::unique_ptr<FrameSegmenter> make_dual_head_segmenter(const ModelArgs& model, const std::string& checkpoint,
                                                          const std::string& size, const std::string& device,
                                                          const std::string& dtype, int threads,
-                                                         const std::string& random_note) {
+                                                         const std::string& random_note,
+                                                         std::optional<ConditionOptions> condition) {
   const auto [config, weights] = model.model_of(checkpoint);
   if (config.classes.size() != 2)
     throw Error("--classes: the assistance system needs a dual-head model (transparency, general), got " +
@@ -120,6 +121,7 @@ std::unique_ptr<FrameSegmenter> make_dual_head_segmenter(const ModelArgs& model,
   so.device = device;
   so.dtype = dtype;
   so.threads = threads;
+  so.condition = std::move(condition);
   auto segmenter = make_model_frame_segmenter(so);
   if (checkpoint.empty()) std::cerr << random_note << "\n";  // only with --random-weights (weights_for)
   return segmenter;

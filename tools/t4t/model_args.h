@@ -67,6 +67,7 @@ std::string encoder_from(const std::string& model_flag, const Config& config);
 std::unique_ptr<FrameSegmenter> make_dual_head_segmenter(const ModelArgs& model, const std::string& checkpoint,
                                                          const std::string& size, const std::string& device,
                                                          const std::string& dtype, int threads,
-                                                         const std::string& random_note);
+                                                         const std::string& random_note,
+                                                         std::optional<ConditionOptions> condition = std::nullopt);
 
 }  // namespace t4t::cli

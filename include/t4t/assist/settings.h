@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "t4t/data/condition.h"
+
 namespace t4t {
 
 // The assistance functions, in priority order (obstacle first). Search and count answer user
@@ -152,6 +154,12 @@ struct AssistSettings {
   double fault_dark_level = 8;    // mean brightness (0..255) below which a colour frame is black
   double fault_dropped_ratio = 0.5;  // share of unreadable frames over the last second
   double fault_thermal_c = 85;    // a thermal zone above this many degrees Celsius; 0 = not watched
+
+  // The camera front end before the model (t4t/data/condition.h): salt-and-pepper values, sensor
+  // noise, washed-out levels and a strong colour cast restored at the model's input size; a clean
+  // frame passes unchanged. Read when the model is loaded (not changed live).
+  bool condition = true;
+  ConditionOptions condition_options;
 
   // Live control (t4t/assist/control.h). Terminal single keys (a TTY on --control stdin): key -> command.
   std::map<std::string, std::string> control_keys = {

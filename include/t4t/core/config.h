@@ -122,6 +122,8 @@ struct AugSection {
   double corrupt_prob = 0;    // AUG.CORRUPT_PROB: one corruption of the benchmark suite with this probability
   int corrupt_max_severity = 3;           // AUG.CORRUPT_MAX_SEVERITY: its severity drawn from 1..this (1..5)
   std::vector<std::string> corrupt_names; // AUG.CORRUPT_NAMES: the corruptions drawn from (empty: the whole suite)
+  bool condition = false;     // AUG.CONDITION: every training image through the input conditioning
+                              // (t4t/data/condition.h) after the augmentation, as t4t assist feeds the model
 };
 
 struct Config {

@@ -86,7 +86,8 @@ struct PhotometricAugmentation {
   double corrupt_prob = 0;      // AUG.CORRUPT_PROB: one corruption of the suite with this probability...
   int corrupt_max_severity = 3; // AUG.CORRUPT_MAX_SEVERITY: ...at a severity drawn from 1..this
   std::vector<CorruptionKind> corrupt_kinds;  // AUG.CORRUPT_NAMES: the kinds drawn from (empty: all)
-  bool enabled() const { return color_jitter > 0 || blur_prob > 0 || corrupt_prob > 0; }
+  bool condition = false;       // AUG.CONDITION: then the input conditioning (t4t/data/condition.h; draws nothing)
+  bool enabled() const { return color_jitter > 0 || blur_prob > 0 || corrupt_prob > 0 || condition; }
 };
 
 // Applies the augmentation to `bgr` in place, drawing from `rng` (nothing is drawn when disabled).

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "t4t/data/condition.h"
 #include "t4t/data/corrupt.h"
 #include "t4t/data/loader.h"
 #include "t4t/eval/metrics.h"
@@ -31,6 +32,9 @@ struct EvalOptions {
   // by the generator corruption_rng(corruption_seed, corruption, dataset index).
   std::optional<Corruption> corruption;
   uint64_t corruption_seed = 0;
+  // Input conditioning (t4t/data/condition.h) of every image, after the corruption: the camera
+  // front end the assistance pipeline puts before the model.
+  std::optional<ConditionOptions> condition;
 };
 
 // Returns one class-id map (CV_8U or CV_32S, ids 0..N-1) per sample of `batch`, of output_sizes[i].
@@ -48,7 +52,8 @@ std::string protocol_name(const EvalOptions& options);
 // then the image corrupted when `corruption` is given (see EvalOptions).
 SampleTransform make_eval_sample_transform(cv::Size size, bool original_resolution,
                                            std::optional<Corruption> corruption = std::nullopt,
-                                           uint64_t corruption_seed = 0);
+                                           uint64_t corruption_seed = 0,
+                                           std::optional<ConditionOptions> condition = std::nullopt);
 
 // Writes a class-id map as a palette PNG named after the image (NAME.png) in `dir`.
 void write_prediction_png(const fs::path& dir, const std::string& image_name, const cv::Mat& ids,

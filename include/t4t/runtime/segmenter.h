@@ -3,12 +3,14 @@
 // (resize to the model size, RGB, ImageNet normalisation), runs all heads and returns the arg-max
 // class maps at the frame's own size. Torch is kept out of this header.
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <opencv2/core.hpp>
 
 #include "t4t/assist/segmenter.h"
+#include "t4t/data/condition.h"
 
 namespace t4t {
 
@@ -27,6 +29,9 @@ struct SegmenterOptions {
   std::string device = "cpu";          // torch device string
   std::string dtype = "float32";       // float32 | bfloat16
   int threads = 0;                     // 0: as set (the CLI: one per available core)
+  // The camera front end (t4t/data/condition.h), applied to the frame resized to the model's input
+  // size, before the model; unset: none.
+  std::optional<ConditionOptions> condition;
 };
 
 // The options for a checkpoint whose model `config` was read from its `weights`
@@ -40,6 +45,8 @@ class ModelSegmenter {
   ~ModelSegmenter();
   // One class-id map (CV_8UC1) per head at the frame's size.
   std::vector<cv::Mat> segment_heads(const cv::Mat& bgr);
+  // What the input conditioning measured and did to the last frame (unchanged when it is off).
+  const ConditionReport& last_condition() const;
   // Per-head logits at the model input size are not exposed here; see t4t/runtime/inference.h.
   const SegmenterOptions& options() const;
 
