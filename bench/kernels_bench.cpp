@@ -13,6 +13,10 @@
 #include <cstdlib>
 #include <string>
 
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "t4t/data/condition.h"
 #include "t4t/kernels/attention.h"
 #include "t4t/kernels/linear.h"
 #include "t4t/kernels/resize.h"
@@ -136,6 +140,42 @@ BENCHMARK(BM_Eltwise)
     ->ArgsProduct({{4096, 16384}, {256}, {1}, {0, 1}})
     ->ArgsProduct({{4096}, {128}, {2}, {0, 1}})
     ->ArgNames({"rows", "C", "op", "bf16"})
+    ->Unit(benchmark::kMicrosecond);
+
+// The input conditioning before the model (t4t/data/condition.h) on a 256x256 frame: args kind
+// 0 clean (measured, passed), 1 Gaussian noise sigma 30 (smoothed), 2 salt and pepper 5% (replaced),
+// method 0 gaussian / 1 nlm
+//   t4t_bench --benchmark_filter=Condition
+void BM_Condition(benchmark::State& state) {
+  const int64_t kind = state.range(0);
+  cv::setNumThreads(1);
+  cv::Mat frame(256, 256, CV_8UC3);
+  for (int y = 0; y < frame.rows; ++y)
+    for (int x = 0; x < frame.cols; ++x) frame.at<cv::Vec3b>(y, x) = cv::Vec3b(x / 2 + 40, y / 2 + 50, (x + y) / 4 + 60);
+  cv::rectangle(frame, cv::Rect(40, 40, 80, 60), cv::Scalar(200, 60, 30), cv::FILLED);
+  cv::RNG rng(1);
+  if (kind == 1) {
+    cv::Mat n(frame.size(), CV_16SC3);
+    rng.fill(n, cv::RNG::NORMAL, 0, 30);
+    cv::Mat f;
+    frame.convertTo(f, CV_16SC3);
+    cv::Mat(f + n).convertTo(frame, CV_8UC3);
+  } else if (kind == 2) {
+    for (int i = 0; i < 256 * 256 * 3 / 20; ++i)
+      frame.at<cv::Vec3b>(rng.uniform(0, 256), rng.uniform(0, 256))[rng.uniform(0, 3)] = rng.uniform(0, 2) ? 255 : 0;
+  }
+  t4t::ConditionOptions o;
+  o.denoise_method = state.range(1) ? "nlm" : "gaussian";
+  t4t::ConditionReport r;
+  for (auto _ : state) {
+    cv::Mat out = t4t::condition_image(frame, o, &r);
+    benchmark::DoNotOptimize(out.data);
+  }
+  state.SetLabel(r.describe());
+}
+BENCHMARK(BM_Condition)
+    ->ArgNames({"kind", "nlm"})
+    ->Args({0, 0})->Args({1, 0})->Args({2, 0})->Args({1, 1})
     ->Unit(benchmark::kMicrosecond);
 
 void BM_LogitsToIds(benchmark::State& state) {

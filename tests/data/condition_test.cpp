@@ -8,9 +8,12 @@
 #include <opencv2/imgproc.hpp>
 
 #include "t4t/core/error.h"
+#include "t4t/core/image_io.h"
 #include "t4t/data/condition.h"
 #include "t4t/data/corrupt.h"
 #include "t4t/eval/evaluate.h"
+#include "t4t/sim/dataset.h"
+#include "test_util.h"
 
 using namespace t4t;
 using ::testing::HasSubstr;
@@ -248,4 +251,39 @@ TEST(Condition, TheEvaluationConditionsAfterTheCorruption) {
   EXPECT_EQ(cv::norm(clean.image, s.image, cv::NORM_INF), 0);
 }
 
+}  // namespace
+
+namespace {
+// The generated world's own views (close-ups, room views, general views; JPEG and PNG as written):
+// the defaults leave every one of them as it is, so turning the conditioning on changes nothing on
+// clean input (the README's 18 test splits score the same with it; scripts/robust_condition.sh).
+TEST(Condition, TheDefaultsLeaveCleanRendersUnchanged) {
+  TempDir dir;
+  int views = 0, changed = 0;
+  for (const auto& [format, room] : {std::pair<std::string, double>{"trans10k", 0.0}, {"trans10k", 1.0}, {"stanford2d3d", 0.0}}) {
+    sim::DatasetOptions o;
+    o.format = format;
+    o.out = dir.path() / (format + std::to_string(static_cast<int>(room)));
+    o.test = 16;
+    o.room_views = room;
+    o.seed = 4242;
+    o.threads = 2;
+    sim::write_dataset(o);
+    for (const auto& e : fs::recursive_directory_iterator(o.out)) {
+      const std::string p = e.path().string();
+      if (p.find("mask") != std::string::npos || p.find("semantic") != std::string::npos) continue;
+      if (e.path().extension() != ".jpg" && e.path().extension() != ".png") continue;
+      const cv::Mat img = read_image(e.path());
+      ConditionReport r;
+      const cv::Mat out = condition_image(img, {}, &r);
+      ++views;
+      if (cv::norm(out, img, cv::NORM_INF) != 0) {
+        ++changed;
+        ADD_FAILURE() << p << ": " << r.describe();
+      }
+    }
+  }
+  EXPECT_EQ(views, 48);
+  EXPECT_EQ(changed, 0);
+}
 }  // namespace
