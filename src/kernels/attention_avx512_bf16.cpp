@@ -69,7 +69,9 @@ inline float to_float(uint16_t x) {
   std::memcpy(&f, &bits, 4);
   return f;
 }
+#define T4T_BF16_NATIVE 1  // this file is compiled for, and run on, AVX512-BF16 only
 #include "kernels/bf16_avx512_inl.h"
+#undef T4T_BF16_NATIVE
 
 // 16-lane loads and stores of the query packing and the output, for either tensor type
 inline __m512 load_floats(const float* p, __mmask16 m) { return _mm512_maskz_loadu_ps(m, p); }

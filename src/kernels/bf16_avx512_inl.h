@@ -24,7 +24,15 @@ inline __m512i round_to_bf16(__m512 x) {
   return _mm512_mask_mov_epi32(r, _mm512_cmp_ps_mask(x, x, _CMP_UNORD_Q), _mm512_set1_epi32(0x7fc0));
 }
 
-// The lanes of m of x, rounded to bfloat16, to p.
+// The lanes of m of x, rounded to bfloat16, to p. With T4T_BF16_NATIVE defined (a region compiled
+// for AVX512-BF16 too) by the CPU's conversion: the same rounding, except that it takes float32
+// subnormals (below 1.2e-38) for zero.
+#ifdef T4T_BF16_NATIVE
+inline void store_bf16(uint16_t* p, __m512 x, __mmask16 m) {
+  _mm256_mask_storeu_epi16(p, m, reinterpret_cast<__m256i>(_mm512_cvtneps_pbh(x)));
+}
+#else
 inline void store_bf16(uint16_t* p, __m512 x, __mmask16 m) {
   _mm256_mask_storeu_epi16(p, m, _mm512_cvtepi32_epi16(round_to_bf16(x)));
 }
+#endif

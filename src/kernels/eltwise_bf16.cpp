@@ -5,6 +5,9 @@
 // computed in float32 and rounded once to bfloat16 (to nearest even; NaN stays NaN).
 #include "kernels/eltwise_bf16.h"
 
+#include "kernels/cpu.h"
+
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 
@@ -16,110 +19,63 @@
 
 namespace t4t::kernels::detail {
 
-// Everything below is compiled for AVX512; callers check cpu_has_avx512() (kernels/cpu.h) first.
+// Compiled for AVX512; callers check cpu_has_avx512() (kernels/cpu.h) first, and the second copy
+// runs only where the CPU has AVX512-BF16 too.
 #pragma GCC push_options
 #pragma GCC target("avx512f,avx512bw,avx512dq,avx512vl,fma")
+namespace {
+namespace plain {
+#include "kernels/bf16_avx512_inl.h"
+#include "kernels/eltwise_bf16_body_inl.h"
+}  // namespace plain
+}  // namespace
+#pragma GCC pop_options
+
+#pragma GCC push_options
+#pragma GCC target("avx512f,avx512bw,avx512dq,avx512vl,avx512bf16,fma")
+namespace {
+namespace native {
+#define T4T_BF16_NATIVE 1
+#include "kernels/bf16_avx512_inl.h"
+#include "kernels/eltwise_bf16_body_inl.h"
+#undef T4T_BF16_NATIVE
+}  // namespace native
+}  // namespace
+#pragma GCC pop_options
 
 namespace {
+std::atomic<bool> native_allowed{true};
 
-#include "kernels/bf16_avx512_inl.h"
-
-// erf(x) for float32, a rational approximation on [-4, 4] (+-1 outside; the one of Eigen and XLA,
-// a few float32 ulps): odd numerator of degree 13 over an even denominator of degree 8.
-inline __m512 erf_ps(__m512 a) {
-  const __m512 x = _mm512_max_ps(_mm512_set1_ps(-4.0f), _mm512_min_ps(_mm512_set1_ps(4.0f), a));
-  const __m512 x2 = _mm512_mul_ps(x, x);
-  __m512 p = _mm512_fmadd_ps(x2, _mm512_set1_ps(-2.72614225801306e-10f), _mm512_set1_ps(2.77068142495902e-08f));
-  p = _mm512_fmadd_ps(x2, p, _mm512_set1_ps(-2.10102402082508e-06f));
-  p = _mm512_fmadd_ps(x2, p, _mm512_set1_ps(-5.69250639462346e-05f));
-  p = _mm512_fmadd_ps(x2, p, _mm512_set1_ps(-7.34990630326855e-04f));
-  p = _mm512_fmadd_ps(x2, p, _mm512_set1_ps(-2.95459980854025e-03f));
-  p = _mm512_fmadd_ps(x2, p, _mm512_set1_ps(-1.60960333262415e-02f));
-  p = _mm512_mul_ps(x, p);
-  __m512 q = _mm512_fmadd_ps(x2, _mm512_set1_ps(-1.45660718464996e-05f), _mm512_set1_ps(-2.13374055278905e-04f));
-  q = _mm512_fmadd_ps(x2, q, _mm512_set1_ps(-1.68282697438203e-03f));
-  q = _mm512_fmadd_ps(x2, q, _mm512_set1_ps(-7.37332916720468e-03f));
-  q = _mm512_fmadd_ps(x2, q, _mm512_set1_ps(-1.42647390514189e-02f));
-  // p / q with a reciprocal estimate (14 bits) and one Newton step (~23 bits): a division's
-  // throughput is the loop's limit otherwise
-  const __m512 r0 = _mm512_rcp14_ps(q);
-  const __m512 r = _mm512_fmadd_ps(r0, _mm512_fnmadd_ps(q, r0, _mm512_set1_ps(1.0f)), r0);
-  return _mm512_mul_ps(p, r);
+bool native_bf16() {
+  static const bool cpu = cpu_has_avx512() && __builtin_cpu_supports("avx512bf16");
+  return cpu && native_allowed.load(std::memory_order_relaxed);
 }
-
-inline __m512 gelu_ps(__m512 x) {
-  const __m512 e = erf_ps(_mm512_mul_ps(x, _mm512_set1_ps(0.70710678118654752f)));
-  const __m512 half_x = _mm512_mul_ps(x, _mm512_set1_ps(0.5f));
-  return _mm512_fmadd_ps(half_x, e, half_x);
-}
-
-// x * relu6(x + 3) / 6, as ATen writes it
-inline __m512 hardswish_ps(__m512 x) {
-  const __m512 r = _mm512_min_ps(_mm512_max_ps(_mm512_add_ps(x, _mm512_set1_ps(3.0f)), _mm512_setzero_ps()),
-                                 _mm512_set1_ps(6.0f));
-  return _mm512_mul_ps(_mm512_mul_ps(x, r), _mm512_set1_ps(1.0f / 6.0f));
-}
-
-// x[i] = F(x[i]) in place, F one of the functions above
-template <__m512 (*F)(__m512)>
-void map_bf16(uint16_t* x, int64_t n) {
-  int64_t i = 0;
-  for (; i + 16 <= n; i += 16) store_bf16(x + i, F(load_bf16(x + i, 0xffff)), 0xffff);
-  if (i < n) {
-    const __mmask16 m = lanes_below(n - i);
-    store_bf16(x + i, F(load_bf16(x + i, m)), m);
-  }
-}
-
 }  // namespace
-
-// kGroup rows at a time: one row's passes are a chain of dependent sums (two horizontal ones, a
-// square root), so rows are interleaved for the out-of-order core to overlap them.
-template <int kGroup>
-void layer_norm_rows(const uint16_t* x, uint16_t* y, int64_t channels, const float* weight, const float* bias,
-                     float eps) {
-  const float inv_c = 1.0f / static_cast<float>(channels);
-  __m512 sum[kGroup], var[kGroup], mean[kGroup], rstd[kGroup];
-  for (int g = 0; g < kGroup; ++g) sum[g] = var[g] = _mm512_setzero_ps();
-  for (int64_t c = 0; c < channels; c += 16) {
-    const __mmask16 m = lanes_below(channels - c);
-    for (int g = 0; g < kGroup; ++g) sum[g] = _mm512_add_ps(sum[g], load_bf16(x + g * channels + c, m));
-  }
-  for (int g = 0; g < kGroup; ++g) mean[g] = _mm512_set1_ps(_mm512_reduce_add_ps(sum[g]) * inv_c);
-  for (int64_t c = 0; c < channels; c += 16) {
-    const __mmask16 m = lanes_below(channels - c);
-    for (int g = 0; g < kGroup; ++g) {
-      const __m512 d = _mm512_maskz_sub_ps(m, load_bf16(x + g * channels + c, m), mean[g]);
-      var[g] = _mm512_fmadd_ps(d, d, var[g]);
-    }
-  }
-  for (int g = 0; g < kGroup; ++g)
-    rstd[g] = _mm512_set1_ps(1.0f / std::sqrt(_mm512_reduce_add_ps(var[g]) * inv_c + eps));
-  for (int64_t c = 0; c < channels; c += 16) {
-    const __mmask16 m = lanes_below(channels - c);
-    const __m512 w = _mm512_maskz_loadu_ps(m, weight + c), b = _mm512_maskz_loadu_ps(m, bias + c);
-    for (int g = 0; g < kGroup; ++g) {
-      const __m512 n = _mm512_mul_ps(_mm512_sub_ps(load_bf16(x + g * channels + c, m), mean[g]), rstd[g]);
-      store_bf16(y + g * channels + c, _mm512_fmadd_ps(n, w, b), m);
-    }
-  }
-}
 
 void layer_norm_bf16_avx512(const uint16_t* x, uint16_t* y, int64_t rows, int64_t channels, const float* weight,
                             const float* bias, float eps) {
-  int64_t r = 0;
-  for (; r + 4 <= rows; r += 4) layer_norm_rows<4>(x + r * channels, y + r * channels, channels, weight, bias, eps);
-  for (; r < rows; ++r) layer_norm_rows<1>(x + r * channels, y + r * channels, channels, weight, bias, eps);
+  if (native_bf16())
+    native::layer_norm(x, y, rows, channels, weight, bias, eps);
+  else
+    plain::layer_norm(x, y, rows, channels, weight, bias, eps);
 }
 
 void gelu_bf16_avx512(uint16_t* x, int64_t n) {
-  map_bf16<gelu_ps>(x, n);
+  if (native_bf16())
+    native::gelu(x, n);
+  else
+    plain::gelu(x, n);
 }
 
 void hardswish_bf16_avx512(uint16_t* x, int64_t n) {
-  map_bf16<hardswish_ps>(x, n);
+  if (native_bf16())
+    native::hardswish(x, n);
+  else
+    plain::hardswish(x, n);
 }
 
-#pragma GCC pop_options
-
 }  // namespace t4t::kernels::detail
+
+namespace t4t::kernels {
+bool set_native_bf16_rounding(bool allowed) { return detail::native_allowed.exchange(allowed); }
+}  // namespace t4t::kernels

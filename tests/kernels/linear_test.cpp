@@ -162,48 +162,57 @@ TEST(KernelsLinear, LayerNormEqualsAten) {
 // T4T_LINEAR=aten, rounds more than once and is not held to this.)
 TEST(KernelsLinear, Bfloat16NormsAndActivationsAreTheFloatOnesRoundedOnce) {
   if (!onednn_linear_enabled()) GTEST_SKIP() << "T4T_LINEAR=aten: ATen's bfloat16 kernels";
-  torch::NoGradGuard no_grad;
-  torch::manual_seed(21);
-  auto bf = [](const torch::Tensor& t) { return t.to(torch::kBFloat16); };
-  // (plus 1e-5 where the scale and the shift nearly cancel: float32's own rounding of the mean ~40)
-  auto within_one_rounding = [](const torch::Tensor& got, const torch::Tensor& exact) {
-    return ((got.to(torch::kFloat) - exact).abs() <= exact.abs() / 256 + 1e-5).all().item<bool>();
-  };
-  for (const auto& shape : std::vector<std::vector<int64_t>>{
-           {1, 4096, 64}, {2, 77, 320}, {5, 3}, {1, 1, 512}, {7, 20}, {1, 9, 33}, {3, 1}, {1, 6, 1280}}) {
-    const int64_t c = shape.back();
-    // an offset far above the spread: the variance must not come from E[x^2] - E[x]^2
-    const torch::Tensor x = bf(torch::randn(shape) * 3 + 40), w = bf(torch::randn({c})), b = bf(torch::randn({c}));
-    const torch::Tensor exact = torch::layer_norm(x.to(torch::kFloat), {c}, w.to(torch::kFloat), b.to(torch::kFloat), 1e-5);
-    const torch::Tensor got = layer_norm(x, w, b, 1e-5);
-    ASSERT_EQ(got.scalar_type(), torch::kBFloat16);
-    ASSERT_EQ(got.sizes(), x.sizes());
-    EXPECT_TRUE(within_one_rounding(got, exact)) << c << " channels: worst " << max_diff(got.to(torch::kFloat), exact);
+  // both roundings: the CPU's conversion (where it has AVX512-BF16) and the software one
+  for (const bool native : {true, false}) {
+    SCOPED_TRACE(native ? "native bfloat16 conversion where the CPU has it" : "software rounding");
+    const bool before = set_native_bf16_rounding(native);
+    torch::NoGradGuard no_grad;
+    torch::manual_seed(21);
+    auto bf = [](const torch::Tensor& t) { return t.to(torch::kBFloat16); };
+    // (plus 1e-5 where the scale and the shift nearly cancel: float32's own rounding of the mean ~40)
+    auto within_one_rounding = [](const torch::Tensor& got, const torch::Tensor& exact) {
+      return ((got.to(torch::kFloat) - exact).abs() <= exact.abs() / 256 + 1e-5).all().item<bool>();
+    };
+    for (const auto& shape : std::vector<std::vector<int64_t>>{
+             {1, 4096, 64}, {1, 7, 64}, {2, 9, 128}, {2, 77, 320}, {5, 3}, {1, 1, 512}, {7, 20}, {1, 9, 33}, {3, 1},
+             {1, 6, 1280}}) {
+      const int64_t c = shape.back();
+      // an offset far above the spread: the variance must not come from E[x^2] - E[x]^2
+      const torch::Tensor x = bf(torch::randn(shape) * 3 + 40), w = bf(torch::randn({c})), b = bf(torch::randn({c}));
+      const torch::Tensor exact =
+          torch::layer_norm(x.to(torch::kFloat), {c}, w.to(torch::kFloat), b.to(torch::kFloat), 1e-5);
+      const torch::Tensor got = layer_norm(x, w, b, 1e-5);
+      ASSERT_EQ(got.scalar_type(), torch::kBFloat16);
+      ASSERT_EQ(got.sizes(), x.sizes());
+      EXPECT_TRUE(within_one_rounding(got, exact))
+          << c << " channels: worst " << max_diff(got.to(torch::kFloat), exact);
+    }
+    {
+      torch::Tensor x = bf(torch::randn({6, 40}));
+      x[2][7] = std::nan("");
+      const torch::Tensor got = layer_norm(x, bf(torch::ones({40})), bf(torch::zeros({40})), 1e-5).to(torch::kFloat);
+      EXPECT_TRUE(torch::isnan(got[2]).all().item<bool>());
+      EXPECT_TRUE(torch::isfinite(got[1]).all().item<bool>() && torch::isfinite(got[3]).all().item<bool>());
+    }
+    // the activations: every finite bfloat16 in [-12, 12], odd lengths (a masked tail), and NaN
+    for (int64_t n : {int64_t{100003}, int64_t{5}, int64_t{16}}) {
+      const torch::Tensor x = bf(torch::linspace(-12, 12, n));
+      torch::Tensor g = x.clone(), h = x.clone();
+      const torch::Tensor exact_gelu = torch::gelu(x.to(torch::kFloat));
+      const torch::Tensor exact_hardswish = torch::hardswish(x.to(torch::kFloat));
+      EXPECT_TRUE(within_one_rounding(t4t::kernels::gelu(g), exact_gelu)) << n;
+      EXPECT_TRUE(within_one_rounding(t4t::kernels::hardswish_(h), exact_hardswish)) << n;
+      EXPECT_TRUE(within_one_rounding(h, exact_hardswish)) << "hardswish_ is in place";
+    }
+    torch::Tensor special = bf(torch::tensor({std::nanf(""), 0.0f, -0.0f, 1e30f, -1e30f}));
+    const torch::Tensor gs = t4t::kernels::gelu(special.clone()).to(torch::kFloat);
+    EXPECT_TRUE(std::isnan(gs[0].item<float>()));
+    EXPECT_EQ(gs[1].item<float>(), 0.0f);
+    EXPECT_EQ(gs[3].item<float>(), torch::gelu(special.to(torch::kFloat))[3].item<float>());
+    EXPECT_EQ(gs[4].item<float>(), 0.0f);
+    EXPECT_TRUE(std::isnan(t4t::kernels::hardswish_(special.clone()).to(torch::kFloat)[0].item<float>()));
+    set_native_bf16_rounding(before);
   }
-  {
-    torch::Tensor x = bf(torch::randn({6, 40}));
-    x[2][7] = std::nan("");
-    const torch::Tensor got = layer_norm(x, bf(torch::ones({40})), bf(torch::zeros({40})), 1e-5).to(torch::kFloat);
-    EXPECT_TRUE(torch::isnan(got[2]).all().item<bool>());
-    EXPECT_TRUE(torch::isfinite(got[1]).all().item<bool>() && torch::isfinite(got[3]).all().item<bool>());
-  }
-  // the activations: every finite bfloat16 in [-12, 12], odd lengths (a masked tail), and NaN
-  for (int64_t n : {int64_t{100003}, int64_t{5}, int64_t{16}}) {
-    const torch::Tensor x = bf(torch::linspace(-12, 12, n));
-    torch::Tensor g = x.clone(), h = x.clone();
-    const torch::Tensor exact_gelu = torch::gelu(x.to(torch::kFloat));
-    const torch::Tensor exact_hardswish = torch::hardswish(x.to(torch::kFloat));
-    EXPECT_TRUE(within_one_rounding(t4t::kernels::gelu(g), exact_gelu)) << n;
-    EXPECT_TRUE(within_one_rounding(t4t::kernels::hardswish_(h), exact_hardswish)) << n;
-    EXPECT_TRUE(within_one_rounding(h, exact_hardswish)) << "hardswish_ is in place";
-  }
-  torch::Tensor special = bf(torch::tensor({std::nanf(""), 0.0f, -0.0f, 1e30f, -1e30f}));
-  const torch::Tensor gs = t4t::kernels::gelu(special.clone()).to(torch::kFloat);
-  EXPECT_TRUE(std::isnan(gs[0].item<float>()));
-  EXPECT_EQ(gs[1].item<float>(), 0.0f);
-  EXPECT_EQ(gs[3].item<float>(), torch::gelu(special.to(torch::kFloat))[3].item<float>());
-  EXPECT_EQ(gs[4].item<float>(), 0.0f);
-  EXPECT_TRUE(std::isnan(t4t::kernels::hardswish_(special.clone()).to(torch::kFloat)[0].item<float>()));
 }
 
 TEST(KernelsLinear, ConcurrentCallsOfOneShapeFromTwoThreadsAreRight) {

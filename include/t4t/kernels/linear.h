@@ -39,6 +39,11 @@ at::Tensor gelu(at::Tensor x);
 // Hardswish in place (bfloat16 on an AVX512 CPU through t4t's kernel, else ATen's); returns x.
 at::Tensor hardswish_(at::Tensor x);
 
+// The bfloat16 LayerNorm, GELU and Hardswish round with the CPU's own conversion where it has
+// AVX512-BF16 (subnormal results become zero); false makes them round in software, as on AVX512
+// CPUs without it (the tests of that path). Returns the previous setting.
+bool set_native_bf16_rounding(bool allowed);
+
 // int8 products (the int8 mode). Weights are quantised symmetrically per output channel, the input
 // per tensor with a scale calibrated beforehand (t4t calibrate-int8); the product runs in oneDNN's
 // int8 matmul (VNNI: 4 multiply-adds of int8 pairs per 32-bit lane) and comes out in float32 with the
