@@ -316,6 +316,31 @@ at::Tensor as_float_cached(const at::Tensor& t) {
   return cache.get(t, [](const at::Tensor& source) { return source.to(at::kFloat); });
 }
 
+// An int8 product's bias as oneDNN 2 adds it, before the output scale: bias / (weight scale x input
+// scale) in float32, made once per bias, weight scale and input scale (it was three small ATen ops
+// and their allocations on every call, 84 products a frame) and kept while the bias lives.
+[[maybe_unused]] at::Tensor int8_bias_cached(const at::Tensor& bias, const at::Tensor& weight_scale, float input_scale) {
+  struct Entry {
+    at::Tensor bias, weight_scale;  // held, so that their addresses are not reused while cached
+    int64_t bias_version, scale_version;
+    float input_scale;
+    at::Tensor derived;
+  };
+  static std::mutex mutex;
+  static std::unordered_map<const c10::TensorImpl*, Entry> entries;
+  std::lock_guard<std::mutex> lock(mutex);
+  const auto it = entries.find(bias.unsafeGetTensorImpl());
+  if (it != entries.end() && it->second.bias_version == bias._version() && it->second.bias.data_ptr() == bias.data_ptr() &&
+      it->second.weight_scale.unsafeGetTensorImpl() == weight_scale.unsafeGetTensorImpl() &&
+      it->second.scale_version == weight_scale._version() && it->second.input_scale == input_scale)
+    return it->second.derived;
+  for (auto e = entries.begin(); e != entries.end();) e = e->second.bias.use_count() == 1 ? entries.erase(e) : std::next(e);
+  if (entries.size() >= 4096) entries.clear();
+  at::Tensor derived = bias.to(at::kFloat).div(weight_scale * input_scale).contiguous();
+  entries[bias.unsafeGetTensorImpl()] = Entry{bias, weight_scale, bias._version(), weight_scale._version(), input_scale, derived};
+  return derived;
+}
+
 // x's shape with the last size replaced by n
 [[maybe_unused]] std::vector<int64_t> output_shape(const at::Tensor& x, int64_t n) {
   std::vector<int64_t> shape(x.sizes().begin(), x.sizes().end());
@@ -514,7 +539,7 @@ at::Tensor linear_int8(const at::Tensor& x, const Int8Weight& w, float input_sca
                                                                     : residual.contiguous().clone();
       // oneDNN 2's int8 matmul adds the bias before the output scale: dst = scale (sum + bias)
       const at::Tensor wq = w.q.contiguous();
-      const at::Tensor bc = bias.defined() ? bias.to(at::kFloat).div(w.scale * input_scale).contiguous() : bias;
+      const at::Tensor bc = bias.defined() ? int8_bias_cached(bias, w.scale, input_scale) : bias;
       using dt = dnnl::memory::data_type;
       using tag = dnnl::memory::format_tag;
       auto& eng = cpu_engine();
