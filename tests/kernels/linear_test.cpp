@@ -273,6 +273,22 @@ TEST(KernelsLinearInt8, QuantisesAsDocumentedAndMultipliesExactly) {
     const torch::Tensor y = t4t::kernels::linear_int8(x, q, s, b);
     ASSERT_EQ(y.sizes(), torch::IntArrayRef({1, m, n}));
     EXPECT_LT(max_diff(y, exact), 1e-4 * (1 + exact.abs().max().item<float>())) << m << "x" << k << "x" << n;
+    // the bias as the kernel adds it is cached per bias and scales: another input scale (a new
+    // calibration), the weight's scales or the bias changed in place give the new product
+    for (const float s2 : {s * 1.5f, s}) {
+      const torch::Tensor sums2 =
+          torch::matmul(t4t::kernels::quantize_int8(x, s2).to(torch::kDouble), q.q.to(torch::kDouble).t());
+      EXPECT_LT(max_diff(t4t::kernels::linear_int8(x, q, s2, b),
+                         (sums2 * (q.scale.to(torch::kDouble) * s2) + b.to(torch::kDouble)).to(torch::kFloat)),
+                1e-4 * (1 + exact.abs().max().item<float>()))
+          << "input scale " << s2;
+    }
+    {
+      torch::Tensor b2 = b.clone();
+      const torch::Tensor first = t4t::kernels::linear_int8(x, q, s, b2);
+      b2.add_(1.0f);
+      EXPECT_LT(max_diff(t4t::kernels::linear_int8(x, q, s, b2), first + 1.0f), 1e-3) << "bias changed in place";
+    }
     // and it is close to the float product (quantisation error only)
     const torch::Tensor fp = torch::linear(x, w, b);
     EXPECT_LT(max_diff(y, fp), 0.05 * fp.abs().max().item<float>()) << m << "x" << k << "x" << n;
