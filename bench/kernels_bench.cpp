@@ -178,6 +178,38 @@ BENCHMARK(BM_Condition)
     ->Args({0, 0})->Args({1, 0})->Args({2, 0})->Args({1, 1})
     ->Unit(benchmark::kMicrosecond);
 
+// PVTv2's MLP middle at 256x256 (stage 1: 64x64 tokens, 256 channels): the depthwise 3x3 convolution
+// and GELU, fused (t4t::kernels::depthwise_conv3x3, bfloat16) or as ATen's channels-last conv then
+// t4t's GELU. args: H (= W), C, fused
+//   t4t_bench --benchmark_filter=DepthwiseGelu
+void BM_DepthwiseGelu(benchmark::State& state) {
+  const int64_t h = state.range(0), c = state.range(1);
+  const bool fused = state.range(2) != 0;
+  at::set_num_threads(bench_threads());
+  torch::NoGradGuard no_grad;
+  torch::manual_seed(0);
+  const at::Tensor x = torch::randn({1, h * h, c}).to(torch::kBFloat16);
+  const at::Tensor w = (torch::randn({c, 1, 3, 3}) * 0.3).to(torch::kBFloat16), b = torch::randn({c}).to(torch::kBFloat16);
+  const at::Tensor wl = w.contiguous(at::MemoryFormat::ChannelsLast);
+  for (auto _ : state) {
+    at::Tensor y;
+    if (fused) {
+      y = t4t::kernels::depthwise_conv3x3(x, w, b, h, h, t4t::kernels::Epilogue::Gelu);
+    } else {
+      y = at::conv2d(x.view({1, h, h, c}).permute({0, 3, 1, 2}), wl, b, {1, 1}, {1, 1}, {1, 1}, c);
+      y = t4t::kernels::gelu(y.permute({0, 2, 3, 1}).reshape({1, h * h, c}));
+    }
+    benchmark::DoNotOptimize(y.data_ptr());
+  }
+  state.SetLabel(fused ? "fused" : "conv, then gelu");
+}
+BENCHMARK(BM_DepthwiseGelu)
+    ->ArgNames({"H", "C", "fused"})
+    ->ArgsProduct({{64}, {256}, {0, 1}})
+    ->ArgsProduct({{32}, {512}, {0, 1}})
+    ->ArgsProduct({{128}, {256}, {0, 1}})
+    ->Unit(benchmark::kMicrosecond);
+
 void BM_LogitsToIds(benchmark::State& state) {
   const int64_t c = state.range(0), h = state.range(1), w = state.range(2), oh = state.range(3), ow = state.range(4);
   const bool fused = state.range(5) != 0;

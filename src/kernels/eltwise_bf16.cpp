@@ -10,6 +10,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdint>
+#include <vector>
 
 #include <immintrin.h>
 
@@ -65,6 +66,16 @@ void gelu_bf16_avx512(uint16_t* x, int64_t n) {
     native::gelu(x, n);
   else
     plain::gelu(x, n);
+}
+
+void dwconv3x3_bf16_avx512(const uint16_t* x, uint16_t* y, int64_t H, int64_t W, int64_t C, const float* w,
+                           const float* b, int act, int64_t row_begin, int64_t row_end) {
+  thread_local std::vector<uint16_t> zeros;
+  if (static_cast<int64_t>(zeros.size()) < W * C) zeros.assign(static_cast<size_t>(W * C), 0);
+  if (native_bf16())
+    native::dwconv3x3(x, y, H, W, C, w, b, act, row_begin, row_end, zeros.data());
+  else
+    plain::dwconv3x3(x, y, H, W, C, w, b, act, row_begin, row_end, zeros.data());
 }
 
 void hardswish_bf16_avx512(uint16_t* x, int64_t n) {

@@ -131,3 +131,54 @@ void hardswish(uint16_t* x, int64_t n) {
   map_bf16<hardswish_ps>(x, n);
 }
 
+
+// The PVTv2 MLP's depthwise 3x3 convolution (zero padding 1, stride 1) with its activation fused:
+// x and y channels-last tokens [H, W, C] of one image, w [9][C] float32 (tap ky * 3 + kx), b [C]
+// float32 or null; rows [row_begin, row_end) of y. act 0 none, 1 GELU, 2 Hardswish. A column of
+// 3 x 3 input vectors slides along the row, so each input value is read three times, not nine.
+void dwconv3x3(const uint16_t* x, uint16_t* y, int64_t H, int64_t W, int64_t C, const float* w, const float* b,
+               int act, int64_t row_begin, int64_t row_end, const uint16_t* zero_row) {
+  // row by row (its three input rows stay in the cache), 16 channels at a time along the row; rows
+  // above and below the image read zero_row (W * C zeros), columns beyond it are zero vectors
+  for (int64_t r = row_begin; r < row_end; ++r) {
+    const uint16_t* rows[3];
+    for (int d = 0; d < 3; ++d) {
+      const int64_t yy = r + d - 1;
+      rows[d] = yy >= 0 && yy < H ? x + yy * W * C : zero_row;
+    }
+    for (int64_t c = 0; c < C; c += 16) {
+      const __mmask16 m = lanes_below(C - c);
+      __m512 k[9];
+      for (int t = 0; t < 9; ++t) k[t] = _mm512_maskz_loadu_ps(m, w + t * C + c);
+      const __m512 bias = b ? _mm512_maskz_loadu_ps(m, b + c) : _mm512_setzero_ps();
+      __m512 left[3], mid[3], right[3];
+      for (int d = 0; d < 3; ++d) {
+        left[d] = _mm512_setzero_ps();
+        mid[d] = load_bf16(rows[d] + c, m);
+      }
+      uint16_t* out = y + r * W * C + c;
+      for (int64_t xx = 0; xx < W; ++xx) {
+        if (xx + 1 < W) {
+          for (int d = 0; d < 3; ++d) right[d] = load_bf16(rows[d] + (xx + 1) * C + c, m);
+        } else {
+          for (int d = 0; d < 3; ++d) right[d] = _mm512_setzero_ps();
+        }
+        // three independent sums (one per input row), added at the end
+        __m512 acc[3];
+        for (int d = 0; d < 3; ++d) {
+          acc[d] = _mm512_mul_ps(left[d], k[d * 3 + 0]);
+          acc[d] = _mm512_fmadd_ps(mid[d], k[d * 3 + 1], acc[d]);
+          acc[d] = _mm512_fmadd_ps(right[d], k[d * 3 + 2], acc[d]);
+        }
+        __m512 v = _mm512_add_ps(_mm512_add_ps(acc[0], bias), _mm512_add_ps(acc[1], acc[2]));
+        if (act == 1) v = gelu_ps(v);
+        else if (act == 2) v = hardswish_ps(v);
+        store_bf16(out + xx * C, v, m);
+        for (int d = 0; d < 3; ++d) {
+          left[d] = mid[d];
+          mid[d] = right[d];
+        }
+      }
+    }
+  }
+}

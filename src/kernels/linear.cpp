@@ -588,6 +588,47 @@ bool bf16_in_place_ok(const at::Tensor& x) {
 }
 }  // namespace
 
+at::Tensor depthwise_conv3x3(const at::Tensor& x, const at::Tensor& weight, const at::Tensor& bias, int64_t H,
+                             int64_t W, Epilogue act) {
+  RECORD_FUNCTION("t4t::depthwise_conv3x3", std::vector<c10::IValue>({x, weight}));
+  if (x.dim() != 3 || x.size(1) != H * W || weight.dim() != 4 || weight.size(0) != x.size(2) || weight.size(1) != 1 ||
+      weight.size(2) != 3 || weight.size(3) != 3 || (bias.defined() && bias.numel() != x.size(2)))
+    throw std::invalid_argument("depthwise_conv3x3: expected tokens [B, H*W, C] with H*W = " + std::to_string(H * W) +
+                                ", a weight [C, 1, 3, 3] and a bias [C], got " + c10::str(x.sizes()) + ", " +
+                                c10::str(weight.sizes()) + (bias.defined() ? ", " + c10::str(bias.sizes()) : ""));
+  const int64_t B = x.size(0), C = x.size(2);
+  if (bf16_in_place_ok(x) && !(c10::GradMode::is_enabled() && weight.requires_grad())) {
+    static DerivedTensorCache taps;
+    // [C, 1, 3, 3] -> [9, C] float32: one vector of 16 channels per tap
+    const at::Tensor w = taps.get(weight, [](const at::Tensor& source) {
+      return source.to(at::kFloat).reshape({source.size(0), 9}).t().contiguous();
+    });
+    const at::Tensor b = bias.defined() ? as_float_cached(bias).contiguous() : at::Tensor();
+    at::Tensor y = at::empty_like(x);
+    const auto* in = reinterpret_cast<const uint16_t*>(x.data_ptr());
+    auto* out = reinterpret_cast<uint16_t*>(y.data_ptr());
+    const int code = act == Epilogue::Gelu ? 1 : act == Epilogue::Hardswish ? 2 : 0;
+    const float* wp = w.data_ptr<float>();
+    const float* bp = b.defined() ? b.data_ptr<float>() : nullptr;
+    // tasks: rows of one image each (at least 16K values a task)
+    const int64_t grain = std::max<int64_t>(1, 16384 / std::max<int64_t>(W * C, 1));
+    at::parallel_for(0, B * H, grain, [&](int64_t begin, int64_t end) {
+      for (int64_t r = begin; r < end;) {
+        const int64_t image = r / H, last = std::min(end, (image + 1) * H);
+        detail::dwconv3x3_bf16_avx512(in + image * H * W * C, out + image * H * W * C, H, W, C, wp, bp, code,
+                                      r - image * H, last - image * H);
+        r = last;
+      }
+    });
+    return y;
+  }
+  const at::Tensor grid = x.reshape({B, H, W, C}).permute({0, 3, 1, 2});
+  at::Tensor y = at::conv2d(grid, weight, bias, {1, 1}, {1, 1}, {1, 1}, C).permute({0, 2, 3, 1}).reshape({B, H * W, C});
+  if (act == Epilogue::Gelu) return at::gelu(y);
+  if (act == Epilogue::Hardswish) return at::hardswish(y);
+  return y.contiguous();
+}
+
 at::Tensor hardswish_(at::Tensor x) {
   RECORD_FUNCTION("t4t::hardswish_", std::vector<c10::IValue>({x}));
   if (bf16_in_place_ok(x)) {

@@ -181,9 +181,21 @@ torch::Tensor MlpImpl::forward_residual(const torch::Tensor& x, const torch::Ten
                                         int64_t W, bool reuse) {
   if (!fused_inference(*this)) return residual.defined() ? residual + forward(x, H, W) : forward(x, H, W);
   torch::Tensor h;
-  if (dwconv) {  // v2: the activation follows the depthwise conv, in place
-    h = grid_to_tokens(conv_channels_last(dwconv, tokens_to_grid(inference_linear(fc1, x), H, W)));
-    h = act == Activation::Gelu ? kernels::gelu(h) : kernels::hardswish_(h);
+  if (dwconv) {  // v2: the activation follows the depthwise conv
+    const auto& o = dwconv->options;
+    const auto* padding = c10::get_if<torch::ExpandingArray<2>>(&o.padding());
+    h = inference_linear(fc1, x);
+    if (h.scalar_type() == torch::kBFloat16 && padding && (**padding)[0] == 1 && (**padding)[1] == 1 &&
+        c10::get_if<torch::enumtype::kZeros>(&o.padding_mode()) && (*o.kernel_size())[0] == 3 &&
+        (*o.kernel_size())[1] == 3 && (*o.stride())[0] == 1 && (*o.stride())[1] == 1 && (*o.dilation())[0] == 1 &&
+        (*o.dilation())[1] == 1 && o.groups() == o.in_channels() && o.out_channels() == o.in_channels()) {
+      // reduced precision: convolution and activation in one pass, rounded once
+      h = kernels::depthwise_conv3x3(h.contiguous(), dwconv->weight, o.bias() ? dwconv->bias : torch::Tensor(), H, W,
+                                     act == Activation::Gelu ? Epilogue::Gelu : Epilogue::Hardswish);
+    } else {
+      h = grid_to_tokens(conv_channels_last(dwconv, tokens_to_grid(h, H, W)));
+      h = act == Activation::Gelu ? kernels::gelu(h) : kernels::hardswish_(h);
+    }
   } else {       // v1: the activation is the product's epilogue
     h = inference_linear(fc1, x, act == Activation::Gelu ? Epilogue::Gelu : Epilogue::Hardswish);
   }

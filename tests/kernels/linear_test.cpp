@@ -319,5 +319,55 @@ TEST(KernelsLinearInt8, QuantisesAsDocumentedAndMultipliesExactly) {
                std::invalid_argument);
 }
 
+// PVTv2's MLP middle in reduced precision: the depthwise 3x3 convolution and its activation in one
+// pass (float32 sums, one rounding) equal ATen's conv2d then the activation on the same bfloat16
+// values within one rounding; every edge (1x1 images, one row, one column), channel tails, a batch,
+// with and without a bias, both roundings; other types take ATen's path.
+TEST(KernelsLinear, DepthwiseConvolutionWithItsActivationIsTheFloatOneRoundedOnce) {
+  if (!onednn_linear_enabled()) GTEST_SKIP() << "T4T_LINEAR=aten: ATen's kernels";
+  using t4t::kernels::Epilogue;
+  torch::NoGradGuard no_grad;
+  torch::manual_seed(8);
+  auto bf = [](const torch::Tensor& t) { return t.to(torch::kBFloat16); };
+  for (const bool native : {true, false}) {
+    SCOPED_TRACE(native ? "native bfloat16 conversion where the CPU has it" : "software rounding");
+    const bool before = set_native_bf16_rounding(native);
+    for (const auto& [b, h, w, c] : std::vector<std::array<int64_t, 4>>{
+             {1, 1, 1, 16}, {1, 1, 7, 24}, {1, 5, 1, 32}, {2, 5, 17, 40}, {1, 16, 16, 256}, {1, 3, 4, 5}}) {
+      const torch::Tensor x = bf(torch::randn({b, h * w, c}) * 2);
+      const torch::Tensor wt = bf(torch::randn({c, 1, 3, 3}) * 0.4), bias = bf(torch::randn({c}));
+      for (const Epilogue act : {Epilogue::Gelu, Epilogue::Hardswish, Epilogue::None})
+        for (const bool with_bias : {true, false}) {
+          const torch::Tensor bb = with_bias ? bias : torch::Tensor();
+          const torch::Tensor grid = x.to(torch::kFloat).reshape({b, h, w, c}).permute({0, 3, 1, 2});
+          torch::Tensor exact =
+              torch::conv2d(grid, wt.to(torch::kFloat), with_bias ? bias.to(torch::kFloat) : torch::Tensor(), 1, 1, 1, c)
+                  .permute({0, 2, 3, 1})
+                  .reshape({b, h * w, c});
+          if (act == Epilogue::Gelu) exact = torch::gelu(exact);
+          if (act == Epilogue::Hardswish) exact = torch::hardswish(exact);
+          const torch::Tensor got = t4t::kernels::depthwise_conv3x3(x, wt, bb, h, w, act);
+          ASSERT_EQ(got.scalar_type(), torch::kBFloat16);
+          ASSERT_EQ(got.sizes(), x.sizes());
+          const torch::Tensor err = (got.to(torch::kFloat) - exact).abs();
+          EXPECT_TRUE((err <= exact.abs() / 256 + 1e-4).all().item<bool>())
+              << b << "x" << h << "x" << w << "x" << c << " act " << static_cast<int>(act) << " bias " << with_bias
+              << ": worst " << err.max().item<float>();
+        }
+    }
+    set_native_bf16_rounding(before);
+  }
+  // float32 (the reference path): ATen's conv2d and activation
+  const torch::Tensor x = torch::randn({1, 12, 8}), wt = torch::randn({8, 1, 3, 3}), bias = torch::randn({8});
+  const torch::Tensor exact =
+      torch::gelu(torch::conv2d(x.reshape({1, 3, 4, 8}).permute({0, 3, 1, 2}), wt, bias, 1, 1, 1, 8))
+          .permute({0, 2, 3, 1})
+          .reshape({1, 12, 8});
+  EXPECT_LT(max_diff(t4t::kernels::depthwise_conv3x3(x, wt, bias, 3, 4, Epilogue::Gelu), exact), 1e-5);
+  EXPECT_THROW(t4t::kernels::depthwise_conv3x3(x, wt, bias, 4, 4, Epilogue::Gelu), std::invalid_argument);
+  EXPECT_THROW(t4t::kernels::depthwise_conv3x3(x, torch::randn({8, 1, 5, 5}), bias, 3, 4, Epilogue::Gelu),
+               std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace t4t::kernels

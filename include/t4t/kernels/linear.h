@@ -39,6 +39,13 @@ at::Tensor gelu(at::Tensor x);
 // Hardswish in place (bfloat16 on an AVX512 CPU through t4t's kernel, else ATen's); returns x.
 at::Tensor hardswish_(at::Tensor x);
 
+// act(depthwise 3x3 convolution, zero padding 1, stride 1) of channels-last tokens x [B, H * W, C]
+// with weight [C, 1, 3, 3] and bias [C] or undefined: PVTv2's MLP. bfloat16 on an AVX512 CPU through
+// t4t's kernel, the activation fused (float32 sums, one rounding); otherwise ATen's conv2d, then the
+// activation. Returns new tokens [B, H * W, C] of x's type.
+at::Tensor depthwise_conv3x3(const at::Tensor& x, const at::Tensor& weight, const at::Tensor& bias, int64_t H,
+                             int64_t W, Epilogue act);
+
 // The bfloat16 LayerNorm, GELU and Hardswish round with the CPU's own conversion where it has
 // AVX512-BF16 (subnormal results become zero); false makes them round in software, as on AVX512
 // CPUs without it (the tests of that path). Returns the previous setting.
