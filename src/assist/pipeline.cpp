@@ -411,6 +411,8 @@ void AssistPipeline::apply_control(const ControlCommand& c, double t, AssistSumm
       next.search_target = engine_->settings().search_target;
       engine_->update_settings(next);
       options_.settings = next;
+      // the camera front end follows too (a segmenter without one ignores it)
+      if (segmenter_) segmenter_->set_condition(next.condition ? std::optional(next.condition_options) : std::nullopt);
       ++summary.commands;
       emit({{"t", t}, {"command", "settings"}, {"source", c.source}});
       feedback_->acknowledge("settings changed", false, t);

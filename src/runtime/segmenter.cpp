@@ -52,6 +52,11 @@ const SegmenterOptions& ModelSegmenter::options() const { return impl_->options;
 
 const ConditionReport& ModelSegmenter::last_condition() const { return impl_->last_condition; }
 
+void ModelSegmenter::set_condition(const std::optional<ConditionOptions>& condition) {
+  if (condition) check_condition_options(*condition);
+  impl_->options.condition = condition;
+}
+
 std::vector<cv::Mat> ModelSegmenter::segment_heads(const cv::Mat& bgr) {
   torch::InferenceMode guard;
   const SegmenterOptions& o = impl_->options;
@@ -83,6 +88,7 @@ class DualHeadFrameSegmenter : public FrameSegmenter {
     auto ids = seg_.segment_heads(bgr);
     return {ids[0], ids[1]};
   }
+  void set_condition(const std::optional<ConditionOptions>& condition) override { seg_.set_condition(condition); }
 
  private:
   ModelSegmenter seg_;

@@ -38,7 +38,9 @@ class FakeSegmenter : public FrameSegmenter {
     s.general(cv::Rect(0, bgr.rows / 2, bgr.cols, bgr.rows - bgr.rows / 2)).setTo(kGeneralFloor);
     return s;
   }
+  void set_condition(const std::optional<ConditionOptions>& c) override { conditions.push_back(c); }
   int calls = 0;
+  std::vector<std::optional<ConditionOptions>> conditions;  // as set mid-session
 };
 
 TEST(AssistPipeline, EventLogHasOneJsonLinePerMessageWithSourceTimes) {
@@ -223,6 +225,33 @@ TEST(AssistPipeline, SourceWithoutMasksNeedsASegmenter) {
   EXPECT_EQ(fault_text(s.faults[0].kind, s.faults[0].state), "no depth, no obstacle warnings");
   EXPECT_EQ(s.messages[0].text, "forward");
   EXPECT_GT(s.timing[1].mean_ms, 0.0);  // segmentation was timed
+}
+
+// The phone page's settings reach the camera front end too: condition.enabled false turns it off,
+// another threshold is passed on; a refused settings text changes nothing.
+TEST(AssistPipeline, SettingsChangeTheSegmentersCameraFrontEnd) {
+  TempDir dir;
+  const auto video = dir.path() / "clip.avi";
+  {
+    cv::VideoWriter vw(video.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 10, cv::Size(48, 36));
+    ASSERT_TRUE(vw.isOpened());
+    for (int i = 0; i < 10; ++i) vw.write(cv::Mat(36, 48, CV_8UC3, cv::Scalar(80, 80, 80)));
+  }
+  CommandQueue extra;
+  AssistOptions o;
+  o.source = "video:" + video.string();
+  o.settings = testing::cycle_settings();
+  o.extra_commands = &extra;
+  extra.push({0, "settings", "web", "condition: {enabled: false}\n"});
+  extra.push({0, "settings", "web", "condition: {noise_threshold: -3}\n"});  // refused
+  extra.push({0, "settings", "web", "condition: {noise_threshold: 9, denoise_method: nlm}\n"});
+  FakeSegmenter seg;
+  run_assist(o, &seg);
+  ASSERT_EQ(seg.conditions.size(), 2u);
+  EXPECT_FALSE(seg.conditions[0].has_value());
+  ASSERT_TRUE(seg.conditions[1].has_value());
+  EXPECT_DOUBLE_EQ(seg.conditions[1]->noise_threshold, 9);
+  EXPECT_EQ(seg.conditions[1]->denoise_method, "nlm");
 }
 
 TEST(AssistPipeline, UserCommandFile) {

@@ -150,5 +150,13 @@ TEST(DemoModel, TheSegmentersInputConditioningRestoresMasksUnderSaltAndPepper) {
       EXPECT_GT(with, 0.9) << name << " head " << k + 1;
       EXPECT_GT(with, without + 0.1) << name << " head " << k + 1;
     }
+    // turned off mid-session (the phone page's settings), the frames reach the model as they are
+    conditioned.set_condition(std::nullopt);
+    const std::vector<cv::Mat> off = conditioned.segment_heads(noisy);
+    for (size_t k = 0; k < 2; ++k) EXPECT_EQ(agreement(off[k], lost[k]), 1.0) << name << " head " << k + 1;
+    conditioned.set_condition(ConditionOptions{});
+    ConditionOptions bad;
+    bad.max_blur = -1;
+    EXPECT_THROW(conditioned.set_condition(bad), Error);
   }
 }

@@ -3,7 +3,10 @@
 // per head out. The torch model implements it (t4t/runtime/segmenter.h); tests and the replay
 // source drive the engine without any network.
 #include <opencv2/core.hpp>
+#include <optional>
 #include <vector>
+
+#include "t4t/data/condition.h"
 
 namespace t4t {
 
@@ -20,6 +23,9 @@ class FrameSegmenter {
   // Called before segment() with the frame's position in its stream: a segmenter that replays
   // recorded results (the sim-bench oracle) follows it when frames are skipped or dropped.
   virtual void seek(int frame_index) {}
+  // New camera front end settings (t4t/data/condition.h; unset: none) for the next frames: the phone
+  // page's settings change them mid-session. A segmenter without a front end ignores them.
+  virtual void set_condition(const std::optional<ConditionOptions>& condition) {}
 };
 
 }  // namespace t4t

@@ -157,7 +157,7 @@ struct AssistSettings {
 
   // The camera front end before the model (t4t/data/condition.h): salt-and-pepper values, sensor
   // noise, washed-out levels and a strong colour cast restored at the model's input size; a clean
-  // frame passes unchanged. Read when the model is loaded (not changed live).
+  // frame passes unchanged. New settings (the phone page's) reach the segmenter at once.
   bool condition = true;
   ConditionOptions condition_options;
 

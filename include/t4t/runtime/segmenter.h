@@ -45,6 +45,8 @@ class ModelSegmenter {
   ~ModelSegmenter();
   // One class-id map (CV_8UC1) per head at the frame's size.
   std::vector<cv::Mat> segment_heads(const cv::Mat& bgr);
+  // The front end for the next frames (unset: none); t4t::Error on bad options.
+  void set_condition(const std::optional<ConditionOptions>& condition);
   // What the input conditioning measured and did to the last frame (unchanged when it is off).
   const ConditionReport& last_condition() const;
   // Per-head logits at the model input size are not exposed here; see t4t/runtime/inference.h.
