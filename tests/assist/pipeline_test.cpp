@@ -27,6 +27,14 @@ std::vector<nlohmann::json> read_jsonl(const std::filesystem::path& p) {
   return out;
 }
 
+// A colour-only recording: `frames` mid-grey 48x36 frames at 10 fps (MJPEG). False when it cannot be written.
+bool write_grey_clip(const std::filesystem::path& video, int frames) {
+  cv::VideoWriter vw(video.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 10, cv::Size(48, 36));
+  if (!vw.isOpened()) return false;
+  for (int i = 0; i < frames; ++i) vw.write(cv::Mat(36, 48, CV_8UC3, cv::Scalar(80, 80, 80)));
+  return true;
+}
+
 // A stand-in for the model: floor in the lower half, a glass door in the upper left quarter.
 class FakeSegmenter : public FrameSegmenter {
  public:
@@ -205,11 +213,7 @@ TEST(AssistPipeline, BadFramesAreReportedSkippedAndNeverAnnounced) {
 TEST(AssistPipeline, SourceWithoutMasksNeedsASegmenter) {
   TempDir dir;
   const auto video = dir.path() / "clip.avi";
-  {
-    cv::VideoWriter vw(video.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 10, cv::Size(48, 36));
-    ASSERT_TRUE(vw.isOpened());
-    for (int i = 0; i < 25; ++i) vw.write(cv::Mat(36, 48, CV_8UC3, cv::Scalar(80, 80, 80)));
-  }
+  ASSERT_TRUE(write_grey_clip(video, 25));
   AssistOptions o;
   o.source = "video:" + video.string();
   o.settings = testing::cycle_settings();
@@ -232,11 +236,7 @@ TEST(AssistPipeline, SourceWithoutMasksNeedsASegmenter) {
 TEST(AssistPipeline, SettingsChangeTheSegmentersCameraFrontEnd) {
   TempDir dir;
   const auto video = dir.path() / "clip.avi";
-  {
-    cv::VideoWriter vw(video.string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 10, cv::Size(48, 36));
-    ASSERT_TRUE(vw.isOpened());
-    for (int i = 0; i < 10; ++i) vw.write(cv::Mat(36, 48, CV_8UC3, cv::Scalar(80, 80, 80)));
-  }
+  ASSERT_TRUE(write_grey_clip(video, 10));
   CommandQueue extra;
   AssistOptions o;
   o.source = "video:" + video.string();
