@@ -367,8 +367,8 @@ void add_corrupt_options(CLI::App* cmd, EvalArgs& args) {
                   "Names: " + corruption_names());
   cmd->add_option("--corrupt-seed", args.corrupt_seed, "seed of the corruptions' random parts")->capture_default_str();
   cmd->add_flag("--condition", args.condition,
-                "put the input conditioning of the assistance pipeline before the model (impulses, noise, levels, "
-                "colour cast: t4t/data/condition.h)");
+                "put the camera front end of t4t assist before the model: salt and pepper replaced, sensor noise "
+                "smoothed (t4t/data/condition.h, the condition: defaults of configs/assist.yaml)");
 }
 
 T4T_COMMAND(eval) {

@@ -99,8 +99,8 @@ T4T_COMMAND(segment) {
   cmd->add_option("--device", args.device, "cpu, cuda, cuda:N")->capture_default_str();
   cmd->add_option("--dtype", args.dtype, "float32, bfloat16 or int8 (int8: a checkpoint calibrated by t4t calibrate-int8)")->capture_default_str();
   cmd->add_flag("--condition", args.condition,
-                "restore camera-degraded images before the model (impulses, noise, washed-out levels: "
-                "t4t/data/condition.h, the condition: defaults of configs/assist.yaml)");
+                "restore camera-degraded images before the model: salt and pepper replaced, sensor noise smoothed "
+                "(t4t/data/condition.h, the condition: defaults of configs/assist.yaml)");
   cmd->callback([] { exit_code() = run_segment(args); });
 }
 
