@@ -84,6 +84,32 @@ TEST(RobustCli, RobustScoresCleanAndCorruptedAsEvalDoes) {
   }
 }
 
+// --condition (the camera front end before the model, t4t/data/condition.h): robust's JSON says it,
+// salt and pepper scores higher with it than without, the clean score is the same; a bad method
+// is one line naming the flag.
+TEST(RobustCli, ConditionRestoresSaltAndPepperAndLeavesCleanAlone) {
+  TempDir dir;
+  const sim::DatasetOptions d = test_split(dir.path() / "t10k", 4, 256, 256, 17);
+  const std::string demo = (fs::path(T4T_SOURCE_DIR) / "models" / "demo" / "t4t_demo.pth").string();
+  const std::string common = " --dataset trans10k --data-root " + d.out.string() + " --split test --checkpoint " + demo +
+                             " --size 256x256 --threads 2 --corrupt impulse_noise:3 --json";
+  std::string log;
+  ASSERT_EQ(run_command(t4t_bin() + " robust" + common, &log), 0) << log;
+  const auto plain = json_of(log);
+  EXPECT_EQ(plain["condition"], false);
+  ASSERT_EQ(run_command(t4t_bin() + " robust" + common + " --condition", &log), 0) << log;
+  const auto conditioned = json_of(log);
+  EXPECT_EQ(conditioned["condition"], true);
+  EXPECT_EQ(conditioned["condition_denoise"], "gaussian");
+  EXPECT_DOUBLE_EQ(conditioned["clean"]["mIoU"].get<double>(), plain["clean"]["mIoU"].get<double>());
+  const double without = plain["scores"][0]["relative"].get<double>();
+  const double with = conditioned["scores"][0]["relative"].get<double>();
+  EXPECT_GT(with, 0.9) << log;
+  EXPECT_GT(with, without + 0.3) << log;
+  EXPECT_EQ(run_command(t4t_bin() + " robust" + common + " --condition-denoise wavelet", &log), 1) << log;
+  EXPECT_NE(log.find("--condition-denoise: 'wavelet'"), std::string::npos) << log;
+}
+
 // eval --dtype bfloat16 on the shipped model (issue 41): its JSON names the precision and the arg-max
 // agreement with the same weights in float32 over every scored pixel (about 99.9% on this model: a
 // few border pixels of about 49,000 change class, none would mean the low precision never ran).

@@ -113,7 +113,13 @@ EvalSetup prepare_eval(const EvalArgs& a, bool float32_reference) {
   eo.save_predictions_dir = a.save_predictions;
   eo.progress = !a.json;
   eo.normalization = normalization(cfg.dataset);
-  if (a.condition) eo.condition = ConditionOptions{};
+  if (a.condition || !a.condition_denoise.empty()) {
+    ConditionOptions c;
+    if (!a.condition_denoise.empty()) c.denoise_method = a.condition_denoise;
+    if (c.denoise_method != "gaussian" && c.denoise_method != "nlm")
+      throw Error("--condition-denoise: '" + c.denoise_method + "' is not a method; expected gaussian or nlm");
+    eo.condition = c;
+  }
   PredictOptions& po = e.po;
   po.scales = parse_double_list(a.scales, "--scales");
   po.flip = a.flip || cfg.test.flip;
@@ -369,6 +375,9 @@ void add_corrupt_options(CLI::App* cmd, EvalArgs& args) {
   cmd->add_flag("--condition", args.condition,
                 "put the camera front end of t4t assist before the model: salt and pepper replaced, sensor noise "
                 "smoothed (t4t/data/condition.h, the condition: defaults of configs/assist.yaml)");
+  cmd->add_option("--condition-denoise", args.condition_denoise,
+                  "with the front end: gaussian (the default, about 0.5 ms a frame) or nlm (non-local means, about "
+                  "40 ms a frame, better on strong noise)");
 }
 
 T4T_COMMAND(eval) {

@@ -28,6 +28,7 @@ struct EvalArgs {
   std::vector<std::string> corrupt;  // --corrupt NAME:SEVERITY ... (t4t/data/corrupt.h)
   uint64_t corrupt_seed = 0;         // --corrupt-seed
   bool condition = false;            // --condition (t4t/data/condition.h)
+  std::string condition_denoise;     // --condition-denoise gaussian|nlm (implies --condition)
 };
 
 struct EvalSetup {
