@@ -320,25 +320,11 @@ at::Tensor as_float_cached(const at::Tensor& t) {
 // scale) in float32, made once per bias, weight scale and input scale (it was three small ATen ops
 // and their allocations on every call, 84 products a frame) and kept while the bias lives.
 [[maybe_unused]] at::Tensor int8_bias_cached(const at::Tensor& bias, const at::Tensor& weight_scale, float input_scale) {
-  struct Entry {
-    at::Tensor bias, weight_scale;  // held, so that their addresses are not reused while cached
-    int64_t bias_version, scale_version;
-    float input_scale;
-    at::Tensor derived;
-  };
-  static std::mutex mutex;
-  static std::unordered_map<const c10::TensorImpl*, Entry> entries;
-  std::lock_guard<std::mutex> lock(mutex);
-  const auto it = entries.find(bias.unsafeGetTensorImpl());
-  if (it != entries.end() && it->second.bias_version == bias._version() && it->second.bias.data_ptr() == bias.data_ptr() &&
-      it->second.weight_scale.unsafeGetTensorImpl() == weight_scale.unsafeGetTensorImpl() &&
-      it->second.scale_version == weight_scale._version() && it->second.input_scale == input_scale)
-    return it->second.derived;
-  for (auto e = entries.begin(); e != entries.end();) e = e->second.bias.use_count() == 1 ? entries.erase(e) : std::next(e);
-  if (entries.size() >= 4096) entries.clear();
-  at::Tensor derived = bias.to(at::kFloat).div(weight_scale * input_scale).contiguous();
-  entries[bias.unsafeGetTensorImpl()] = Entry{bias, weight_scale, bias._version(), weight_scale._version(), input_scale, derived};
-  return derived;
+  static DerivedTensorCache cache(4096);
+  return cache.get(
+      bias,
+      [&](const at::Tensor& source) { return source.to(at::kFloat).div(weight_scale * input_scale).contiguous(); },
+      weight_scale, input_scale);
 }
 
 // x's shape with the last size replaced by n
