@@ -412,7 +412,7 @@ void AssistPipeline::apply_control(const ControlCommand& c, double t, AssistSumm
       engine_->update_settings(next);
       options_.settings = next;
       // the camera front end follows too (a segmenter without one ignores it)
-      if (segmenter_) segmenter_->set_condition(next.condition ? std::optional(next.condition_options) : std::nullopt);
+      if (segmenter_) segmenter_->set_condition(next.condition_front_end());
       ++summary.commands;
       emit({{"t", t}, {"command", "settings"}, {"source", c.source}});
       feedback_->acknowledge("settings changed", false, t);

@@ -167,12 +167,7 @@ void AssistSettings::validate() const {
       {"source.tum_max_difference_s", tum_max_difference_s}, {"faults.after_s", fault_after_s},
       {"faults.repeat_s", fault_repeat_s}, {"faults.slow_ms", fault_slow_ms}, {"faults.dark_level", fault_dark_level},
       {"faults.dropped_ratio", fault_dropped_ratio}, {"faults.thermal_c", fault_thermal_c},
-      {"control.long_press_s", control_long_press_s}, {"control.double_press_s", control_double_press_s},
-      {"condition.impulse_min_share", condition_options.impulse_min_share},
-      {"condition.noise_threshold", condition_options.noise_threshold},
-      {"condition.blur_per_sqrt_noise", condition_options.blur_per_sqrt_noise},
-      {"condition.max_blur", condition_options.max_blur}, {"condition.min_range", condition_options.min_range},
-      {"condition.max_gain", condition_options.max_gain}, {"condition.max_cast", condition_options.max_cast}};
+      {"control.long_press_s", control_long_press_s}, {"control.double_press_s", control_double_press_s}};
   for (const auto& [key, v] : numbers) need(std::isfinite(v), key, "must be a finite number");
   need(cycle_obstacle_s > 0, "cycles.obstacle", "must be > 0 seconds");
   need(cycle_transparency_s > 0, "cycles.transparency", "must be > 0 seconds");
@@ -203,15 +198,9 @@ void AssistSettings::validate() const {
   need(fault_dropped_ratio > 0 && fault_dropped_ratio <= 1, "faults.dropped_ratio", "must be in (0, 1]");
   need(fault_thermal_c == 0 || (fault_thermal_c >= 40 && fault_thermal_c <= 150), "faults.thermal_c",
        "must be 0 (off) or in 40..150 degrees Celsius");
-  try {
-    check_condition_options(condition_options);
-  } catch (const Error& e) {
-    // "input conditioning: max_blur is ..." -> the YAML key
-    const std::string what = e.what();
-    const std::string prefix = "input conditioning: ";
-    const std::string rest = what.rfind(prefix, 0) == 0 ? what.substr(prefix.size()) : what;
-    throw Error("assist setting 'condition." + rest.substr(0, rest.find(' ')) + "': " + rest);
-  }
+  // (the condition section's ranges refuse NaN and infinity too)
+  if (const auto e = condition_option_error(condition_options))
+    need(false, "condition." + e->option, e->option + " " + e->problem);
   need(control_long_press_s >= 0.2 && control_long_press_s <= 5, "control.long_press_s", "must be in 0.2..5 seconds");
   need(control_double_press_s >= 0.1 && control_double_press_s <= 1, "control.double_press_s",
        "must be in 0.1..1 seconds");

@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/photo.hpp>
 #include <string>
+#include <tuple>
 
 #include <fmt/format.h>
 
@@ -115,20 +116,24 @@ std::string ConditionReport::describe() const {
   return s.empty() ? fmt::format("unchanged (noise {:.1f}, range {:.0f}, cast {:.2f})", noise_sigma, range, cast) : s;
 }
 
+bool is_denoise_method(const std::string& method) { return method == "gaussian" || method == "nlm"; }
+
+std::string denoise_method_names() { return "gaussian or nlm"; }
+
+std::optional<ConditionOptionError> condition_option_error(const ConditionOptions& o) {
+  if (!is_denoise_method(o.denoise_method))
+    return ConditionOptionError{"denoise_method", "is '" + o.denoise_method + "', expected " + denoise_method_names()};
+  const std::tuple<const char*, double, double, double> ranges[] = {
+      {"impulse_min_share", o.impulse_min_share, 0, 1}, {"noise_threshold", o.noise_threshold, 0, 255},
+      {"blur_per_sqrt_noise", o.blur_per_sqrt_noise, 0, 10}, {"max_blur", o.max_blur, 0, 20},
+      {"min_range", o.min_range, 1, 255}, {"max_gain", o.max_gain, 1, 100}, {"max_cast", o.max_cast, 1, 100}};
+  for (const auto& [name, v, lo, hi] : ranges)
+    if (!(v >= lo && v <= hi)) return ConditionOptionError{name, fmt::format("is {}, expected a number in [{}, {}]", v, lo, hi)};
+  return std::nullopt;
+}
+
 void check_condition_options(const ConditionOptions& o) {
-  auto in = [](const char* name, double v, double lo, double hi) {
-    if (!(v >= lo && v <= hi))
-      throw Error(fmt::format("input conditioning: {} is {}, expected a number in [{}, {}]", name, v, lo, hi));
-  };
-  if (o.denoise_method != "gaussian" && o.denoise_method != "nlm")
-    throw Error("input conditioning: denoise_method is '" + o.denoise_method + "', expected gaussian or nlm");
-  in("impulse_min_share", o.impulse_min_share, 0, 1);
-  in("noise_threshold", o.noise_threshold, 0, 255);
-  in("blur_per_sqrt_noise", o.blur_per_sqrt_noise, 0, 10);
-  in("max_blur", o.max_blur, 0, 20);
-  in("min_range", o.min_range, 1, 255);
-  in("max_gain", o.max_gain, 1, 100);
-  in("max_cast", o.max_cast, 1, 100);
+  if (const auto e = condition_option_error(o)) throw Error("input conditioning: " + e->option + " " + e->problem);
 }
 
 cv::Mat condition_image(const cv::Mat& bgr, const ConditionOptions& o, ConditionReport* report) {
@@ -144,17 +149,16 @@ cv::Mat condition_image(const cv::Mat& bgr, const ConditionOptions& o, Condition
 
   r.noise_sigma = noise_sigma(out);
   if (o.denoise && r.noise_sigma > o.noise_threshold) {
-    r.blur_sigma = std::min(o.max_blur, o.blur_per_sqrt_noise * std::sqrt(r.noise_sigma - o.noise_threshold / 2));
     if (o.denoise_method == "nlm") {
       // non-local means (OpenCV's), filter strength the estimated noise sigma
       cv::Mat smoothed;
       const auto h = static_cast<float>(r.noise_sigma);
       cv::fastNlMeansDenoisingColored(out, smoothed, h, h, 5, 11);
       out = smoothed;
-      r.blur_sigma = 0;
       r.nlm = true;
-    } else if (r.blur_sigma > 0) {
-      cv::GaussianBlur(out, out, cv::Size(0, 0), r.blur_sigma, r.blur_sigma, cv::BORDER_REFLECT_101);
+    } else {
+      r.blur_sigma = std::min(o.max_blur, o.blur_per_sqrt_noise * std::sqrt(r.noise_sigma - o.noise_threshold / 2));
+      if (r.blur_sigma > 0) cv::GaussianBlur(out, out, cv::Size(0, 0), r.blur_sigma, r.blur_sigma, cv::BORDER_REFLECT_101);
     }
   }
 

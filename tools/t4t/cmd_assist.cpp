@@ -102,7 +102,7 @@ int run_assist_command(const AssistArgs& a) {
     const std::string checkpoint = weights_for(a.model, a.checkpoint, "t4t assist");
     segmenter = make_dual_head_segmenter(a.model, checkpoint, input_size_for(a.size_flag, a.size, checkpoint), a.device, a.dtype, a.threads,
                                          "t4t assist: RANDOM weights (--random-weights): the messages mean nothing",
-                                         o.settings.condition ? std::optional(o.settings.condition_options) : std::nullopt);
+                                         o.settings.condition_front_end());
   }
 
   // --serve: the phone page (t4t/assist/web.h), watching the pipeline and feeding its command queue.

@@ -116,8 +116,8 @@ EvalSetup prepare_eval(const EvalArgs& a, bool float32_reference) {
   if (a.condition || !a.condition_denoise.empty()) {
     ConditionOptions c;
     if (!a.condition_denoise.empty()) c.denoise_method = a.condition_denoise;
-    if (c.denoise_method != "gaussian" && c.denoise_method != "nlm")
-      throw Error("--condition-denoise: '" + c.denoise_method + "' is not a method; expected gaussian or nlm");
+    if (!is_denoise_method(c.denoise_method))
+      throw Error("--condition-denoise: '" + c.denoise_method + "' is not a method; expected " + denoise_method_names());
     eo.condition = c;
   }
   PredictOptions& po = e.po;

@@ -43,18 +43,16 @@ int run_robust(RobustArgs& r) {
   }
   const std::string title = fmt::format("{} {} ({} images), {} head {}, {}, corruption seed {}{}", e.ds->name(), a.split,
                                         e.ds->size(), e.mc.encoder, e.head + 1, protocol_name(e.eo), a.corrupt_seed,
-                                        a.condition || !a.condition_denoise.empty()
-                                            ? ", input conditioning on" + (a.condition_denoise.empty() ? std::string()
-                                                                                                       : " (" + a.condition_denoise + ")")
-                                            : "");
+                                        e.eo.condition ? ", input conditioning on (" + e.eo.condition->denoise_method + ")"
+                                                       : std::string());
   if (!r.plot.empty())
     write_robustness_plot(r.plot, report, fmt::format("{} {}, clean {:.1f}%", e.ds->name(), a.split, 100 * report.clean_miou.value_or(0)));
   if (a.json) {
     const nlohmann::json extra = {{"dataset", e.ds->name()}, {"split", a.split}, {"checkpoint", e.checkpoint},
                                   {"model", e.mc.encoder}, {"head", e.head + 1}, {"protocol", protocol_name(e.eo)},
                                   {"images", e.ds->size()}, {"corruption_seed", a.corrupt_seed},
-                                  {"condition", a.condition || !a.condition_denoise.empty()},
-                                  {"condition_denoise", a.condition_denoise.empty() ? std::string("gaussian") : a.condition_denoise}};
+                                  {"condition", e.eo.condition.has_value()},
+                                  {"condition_denoise", e.eo.condition.value_or(ConditionOptions{}).denoise_method}};
     std::cout << robustness_json(report, extra).dump(2) << "\n";
   } else {
     std::cout << robustness_table_markdown(report, title);

@@ -7,6 +7,7 @@
 #include <array>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -160,6 +161,10 @@ struct AssistSettings {
   // frame passes unchanged. New settings (the phone page's) reach the segmenter at once.
   bool condition = true;
   ConditionOptions condition_options;
+  // the options the segmenter takes: condition_options when `condition`, else none
+  std::optional<ConditionOptions> condition_front_end() const {
+    return condition ? std::optional<ConditionOptions>(condition_options) : std::nullopt;
+  }
 
   // Live control (t4t/assist/control.h). Terminal single keys (a TTY on --control stdin): key -> command.
   std::map<std::string, std::string> control_keys = {

@@ -15,6 +15,7 @@
 //   range          the luminance's 99.5th percentile minus its 0.5th
 //   cast           the largest ratio between a channel's mean and the mean of the three (1: grey on average)
 #include <opencv2/core.hpp>
+#include <optional>
 #include <string>
 
 namespace t4t {
@@ -47,8 +48,18 @@ struct ConditionReport {
   std::string describe() const;  // "noise 12.3 -> blur 1.0 px, range 80 -> x1.9" or "unchanged"
 };
 
-// Validates the options: t4t::Error naming the option, the value and the range expected.
+// What is wrong with the options, if anything: the option's name ("max_blur") and the problem ("is -1,
+// expected a number in [0, 20]"), for callers that name it their own way (a settings key, a flag).
+struct ConditionOptionError {
+  std::string option, problem;
+};
+std::optional<ConditionOptionError> condition_option_error(const ConditionOptions& options);
+// Validates the options: t4t::Error "input conditioning: OPTION PROBLEM".
 void check_condition_options(const ConditionOptions& options);
+
+// Whether `method` is a denoise_method (gaussian, nlm), and their names for messages.
+bool is_denoise_method(const std::string& method);
+std::string denoise_method_names();  // "gaussian or nlm"
 
 // Returns `bgr` (CV_8UC3) conditioned; `report`, when given, gets the measures and what was done.
 // t4t::Error on another image type.
