@@ -98,6 +98,16 @@ torch::Tensor conv_channels_last(torch::nn::Conv2d& conv, const torch::Tensor& x
                        o.groups());
 }
 
+// A depthwise 3x3 convolution with zero padding 1, stride 1 and no dilation (kernels::depthwise_conv3x3's)
+bool is_depthwise_3x3(const torch::nn::Conv2d& conv) {
+  const auto& o = conv->options;
+  const auto* padding = c10::get_if<torch::ExpandingArray<2>>(&o.padding());
+  const auto one = [](const torch::ExpandingArray<2>& a) { return a->at(0) == 1 && a->at(1) == 1; };
+  return padding && one(*padding) && c10::get_if<torch::enumtype::kZeros>(&o.padding_mode()) &&
+         o.kernel_size()->at(0) == 3 && o.kernel_size()->at(1) == 3 && one(o.stride()) && one(o.dilation()) &&
+         o.groups() == o.in_channels() && o.out_channels() == o.in_channels();
+}
+
 // Such a conv is one matrix product over its non-overlapping patches: no im2col, no weight reorder
 // per call, and the result comes out as tokens. Patches are gathered in the order the memory has:
 // (kh, kw, C) from channels-last grids (tokens), the weight's own (C, kh, kw) from NCHW (an image).
@@ -182,15 +192,11 @@ torch::Tensor MlpImpl::forward_residual(const torch::Tensor& x, const torch::Ten
   if (!fused_inference(*this)) return residual.defined() ? residual + forward(x, H, W) : forward(x, H, W);
   torch::Tensor h;
   if (dwconv) {  // v2: the activation follows the depthwise conv
-    const auto& o = dwconv->options;
-    const auto* padding = c10::get_if<torch::ExpandingArray<2>>(&o.padding());
     h = inference_linear(fc1, x);
-    if (h.scalar_type() == torch::kBFloat16 && padding && (**padding)[0] == 1 && (**padding)[1] == 1 &&
-        c10::get_if<torch::enumtype::kZeros>(&o.padding_mode()) && (*o.kernel_size())[0] == 3 &&
-        (*o.kernel_size())[1] == 3 && (*o.stride())[0] == 1 && (*o.stride())[1] == 1 && (*o.dilation())[0] == 1 &&
-        (*o.dilation())[1] == 1 && o.groups() == o.in_channels() && o.out_channels() == o.in_channels()) {
+    if (h.scalar_type() == torch::kBFloat16 && is_depthwise_3x3(dwconv)) {
       // reduced precision: convolution and activation in one pass, rounded once
-      h = kernels::depthwise_conv3x3(h.contiguous(), dwconv->weight, o.bias() ? dwconv->bias : torch::Tensor(), H, W,
+      h = kernels::depthwise_conv3x3(h.contiguous(), dwconv->weight,
+                                     dwconv->options.bias() ? dwconv->bias : torch::Tensor(), H, W,
                                      act == Activation::Gelu ? Epilogue::Gelu : Epilogue::Hardswish);
     } else {
       h = grid_to_tokens(conv_channels_last(dwconv, tokens_to_grid(h, H, W)));
