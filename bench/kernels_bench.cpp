@@ -4,7 +4,7 @@
 // Attention: the reference (matmul + softmax) against the fused kernels, on the shapes of
 // pvt_tiny dual-head at 512x512. Threads: T4T_BENCH_THREADS (default 2).
 //   t4t_bench --benchmark_filter=Attention            (all)
-//   t4t_bench --benchmark_filter='Attention.*kernel:[034]/'   (reference, avx512, avx512_bf16)
+//   t4t_bench --benchmark_filter='Attention.*kernel:[0345]/'   (reference, avx512, avx512_bf16, avx512_vnni)
 // "GFLOP/s" counts 4*B*N*M*C flops per call (the two matrix products).
 #include <benchmark/benchmark.h>
 #include <torch/torch.h>
@@ -31,7 +31,7 @@ int bench_threads() {
 }
 
 // args: N, M, C, heads, kernel (the AttentionKernel value: 0 reference, 1 scalar, 2 avx2,
-// 3 avx512, 4 avx512_bf16); float32 tensors
+// 3 avx512, 4 avx512_bf16, 5 avx512_vnni); float32 tensors
 void BM_Attention(benchmark::State& state) {
   const int64_t n = state.range(0), m = state.range(1), c = state.range(2), heads = state.range(3);
   const auto kernel = static_cast<AttentionKernel>(state.range(4));
@@ -61,7 +61,7 @@ void attention_args(benchmark::internal::Benchmark* b) {
                                {1024, 64, 64, 2},   {256, 256, 64, 2}};
   for (const auto& s : shapes)
     for (AttentionKernel k : {AttentionKernel::Reference, AttentionKernel::Avx512,
-                              AttentionKernel::Avx512Bf16, AttentionKernel::Avx2,
+                              AttentionKernel::Avx512Bf16, AttentionKernel::Avx512Vnni, AttentionKernel::Avx2,
                               AttentionKernel::Scalar})
       b->Args({s[0], s[1], s[2], s[3], static_cast<int64_t>(k)});
   b->ArgNames({"N", "M", "C", "heads", "kernel"});

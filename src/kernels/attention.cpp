@@ -142,15 +142,19 @@ bool cpu_has_avx2() {
 
 bool cpu_has_avx512_bf16() { return detail::cpu_has_avx512() && __builtin_cpu_supports("avx512bf16"); }
 
+// The int8 kernel computes a task that its bound does not suit with the bfloat16 kernel: it needs both.
+bool cpu_has_avx512_vnni() { return cpu_has_avx512_bf16() && __builtin_cpu_supports("avx512vnni"); }
+
 constexpr AttentionKernel kAllKernels[] = {
     AttentionKernel::Reference, AttentionKernel::Scalar, AttentionKernel::Avx2,
-    AttentionKernel::Avx512, AttentionKernel::Avx512Bf16};
+    AttentionKernel::Avx512, AttentionKernel::Avx512Bf16, AttentionKernel::Avx512Vnni};
 
 const char* requirement(AttentionKernel kernel) {
   switch (kernel) {
     case AttentionKernel::Avx2: return "AVX2 and FMA";
     case AttentionKernel::Avx512: return "AVX-512 (F, BW, DQ, VL)";
     case AttentionKernel::Avx512Bf16: return "AVX-512 (F, BW, DQ, VL) and AVX512-BF16";
+    case AttentionKernel::Avx512Vnni: return "AVX-512 (F, BW, DQ, VL), AVX512-BF16 and AVX512-VNNI";
     default: return "nothing";
   }
 }
@@ -185,7 +189,8 @@ at::Tensor run_fused(AttentionKernel kernel, const at::Tensor& q, const at::Tens
   // bfloat16 tensors: the bf16 kernel reads and writes them as they are; the float32 kernels
   // get float32 copies, rounded back once at the end
   const bool bf16 = q.scalar_type() == at::kBFloat16;
-  const bool native_bf16 = bf16 && kernel == AttentionKernel::Avx512Bf16;
+  const bool native_bf16 =
+      bf16 && (kernel == AttentionKernel::Avx512Bf16 || kernel == AttentionKernel::Avx512Vnni);
   at::Tensor qf = bf16 && !native_bf16 ? q.to(at::kFloat) : q;
   at::Tensor kvf = bf16 && !native_bf16 ? kv.to(at::kFloat) : kv;
   // the kernels walk rows by stride but need the channels contiguous
@@ -221,6 +226,7 @@ at::Tensor run_fused(AttentionKernel kernel, const at::Tensor& q, const at::Tens
     case AttentionKernel::Avx2: detail::attention_avx2_f32(p); break;
     case AttentionKernel::Avx512: detail::attention_avx512_f32(p); break;
     case AttentionKernel::Avx512Bf16: detail::attention_avx512_bf16(p); break;
+    case AttentionKernel::Avx512Vnni: detail::attention_avx512_vnni(p); break;
     case AttentionKernel::Reference: break;  // handled by the caller
   }
   return bf16 && !native_bf16 ? out.to(at::kBFloat16) : out;
@@ -235,6 +241,7 @@ const char* name(AttentionKernel kernel) {
     case AttentionKernel::Avx2: return "avx2";
     case AttentionKernel::Avx512: return "avx512";
     case AttentionKernel::Avx512Bf16: return "avx512_bf16";
+    case AttentionKernel::Avx512Vnni: return "avx512_vnni";
   }
   return "unknown";
 }
@@ -243,7 +250,7 @@ AttentionKernel parse_attention_kernel(const std::string& text) {
   for (AttentionKernel k : kAllKernels)
     if (text == name(k)) return k;
   throw Error("unknown attention kernel '" + text +
-              "', expected one of: reference, scalar, avx2, avx512, avx512_bf16");
+              "', expected one of: reference, scalar, avx2, avx512, avx512_bf16, avx512_vnni");
 }
 
 bool attention_kernel_available(AttentionKernel kernel) {
@@ -253,6 +260,7 @@ bool attention_kernel_available(AttentionKernel kernel) {
     case AttentionKernel::Avx2: return cpu_has_avx2();
     case AttentionKernel::Avx512: return detail::cpu_has_avx512();
     case AttentionKernel::Avx512Bf16: return cpu_has_avx512_bf16();
+    case AttentionKernel::Avx512Vnni: return cpu_has_avx512_vnni();
   }
   return false;
 }
@@ -302,6 +310,18 @@ at::Tensor attention(const at::Tensor& q, const at::Tensor& kv, int64_t heads, d
                      fused_dtype(q) && !needs_grad;
   if (!fused) return attention_reference(q, kv, heads, scale);
   return run_fused(kernel, q, kv, heads, scale);
+}
+
+at::Tensor attention_int8(const at::Tensor& q, const at::Tensor& kv, int64_t heads, double scale) {
+  RECORD_FUNCTION("t4t::attention_int8", std::vector<c10::IValue>({q, kv}));
+  check_arguments(q, kv, heads);
+  AttentionKernel kernel;
+  const bool forced = forced_kernel(&kernel);
+  const bool needs_grad =
+      c10::GradMode::is_enabled() && (q.requires_grad() || kv.requires_grad());
+  if (forced || needs_grad || !cpu_has_avx512_vnni() || !q.device().is_cpu() || !fused_dtype(q))
+    return attention(q, kv, heads, scale);
+  return run_fused(AttentionKernel::Avx512Vnni, q, kv, heads, scale);
 }
 
 }  // namespace t4t::kernels

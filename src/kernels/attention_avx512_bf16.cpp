@@ -21,6 +21,7 @@
 #include <cstring>
 #include <limits>
 #include <new>
+#include <vector>
 
 #include <immintrin.h>
 
@@ -358,73 +359,448 @@ bool bounded_tile(const uint16_t* qs, const uint16_t* kt, const uint16_t* vp, in
   return ok;
 }
 
+// One task of the bfloat16 kernel: kTileRows queries of one (batch, head) against its packed keys
+// and values (kt, vp; key_norm2 the largest squared norm of a key), written to out.
+template <class T>
+void bf16_task(const AttentionProblem& pr, const T* q, T* out, int64_t task, int64_t tiles, const uint16_t* kt,
+               const uint16_t* vp, float key_norm2, int64_t dp, int64_t key_block, TileBuffers& buf) {
+  const int64_t d = pr.head_dim, n = pr.queries, m = pr.keys, heads = pr.heads;
+  const float q_scale = static_cast<float>(static_cast<double>(pr.scale) * 1.4426950408889634);
+  const __m512 scale_v = _mm512_set1_ps(q_scale);
+  uint16_t* const qs = buf.q.get();
+  float* const bound = buf.stats.get();
+  float* const row_sum = bound + kTileRows;
+  const int64_t bh = task / tiles, tile = task % tiles;
+  const int64_t b = bh / heads, h = bh % heads;
+  const int64_t n0 = tile * kTileRows;
+  const int64_t rows = std::min<int64_t>(kTileRows, n - n0);
+  const int64_t rows_c = round_up(rows, kRows);
+
+  for (int64_t r = 0; r < rows_c; ++r) {
+    uint16_t* dst = qs + r * dp;
+    if (r >= rows) {
+      std::memset(dst, 0, dp * sizeof(uint16_t));
+      bound[r] = 0.0f;
+      continue;
+    }
+    const T* src = q + b * pr.q_batch_stride + (n0 + r) * pr.q_row_stride + h * d;
+    __m512 norm2 = _mm512_setzero_ps();
+    for (int64_t k = 0; k < dp; k += 16) {
+      const __mmask16 valid = lanes_below(d - k);
+      const __m512i x = round_to_bf16(_mm512_mul_ps(load_floats(src + k, valid), scale_v));
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(dst + k), _mm512_cvtepi32_epi16(x));
+      const __m512 rounded = _mm512_castsi512_ps(_mm512_slli_epi32(x, 16));
+      norm2 = _mm512_fmadd_ps(rounded, rounded, norm2);
+    }
+    // the scale may be negative: |q . k| <= |q| |k| either way
+    bound[r] = std::sqrt(_mm512_reduce_add_ps(norm2) * key_norm2);
+  }
+  if (!bounded_tile(qs, kt, vp, dp, m, key_block, rows, rows_c, bound, buf, row_sum))
+    online_tile(qs, kt, vp, dp, m, key_block, rows_c, buf, row_sum);
+
+  const float* o = buf.o.get();
+  for (int64_t r = 0; r < rows; ++r) {
+    const __m512 inv = _mm512_set1_ps(1.0f / row_sum[r]);
+    T* dst = out + b * pr.out_batch_stride + (n0 + r) * pr.out_row_stride + h * d;
+    const float* src = o + r * dp;
+    for (int64_t k = 0; k < d; k += 16)
+      store_floats(dst + k, _mm512_mul_ps(_mm512_loadu_ps(src + k), inv), lanes_below(d - k));
+  }
+}
+
+// The bfloat16 layout of every (batch, head): keys and values packed, the keys' largest squared norms.
+struct Bf16Packs {
+  int64_t dp, mpad, key_block, head_elems;
+  AlignedArray<uint16_t> packed;
+  AlignedArray<float> key_norm2;
+  template <class T>
+  Bf16Packs(const AttentionProblem& pr, const T* kv)
+      : dp(round_up(pr.head_dim, 16)), mpad(round_up(pr.keys, kPanel)), key_block(std::min<int64_t>(kKeyBlock, mpad)),
+        head_elems(mpad * dp * 2), packed(pr.batch * pr.heads * head_elems), key_norm2(pr.batch * pr.heads) {
+    parallel_tasks(pr.batch * pr.heads, [&](int64_t begin, int64_t end) {
+      for (int64_t bh = begin; bh < end; ++bh)
+        key_norm2.get()[bh] = pack_head(pr, kv, bh / pr.heads, bh % pr.heads, dp, mpad, keys(bh), values(bh));
+    });
+  }
+  uint16_t* keys(int64_t bh) const { return packed.get() + bh * head_elems; }
+  uint16_t* values(int64_t bh) const { return keys(bh) + mpad * dp; }
+};
+
 template <class T>
 void run_attention(const AttentionProblem& pr, const T* q, const T* kv, T* out) {
-  const int64_t d = pr.head_dim, n = pr.queries, m = pr.keys, heads = pr.heads;
-  if (pr.batch == 0 || n == 0) return;
-  const int64_t dp = round_up(d, 16);
-  const int64_t mpad = round_up(m, kPanel);
-  const int64_t key_block = std::min<int64_t>(kKeyBlock, mpad);
-  const int64_t head_elems = mpad * dp * 2;
-  const int64_t pairs_bh = pr.batch * heads;
-  AlignedArray<uint16_t> packed(pairs_bh * head_elems);
-  AlignedArray<float> key_norm2(pairs_bh);
-  uint16_t* const packed_ptr = packed.get();
-  float* const key_norm2_ptr = key_norm2.get();
-  parallel_tasks(pairs_bh, [&](int64_t begin, int64_t end) {
-    for (int64_t bh = begin; bh < end; ++bh) {
-      uint16_t* kt = packed_ptr + bh * head_elems;
-      key_norm2_ptr[bh] = pack_head(pr, kv, bh / heads, bh % heads, dp, mpad, kt, kt + mpad * dp);
+  if (pr.batch == 0 || pr.queries == 0) return;
+  const Bf16Packs packs(pr, kv);
+  const int64_t tiles = (pr.queries + kTileRows - 1) / kTileRows;
+  parallel_tasks(pr.batch * pr.heads * tiles, [&](int64_t begin, int64_t end) {
+    TileBuffers buf(packs.dp, packs.key_block);
+    for (int64_t task = begin; task < end; ++task) {
+      const int64_t bh = task / tiles;
+      bf16_task(pr, q, out, task, tiles, packs.keys(bh), packs.values(bh), packs.key_norm2.get()[bh], packs.dp,
+                packs.key_block, buf);
     }
   });
+}
 
+#pragma GCC pop_options
+
+// ---------------------------------------------------------------------------------------------
+// The int8 mode's attention (AVX512-VNNI, vpdpbusd: four products of unsigned by signed bytes
+// added to each int32 lane), the softmax in float32. The scales are taken at run time, so nothing
+// is calibrated: each query row has its own (max |q| / 127), each key its own, each value channel
+// its own, and the probabilities of each row and key block theirs (their largest / 255, unsigned).
+// vpdpbusd takes the queries as unsigned bytes, q + 128: the excess, 128 * sum(k), starts each sum
+// negative. The offset is the bound |q| max |k| as in the bfloat16 kernel above, computed from the
+// quantised values; a task where a row's probabilities underflow (or a value is not finite) is
+// computed again by the bfloat16 kernel, so the result never depends on how tight the bound was.
+// Layouts (bytes): keys [Mpad/32][dp/4][32 keys][4 channels] (a quad of channels per key) with
+// their sums and scales per key; values [Mpad/4][dp][4 keys] with their scales per channel.
+#pragma GCC push_options
+#pragma GCC target("avx512f,avx512bw,avx512dq,avx512vl,avx512bf16,avx512vnni,fma")
+
+// acc + the sums of four products of a's unsigned bytes by b's signed bytes, per int32 lane. GCC 12
+// keeps a copy of every accumulator around its builtin (the register tiles then spill to the stack),
+// so the instruction is written here with the accumulator tied to the result.
+inline __m512i dot_quads(__m512i acc, __m512i a, __m512i b) {
+  asm("vpdpbusd %2, %1, %0" : "+v"(acc) : "v"(a), "vm"(b));
+  return acc;
+}
+
+inline int32_t load_quad(const uint8_t* p) {
+  int32_t v;
+  std::memcpy(&v, p, 4);
+  return v;
+}
+
+
+// One (batch, head)'s keys and values in int8.
+struct Int8Head {
+  int8_t* k = nullptr;        // [Mpad/32][dp/4][32][4]
+  int32_t* k_start = nullptr; // [Mpad] -128 * sum of the key's bytes
+  float* k_scale = nullptr;   // [Mpad] (0 past the keys)
+  int8_t* v = nullptr;        // [Mpad/4][dp][4]
+  float* v_scale = nullptr;   // [dp]
+};
+
+// Lanes of x that are NaN or infinite.
+inline __mmask16 not_finite(__m512 x) { return _mm512_fpclass_ps_mask(x, 0x99); }
+
+// 16 floats times inv, to nearest even, as 16 signed bytes (|x * inv| <= 127 here; not finite: 0).
+inline __m128i to_bytes(__m512 x, __m512 inv) {
+  const __m512i i = _mm512_maskz_cvtps_epi32(static_cast<__mmask16>(~not_finite(x)), _mm512_mul_ps(x, inv));
+  return _mm512_cvtepi32_epi8(i);
+}
+
+// Packs one head; returns the largest squared norm of a key as quantised (NaN where a key or value is
+// not finite: every task then takes the bfloat16 kernel, which propagates it as float32 would).
+template <class T>
+float pack_head_int8(const AttentionProblem& pr, const T* kv, int64_t b, int64_t h, int64_t dp, int64_t mpad,
+                     const Int8Head& out) {
+  const int64_t d = pr.head_dim, m = pr.keys, c = pr.heads * d;
+  const T* base = kv + b * pr.kv_batch_stride + h * d;
+  bool finite = true;
+  float max_norm2 = 0.0f;
+  // keys: each its own scale; a quad of channels (4 bytes) every 4 * kPanel bytes of its panel
+  for (int64_t j = 0; j < mpad; ++j) {
+    int8_t* panel = out.k + (j / kPanel) * dp * kPanel + (j % kPanel) * 4;
+    const T* row = base + j * pr.kv_row_stride;
+    __m512 amax = _mm512_setzero_ps();
+    if (j < m)
+      for (int64_t k = 0; k < d; k += 16) {
+        const __m512 x = load_floats(row + k, lanes_below(d - k));
+        if (not_finite(x)) finite = false;
+        amax = _mm512_mask_max_ps(amax, static_cast<__mmask16>(~not_finite(x)), amax, _mm512_abs_ps(x));
+      }
+    const float top = _mm512_reduce_max_ps(amax), scale = top / 127.0f;
+    const __m512 inv = _mm512_set1_ps(top > 0.0f ? 127.0f / top : 0.0f);
+    // the bytes' sum (the queries' +128 is taken off through it) and sum of squares (|k|^2 as quantised)
+    __m512i sum = _mm512_setzero_si512(), sq = _mm512_setzero_si512();
+    for (int64_t k = 0; k < dp; k += 16) {
+      const __m512 x = j < m ? load_floats(row + k, lanes_below(d - k)) : _mm512_setzero_ps();
+      const __m128i bytes = to_bytes(x, inv);
+      const __m512i i = _mm512_cvtepi8_epi32(bytes);
+      sum = _mm512_add_epi32(sum, i);
+      sq = _mm512_add_epi32(sq, _mm512_mullo_epi32(i, i));
+      alignas(16) int32_t quads[4];
+      _mm_store_si128(reinterpret_cast<__m128i*>(quads), bytes);
+      for (int i4 = 0; i4 < 4; ++i4) std::memcpy(panel + (k / 4 + i4) * 4 * kPanel, &quads[i4], 4);
+    }
+    out.k_start[j] = -128 * _mm512_reduce_add_epi32(sum);
+    out.k_scale[j] = scale;
+    max_norm2 = std::max(max_norm2, static_cast<float>(_mm512_reduce_add_epi32(sq)) * scale * scale);
+  }
+  // values: each channel its own scale; four keys' bytes side by side per channel
+  for (int64_t k0 = 0; k0 < dp; k0 += 16) {
+    const __mmask16 lanes = lanes_below(d - k0);
+    __m512 amax = _mm512_setzero_ps();
+    for (int64_t j = 0; j < m; ++j) {
+      const __m512 x = load_floats(base + j * pr.kv_row_stride + c + k0, lanes);
+      if (not_finite(x)) finite = false;
+      amax = _mm512_mask_max_ps(amax, static_cast<__mmask16>(~not_finite(x)), amax, _mm512_abs_ps(x));
+    }
+    _mm512_storeu_ps(out.v_scale + k0, _mm512_mul_ps(amax, _mm512_set1_ps(1.0f / 127.0f)));
+    const __m512 inv = _mm512_maskz_div_ps(_mm512_cmp_ps_mask(amax, _mm512_setzero_ps(), _CMP_GT_OQ),
+                                           _mm512_set1_ps(127.0f), amax);
+    for (int64_t j0 = 0; j0 < mpad; j0 += 4) {
+      __m128i r[4];
+      for (int i = 0; i < 4; ++i) {
+        const int64_t j = j0 + i;
+        r[i] = j < m ? to_bytes(load_floats(base + j * pr.kv_row_stride + c + k0, lanes), inv) : _mm_setzero_si128();
+      }
+      const __m128i ab_lo = _mm_unpacklo_epi8(r[0], r[1]), ab_hi = _mm_unpackhi_epi8(r[0], r[1]);
+      const __m128i cd_lo = _mm_unpacklo_epi8(r[2], r[3]), cd_hi = _mm_unpackhi_epi8(r[2], r[3]);
+      __m128i* dst = reinterpret_cast<__m128i*>(out.v + j0 * dp + k0 * 4);
+      _mm_storeu_si128(dst + 0, _mm_unpacklo_epi16(ab_lo, cd_lo));
+      _mm_storeu_si128(dst + 1, _mm_unpackhi_epi16(ab_lo, cd_lo));
+      _mm_storeu_si128(dst + 2, _mm_unpacklo_epi16(ab_hi, cd_hi));
+      _mm_storeu_si128(dst + 3, _mm_unpackhi_epi16(ab_hi, cd_hi));
+    }
+  }
+  return finite ? max_norm2 : std::numeric_limits<float>::quiet_NaN();
+}
+
+// acc[r][0..2) += sum over channel quads of Q[r] (unsigned) . K-panel (32 keys), for kRows rows.
+inline void score_products_i8(const uint8_t* q, int64_t dp, const int8_t* panel, __m512i (&acc)[kRows][2]) {
+  for (int64_t kq = 0; kq < dp / 4; ++kq) {
+    const __m512i k0 = _mm512_loadu_si512(panel + kq * 4 * kPanel);
+    const __m512i k1 = _mm512_loadu_si512(panel + kq * 4 * kPanel + 64);
+#pragma GCC unroll 16
+    for (int r = 0; r < kRows; ++r) {
+      const __m512i a = _mm512_set1_epi32(load_quad(q + r * dp + 4 * kq));
+      acc[r][0] = dot_quads(acc[r][0], a, k0);
+      acc[r][1] = dot_quads(acc[r][1], a, k1);
+    }
+  }
+}
+
+// P[r][0..32) = 2^(Q[r] . K-panel - bound[r]) in float32 (lanes past the valid keys 0) for kRows
+// rows; mx[r] (16 lanes) takes their running maximum.
+template <bool kMasked>
+inline void score_exp_tile_i8(const uint8_t* q, int64_t dp, const int8_t* panel, const int32_t* k_start,
+                              const float* k_scale, const float* q_scale, const float* bound, float* p,
+                              int64_t p_stride, float* mx, __mmask16 m0, __mmask16 m1) {
+  __m512i acc[kRows][2];
+  const __m512i start0 = _mm512_loadu_si512(k_start), start1 = _mm512_loadu_si512(k_start + 16);
+#pragma GCC unroll 16
+  for (int r = 0; r < kRows; ++r) {
+    acc[r][0] = start0;
+    acc[r][1] = start1;
+  }
+  score_products_i8(q, dp, panel, acc);
+  const __m512 ks0 = _mm512_loadu_ps(k_scale), ks1 = _mm512_loadu_ps(k_scale + 16);
+#pragma GCC unroll 16
+  for (int r = 0; r < kRows; ++r) {
+    const __m512 qs = _mm512_set1_ps(q_scale[r]), b = _mm512_set1_ps(bound[r]);
+    __m512 e0 = exp2_ps(_mm512_fmsub_ps(_mm512_cvtepi32_ps(acc[r][0]), _mm512_mul_ps(ks0, qs), b));
+    __m512 e1 = exp2_ps(_mm512_fmsub_ps(_mm512_cvtepi32_ps(acc[r][1]), _mm512_mul_ps(ks1, qs), b));
+    if (kMasked) {
+      e0 = _mm512_maskz_mov_ps(m0, e0);
+      e1 = _mm512_maskz_mov_ps(m1, e1);
+    }
+    _mm512_storeu_ps(p + r * p_stride, e0);
+    _mm512_storeu_ps(p + r * p_stride + 16, e1);
+    _mm512_storeu_ps(mx + 16 * r, _mm512_max_ps(_mm512_loadu_ps(mx + 16 * r), _mm512_max_ps(e0, e1)));
+  }
+}
+
+// O[r][c0..c0+16*NV) (+)= (sum over key quads of P8[r] . V8) * v_scale * p_step[r], for kRows rows.
+template <int NV>
+inline void value_tile_i8(const uint8_t* p8, int64_t p_stride, const int8_t* v, int64_t dp, int64_t quads,
+                          float* o, int64_t o_stride, const float* v_scale, const float* p_step, bool first) {
+  __m512i acc[kRows][NV];
+#pragma GCC unroll 16
+  for (int r = 0; r < kRows; ++r)
+#pragma GCC unroll 4
+    for (int c = 0; c < NV; ++c) acc[r][c] = _mm512_setzero_si512();
+  for (int64_t jq = 0; jq < quads; ++jq) {
+    __m512i vv[NV];
+#pragma GCC unroll 4
+    for (int c = 0; c < NV; ++c) vv[c] = _mm512_loadu_si512(v + jq * 4 * dp + 64 * c);
+#pragma GCC unroll 16
+    for (int r = 0; r < kRows; ++r) {
+      const __m512i a = _mm512_set1_epi32(load_quad(p8 + r * p_stride + 4 * jq));
+#pragma GCC unroll 4
+      for (int c = 0; c < NV; ++c) acc[r][c] = dot_quads(acc[r][c], a, vv[c]);
+    }
+  }
+#pragma GCC unroll 4
+  for (int c = 0; c < NV; ++c) {
+    const __m512 vs = _mm512_loadu_ps(v_scale + 16 * c);
+#pragma GCC unroll 16
+    for (int r = 0; r < kRows; ++r) {
+      const __m512 x = _mm512_cvtepi32_ps(acc[r][c]);
+      const __m512 sc = _mm512_mul_ps(vs, _mm512_set1_ps(p_step[r]));
+      float* dst = o + r * o_stride + 16 * c;
+      _mm512_storeu_ps(dst, first ? _mm512_mul_ps(x, sc) : _mm512_fmadd_ps(x, sc, _mm512_loadu_ps(dst)));
+    }
+  }
+}
+
+// Scratch of one int8 task (kTileRows queries of one head).
+struct Int8TileBuffers {
+  Int8TileBuffers(int64_t dp, int64_t key_block)
+      : q(kTileRows * dp), p8(kTileRows * key_block), p(kTileRows * key_block), o(kTileRows * dp),
+        mx(kTileRows * 16), stats(kTileRows * 4) {}
+  AlignedArray<uint8_t> q, p8;
+  AlignedArray<float> p, o, mx, stats;
+};
+
+// One task in int8; false (nothing written) where the bfloat16 kernel must do it.
+template <class T>
+bool int8_task(const AttentionProblem& pr, const T* q, T* out, int64_t task, int64_t tiles, const Int8Head& kh,
+               float key_norm2, int64_t dp, int64_t key_block, Int8TileBuffers& buf) {
+  const int64_t d = pr.head_dim, n = pr.queries, m = pr.keys, heads = pr.heads;
+  const __m512 scale_v = _mm512_set1_ps(static_cast<float>(static_cast<double>(pr.scale) * 1.4426950408889634));
+  uint8_t* const qs = buf.q.get();
+  float* const q_scale = buf.stats.get();
+  float* const bound = q_scale + kTileRows;
+  float* const row_sum = bound + kTileRows;
+  float* const p_step = row_sum + kTileRows;
+  const int64_t bh = task / tiles, tile = task % tiles;
+  const int64_t b = bh / heads, h = bh % heads;
+  const int64_t n0 = tile * kTileRows;
+  const int64_t rows = std::min<int64_t>(kTileRows, n - n0);
+  const int64_t rows_c = round_up(rows, kRows);
+  if (!(key_norm2 <= std::numeric_limits<float>::max())) return false;
+
+  // the queries, scaled (log2 units), quantised per row, + 128
+  for (int64_t r = 0; r < rows_c; ++r) {
+    uint8_t* dst = qs + r * dp;
+    if (r >= rows) {
+      std::memset(dst, 128, dp);
+      q_scale[r] = bound[r] = 0.0f;
+      continue;
+    }
+    const T* src = q + b * pr.q_batch_stride + (n0 + r) * pr.q_row_stride + h * d;
+    __m512 amax = _mm512_setzero_ps();
+    for (int64_t k = 0; k < d; k += 16)
+      amax = _mm512_max_ps(amax, _mm512_abs_ps(_mm512_mul_ps(load_floats(src + k, lanes_below(d - k)), scale_v)));
+    const float top = _mm512_reduce_max_ps(amax);
+    if (!(top <= std::numeric_limits<float>::max())) return false;
+    const float step = top / 127.0f;
+    const __m512 inv = _mm512_set1_ps(top > 0.0f ? 127.0f / top : 0.0f);
+    __m512 norm2 = _mm512_setzero_ps();
+    for (int64_t k = 0; k < dp; k += 16) {
+      const __m512 x = _mm512_mul_ps(_mm512_mul_ps(load_floats(src + k, lanes_below(d - k)), scale_v), inv);
+      const __m512i i = _mm512_cvtps_epi32(x);  // to nearest even; |x| <= 127
+      const __m512 back = _mm512_cvtepi32_ps(i);
+      norm2 = _mm512_fmadd_ps(back, back, norm2);
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(dst + k),
+                       _mm512_cvtepi32_epi8(_mm512_add_epi32(i, _mm512_set1_epi32(128))));
+    }
+    q_scale[r] = step;
+    bound[r] = std::sqrt(_mm512_reduce_add_ps(norm2) * key_norm2) * step;
+    if (!(bound[r] <= std::numeric_limits<float>::max())) return false;
+  }
+
+  float* const pf = buf.p.get();
+  uint8_t* const p8 = buf.p8.get();
+  float* const mx = buf.mx.get();
+  float* const o = buf.o.get();
+  for (int64_t r = 0; r < rows_c; ++r) row_sum[r] = 0.0f;
+  for (int64_t kb0 = 0; kb0 < m; kb0 += key_block) {
+    const int64_t valid = std::min<int64_t>(key_block, m - kb0);
+    const int64_t width = round_up(valid, kPanel);
+    for (int64_t r = 0; r < rows_c * 16; r += 16) _mm512_storeu_ps(mx + r, _mm512_setzero_ps());
+    for (int64_t j0 = 0; j0 < width; j0 += kPanel) {
+      const int64_t j = kb0 + j0;
+      const int8_t* panel = kh.k + (j / kPanel) * dp * kPanel;
+      if (j0 + kPanel <= valid) {
+        for (int64_t r0 = 0; r0 < rows_c; r0 += kRows)
+          score_exp_tile_i8<false>(qs + r0 * dp, dp, panel, kh.k_start + j, kh.k_scale + j, q_scale + r0,
+                                   bound + r0, pf + r0 * key_block + j0, key_block, mx + 16 * r0, 0, 0);
+      } else {
+        __mmask16 m0, m1;
+        panel_masks(valid, j0, &m0, &m1);
+        for (int64_t r0 = 0; r0 < rows_c; r0 += kRows)
+          score_exp_tile_i8<true>(qs + r0 * dp, dp, panel, kh.k_start + j, kh.k_scale + j, q_scale + r0,
+                                  bound + r0, pf + r0 * key_block + j0, key_block, mx + 16 * r0, m0, m1);
+      }
+    }
+    // the probabilities to unsigned bytes, each row on its own scale; the sums as quantised, so the
+    // weights still add up to 1
+    for (int64_t r = 0; r < rows_c; ++r) {
+      const float top = _mm512_reduce_max_ps(_mm512_loadu_ps(mx + 16 * r));
+      if (!(top >= kMinSum && top <= std::numeric_limits<float>::max())) return false;
+      const __m512 to_byte = _mm512_set1_ps(255.0f / top);
+      p_step[r] = top / 255.0f;
+      const float* src = pf + r * key_block;
+      uint8_t* dst = p8 + r * key_block;
+      __m512i sum = _mm512_setzero_si512();
+      for (int64_t j = 0; j < width; j += 16) {
+        // p <= top, so p * (255 / top) rounds to at most 255
+        const __m512i i = _mm512_cvtps_epi32(_mm512_mul_ps(_mm512_loadu_ps(src + j), to_byte));
+        sum = _mm512_add_epi32(sum, i);
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(dst + j), _mm512_cvtepi32_epi8(i));
+      }
+      row_sum[r] += static_cast<float>(_mm512_reduce_add_epi32(sum)) * p_step[r];
+    }
+    const int8_t* vblock = kh.v + kb0 * dp;
+    const int64_t quads = width / 4;
+    int64_t c0 = 0;
+    for (; c0 + 32 <= dp; c0 += 32)
+      for (int64_t r0 = 0; r0 < rows_c; r0 += kRows)
+        value_tile_i8<2>(p8 + r0 * key_block, key_block, vblock + 4 * c0, dp, quads, o + r0 * dp + c0, dp,
+                         kh.v_scale + c0, p_step + r0, kb0 == 0);
+    if (c0 < dp)
+      for (int64_t r0 = 0; r0 < rows_c; r0 += kRows)
+        value_tile_i8<1>(p8 + r0 * key_block, key_block, vblock + 4 * c0, dp, quads, o + r0 * dp + c0, dp,
+                         kh.v_scale + c0, p_step + r0, kb0 == 0);
+  }
+
+  for (int64_t r = 0; r < rows; ++r) {
+    const __m512 inv = _mm512_set1_ps(1.0f / row_sum[r]);
+    T* dst = out + b * pr.out_batch_stride + (n0 + r) * pr.out_row_stride + h * d;
+    const float* src = o + r * dp;
+    for (int64_t k = 0; k < d; k += 16)
+      store_floats(dst + k, _mm512_mul_ps(_mm512_loadu_ps(src + k), inv), lanes_below(d - k));
+  }
+  return true;
+}
+
+template <class T>
+void run_attention_int8(const AttentionProblem& pr, const T* q, const T* kv, T* out) {
+  const int64_t n = pr.queries, m = pr.keys;
+  if (pr.batch == 0 || n == 0) return;
+  const int64_t dp = round_up(pr.head_dim, 16);
+  const int64_t mpad = round_up(m, kPanel);
+  const int64_t key_block = std::min<int64_t>(kKeyBlock, mpad);
+  const int64_t pairs_bh = pr.batch * pr.heads;
+  AlignedArray<int8_t> keys(pairs_bh * mpad * dp), values(pairs_bh * mpad * dp);
+  AlignedArray<int32_t> starts(pairs_bh * mpad);
+  AlignedArray<float> key_scales(pairs_bh * mpad), value_scales(pairs_bh * dp), key_norm2(pairs_bh);
+  const auto head = [&](int64_t bh) {
+    Int8Head kh;
+    kh.k = keys.get() + bh * mpad * dp;
+    kh.k_start = starts.get() + bh * mpad;
+    kh.k_scale = key_scales.get() + bh * mpad;
+    kh.v = values.get() + bh * mpad * dp;
+    kh.v_scale = value_scales.get() + bh * dp;
+    return kh;
+  };
+  parallel_tasks(pairs_bh, [&](int64_t begin, int64_t end) {
+    for (int64_t bh = begin; bh < end; ++bh)
+      key_norm2.get()[bh] = pack_head_int8(pr, kv, bh / pr.heads, bh % pr.heads, dp, mpad, head(bh));
+  });
   const int64_t tiles = (n + kTileRows - 1) / kTileRows;
-  const float q_scale = static_cast<float>(static_cast<double>(pr.scale) * 1.4426950408889634);
+  std::vector<char> redo(static_cast<size_t>(pairs_bh * tiles), 0);
   parallel_tasks(pairs_bh * tiles, [&](int64_t begin, int64_t end) {
-    const __m512 scale_v = _mm512_set1_ps(q_scale);
-    TileBuffers buf(dp, key_block);
-    uint16_t* const qs = buf.q.get();
-    float* const bound = buf.stats.get();
-    float* const row_sum = bound + kTileRows;
+    Int8TileBuffers buf(dp, key_block);
     for (int64_t task = begin; task < end; ++task) {
-      const int64_t bh = task / tiles, tile = task % tiles;
-      const int64_t b = bh / heads, h = bh % heads;
-      const uint16_t* kt = packed_ptr + bh * head_elems;
-      const uint16_t* vp = kt + mpad * dp;
-      const int64_t n0 = tile * kTileRows;
-      const int64_t rows = std::min<int64_t>(kTileRows, n - n0);
-      const int64_t rows_c = round_up(rows, kRows);
-
-      for (int64_t r = 0; r < rows_c; ++r) {
-        uint16_t* dst = qs + r * dp;
-        if (r >= rows) {
-          std::memset(dst, 0, dp * sizeof(uint16_t));
-          bound[r] = 0.0f;
-          continue;
-        }
-        const T* src = q + b * pr.q_batch_stride + (n0 + r) * pr.q_row_stride + h * d;
-        __m512 norm2 = _mm512_setzero_ps();
-        for (int64_t k = 0; k < dp; k += 16) {
-          const __mmask16 valid = lanes_below(d - k);
-          const __m512i x = round_to_bf16(_mm512_mul_ps(load_floats(src + k, valid), scale_v));
-          _mm256_storeu_si256(reinterpret_cast<__m256i*>(dst + k), _mm512_cvtepi32_epi16(x));
-          const __m512 rounded = _mm512_castsi512_ps(_mm512_slli_epi32(x, 16));
-          norm2 = _mm512_fmadd_ps(rounded, rounded, norm2);
-        }
-        // the scale may be negative: |q . k| <= |q| |k| either way
-        bound[r] = std::sqrt(_mm512_reduce_add_ps(norm2) * key_norm2_ptr[bh]);
-      }
-      if (!bounded_tile(qs, kt, vp, dp, m, key_block, rows, rows_c, bound, buf, row_sum))
-        online_tile(qs, kt, vp, dp, m, key_block, rows_c, buf, row_sum);
-
-      const float* o = buf.o.get();
-      for (int64_t r = 0; r < rows; ++r) {
-        const __m512 inv = _mm512_set1_ps(1.0f / row_sum[r]);
-        T* dst = out + b * pr.out_batch_stride + (n0 + r) * pr.out_row_stride + h * d;
-        const float* src = o + r * dp;
-        for (int64_t k = 0; k < d; k += 16)
-          store_floats(dst + k, _mm512_mul_ps(_mm512_loadu_ps(src + k), inv), lanes_below(d - k));
-      }
+      const int64_t bh = task / tiles;
+      if (!int8_task(pr, q, out, task, tiles, head(bh), key_norm2.get()[bh], dp, key_block, buf)) redo[task] = 1;
+    }
+  });
+  std::vector<int64_t> again;
+  for (int64_t t = 0; t < pairs_bh * tiles; ++t)
+    if (redo[t]) again.push_back(t);
+  if (again.empty()) return;
+  const Bf16Packs packs(pr, kv);
+  parallel_tasks(static_cast<int64_t>(again.size()), [&](int64_t begin, int64_t end) {
+    TileBuffers buf(packs.dp, packs.key_block);
+    for (int64_t i = begin; i < end; ++i) {
+      const int64_t task = again[i], bh = task / tiles;
+      bf16_task(pr, q, out, task, tiles, packs.keys(bh), packs.values(bh), packs.key_norm2.get()[bh], packs.dp,
+                packs.key_block, buf);
     }
   });
 }
@@ -438,6 +814,13 @@ void attention_avx512_bf16(const AttentionProblem& problem) {
     run_attention(problem, problem.q_bf16, problem.kv_bf16, problem.out_bf16);
   else
     run_attention(problem, problem.q, problem.kv, problem.out);
+}
+
+void attention_avx512_vnni(const AttentionProblem& problem) {
+  if (problem.q_bf16)
+    run_attention_int8(problem, problem.q_bf16, problem.kv_bf16, problem.out_bf16);
+  else
+    run_attention_int8(problem, problem.q, problem.kv, problem.out);
 }
 
 }  // namespace t4t::kernels::detail

@@ -15,7 +15,7 @@ struct AttentionProblem {
   int64_t kv_batch_stride = 0, kv_row_stride = 0;
   float* out = nullptr;  // [B, N, C]
   int64_t out_batch_stride = 0, out_row_stride = 0;
-  // attention_avx512_bf16 only: bfloat16 tensors instead of q, kv, out (same strides)
+  // attention_avx512_bf16 and _vnni only: bfloat16 tensors instead of q, kv, out (same strides)
   const uint16_t* q_bf16 = nullptr;
   const uint16_t* kv_bf16 = nullptr;
   uint16_t* out_bf16 = nullptr;
@@ -31,5 +31,7 @@ void attention_avx2_f32(const AttentionProblem& problem);
 void attention_avx512_f32(const AttentionProblem& problem);
 // float32 (or, with the *_bf16 pointers set, bfloat16) in and out, bfloat16 products
 void attention_avx512_bf16(const AttentionProblem& problem);
+// the same types, int8 products (AVX512-VNNI; AVX512-BF16 for the tasks it hands back)
+void attention_avx512_vnni(const AttentionProblem& problem);
 
 }  // namespace t4t::kernels::detail

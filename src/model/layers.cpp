@@ -170,7 +170,10 @@ torch::Tensor AttentionImpl::forward_residual(const torch::Tensor& x, const torc
     reduced = apply_norm(norm, is_patch_conv(*sr) ? patch_conv_tokens(sr, grid, h, w) : grid_to_tokens(sr(grid)));
   }
   const torch::Tensor keys_values = inference_linear(kv, sr_ratio > 1 ? reduced : x);
-  const torch::Tensor heads_out = kernels::attention(queries, keys_values, heads, scale);
+  // in the int8 mode (its products registered) the attention's products run in int8 too
+  const torch::Tensor heads_out = int8_product_for(q->weight)
+                                      ? kernels::attention_int8(queries, keys_values, heads, scale)
+                                      : kernels::attention(queries, keys_values, heads, scale);
   if (!residual.defined()) return inference_linear(proj, heads_out);
   return inference_linear_residual(proj, heads_out, residual, reuse);
 }

@@ -165,7 +165,7 @@ TEST(Attention, EnvVarForcesThePath) {
   const at::Tensor expected = attention_reference(q, kv, 2, 0.2);
   for (AttentionKernel k : {AttentionKernel::Reference, AttentionKernel::Scalar,
                             AttentionKernel::Avx2, AttentionKernel::Avx512,
-                            AttentionKernel::Avx512Bf16}) {
+                            AttentionKernel::Avx512Bf16, AttentionKernel::Avx512Vnni}) {
     ScopedEnv env("T4T_ATTENTION_KERNEL", name(k));
     if (!attention_kernel_available(k)) {
       // forcing a kernel this CPU lacks is a clear error, not a crash
@@ -176,7 +176,9 @@ TEST(Attention, EnvVarForcesThePath) {
     }
     EXPECT_EQ(selected_attention_kernel(), k);
     EXPECT_EQ(selected_attention_kernel(at::kBFloat16), k);
-    const double tolerance = k == AttentionKernel::Avx512Bf16 ? 3e-2 : 1e-5;
+    const double tolerance = k == AttentionKernel::Avx512Bf16   ? 3e-2
+                             : k == AttentionKernel::Avx512Vnni ? 4e-2
+                                                                : 1e-5;
     EXPECT_LT(max_abs_diff(attention(q, kv, 2, 0.2), expected), tolerance) << name(k);
   }
   {
@@ -194,7 +196,7 @@ TEST(Attention, EnvVarForcesThePath) {
 TEST(Attention, ParseAndName) {
   for (AttentionKernel k : {AttentionKernel::Reference, AttentionKernel::Scalar,
                             AttentionKernel::Avx2, AttentionKernel::Avx512,
-                            AttentionKernel::Avx512Bf16})
+                            AttentionKernel::Avx512Bf16, AttentionKernel::Avx512Vnni})
     EXPECT_EQ(parse_attention_kernel(name(k)), k);
   EXPECT_THROW(parse_attention_kernel("AVX512"), Error);
   EXPECT_TRUE(attention_kernel_available(AttentionKernel::Reference));
@@ -344,6 +346,126 @@ TEST(Attention, BadShapesAreClearErrors) {
                  "floating point");
   }
   expect_error([&] { attention(q, kv, 3, 0.2); }, "multiple of heads");
+}
+
+// The int8 mode's kernel: int8 products with scales taken at run time (queries per row, keys per
+// key, values per channel, the probabilities per row and key block), the softmax in float32.
+TEST(Attention, Int8KernelIsCloseToFloat32) {
+  if (!attention_kernel_available(AttentionKernel::Avx512Vnni)) GTEST_SKIP() << "no AVX512-VNNI";
+  torch::manual_seed(16);
+  for (const Shape& s : shapes()) {
+    const at::Tensor q = torch::randn({s.batch, s.queries, s.channels});
+    const at::Tensor kv = torch::randn({s.batch, s.keys, 2 * s.channels});
+    const double scale = 1.0 / std::sqrt(static_cast<double>(s.channels / s.heads));
+    const at::Tensor expected = attention_reference(q, kv, s.heads, scale);
+    const at::Tensor got = attention_with(AttentionKernel::Avx512Vnni, q, kv, s.heads, scale);
+    ASSERT_EQ(got.scalar_type(), at::kFloat);
+    ASSERT_EQ(got.sizes(), q.sizes());
+    // here at most 2.3e-2, 0.6e-3 to 2.3e-3 on average: about four times bfloat16's error (more
+    // where the softmax is more peaked than the models' 1/sqrt(d) gives: eight times at 0.3 here)
+    EXPECT_LT(max_abs_diff(got, expected), 4e-2) << describe(s);
+    EXPECT_LT((got - expected).abs().mean().item<double>(), 4e-3) << describe(s);
+  }
+  // a negative scale (the bound holds either way), and one thread against two: the same result
+  const at::Tensor q = torch::randn({1, 300, 64}), kv = torch::randn({1, 700, 128});
+  const double scale = -1.0 / std::sqrt(32.0);
+  EXPECT_LT(max_abs_diff(attention_with(AttentionKernel::Avx512Vnni, q, kv, 2, scale),
+                         attention_reference(q, kv, 2, scale)),
+            4e-2);
+  const int threads = at::get_num_threads();
+  at::set_num_threads(1);
+  const at::Tensor one = attention_with(AttentionKernel::Avx512Vnni, q, kv, 2, 0.2);
+  at::set_num_threads(2);
+  const at::Tensor two = attention_with(AttentionKernel::Avx512Vnni, q, kv, 2, 0.2);
+  at::set_num_threads(threads);
+  EXPECT_TRUE(at::equal(one, two));
+}
+
+// Where the bound is far above the scores (head 0 as in the bfloat16 test above) the int8 kernel's
+// probabilities underflow: those tasks are computed by the bfloat16 kernel, exactly as it computes
+// them; head 1's keep int8.
+TEST(Attention, Int8KernelWhereTheNormBoundIsFarAboveTheScores) {
+  if (!attention_kernel_available(AttentionKernel::Avx512Vnni)) GTEST_SKIP() << "no AVX512-VNNI";
+  torch::manual_seed(17);
+  for (int64_t keys : {40, 600}) {
+    at::Tensor q = torch::randn({2, 100, 64});
+    at::Tensor kv = torch::randn({2, keys, 128});
+    q.slice(2, 16, 32).zero_();
+    kv.slice(2, 16, 32).mul_(200.0);
+    const double scale = 1.0 / std::sqrt(32.0);
+    const at::Tensor expected = attention_reference(q, kv, 2, scale);
+    const at::Tensor got = attention_with(AttentionKernel::Avx512Vnni, q, kv, 2, scale);
+    const at::Tensor bf16 = attention_with(AttentionKernel::Avx512Bf16, q, kv, 2, scale);
+    ASSERT_TRUE(torch::isfinite(got).all().item<bool>()) << keys << " keys";
+    EXPECT_LT(max_abs_diff(got, expected), 4e-2) << keys << " keys";
+    EXPECT_TRUE(at::equal(got.slice(2, 0, 32), bf16.slice(2, 0, 32))) << keys << " keys";
+    EXPECT_FALSE(at::equal(got.slice(2, 32, 64), bf16.slice(2, 32, 64))) << keys << " keys";
+  }
+}
+
+// A value that is not finite sends the problem to the bfloat16 kernel (which propagates it as the
+// float32 formula does) instead of a quantisation of infinity.
+TEST(Attention, Int8KernelWithValuesThatAreNotFinite) {
+  if (!attention_kernel_available(AttentionKernel::Avx512Vnni)) GTEST_SKIP() << "no AVX512-VNNI";
+  torch::manual_seed(18);
+  for (const double bad : {std::nan(""), static_cast<double>(INFINITY)}) {
+    const at::Tensor q = torch::randn({1, 60, 64});
+    at::Tensor kv = torch::randn({1, 50, 128});
+    kv[0][7][70] = bad;  // a value of head 0
+    const at::Tensor got = attention_with(AttentionKernel::Avx512Vnni, q, kv, 2, 0.2).slice(2, 0, 32);
+    const at::Tensor bf16 = attention_with(AttentionKernel::Avx512Bf16, q, kv, 2, 0.2).slice(2, 0, 32);
+    // head 0 as the bfloat16 kernel computes it: value channel 6 not finite for every query
+    EXPECT_FALSE(torch::isfinite(got.select(2, 6)).any().item<bool>()) << bad;
+    EXPECT_TRUE(at::equal(torch::isnan(got), torch::isnan(bf16))) << bad;
+    EXPECT_TRUE(at::equal(torch::nan_to_num(got, 0.0, 1.0, -1.0), torch::nan_to_num(bf16, 0.0, 1.0, -1.0))) << bad;
+  }
+  at::Tensor q = torch::randn({1, 60, 64});
+  q[0][3][5] = std::nan("");  // a query: its tile goes to the bfloat16 kernel, the rest stays int8
+  const at::Tensor kv = torch::randn({1, 50, 128});
+  const at::Tensor got = attention_with(AttentionKernel::Avx512Vnni, q, kv, 2, 0.2);
+  EXPECT_TRUE(torch::isnan(got[0][3].slice(0, 0, 32)).all().item<bool>());
+  EXPECT_EQ(torch::isnan(got).sum().item<int64_t>(), 32);
+}
+
+TEST(Attention, Int8KernelReadsAndWritesBFloat16) {
+  if (!attention_kernel_available(AttentionKernel::Avx512Vnni)) GTEST_SKIP() << "no AVX512-VNNI";
+  torch::manual_seed(19);
+  const at::Tensor q_wide = torch::randn({2, 41, 192}).to(at::kBFloat16);
+  const at::Tensor kv_wide = torch::randn({2, 37, 192}).to(at::kBFloat16);
+  const at::Tensor qs = q_wide.slice(2, 64, 128), kvs = kv_wide.slice(2, 32, 160);
+  const at::Tensor native = attention_with(AttentionKernel::Avx512Vnni, qs, kvs, 2, 0.2);
+  EXPECT_EQ(native.scalar_type(), at::kBFloat16);
+  const at::Tensor via_float =
+      attention_with(AttentionKernel::Avx512Vnni, qs.to(at::kFloat), kvs.to(at::kFloat), 2, 0.2);
+  EXPECT_TRUE(at::equal(native, via_float.to(at::kBFloat16)));
+  EXPECT_LT(max_abs_diff(native, attention_reference(qs.to(at::kFloat), kvs.to(at::kFloat), 2, 0.2)), 4e-2);
+}
+
+// attention_int8 (the int8 mode's entry): this kernel where the CPU has it, a forced kernel where
+// T4T_ATTENTION_KERNEL names one, the reference where a gradient is needed.
+TEST(Attention, Int8EntryPicksTheKernel) {
+  torch::manual_seed(20);
+  const at::Tensor q = torch::randn({1, 70, 64}), kv = torch::randn({1, 90, 128});
+  {
+    ScopedEnv env("T4T_ATTENTION_KERNEL", "");
+    torch::NoGradGuard no_grad;
+    const at::Tensor got = attention_int8(q, kv, 2, 0.2);
+    if (attention_kernel_available(AttentionKernel::Avx512Vnni))
+      EXPECT_TRUE(at::equal(got, attention_with(AttentionKernel::Avx512Vnni, q, kv, 2, 0.2)));
+    else  // without AVX512-VNNI: the kernel the other modes use
+      EXPECT_TRUE(at::equal(got, attention(q, kv, 2, 0.2)));
+  }
+  {
+    // the branch of a CPU without it: what `attention` would run
+    ScopedEnv env("T4T_ATTENTION_KERNEL", name(best_attention_kernel()));
+    torch::NoGradGuard no_grad;
+    EXPECT_TRUE(at::equal(attention_int8(q, kv, 2, 0.2), attention_with(best_attention_kernel(), q, kv, 2, 0.2)));
+  }
+  ScopedEnv env("T4T_ATTENTION_KERNEL", "");
+  const at::Tensor qg = q.clone().requires_grad_(true);
+  const at::Tensor out = attention_int8(qg, kv, 2, 0.2);
+  EXPECT_TRUE(out.requires_grad());
+  EXPECT_LT(max_abs_diff(out.detach(), attention_reference(q, kv, 2, 0.2)), 1e-6);
 }
 
 }  // namespace

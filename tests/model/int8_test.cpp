@@ -7,6 +7,7 @@
 #include <torch/torch.h>
 
 #include "t4t/core/error.h"
+#include "t4t/kernels/attention.h"
 #include "t4t/runtime/inference.h"
 
 namespace t4t {
@@ -50,6 +51,14 @@ TEST(ModelInt8, CalibrateQuantiseAndBack) {
     const double err = (q - f32).abs().max().item<double>(), range = f32.abs().max().item<double>();
     EXPECT_GT(err, 0.0) << encoder << ": the int8 products did not run";
     EXPECT_LT(err, 0.1 * range) << encoder;
+    if (kernels::attention_kernel_available(kernels::AttentionKernel::Avx512Vnni)) {
+      // the attention's products are int8 too: forcing the float32 attention kernel changes the logits
+      ::setenv("T4T_ATTENTION_KERNEL", "avx512", 1);
+      const torch::Tensor float_attention = model->forward(x).logits[0];
+      ::unsetenv("T4T_ATTENTION_KERNEL");
+      EXPECT_FALSE(torch::equal(float_attention, q)) << encoder;
+      EXPECT_LT((float_attention - f32).abs().max().item<double>(), 0.1 * range) << encoder;
+    }
     unquantize_int8(model);
     EXPECT_TRUE(torch::equal(model->forward(x).logits[0], f32)) << encoder;
   }

@@ -22,6 +22,7 @@ enum class AttentionKernel {
   Avx2,       // fused, AVX2 + FMA
   Avx512,     // fused, AVX-512 (F, BW, DQ, VL)
   Avx512Bf16, // fused, bfloat16 products with float32 sums (AVX512-BF16): ~1e-2 from float32
+  Avx512Vnni, // fused, int8 products with int32 sums (AVX512-VNNI and AVX512-BF16), for the int8 mode
 };
 
 // Picks the best path: the fused kernel when both tensors are on the CPU, float32 or bfloat16,
@@ -29,11 +30,18 @@ enum class AttentionKernel {
 // otherwise (training, other devices). float32 tensors get the best float32 kernel
 // (best_attention_kernel()); bfloat16 tensors get avx512_bf16 where the CPU has it, else the
 // float32 kernel on the upcast tensors, rounded once at the end.
-// The env var T4T_ATTENTION_KERNEL=reference|scalar|avx2|avx512|avx512_bf16 forces a path:
+// The env var T4T_ATTENTION_KERNEL=reference|scalar|avx2|avx512|avx512_bf16|avx512_vnni forces a path:
 // "reference" always, a fused one whenever the fused path applies (so avx512_bf16 also runs
 // float32 models with bfloat16 products). Throws t4t::Error for bad shapes, or when the forced
 // kernel is not supported by this CPU.
 at::Tensor attention(const at::Tensor& q, const at::Tensor& kv, int64_t heads, double scale);
+
+// The int8 mode's attention: the avx512_vnni kernel where the CPU has AVX512-VNNI and AVX512-BF16,
+// the fused path applies and no kernel is forced; `attention` otherwise. Its products run in int8
+// with scales taken at run time, nothing calibrated: the queries per row, the keys per key, the
+// values per channel (max |x| / 127) and the softmax's probabilities per row and block of 512 keys
+// (their largest / 255, unsigned), the softmax in float32. About 1e-2 from float32, like bfloat16.
+at::Tensor attention_int8(const at::Tensor& q, const at::Tensor& kv, int64_t heads, double scale);
 
 // Plain matmul + softmax (the scale is folded into q): any device and dtype, autograd-friendly.
 at::Tensor attention_reference(const at::Tensor& q, const at::Tensor& kv, int64_t heads,
@@ -53,7 +61,7 @@ AttentionKernel best_attention_kernel();
 // Whether this CPU can run the kernel (Reference and Scalar: always).
 bool attention_kernel_available(AttentionKernel kernel);
 
-// "reference", "scalar", "avx2", "avx512", "avx512_bf16".
+// "reference", "scalar", "avx2", "avx512", "avx512_bf16", "avx512_vnni".
 const char* name(AttentionKernel kernel);
 // Inverse of name(); throws t4t::Error naming the accepted values.
 AttentionKernel parse_attention_kernel(const std::string& text);
