@@ -725,9 +725,23 @@ bool int8_task(const AttentionProblem& pr, const T* q, T* out, int64_t task, int
       p_step[r] = top / 255.0f;
       const float* src = pf + r * key_block;
       uint8_t* dst = p8 + r * key_block;
+      // p <= top, so p * (255 / top) rounds to at most 255; 64 at a time packed (per 128-bit lane,
+      // then the lanes' dwords transposed back into key order), the sum by a product with ones
+      const __m512i order = _mm512_setr_epi32(0, 4, 8, 12, 1, 5, 9, 13, 2, 6, 10, 14, 3, 7, 11, 15);
+      const __m512i ones = _mm512_set1_epi8(1);
       __m512i sum = _mm512_setzero_si512();
-      for (int64_t j = 0; j < width; j += 16) {
-        // p <= top, so p * (255 / top) rounds to at most 255
+      int64_t j = 0;
+      for (; j + 64 <= width; j += 64) {
+        const __m512i i0 = _mm512_cvtps_epi32(_mm512_mul_ps(_mm512_loadu_ps(src + j), to_byte));
+        const __m512i i1 = _mm512_cvtps_epi32(_mm512_mul_ps(_mm512_loadu_ps(src + j + 16), to_byte));
+        const __m512i i2 = _mm512_cvtps_epi32(_mm512_mul_ps(_mm512_loadu_ps(src + j + 32), to_byte));
+        const __m512i i3 = _mm512_cvtps_epi32(_mm512_mul_ps(_mm512_loadu_ps(src + j + 48), to_byte));
+        const __m512i bytes = _mm512_permutexvar_epi32(
+            order, _mm512_packus_epi16(_mm512_packus_epi32(i0, i1), _mm512_packus_epi32(i2, i3)));
+        sum = dot_quads(sum, bytes, ones);
+        _mm512_storeu_si512(dst + j, bytes);
+      }
+      for (; j < width; j += 16) {
         const __m512i i = _mm512_cvtps_epi32(_mm512_mul_ps(_mm512_loadu_ps(src + j), to_byte));
         sum = _mm512_add_epi32(sum, i);
         _mm_storeu_si128(reinterpret_cast<__m128i*>(dst + j), _mm512_cvtepi32_epi8(i));
