@@ -498,39 +498,35 @@ at::Tensor quantize_int8(const at::Tensor& x, float scale) {
   return xf.to(at::kFloat).mul(1.0f / scale).round_().clamp_(-128, 127).to(at::kChar);
 }
 
-at::Tensor linear_int8(const at::Tensor& x, const Int8Weight& w, float input_scale, const at::Tensor& bias,
-                       Epilogue epilogue, const at::Tensor& residual, bool reuse_residual) {
-  RECORD_FUNCTION("t4t::linear_int8", std::vector<c10::IValue>({x, w.q}));
+namespace {
+
+// The int8 product of xq (int8 [..., K], x ~= xq * input_scale) with w, the result (and the residual)
+// of type `type`, shaped `shape`.
+at::Tensor int8_product(const at::Tensor& xq, const Int8Weight& w, float input_scale, const at::Tensor& bias,
+                        Epilogue epilogue, const at::Tensor& residual, bool reuse_residual, at::ScalarType type,
+                        const std::vector<int64_t>& shape) {
   const int64_t n = w.q.size(0), k = w.q.size(1);
-  const at::ScalarType type = x.scalar_type();
-  if (x.dim() < 1 || x.size(-1) != k || (type != at::kFloat && type != at::kBFloat16))
-    throw std::invalid_argument("linear_int8: expected a float32 or bfloat16 input [..., " + std::to_string(k) +
-                                "], got " + c10::str(x.sizes()) + " " + c10::toString(type));
   const bool bf16 = type == at::kBFloat16;
-  const std::vector<int64_t> shape = output_shape(x, n);
   const bool with_residual = residual.defined();
-  if (with_residual && (residual.sizes().vec() != shape || residual.scalar_type() != type))
-    throw std::invalid_argument("linear_int8: the residual must be " + std::string(c10::toString(type)) + " " +
-                                c10::str(at::IntArrayRef(shape)));
-  const at::Tensor xq = quantize_int8(x, input_scale);  // [..., K] int8
 #if T4T_HAVE_DNNL
-  if (onednn_linear_enabled() && x.device().is_cpu() && x.numel() > 0 &&
+  if (onednn_linear_enabled() && xq.device().is_cpu() && xq.numel() > 0 &&
       (!bias.defined() || bias.numel() == n)) {
-    const int64_t m = x.numel() / k;
+    const int64_t m = xq.numel() / k;
     const Int8MatmulKey key{m, k, n, bias.defined(), with_residual, epilogue, omp_get_max_threads(), bf16,
                             w.scale.unsafeGetTensorImpl(), w.scale._version(), input_scale};
     if (auto prim = int8_matmul_for(key, w.scale)) {
-      at::Tensor out = !with_residual ? at::empty(shape, x.options())
+      at::Tensor out = !with_residual ? at::empty(shape, xq.options().dtype(type))
                        : reuse_residual && residual.is_contiguous() ? residual
                                                                     : residual.contiguous().clone();
       // oneDNN 2's int8 matmul adds the bias before the output scale: dst = scale (sum + bias)
       const at::Tensor wq = w.q.contiguous();
+      const at::Tensor xc = xq.contiguous();
       const at::Tensor bc = bias.defined() ? int8_bias_cached(bias, w.scale, input_scale) : bias;
       using dt = dnnl::memory::data_type;
       using tag = dnnl::memory::format_tag;
       auto& eng = cpu_engine();
       std::unordered_map<int, dnnl::memory> args{
-          {DNNL_ARG_SRC, dnnl::memory({{m, k}, dt::s8, tag::ab}, eng, xq.data_ptr())},
+          {DNNL_ARG_SRC, dnnl::memory({{m, k}, dt::s8, tag::ab}, eng, xc.data_ptr())},
           {DNNL_ARG_WEIGHTS, dnnl::memory(prim->weights, eng, packed_int8_weight(wq, prim->weights).data_ptr())},
           {DNNL_ARG_DST, dnnl::memory({{m, n}, data_type(bf16), tag::ab}, eng, out.data_ptr())}};
       if (bc.defined()) args.emplace(DNNL_ARG_BIAS, dnnl::memory({{1, n}, dt::f32, tag::ab}, eng, bc.data_ptr()));
@@ -546,6 +542,79 @@ at::Tensor linear_int8(const at::Tensor& x, const Int8Weight& w, float input_sca
   y = aten_epilogue(y, epilogue);
   if (with_residual) y.add_(residual.to(at::kFloat));
   return y.to(type);
+}
+
+}  // namespace
+
+at::Tensor linear_int8(const at::Tensor& x, const Int8Weight& w, float input_scale, const at::Tensor& bias,
+                       Epilogue epilogue, const at::Tensor& residual, bool reuse_residual) {
+  RECORD_FUNCTION("t4t::linear_int8", std::vector<c10::IValue>({x, w.q}));
+  const int64_t n = w.q.size(0), k = w.q.size(1);
+  const at::ScalarType type = x.scalar_type();
+  if (x.dim() < 1 || x.size(-1) != k || (type != at::kFloat && type != at::kBFloat16))
+    throw std::invalid_argument("linear_int8: expected a float32 or bfloat16 input [..., " + std::to_string(k) +
+                                "], got " + c10::str(x.sizes()) + " " + c10::toString(type));
+  const std::vector<int64_t> shape = output_shape(x, n);
+  if (residual.defined() && (residual.sizes().vec() != shape || residual.scalar_type() != type))
+    throw std::invalid_argument("linear_int8: the residual must be " + std::string(c10::toString(type)) + " " +
+                                c10::str(at::IntArrayRef(shape)));
+  const at::Tensor xq = quantize_int8(x, input_scale);  // [..., K] int8
+  return int8_product(xq, w, input_scale, bias, epilogue, residual, reuse_residual, type, shape);
+}
+
+at::Tensor linear_int8_quantized(const at::Tensor& xq, const Int8Weight& w, float input_scale, const at::Tensor& bias,
+                                 at::ScalarType out_type, Epilogue epilogue) {
+  RECORD_FUNCTION("t4t::linear_int8", std::vector<c10::IValue>({xq, w.q}));
+  const int64_t n = w.q.size(0), k = w.q.size(1);
+  if (xq.dim() < 1 || xq.size(-1) != k || xq.scalar_type() != at::kChar)
+    throw std::invalid_argument("linear_int8_quantized: expected an int8 input [..., " + std::to_string(k) + "], got " +
+                                c10::str(xq.sizes()) + " " + c10::toString(xq.scalar_type()));
+  if (out_type != at::kFloat && out_type != at::kBFloat16)
+    throw std::invalid_argument(std::string("linear_int8_quantized: the result is float32 or bfloat16, not ") +
+                                c10::toString(out_type));
+  if (!(input_scale > 0.0f) || !std::isfinite(input_scale))
+    throw std::invalid_argument("linear_int8_quantized: the input scale must be a positive finite number, got " +
+                                std::to_string(input_scale));
+  return int8_product(xq, w, input_scale, bias, epilogue, at::Tensor(), false, out_type, output_shape(xq, n));
+}
+
+at::Tensor gather_patches_int8(const at::Tensor& x, int64_t kernel, int64_t stride, int64_t padding) {
+  if (x.dim() != 4 || x.scalar_type() != at::kChar || !x.device().is_cpu())
+    throw std::invalid_argument("gather_patches_int8: expected a CPU int8 grid [B, H, W, C], got " + c10::str(x.sizes()) +
+                                " " + c10::toString(x.scalar_type()));
+  if (kernel < 1 || stride < 1 || padding < 0)
+    throw std::invalid_argument("gather_patches_int8: kernel " + std::to_string(kernel) + ", stride " +
+                                std::to_string(stride) + ", padding " + std::to_string(padding) +
+                                ": expected kernel and stride >= 1, padding >= 0");
+  const at::Tensor xc = x.contiguous();
+  const int64_t B = xc.size(0), H = xc.size(1), W = xc.size(2), C = xc.size(3);
+  const int64_t Ho = (H + 2 * padding - kernel) / stride + 1, Wo = (W + 2 * padding - kernel) / stride + 1;
+  if (H + 2 * padding < kernel || W + 2 * padding < kernel)
+    throw std::invalid_argument("gather_patches_int8: a " + std::to_string(H) + "x" + std::to_string(W) +
+                                " grid padded by " + std::to_string(padding) + " is smaller than the kernel " +
+                                std::to_string(kernel));
+  at::Tensor out = at::empty({B, Ho * Wo, kernel * kernel * C}, xc.options());
+  const int8_t* in = reinterpret_cast<const int8_t*>(xc.data_ptr());
+  int8_t* dst = reinterpret_cast<int8_t*>(out.data_ptr());
+  const int64_t row = kernel * kernel * C;
+  at::parallel_for(0, B * Ho, 1, [&](int64_t begin, int64_t end) {
+    for (int64_t bo = begin; bo < end; ++bo) {
+      const int64_t b = bo / Ho, oy = bo % Ho;
+      for (int64_t ox = 0; ox < Wo; ++ox) {
+        int8_t* patch = dst + (bo * Wo + ox) * row;
+        for (int64_t ky = 0; ky < kernel; ++ky) {
+          const int64_t iy = oy * stride + ky - padding;
+          for (int64_t kx = 0; kx < kernel; ++kx) {
+            const int64_t ix = ox * stride + kx - padding;
+            int8_t* tap = patch + (ky * kernel + kx) * C;
+            if (iy < 0 || iy >= H || ix < 0 || ix >= W) std::memset(tap, 0, C);
+            else std::memcpy(tap, in + ((b * H + iy) * W + ix) * C, C);
+          }
+        }
+      }
+    }
+  });
+  return out;
 }
 
 bool cpu_has_int8_products() {

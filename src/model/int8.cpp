@@ -34,13 +34,27 @@ Calibration& calibration() {
   return c;
 }
 
-// The products: every nn::Linear and every spatial-reduction convolution that runs as a product
-// over channels-last patches (is_patch_conv; the "sr" of an attention, whose input is tokens).
+// The products: every nn::Linear, every spatial-reduction convolution that runs as a product over
+// channels-last patches (is_patch_conv; the "sr" of an attention, whose input is tokens), and the
+// patch embeddings whose input is tokens (stages 2-4: their patches gathered in int8). The patch
+// embeddings are optional: checkpoints calibrated before they were products have no scales for them.
 struct ProductParam {
   std::string name;
   torch::Tensor param;  // the module's parameter (the registry's key)
   bool patch_conv;      // multiplied as channels_last_patch_matrix(param), else as param itself
+  bool optional;        // may have no scale: then it stays in the model's floating type
 };
+
+bool ends_with(const std::string& s, const std::string& tail) {
+  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+}
+
+// "...patch_embedK.proj" for K = 2, 3, 4 (patch_embed1 reads the image)
+bool token_patch_embedding(const std::string& name) {
+  for (const char* k : {"patch_embed2.proj", "patch_embed3.proj", "patch_embed4.proj"})
+    if (ends_with(name, std::string(".") + k) || name == k) return true;
+  return false;
+}
 
 std::vector<ProductParam> products_of(const Trans4Trans& model) {
   std::vector<ProductParam> out;
@@ -48,10 +62,11 @@ std::vector<ProductParam> products_of(const Trans4Trans& model) {
     const std::string& name = item.key();
     const auto& module = item.value();
     if (auto* lin = module->as<torch::nn::LinearImpl>()) {
-      out.push_back({name + ".weight", lin->weight, false});
+      out.push_back({name + ".weight", lin->weight, false, false});
     } else if (auto* conv = module->as<torch::nn::Conv2dImpl>()) {
-      const bool sr = name.size() >= 3 && name.compare(name.size() - 3, 3, ".sr") == 0;
-      if (sr && is_patch_conv(*conv)) out.push_back({name + ".weight", conv->weight, true});
+      if (ends_with(name, ".sr") && is_patch_conv(*conv)) out.push_back({name + ".weight", conv->weight, true, false});
+      else if (token_patch_embedding(name) && conv->options.groups() == 1)
+        out.push_back({name + ".weight", conv->weight, true, true});
     }
   }
   return out;
@@ -73,7 +88,7 @@ std::vector<std::string> int8_product_names(const Trans4Trans& model) {
   return names;
 }
 
-void quantize_int8(Trans4Trans& model, const std::map<std::string, float>& input_scales) {
+std::vector<std::string> quantize_int8(Trans4Trans& model, const std::map<std::string, float>& input_scales) {
   const std::vector<ProductParam> products = products_of(model);
   std::map<std::string, const ProductParam*> by_name;
   for (const auto& p : products) by_name[p.name] = &p;
@@ -83,9 +98,14 @@ void quantize_int8(Trans4Trans& model, const std::map<std::string, float>& input
       throw Error("int8 scales: '" + name + "' has input scale " + std::to_string(scale) + "; expected a positive finite number");
   }
   std::vector<std::pair<torch::Tensor, std::shared_ptr<const Int8Product>>> made;
+  std::vector<std::string> left;
   torch::NoGradGuard no_grad;
   for (const auto& p : products) {
     const auto it = input_scales.find(p.name);
+    if (it == input_scales.end() && p.optional) {
+      left.push_back(p.name);
+      continue;
+    }
     if (it == input_scales.end())
       throw Error("int8 scales: none for '" + p.name + "' (calibrate this checkpoint with t4t calibrate-int8)");
     auto product = std::make_shared<Int8Product>();
@@ -97,7 +117,9 @@ void quantize_int8(Trans4Trans& model, const std::map<std::string, float>& input
   std::lock_guard<std::mutex> lock(r.mutex);
   for (auto e = r.products.begin(); e != r.products.end();)
     e = e->second.first.use_count() == 1 ? r.products.erase(e) : std::next(e);
+  for (const auto& p : products) r.products.erase(p.param.unsafeGetTensorImpl());  // a product left out stays float
   for (auto& [param, product] : made) r.products[param.unsafeGetTensorImpl()] = {param, product};
+  return left;
 }
 
 void unquantize_int8(Trans4Trans& model) {

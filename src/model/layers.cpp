@@ -276,8 +276,38 @@ PatchEmbedImpl::PatchEmbedImpl(int64_t in, int64_t out, int64_t kernel, int64_t 
   norm = register_module("norm", torch::nn::LayerNorm(torch::nn::LayerNormOptions({out}).eps(1e-5)));
 }
 
+namespace {
+// A square convolution with one stride and zero padding on both axes, no dilation, no groups (the
+// overlapping patch embeddings of PVTv2: 3x3, stride 2, padding 1), reading a channels-last grid.
+bool gathers_int8_patches(const torch::nn::Conv2dImpl& conv, const torch::Tensor& x) {
+  const auto& o = conv.options;
+  const auto* padding = c10::get_if<torch::ExpandingArray<2>>(&o.padding());
+  return padding != nullptr && (**padding)[0] == (**padding)[1] && c10::get_if<torch::enumtype::kZeros>(&o.padding_mode()) &&
+         (*o.kernel_size())[0] == (*o.kernel_size())[1] && (*o.stride())[0] == (*o.stride())[1] &&
+         (*o.dilation())[0] == 1 && (*o.dilation())[1] == 1 && o.groups() == 1 && x.dim() == 4 && x.size(1) > 1 &&
+         x.stride(1) == 1;
+}
+}  // namespace
+
 torch::Tensor PatchEmbedImpl::forward(const torch::Tensor& x, int64_t& H, int64_t& W) {
   if (fused_inference(*this) && is_patch_conv(*proj)) return apply_norm(norm, patch_conv_tokens(proj, x, H, W));
+  if (fused_inference(*this)) {
+    const auto p = int8_product_for(proj->weight);
+    if (p && gathers_int8_patches(*proj, x)) {
+      // the int8 mode: the grid quantised once, its patches gathered in int8 and multiplied
+      const auto& o = proj->options;
+      const int64_t k = (*o.kernel_size())[0], s = (*o.stride())[0];
+      const int64_t pad = (**c10::get_if<torch::ExpandingArray<2>>(&o.padding()))[0];
+      const torch::Tensor xq = kernels::quantize_int8(x.permute({0, 2, 3, 1}), p->input_scale);  // [B, H, W, C]
+      H = (x.size(2) + 2 * pad - k) / s + 1;
+      W = (x.size(3) + 2 * pad - k) / s + 1;
+      const torch::Tensor tokens =
+          kernels::linear_int8_quantized(kernels::gather_patches_int8(xq, k, s, pad), p->weight, p->input_scale,
+                                         o.bias() ? proj->bias : torch::Tensor(), x.scalar_type());
+      return apply_norm(norm, tokens);
+    }
+    observe_product_input(proj->weight, x);
+  }
   torch::Tensor y = fused_inference(*this) ? conv_channels_last(proj, x) : proj(x);
   H = y.size(2);
   W = y.size(3);

@@ -154,11 +154,16 @@ void to_precision(Trans4Trans& model, torch::ScalarType mode, const std::string&
     if (scales.empty())
       throw Error("'" + checkpoint + "' holds no int8 input scales: calibrate it first (t4t calibrate-int8 --checkpoint " +
                   checkpoint + " --dataset ... --data-root ... --split val --out CALIBRATED.pth)");
+    std::vector<std::string> left;
     try {
-      quantize_int8(model, scales);
+      left = quantize_int8(model, scales);
     } catch (const Error& e) {
       throw Error("'" + checkpoint + "': " + e.what());
     }
+    if (!left.empty())
+      spdlog::warn("--dtype int8: '{}' has no input scales for {} patch embedding(s) ({}...; calibrated by an older t4t): "
+                   "they run in {}; t4t calibrate-int8 again to run them in int8",
+                   checkpoint, left.size(), left.front(), dtype_name(activation_dtype(mode)));
   }
   if (activation_dtype(mode) != torch::kFloat32) model->to(activation_dtype(mode));
 }

@@ -179,6 +179,16 @@ TEST(RobustCli, Int8CalibratesScoresAndFallsBack) {
     EXPECT_EQ(f32_rest["activations"], "float32");
     EXPECT_LT(f32_rest["argmax_agreement_vs_float32"].get<double>(), 1.0);
     EXPECT_GT(f32_rest["argmax_agreement_vs_float32"].get<double>(), 0.97);
+    // a table calibrated before the patch embeddings were products: they run in floating point, said
+    std::map<std::string, float> older = read_int8_scales(calibrated);
+    for (auto it = older.begin(); it != older.end();) it = it->first.find("patch_embed") != std::string::npos ? older.erase(it) : std::next(it);
+    ASSERT_EQ(older.size() + 3, scales.size());
+    const std::string old_table = (dir.path() / "int8_older.pth").string();
+    write_int8_scales(demo_checkpoint().string(), old_table, older);
+    ASSERT_EQ(run_command(t4t_bin() + " eval" + common + " --checkpoint " + old_table + " --dtype int8", &log), 0) << log;
+    EXPECT_NE(log.find("no input scales for 3 patch embedding(s)"), std::string::npos) << log;
+    EXPECT_NE(log.find("calibrate-int8 again"), std::string::npos) << log;
+    EXPECT_NEAR(json_of(log)["mIoU"].get<double>(), f32["mIoU"].get<double>(), 0.05);
   }
   // no scales: an error naming the checkpoint and the way out
   EXPECT_NE(run_command(t4t_bin() + " eval" + common + " --dtype int8", &log), 0);

@@ -319,6 +319,55 @@ TEST(KernelsLinearInt8, QuantisesAsDocumentedAndMultipliesExactly) {
                std::invalid_argument);
 }
 
+// The int8 mode's overlapping patch embeddings: an int8 grid's patches gathered with zero padding,
+// then multiplied as they are (no second quantisation): the convolution of the dequantised grid.
+TEST(KernelsLinearInt8, PatchesOfAQuantisedGridMakeTheConvolution) {
+  torch::NoGradGuard no_grad;
+  torch::manual_seed(4);
+  for (const auto& [h, w, c, k, stride, pad] : std::vector<std::array<int64_t, 6>>{
+           {16, 16, 8, 3, 2, 1}, {15, 9, 5, 3, 2, 1}, {7, 7, 3, 7, 4, 3}, {8, 6, 16, 2, 2, 0}, {5, 4, 1, 3, 1, 1}}) {
+    const torch::Tensor grid = torch::randint(-128, 128, {2, h, w, c}).to(torch::kChar);
+    const torch::Tensor patches = gather_patches_int8(grid, k, stride, pad);
+    const int64_t ho = (h + 2 * pad - k) / stride + 1, wo = (w + 2 * pad - k) / stride + 1;
+    ASSERT_EQ(patches.sizes(), torch::IntArrayRef({2, ho * wo, k * k * c}));
+    // ATen's unfold of the zero-padded NCHW grid, reordered from (C, kh, kw) to (kh, kw, C)
+    const torch::Tensor nchw = grid.permute({0, 3, 1, 2}).to(torch::kFloat);
+    const torch::Tensor cols = torch::nn::functional::unfold(
+        nchw, torch::nn::functional::UnfoldFuncOptions({k, k}).stride(stride).padding(pad));  // [B, C*k*k, L]
+    const torch::Tensor expected = cols.view({2, c, k * k, ho * wo}).permute({0, 3, 2, 1}).reshape({2, ho * wo, k * k * c});
+    EXPECT_TRUE(torch::equal(patches.to(torch::kFloat), expected)) << h << "x" << w << "x" << c << " k" << k;
+    // multiplied as quantised: the product of the dequantised patches with the quantised weight
+    const torch::Tensor weight = torch::randn({6, c, k, k}) * 0.1;
+    const auto q = quantize_weight_int8(weight.permute({0, 2, 3, 1}).reshape({6, -1}));
+    const torch::Tensor bias = torch::randn({6});
+    const float scale = 0.02f;
+    for (const auto type : {torch::kFloat, torch::kBFloat16}) {
+      const torch::Tensor y = linear_int8_quantized(patches, q, scale, bias, type);
+      ASSERT_EQ(y.scalar_type(), type);
+      const torch::Tensor conv = torch::conv2d(nchw * scale, q.q.to(torch::kFloat).view({6, k, k, c}).permute({0, 3, 1, 2}) *
+                                                                q.scale.view({6, 1, 1, 1}),
+                                               bias, stride, pad);
+      const torch::Tensor conv_tokens = conv.flatten(2).transpose(1, 2);
+      EXPECT_LT(max_diff(y.to(torch::kFloat), conv_tokens), (type == torch::kFloat ? 1e-4 : 1e-2) * (1 + conv.abs().max().item<float>()))
+          << h << "x" << w << "x" << c << " k" << k;
+      // the same as quantising the dequantised values again (linear_int8)
+      if (type == torch::kFloat)
+        EXPECT_TRUE(torch::equal(y, linear_int8(patches.to(torch::kFloat) * scale, q, scale, bias)));
+    }
+  }
+  const auto q = quantize_weight_int8(torch::randn({4, 27}));
+  EXPECT_THROW(gather_patches_int8(torch::zeros({1, 4, 4, 3}), 3, 2, 1), std::invalid_argument);  // not int8
+  EXPECT_THROW(gather_patches_int8(torch::zeros({1, 4, 4, 3}, torch::kChar), 0, 2, 1), std::invalid_argument);
+  EXPECT_THROW(gather_patches_int8(torch::zeros({1, 2, 2, 3}, torch::kChar), 7, 4, 1), std::invalid_argument);
+  EXPECT_THROW(linear_int8_quantized(torch::zeros({5, 27}), q, 0.1f, torch::Tensor(), torch::kFloat), std::invalid_argument);
+  EXPECT_THROW(linear_int8_quantized(torch::zeros({5, 26}, torch::kChar), q, 0.1f, torch::Tensor(), torch::kFloat),
+               std::invalid_argument);
+  EXPECT_THROW(linear_int8_quantized(torch::zeros({5, 27}, torch::kChar), q, 0.1f, torch::Tensor(), torch::kDouble),
+               std::invalid_argument);
+  EXPECT_THROW(linear_int8_quantized(torch::zeros({5, 27}, torch::kChar), q, 0.0f, torch::Tensor(), torch::kFloat),
+               std::invalid_argument);
+}
+
 // PVTv2's MLP middle in reduced precision: the depthwise 3x3 convolution and its activation in one
 // pass (float32 sums, one rounding) equal ATen's conv2d then the activation on the same bfloat16
 // values within one rounding; every edge (1x1 images, one row, one column), channel tails, a batch,

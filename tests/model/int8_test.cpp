@@ -85,6 +85,35 @@ TEST(ModelInt8, PercentileCalibrationScalesBelowTheMaximum) {
   EXPECT_THROW(calibrate_int8(model, {}), Error);
 }
 
+// The patch embeddings of stages 2-4 are products too (their patches gathered in int8), but a table
+// calibrated before they were may lack them: they then stay in floating point, and are named.
+TEST(ModelInt8, PatchEmbeddingsAreProductsAnOlderTableMayLack) {
+  torch::manual_seed(2);
+  Trans4Trans model = small_model("pvtv2_b1");
+  const torch::Tensor x = torch::randn({1, 3, 64, 96});
+  const auto scales = calibrate_int8(model, {torch::randn({1, 3, 64, 96})});
+  std::vector<std::string> embeddings;
+  for (const auto& [name, s] : scales)
+    if (name.find("patch_embed") != std::string::npos) embeddings.push_back(name);
+  EXPECT_EQ(embeddings, (std::vector<std::string>{"encoder.patch_embed2.proj.weight", "encoder.patch_embed3.proj.weight",
+                                                  "encoder.patch_embed4.proj.weight"}));
+  const auto run = [&] {
+    torch::InferenceMode guard;
+    return model->forward(x).logits[0].clone();
+  };
+  EXPECT_TRUE(quantize_int8(model, scales).empty());
+  for (const auto& n : embeddings) EXPECT_NE(int8_product_for(model->named_parameters()[n]), nullptr) << n;
+  const torch::Tensor all = run();
+  auto older = scales;
+  for (const auto& n : embeddings) older.erase(n);
+  EXPECT_EQ(quantize_int8(model, older), embeddings);
+  for (const auto& n : embeddings) EXPECT_EQ(int8_product_for(model->named_parameters()[n]), nullptr) << n;
+  const torch::Tensor without = run();
+  EXPECT_FALSE(torch::equal(all, without)) << "the patch embeddings' products did not change in int8";
+  EXPECT_LT((all - without).abs().max().item<double>(), 0.1 * all.abs().max().item<double>());
+  unquantize_int8(model);
+}
+
 TEST(ModelInt8, BadScaleTablesNameTheProduct) {
   Trans4Trans model = small_model("pvtv2_b1");
   const auto scales = calibrate_int8(model, {torch::randn({1, 3, 64, 64})});

@@ -69,6 +69,13 @@ at::Tensor quantize_int8(const at::Tensor& x, float scale);
 at::Tensor linear_int8(const at::Tensor& x, const Int8Weight& w, float input_scale, const at::Tensor& bias,
                        Epilogue epilogue = Epilogue::None, const at::Tensor& residual = at::Tensor(),
                        bool reuse_residual = false);
+// The same product of an input already quantised: xq int8 [..., K] (x ~= xq * input_scale), the
+// result [..., N] of out_type (float32 or bfloat16).
+at::Tensor linear_int8_quantized(const at::Tensor& xq, const Int8Weight& w, float input_scale, const at::Tensor& bias,
+                                 at::ScalarType out_type, Epilogue epilogue = Epilogue::None);
+// The patches of a square `kernel` convolution with this stride and zero padding over a channels-last
+// int8 grid x [B, H, W, C]: [B, Ho * Wo, kernel * kernel * C], each patch in (kh, kw, C) order.
+at::Tensor gather_patches_int8(const at::Tensor& x, int64_t kernel, int64_t stride, int64_t padding);
 // Whether this CPU runs int8 products natively (AVX512-VNNI) through oneDNN. T4T_NO_VNNI=1 in the
 // environment makes it answer no, as on a CPU without them (the fallback's tests).
 bool cpu_has_int8_products();

@@ -1,10 +1,11 @@
 #pragma once
-// The int8 mode: the model's matrix products (every nn::Linear of the encoder and decoders and the
-// spatial-reduction convolutions, which are products over patches) run on int8 weights, quantised per
-// output channel, and int8 inputs, quantised per tensor with a scale calibrated on real images
-// (t4t calibrate-int8). Everything else (attention, softmax, LayerNorm, the depthwise and overlapping
-// convolutions, resizing) stays in the model's floating type (t4t/runtime/inference.h's to_precision
-// makes it bfloat16 where the CPU has AVX512-BF16).
+// The int8 mode: the model's matrix products (every nn::Linear of the encoder and decoders, the
+// spatial-reduction convolutions and the patch embeddings of stages 2-4, which are products over
+// patches) run on int8 weights, quantised per output channel, and int8 inputs, quantised per tensor
+// with a scale calibrated on real images (t4t calibrate-int8); the attention's products run in int8
+// too, with scales taken at run time (kernels::attention_int8). Everything else (softmax, LayerNorm,
+// the depthwise convolutions, the first patch embedding, resizing) stays in the model's floating type
+// (t4t/runtime/inference.h's to_precision makes it bfloat16 where the CPU has AVX512-BF16).
 //
 // The quantised weights are kept beside the model, not in it: the model's parameters and state dict
 // are unchanged, and a model leaves the int8 mode when its products are unregistered (or it dies).
@@ -34,7 +35,9 @@ std::vector<std::string> int8_product_names(const Trans4Trans& model);
 // Registers every product of `model` for the int8 mode with the calibrated input scales (name ->
 // max |input| / 127, as calibrate_int8 gives). Throws t4t::Error naming the first product without a
 // scale, or a scale that is not a positive finite number, or a name that is no product of the model.
-void quantize_int8(Trans4Trans& model, const std::map<std::string, float>& input_scales);
+// The patch embeddings of stages 2-4 may have no scale (tables calibrated before they were products):
+// they then stay in the model's floating type, and their names are returned.
+std::vector<std::string> quantize_int8(Trans4Trans& model, const std::map<std::string, float>& input_scales);
 // Drops the model's products from the int8 mode (it runs float32 again).
 void unquantize_int8(Trans4Trans& model);
 
