@@ -205,6 +205,13 @@ inline void value_tile(const uint16_t* p, int64_t p_stride, const uint16_t* v, i
     for (int c = 0; c < NV; ++c) _mm512_storeu_ps(o + r * o_stride + 16 * c, acc[r][c]);
 }
 
+// 16 values (the lanes of m; the others 0) as bfloat16 bits in the low halves of 32-bit lanes:
+// float32 rounded as to_bf16 rounds, bfloat16 as it is.
+inline __m512i bf16_bits(const float* p, __mmask16 m) { return round_to_bf16(_mm512_maskz_loadu_ps(m, p)); }
+inline __m512i bf16_bits(const uint16_t* p, __mmask16 m) {
+  return _mm512_cvtepu16_epi32(_mm256_maskz_loadu_epi16(m, p));
+}
+
 // Packs one head's keys and values; returns the largest squared norm of a key as rounded.
 template <class T>
 float pack_head(const AttentionProblem& pr, const T* kv, int64_t b, int64_t h, int64_t dp,
@@ -212,25 +219,34 @@ float pack_head(const AttentionProblem& pr, const T* kv, int64_t b, int64_t h, i
   const int64_t d = pr.head_dim, m = pr.keys, c = pr.heads * d;
   const T* base = kv + b * pr.kv_batch_stride + h * d;
   float max_norm2 = 0.0f;
-  for (int64_t j0 = 0; j0 < mpad; j0 += kPanel) {
-    uint16_t* panel = kt + (j0 / kPanel) * dp * kPanel;
-    for (int64_t jj = 0; jj < kPanel; ++jj) {
-      const int64_t j = j0 + jj;
-      const T* row = base + j * pr.kv_row_stride;
-      float norm2 = 0.0f;
-      for (int64_t k = 0; k < dp; ++k) {
-        const uint16_t x = (j < m && k < d) ? to_bf16(to_float(row[k])) : 0;
-        panel[(k / 2) * 2 * kPanel + jj * 2 + (k & 1)] = x;
-        norm2 += to_float(x) * to_float(x);
-      }
-      // NaN propagates (a NaN bound sends every row to the running-maximum path)
-      if (!(norm2 <= max_norm2)) max_norm2 = norm2;
-    }
-  }
+  // keys: a pair of channels (32 bits) every 2 * kPanel values of the key's panel
   for (int64_t j = 0; j < mpad; ++j) {
-    const T* row = base + j * pr.kv_row_stride + c;
-    uint16_t* dst = vp + (j / 2) * 2 * dp + (j & 1);
-    for (int64_t k = 0; k < dp; ++k) dst[2 * k] = (j < m && k < d) ? to_bf16(to_float(row[k])) : 0;
+    uint16_t* panel = kt + (j / kPanel) * dp * kPanel + (j % kPanel) * 2;
+    const T* row = base + j * pr.kv_row_stride;
+    __m512 norm2 = _mm512_setzero_ps();
+    for (int64_t k = 0; k < dp; k += 16) {
+      const __m512i bits = j < m ? bf16_bits(row + k, lanes_below(d - k)) : _mm512_setzero_si512();
+      const __m512 rounded = _mm512_castsi512_ps(_mm512_slli_epi32(bits, 16));
+      norm2 = _mm512_fmadd_ps(rounded, rounded, norm2);
+      alignas(32) uint32_t pairs[8];
+      _mm256_store_si256(reinterpret_cast<__m256i*>(pairs), _mm512_cvtepi32_epi16(bits));
+      for (int i = 0; i < 8; ++i) std::memcpy(panel + (k / 2 + i) * 2 * kPanel, &pairs[i], 4);
+    }
+    // NaN propagates (a NaN bound sends every row to the running-maximum path)
+    const float n2 = _mm512_reduce_add_ps(norm2);
+    if (!(n2 <= max_norm2)) max_norm2 = n2;
+  }
+  // values: two keys' values side by side per channel
+  for (int64_t j = 0; j < mpad; j += 2) {
+    const T* row0 = base + j * pr.kv_row_stride + c;
+    const T* row1 = row0 + pr.kv_row_stride;
+    uint16_t* dst = vp + (j / 2) * 2 * dp;
+    for (int64_t k = 0; k < dp; k += 16) {
+      const __mmask16 lanes = lanes_below(d - k);
+      const __m512i lo = j < m ? bf16_bits(row0 + k, lanes) : _mm512_setzero_si512();
+      const __m512i hi = j + 1 < m ? bf16_bits(row1 + k, lanes) : _mm512_setzero_si512();
+      _mm512_storeu_si512(dst + 2 * k, _mm512_or_si512(lo, _mm512_slli_epi32(hi, 16)));
+    }
   }
   return max_norm2;
 }

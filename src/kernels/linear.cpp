@@ -103,8 +103,14 @@ struct Prepared {
 };
 using PreparedMatmul = Prepared<dnnl::matmul>;
 using PreparedGelu = Prepared<dnnl::eltwise_forward>;
+// A product with the weight layout it chose: oneDNN's brgemm kernels want the weights in a blocked
+// layout of their own, and given the plain one they repack it on every call (6-7% of a frame).
+struct PreparedPackedMatmul : PreparedMatmul {
+  dnnl::memory::desc weights;
+  explicit PreparedPackedMatmul(const dnnl::matmul::primitive_desc& pd) : PreparedMatmul(pd), weights(pd.weights_desc()) {}
+};
 
-std::map<MatmulKey, std::shared_ptr<PreparedMatmul>> g_matmuls;  // nullptr: oneDNN refused the shape
+std::map<MatmulKey, std::shared_ptr<PreparedPackedMatmul>> g_matmuls;  // nullptr: oneDNN refused the shape
 std::map<std::tuple<int64_t, int, bool>, std::shared_ptr<PreparedGelu>> g_gelus;  // (count, threads, bfloat16)
 using PreparedLayerNorm = Prepared<dnnl::layer_normalization_forward>;
 std::map<std::tuple<int64_t, int64_t, float, int, bool>, std::shared_ptr<PreparedLayerNorm>>
@@ -137,13 +143,13 @@ dnnl::primitive_attr user_scratchpad() {
 
 dnnl::memory::data_type data_type(bool bf16) { return bf16 ? dnnl::memory::data_type::bf16 : dnnl::memory::data_type::f32; }
 
-std::shared_ptr<PreparedMatmul> matmul_for(const MatmulKey& key) {
+std::shared_ptr<PreparedPackedMatmul> matmul_for(const MatmulKey& key) {
   return cached(g_matmuls, key, [&key] {
     using dt = dnnl::memory::data_type;
     using tag = dnnl::memory::format_tag;
     const dt type = data_type(key.bf16);
     const dnnl::memory::desc src({key.m, key.k}, type, tag::ab);
-    const dnnl::memory::desc weights({key.k, key.n}, type, tag::ba);  // nn::Linear stores [N, K]
+    const dnnl::memory::desc weights({key.k, key.n}, type, tag::any);  // packed from nn::Linear's [N, K] once
     const dnnl::memory::desc bias = key.bias ? dnnl::memory::desc({1, key.n}, type, tag::ab) : dnnl::memory::desc();
     const dnnl::memory::desc dst({key.m, key.n}, type, tag::ab);
     dnnl::post_ops ops;
@@ -152,7 +158,8 @@ std::shared_ptr<PreparedMatmul> matmul_for(const MatmulKey& key) {
     if (key.epilogue == Epilogue::Hardswish) ops.append_eltwise(1.0f, dnnl::algorithm::eltwise_hardswish, 0.0f, 0.0f);
     dnnl::primitive_attr attr = user_scratchpad();
     attr.set_post_ops(ops);
-    return PreparedMatmul(dnnl::matmul::primitive_desc(dnnl::matmul::desc(src, weights, bias, dst), attr, cpu_engine()));
+    return PreparedPackedMatmul(
+        dnnl::matmul::primitive_desc(dnnl::matmul::desc(src, weights, bias, dst), attr, cpu_engine()));
   });
 }
 
@@ -170,6 +177,51 @@ void execute_with_scratchpad(const Prepared<Primitive>& p, std::unordered_map<in
   cpu_stream().wait();
 }
 
+// w [N, K] (a weight as nn::Linear stores it, of oneDNN type `type`) in the layout `desc` a primitive
+// chose, packed once per weight tensor (and its version: in-place updates count) and layout, and kept
+// while the weight lives; w itself where the layout is its own.
+at::Tensor packed_weight(const at::Tensor& w, dnnl::memory::data_type type, const dnnl::memory::desc& desc) {
+  const dnnl::memory::desc plain({w.size(1), w.size(0)}, type, dnnl::memory::format_tag::ba);
+  if (desc == plain) return w;
+  struct Entry {
+    at::Tensor source;
+    int64_t version;
+    dnnl::memory::desc desc;
+    at::Tensor packed;
+  };
+  static std::mutex mutex;
+  static std::unordered_map<const c10::TensorImpl*, std::vector<Entry>> entries;
+  static size_t count = 0;
+  std::lock_guard<std::mutex> lock(mutex);
+  const auto it = entries.find(w.unsafeGetTensorImpl());
+  if (it != entries.end())
+    for (const Entry& e : it->second)
+      if (e.version == tensor_version(w) && e.desc == desc) return e.packed;
+  // drop the weights of models gone (the table holds the last reference) and older versions
+  count = 0;
+  for (auto e = entries.begin(); e != entries.end();) {
+    auto& list = e->second;
+    list.erase(std::remove_if(list.begin(), list.end(),
+                              [](const Entry& x) { return x.source.use_count() == 1 || x.version != tensor_version(x.source); }),
+               list.end());
+    count += list.size();
+    e = list.empty() ? entries.erase(e) : std::next(e);
+  }
+  if (count >= kMaxCachedPrimitives) {
+    entries.clear();
+    count = 0;
+  }
+  at::Tensor packed = at::empty({static_cast<int64_t>(desc.get_size())}, w.options().dtype(at::kByte));
+  auto& eng = cpu_engine();
+  const at::Tensor wc = w.contiguous();
+  dnnl::memory from(plain, eng, wc.data_ptr()), to(desc, eng, packed.data_ptr());
+  dnnl::reorder(from, to).execute(cpu_stream(), from, to);
+  cpu_stream().wait();
+  entries[w.unsafeGetTensorImpl()].push_back({w, tensor_version(w), desc, packed});
+  ++count;
+  return packed;
+}
+
 // dst = [dst +] epilogue(x W^T + b); false when oneDNN cannot run it (dst untouched then).
 bool run_matmul(const at::Tensor& x, const at::Tensor& weight, const at::Tensor& bias, Epilogue e, bool sum,
                 at::Tensor& dst) {
@@ -182,7 +234,7 @@ bool run_matmul(const at::Tensor& x, const at::Tensor& weight, const at::Tensor&
   const dt type = data_type(bf16);
   auto& eng = cpu_engine();
   const dnnl::memory src({{m, k}, type, tag::ab}, eng, x.data_ptr());
-  const dnnl::memory w({{k, n}, type, tag::ba}, eng, weight.data_ptr());
+  const dnnl::memory w(prim->weights, eng, packed_weight(weight, type, prim->weights).data_ptr());
   const dnnl::memory out({{m, n}, type, tag::ab}, eng, dst.data_ptr());
   std::unordered_map<int, dnnl::memory> args{{DNNL_ARG_SRC, src}, {DNNL_ARG_WEIGHTS, w}, {DNNL_ARG_DST, out}};
   if (bias.defined()) args.emplace(DNNL_ARG_BIAS, dnnl::memory({{1, n}, type, tag::ab}, eng, bias.data_ptr()));
@@ -222,35 +274,6 @@ struct PreparedInt8Matmul : PreparedMatmul {
 };
 std::map<Int8MatmulKey, std::shared_ptr<PreparedInt8Matmul>> g_int8_matmuls;
 
-// q [N, K] int8 in the layout `desc`, packed once per weight tensor and layout.
-at::Tensor packed_int8_weight(const at::Tensor& q, const dnnl::memory::desc& desc) {
-  using dt = dnnl::memory::data_type;
-  const dnnl::memory::desc plain({q.size(1), q.size(0)}, dt::s8, dnnl::memory::format_tag::ba);
-  if (desc == plain) return q;
-  struct Entry {
-    at::Tensor source;
-    int64_t version;
-    dnnl::memory::desc desc;
-    at::Tensor packed;
-  };
-  static std::mutex mutex;
-  static std::vector<Entry> entries;
-  std::lock_guard<std::mutex> lock(mutex);
-  for (const Entry& e : entries)
-    if (e.source.unsafeGetTensorImpl() == q.unsafeGetTensorImpl() && e.version == q._version() && e.desc == desc)
-      return e.packed;
-  // drop the weights of models gone
-  entries.erase(std::remove_if(entries.begin(), entries.end(), [](const Entry& e) { return e.source.use_count() == 1; }),
-                entries.end());
-  if (entries.size() >= kMaxCachedPrimitives) entries.clear();
-  at::Tensor packed = at::empty({static_cast<int64_t>(desc.get_size())}, q.options().dtype(at::kByte));
-  auto& eng = cpu_engine();
-  dnnl::memory from(plain, eng, q.data_ptr()), to(desc, eng, packed.data_ptr());
-  dnnl::reorder(from, to).execute(cpu_stream(), from, to);
-  cpu_stream().wait();
-  entries.push_back({q, q._version(), desc, packed});
-  return packed;
-}
 using PreparedReorder = Prepared<dnnl::reorder>;
 std::map<std::tuple<int64_t, int, bool>, std::shared_ptr<PreparedReorder>> g_quantizers;  // (count, threads, bf16)
 
@@ -527,7 +550,8 @@ at::Tensor int8_product(const at::Tensor& xq, const Int8Weight& w, float input_s
       auto& eng = cpu_engine();
       std::unordered_map<int, dnnl::memory> args{
           {DNNL_ARG_SRC, dnnl::memory({{m, k}, dt::s8, tag::ab}, eng, xc.data_ptr())},
-          {DNNL_ARG_WEIGHTS, dnnl::memory(prim->weights, eng, packed_int8_weight(wq, prim->weights).data_ptr())},
+          {DNNL_ARG_WEIGHTS,
+           dnnl::memory(prim->weights, eng, packed_weight(wq, dnnl::memory::data_type::s8, prim->weights).data_ptr())},
           {DNNL_ARG_DST, dnnl::memory({{m, n}, data_type(bf16), tag::ab}, eng, out.data_ptr())}};
       if (bc.defined()) args.emplace(DNNL_ARG_BIAS, dnnl::memory({{1, n}, dt::f32, tag::ab}, eng, bc.data_ptr()));
       execute_with_scratchpad(*prim, args);

@@ -47,6 +47,36 @@ TEST(KernelsLinear, EqualsAtenWithEveryEpilogue) {
   }
 }
 
+// The weights are packed into the products' own layout once per weight and kept: a weight changed
+// in place, a second weight, another number of rows (another primitive, maybe another layout) and an
+// inference tensor (a weight derived under InferenceMode, which has no version) all give their own
+// product, in float32 and bfloat16.
+TEST(KernelsLinear, PackedWeightsFollowTheirWeight) {
+  torch::manual_seed(9);
+  torch::NoGradGuard no_grad;
+  for (const auto type : {torch::kFloat, torch::kBFloat16}) {
+    const double tol = type == torch::kFloat ? 1e-4 : 0.1;
+    torch::Tensor w = (torch::randn({96, 64}) / 8).to(type);
+    const torch::Tensor b = torch::randn({96}).to(type);
+    for (int64_t rows : {300, 7, 300}) {
+      const torch::Tensor x = torch::randn({1, rows, 64}).to(type);
+      EXPECT_LT(max_diff(linear(x, w, b).to(torch::kFloat), torch::linear(x, w, b).to(torch::kFloat)), tol) << rows;
+    }
+    const torch::Tensor x = torch::randn({1, 300, 64}).to(type);
+    w.mul_(-2.0);  // in place: a new version
+    EXPECT_LT(max_diff(linear(x, w, b).to(torch::kFloat), torch::linear(x, w, b).to(torch::kFloat)), 2 * tol);
+    const torch::Tensor w2 = (torch::randn({96, 64}) / 8).to(type);
+    EXPECT_LT(max_diff(linear(x, w2, b).to(torch::kFloat), torch::linear(x, w2, b).to(torch::kFloat)), tol);
+    torch::Tensor derived;
+    {
+      torch::InferenceMode guard;
+      derived = w2 * 0.5;
+      ASSERT_TRUE(derived.is_inference());
+      EXPECT_LT(max_diff(linear(x, derived, b).to(torch::kFloat), torch::linear(x, derived, b).to(torch::kFloat)), tol);
+    }
+  }
+}
+
 TEST(KernelsLinear, ResidualIsAddedAndReusedOnlyWhenAsked) {
   torch::manual_seed(4);
   torch::NoGradGuard no_grad;

@@ -11,6 +11,10 @@
 
 namespace t4t::kernels {
 
+// A tensor's version counter (bumped by every in-place change); 0 for an inference tensor, which
+// keeps none (one made under InferenceMode: a weight derived there, which nothing changes).
+inline int64_t tensor_version(const at::Tensor& t) { return t.is_inference() ? 0 : t._version(); }
+
 class DerivedTensorCache {
  public:
   explicit DerivedTensorCache(size_t max_entries = 1024) : max_entries_(max_entries) {}
@@ -20,9 +24,9 @@ class DerivedTensorCache {
   template <class Make>
   at::Tensor get(const at::Tensor& source, Make make, const at::Tensor& other = at::Tensor(), double value = 0) {
     std::lock_guard<std::mutex> lock(mutex_);
-    const int64_t other_version = other.defined() ? other._version() : 0;
+    const int64_t other_version = other.defined() ? tensor_version(other) : 0;
     const auto it = entries_.find(source.unsafeGetTensorImpl());
-    if (it != entries_.end() && it->second.version == source._version() &&
+    if (it != entries_.end() && it->second.version == tensor_version(source) &&
         it->second.source.data_ptr() == source.data_ptr() &&
         it->second.other.unsafeGetTensorImpl() == other.unsafeGetTensorImpl() &&
         it->second.other_version == other_version && it->second.value == value)
@@ -30,7 +34,7 @@ class DerivedTensorCache {
     for (auto e = entries_.begin(); e != entries_.end();) e = e->second.source.use_count() == 1 ? entries_.erase(e) : std::next(e);
     if (entries_.size() >= max_entries_) entries_.clear();
     at::Tensor derived = make(source);
-    entries_[source.unsafeGetTensorImpl()] = Entry{source, source._version(), other, other_version, value, derived};
+    entries_[source.unsafeGetTensorImpl()] = Entry{source, tensor_version(source), other, other_version, value, derived};
     return derived;
   }
 
