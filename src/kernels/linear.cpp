@@ -602,37 +602,39 @@ at::Tensor linear_int8_quantized(const at::Tensor& xq, const Int8Weight& w, floa
   return int8_product(xq, w, input_scale, bias, epilogue, at::Tensor(), false, out_type, output_shape(xq, n));
 }
 
-at::Tensor gather_patches_int8(const at::Tensor& x, int64_t kernel, int64_t stride, int64_t padding) {
-  if (x.dim() != 4 || x.scalar_type() != at::kChar || !x.device().is_cpu())
-    throw std::invalid_argument("gather_patches_int8: expected a CPU int8 grid [B, H, W, C], got " + c10::str(x.sizes()) +
-                                " " + c10::toString(x.scalar_type()));
+at::Tensor gather_patches(const at::Tensor& x, int64_t kernel, int64_t stride, int64_t padding) {
+  const at::ScalarType type = x.scalar_type();
+  if (x.dim() != 4 || !x.device().is_cpu() || (type != at::kChar && type != at::kBFloat16 && type != at::kFloat))
+    throw std::invalid_argument("gather_patches: expected a CPU int8, bfloat16 or float32 grid [B, H, W, C], got " +
+                                c10::str(x.sizes()) + " " + c10::toString(type));
   if (kernel < 1 || stride < 1 || padding < 0)
-    throw std::invalid_argument("gather_patches_int8: kernel " + std::to_string(kernel) + ", stride " +
+    throw std::invalid_argument("gather_patches: kernel " + std::to_string(kernel) + ", stride " +
                                 std::to_string(stride) + ", padding " + std::to_string(padding) +
                                 ": expected kernel and stride >= 1, padding >= 0");
   const at::Tensor xc = x.contiguous();
   const int64_t B = xc.size(0), H = xc.size(1), W = xc.size(2), C = xc.size(3);
-  const int64_t Ho = (H + 2 * padding - kernel) / stride + 1, Wo = (W + 2 * padding - kernel) / stride + 1;
   if (H + 2 * padding < kernel || W + 2 * padding < kernel)
-    throw std::invalid_argument("gather_patches_int8: a " + std::to_string(H) + "x" + std::to_string(W) +
+    throw std::invalid_argument("gather_patches: a " + std::to_string(H) + "x" + std::to_string(W) +
                                 " grid padded by " + std::to_string(padding) + " is smaller than the kernel " +
                                 std::to_string(kernel));
+  const int64_t Ho = (H + 2 * padding - kernel) / stride + 1, Wo = (W + 2 * padding - kernel) / stride + 1;
   at::Tensor out = at::empty({B, Ho * Wo, kernel * kernel * C}, xc.options());
-  const int8_t* in = reinterpret_cast<const int8_t*>(xc.data_ptr());
-  int8_t* dst = reinterpret_cast<int8_t*>(out.data_ptr());
-  const int64_t row = kernel * kernel * C;
+  const auto* in = static_cast<const uint8_t*>(xc.data_ptr());
+  auto* dst = static_cast<uint8_t*>(out.data_ptr());
+  const int64_t bytes = C * static_cast<int64_t>(xc.element_size());  // one tap: a pixel's channels
+  const int64_t row = kernel * kernel * bytes;
   at::parallel_for(0, B * Ho, 1, [&](int64_t begin, int64_t end) {
     for (int64_t bo = begin; bo < end; ++bo) {
       const int64_t b = bo / Ho, oy = bo % Ho;
       for (int64_t ox = 0; ox < Wo; ++ox) {
-        int8_t* patch = dst + (bo * Wo + ox) * row;
+        uint8_t* patch = dst + (bo * Wo + ox) * row;
         for (int64_t ky = 0; ky < kernel; ++ky) {
           const int64_t iy = oy * stride + ky - padding;
           for (int64_t kx = 0; kx < kernel; ++kx) {
             const int64_t ix = ox * stride + kx - padding;
-            int8_t* tap = patch + (ky * kernel + kx) * C;
-            if (iy < 0 || iy >= H || ix < 0 || ix >= W) std::memset(tap, 0, C);
-            else std::memcpy(tap, in + ((b * H + iy) * W + ix) * C, C);
+            uint8_t* tap = patch + (ky * kernel + kx) * bytes;
+            if (iy < 0 || iy >= H || ix < 0 || ix >= W) std::memset(tap, 0, bytes);  // 0 in all three types
+            else std::memcpy(tap, in + ((b * H + iy) * W + ix) * bytes, bytes);
           }
         }
       }

@@ -279,34 +279,37 @@ PatchEmbedImpl::PatchEmbedImpl(int64_t in, int64_t out, int64_t kernel, int64_t 
 namespace {
 // A square convolution with one stride and zero padding on both axes, no dilation, no groups (the
 // overlapping patch embeddings of PVTv2: 3x3, stride 2, padding 1), reading a channels-last grid.
-bool gathers_int8_patches(const torch::nn::Conv2dImpl& conv, const torch::Tensor& x) {
+bool gathers_patches(const torch::nn::Conv2dImpl& conv, const torch::Tensor& x) {
   const auto& o = conv.options;
   const auto* padding = c10::get_if<torch::ExpandingArray<2>>(&o.padding());
   return padding != nullptr && (**padding)[0] == (**padding)[1] && c10::get_if<torch::enumtype::kZeros>(&o.padding_mode()) &&
          (*o.kernel_size())[0] == (*o.kernel_size())[1] && (*o.stride())[0] == (*o.stride())[1] &&
          (*o.dilation())[0] == 1 && (*o.dilation())[1] == 1 && o.groups() == 1 && x.dim() == 4 && x.size(1) > 1 &&
-         x.stride(1) == 1;
+         x.stride(1) == 1 && (x.scalar_type() == torch::kFloat || x.scalar_type() == torch::kBFloat16);
 }
 }  // namespace
 
 torch::Tensor PatchEmbedImpl::forward(const torch::Tensor& x, int64_t& H, int64_t& W) {
   if (fused_inference(*this) && is_patch_conv(*proj)) return apply_norm(norm, patch_conv_tokens(proj, x, H, W));
-  if (fused_inference(*this)) {
-    const auto p = int8_product_for(proj->weight);
-    if (p && gathers_int8_patches(*proj, x)) {
+  if (fused_inference(*this) && gathers_patches(*proj, x)) {
+    // the overlapping patch embeddings as one product over gathered patches, like the patch
+    // convolutions: the weight packed for it once (ATen's convolution reordered it on every call:
+    // patch_embed4 at 256x256 ran at a fifth of the product's speed)
+    const auto& o = proj->options;
+    const int64_t k = (*o.kernel_size())[0], s = (*o.stride())[0];
+    const int64_t pad = (**c10::get_if<torch::ExpandingArray<2>>(&o.padding()))[0];
+    const torch::Tensor bias = o.bias() ? proj->bias : torch::Tensor();
+    H = (x.size(2) + 2 * pad - k) / s + 1;
+    W = (x.size(3) + 2 * pad - k) / s + 1;
+    const torch::Tensor grid = x.permute({0, 2, 3, 1});  // [B, H, W, C], contiguous
+    if (const auto p = int8_product_for(proj->weight)) {
       // the int8 mode: the grid quantised once, its patches gathered in int8 and multiplied
-      const auto& o = proj->options;
-      const int64_t k = (*o.kernel_size())[0], s = (*o.stride())[0];
-      const int64_t pad = (**c10::get_if<torch::ExpandingArray<2>>(&o.padding()))[0];
-      const torch::Tensor xq = kernels::quantize_int8(x.permute({0, 2, 3, 1}), p->input_scale);  // [B, H, W, C]
-      H = (x.size(2) + 2 * pad - k) / s + 1;
-      W = (x.size(3) + 2 * pad - k) / s + 1;
-      const torch::Tensor tokens =
-          kernels::linear_int8_quantized(kernels::gather_patches_int8(xq, k, s, pad), p->weight, p->input_scale,
-                                         o.bias() ? proj->bias : torch::Tensor(), x.scalar_type());
-      return apply_norm(norm, tokens);
+      const torch::Tensor patches = kernels::gather_patches(kernels::quantize_int8(grid, p->input_scale), k, s, pad);
+      return apply_norm(norm, kernels::linear_int8_quantized(patches, p->weight, p->input_scale, bias, x.scalar_type()));
     }
     observe_product_input(proj->weight, x);
+    return apply_norm(norm, kernels::linear(kernels::gather_patches(grid, k, s, pad),
+                                            channels_last_patch_weight(proj->weight), bias));
   }
   torch::Tensor y = fused_inference(*this) ? conv_channels_last(proj, x) : proj(x);
   H = y.size(2);

@@ -349,15 +349,16 @@ TEST(KernelsLinearInt8, QuantisesAsDocumentedAndMultipliesExactly) {
                std::invalid_argument);
 }
 
-// The int8 mode's overlapping patch embeddings: an int8 grid's patches gathered with zero padding,
-// then multiplied as they are (no second quantisation): the convolution of the dequantised grid.
+// The overlapping patch embeddings: a grid's patches gathered with zero padding (ATen's unfold in
+// the channels-last order), in int8 then multiplied as they are (no second quantisation): the
+// convolution of the dequantised grid.
 TEST(KernelsLinearInt8, PatchesOfAQuantisedGridMakeTheConvolution) {
   torch::NoGradGuard no_grad;
   torch::manual_seed(4);
   for (const auto& [h, w, c, k, stride, pad] : std::vector<std::array<int64_t, 6>>{
            {16, 16, 8, 3, 2, 1}, {15, 9, 5, 3, 2, 1}, {7, 7, 3, 7, 4, 3}, {8, 6, 16, 2, 2, 0}, {5, 4, 1, 3, 1, 1}}) {
     const torch::Tensor grid = torch::randint(-128, 128, {2, h, w, c}).to(torch::kChar);
-    const torch::Tensor patches = gather_patches_int8(grid, k, stride, pad);
+    const torch::Tensor patches = gather_patches(grid, k, stride, pad);
     const int64_t ho = (h + 2 * pad - k) / stride + 1, wo = (w + 2 * pad - k) / stride + 1;
     ASSERT_EQ(patches.sizes(), torch::IntArrayRef({2, ho * wo, k * k * c}));
     // ATen's unfold of the zero-padded NCHW grid, reordered from (C, kh, kw) to (kh, kw, C)
@@ -366,6 +367,12 @@ TEST(KernelsLinearInt8, PatchesOfAQuantisedGridMakeTheConvolution) {
         nchw, torch::nn::functional::UnfoldFuncOptions({k, k}).stride(stride).padding(pad));  // [B, C*k*k, L]
     const torch::Tensor expected = cols.view({2, c, k * k, ho * wo}).permute({0, 3, 2, 1}).reshape({2, ho * wo, k * k * c});
     EXPECT_TRUE(torch::equal(patches.to(torch::kFloat), expected)) << h << "x" << w << "x" << c << " k" << k;
+    // float32 and bfloat16 grids the same way (the other modes' patch embeddings)
+    for (const auto type : {torch::kFloat, torch::kBFloat16}) {
+      const torch::Tensor g = gather_patches(grid.to(type), k, stride, pad);
+      EXPECT_EQ(g.scalar_type(), type);
+      EXPECT_TRUE(torch::equal(g.to(torch::kFloat), expected)) << c10::toString(type) << " " << h << "x" << w;
+    }
     // multiplied as quantised: the product of the dequantised patches with the quantised weight
     const torch::Tensor weight = torch::randn({6, c, k, k}) * 0.1;
     const auto q = quantize_weight_int8(weight.permute({0, 2, 3, 1}).reshape({6, -1}));
@@ -386,9 +393,10 @@ TEST(KernelsLinearInt8, PatchesOfAQuantisedGridMakeTheConvolution) {
     }
   }
   const auto q = quantize_weight_int8(torch::randn({4, 27}));
-  EXPECT_THROW(gather_patches_int8(torch::zeros({1, 4, 4, 3}), 3, 2, 1), std::invalid_argument);  // not int8
-  EXPECT_THROW(gather_patches_int8(torch::zeros({1, 4, 4, 3}, torch::kChar), 0, 2, 1), std::invalid_argument);
-  EXPECT_THROW(gather_patches_int8(torch::zeros({1, 2, 2, 3}, torch::kChar), 7, 4, 1), std::invalid_argument);
+  EXPECT_THROW(gather_patches(torch::zeros({1, 4, 4, 3}, torch::kDouble), 3, 2, 1), std::invalid_argument);
+  EXPECT_THROW(gather_patches(torch::zeros({4, 4, 3}, torch::kChar), 3, 2, 1), std::invalid_argument);
+  EXPECT_THROW(gather_patches(torch::zeros({1, 4, 4, 3}, torch::kChar), 0, 2, 1), std::invalid_argument);
+  EXPECT_THROW(gather_patches(torch::zeros({1, 2, 2, 3}, torch::kChar), 7, 4, 1), std::invalid_argument);
   EXPECT_THROW(linear_int8_quantized(torch::zeros({5, 27}), q, 0.1f, torch::Tensor(), torch::kFloat), std::invalid_argument);
   EXPECT_THROW(linear_int8_quantized(torch::zeros({5, 26}, torch::kChar), q, 0.1f, torch::Tensor(), torch::kFloat),
                std::invalid_argument);

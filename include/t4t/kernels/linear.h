@@ -74,8 +74,9 @@ at::Tensor linear_int8(const at::Tensor& x, const Int8Weight& w, float input_sca
 at::Tensor linear_int8_quantized(const at::Tensor& xq, const Int8Weight& w, float input_scale, const at::Tensor& bias,
                                  at::ScalarType out_type, Epilogue epilogue = Epilogue::None);
 // The patches of a square `kernel` convolution with this stride and zero padding over a channels-last
-// int8 grid x [B, H, W, C]: [B, Ho * Wo, kernel * kernel * C], each patch in (kh, kw, C) order.
-at::Tensor gather_patches_int8(const at::Tensor& x, int64_t kernel, int64_t stride, int64_t padding);
+// grid x [B, H, W, C] (int8, bfloat16 or float32): [B, Ho * Wo, kernel * kernel * C] of x's type,
+// each patch in (kh, kw, C) order; multiplied by the weight in that order, the convolution.
+at::Tensor gather_patches(const at::Tensor& x, int64_t kernel, int64_t stride, int64_t padding);
 // Whether this CPU runs int8 products natively (AVX512-VNNI) through oneDNN. T4T_NO_VNNI=1 in the
 // environment makes it answer no, as on a CPU without them (the fallback's tests).
 bool cpu_has_int8_products();
