@@ -134,10 +134,11 @@ void hardswish(uint16_t* x, int64_t n) {
 
 // The PVTv2 MLP's depthwise 3x3 convolution (zero padding 1, stride 1) with its activation fused:
 // x and y channels-last tokens [H, W, C] of one image, w [9][C] float32 (tap ky * 3 + kx), b [C]
-// float32 or null; rows [row_begin, row_end) of y. act 0 none, 1 GELU, 2 Hardswish. A column of
+// float32 or null; rows [row_begin, row_end) of y. act 0 none, 1 GELU, 2 Hardswish; sums: scratch of
+// 16 * W floats, 64-byte aligned. A column of
 // 3 x 3 input vectors slides along the row, so each input value is read three times, not nine.
 void dwconv3x3(const uint16_t* x, uint16_t* y, int64_t H, int64_t W, int64_t C, const float* w, const float* b,
-               int act, int64_t row_begin, int64_t row_end, const uint16_t* zero_row) {
+               int act, int64_t row_begin, int64_t row_end, const uint16_t* zero_row, float* sums) {
   // row by row (its three input rows stay in the cache), 16 channels at a time along the row; rows
   // above and below the image read zero_row (W * C zeros), columns beyond it are zero vectors
   for (int64_t r = row_begin; r < row_end; ++r) {
@@ -170,15 +171,21 @@ void dwconv3x3(const uint16_t* x, uint16_t* y, int64_t H, int64_t W, int64_t C, 
           acc[d] = _mm512_fmadd_ps(mid[d], k[d * 3 + 1], acc[d]);
           acc[d] = _mm512_fmadd_ps(right[d], k[d * 3 + 2], acc[d]);
         }
-        __m512 v = _mm512_add_ps(_mm512_add_ps(acc[0], bias), _mm512_add_ps(acc[1], acc[2]));
-        if (act == 1) v = gelu_ps(v);
-        else if (act == 2) v = hardswish_ps(v);
-        store_bf16(out + xx * C, v, m);
+        const __m512 v = _mm512_add_ps(_mm512_add_ps(acc[0], bias), _mm512_add_ps(acc[1], acc[2]));
+        if (act == 0) store_bf16(out + xx * C, v, m);
+        else _mm512_store_ps(sums + 16 * xx, v);
         for (int d = 0; d < 3; ++d) {
           left[d] = mid[d];
           mid[d] = right[d];
         }
       }
+      // the activation in a pass of its own over the row's sums: inside the loop above its constants
+      // and temporaries do not fit in the registers beside the taps and the window (spilled, the
+      // GELU cost four times its cost alone)
+      if (act == 1)
+        for (int64_t xx = 0; xx < W; ++xx) store_bf16(out + xx * C, gelu_ps(_mm512_load_ps(sums + 16 * xx)), m);
+      else if (act == 2)
+        for (int64_t xx = 0; xx < W; ++xx) store_bf16(out + xx * C, hardswish_ps(_mm512_load_ps(sums + 16 * xx)), m);
     }
   }
 }
