@@ -137,8 +137,17 @@ void hardswish(uint16_t* x, int64_t n) {
 // float32 or null; rows [row_begin, row_end) of y. act 0 none, 1 GELU, 2 Hardswish; sums: scratch of
 // 16 * W floats, 64-byte aligned. A column of
 // 3 x 3 input vectors slides along the row, so each input value is read three times, not nine.
+// y as bfloat16, or with y8 given as int8: round(v / step), half to even, saturated (the next product's
+// quantised input; y then unused).
+inline void store_dw(uint16_t* y, int8_t* y8, int64_t at, __m512 v, __mmask16 m, __m512 inv_step) {
+  if (y8) _mm_mask_storeu_epi8(y8 + at, m, _mm512_cvtsepi32_epi8(_mm512_cvtps_epi32(_mm512_mul_ps(v, inv_step))));
+  else store_bf16(y + at, v, m);
+}
+
 void dwconv3x3(const uint16_t* x, uint16_t* y, int64_t H, int64_t W, int64_t C, const float* w, const float* b,
-               int act, int64_t row_begin, int64_t row_end, const uint16_t* zero_row, float* sums) {
+               int act, int64_t row_begin, int64_t row_end, const uint16_t* zero_row, float* sums, int8_t* y8,
+               float step) {
+  const __m512 inv_step = _mm512_set1_ps(y8 ? 1.0f / step : 0.0f);
   // row by row (its three input rows stay in the cache), 16 channels at a time along the row; rows
   // above and below the image read zero_row (W * C zeros), columns beyond it are zero vectors
   for (int64_t r = row_begin; r < row_end; ++r) {
@@ -157,7 +166,7 @@ void dwconv3x3(const uint16_t* x, uint16_t* y, int64_t H, int64_t W, int64_t C, 
         left[d] = _mm512_setzero_ps();
         mid[d] = load_bf16(rows[d] + c, m);
       }
-      uint16_t* out = y + r * W * C + c;
+      const int64_t out = r * W * C + c;
       for (int64_t xx = 0; xx < W; ++xx) {
         if (xx + 1 < W) {
           for (int d = 0; d < 3; ++d) right[d] = load_bf16(rows[d] + (xx + 1) * C + c, m);
@@ -172,7 +181,7 @@ void dwconv3x3(const uint16_t* x, uint16_t* y, int64_t H, int64_t W, int64_t C, 
           acc[d] = _mm512_fmadd_ps(right[d], k[d * 3 + 2], acc[d]);
         }
         const __m512 v = _mm512_add_ps(_mm512_add_ps(acc[0], bias), _mm512_add_ps(acc[1], acc[2]));
-        if (act == 0) store_bf16(out + xx * C, v, m);
+        if (act == 0) store_dw(y, y8, out + xx * C, v, m, inv_step);
         else _mm512_store_ps(sums + 16 * xx, v);
         for (int d = 0; d < 3; ++d) {
           left[d] = mid[d];
@@ -183,9 +192,11 @@ void dwconv3x3(const uint16_t* x, uint16_t* y, int64_t H, int64_t W, int64_t C, 
       // and temporaries do not fit in the registers beside the taps and the window (spilled, the
       // GELU cost four times its cost alone)
       if (act == 1)
-        for (int64_t xx = 0; xx < W; ++xx) store_bf16(out + xx * C, gelu_ps(_mm512_load_ps(sums + 16 * xx)), m);
+        for (int64_t xx = 0; xx < W; ++xx)
+          store_dw(y, y8, out + xx * C, gelu_ps(_mm512_load_ps(sums + 16 * xx)), m, inv_step);
       else if (act == 2)
-        for (int64_t xx = 0; xx < W; ++xx) store_bf16(out + xx * C, hardswish_ps(_mm512_load_ps(sums + 16 * xx)), m);
+        for (int64_t xx = 0; xx < W; ++xx)
+          store_dw(y, y8, out + xx * C, hardswish_ps(_mm512_load_ps(sums + 16 * xx)), m, inv_step);
     }
   }
 }

@@ -587,7 +587,8 @@ at::Tensor linear_int8(const at::Tensor& x, const Int8Weight& w, float input_sca
 }
 
 at::Tensor linear_int8_quantized(const at::Tensor& xq, const Int8Weight& w, float input_scale, const at::Tensor& bias,
-                                 at::ScalarType out_type, Epilogue epilogue) {
+                                 at::ScalarType out_type, Epilogue epilogue, const at::Tensor& residual,
+                                 bool reuse_residual) {
   RECORD_FUNCTION("t4t::linear_int8", std::vector<c10::IValue>({xq, w.q}));
   const int64_t n = w.q.size(0), k = w.q.size(1);
   if (xq.dim() < 1 || xq.size(-1) != k || xq.scalar_type() != at::kChar)
@@ -599,7 +600,11 @@ at::Tensor linear_int8_quantized(const at::Tensor& xq, const Int8Weight& w, floa
   if (!(input_scale > 0.0f) || !std::isfinite(input_scale))
     throw std::invalid_argument("linear_int8_quantized: the input scale must be a positive finite number, got " +
                                 std::to_string(input_scale));
-  return int8_product(xq, w, input_scale, bias, epilogue, at::Tensor(), false, out_type, output_shape(xq, n));
+  const std::vector<int64_t> shape = output_shape(xq, n);
+  if (residual.defined() && (residual.sizes().vec() != shape || residual.scalar_type() != out_type))
+    throw std::invalid_argument("linear_int8_quantized: the residual must be " + std::string(c10::toString(out_type)) +
+                                " " + c10::str(at::IntArrayRef(shape)));
+  return int8_product(xq, w, input_scale, bias, epilogue, residual, reuse_residual, out_type, shape);
 }
 
 at::Tensor gather_patches(const at::Tensor& x, int64_t kernel, int64_t stride, int64_t padding) {
@@ -670,8 +675,11 @@ bool bf16_in_place_ok(const at::Tensor& x) {
 }  // namespace
 
 at::Tensor depthwise_conv3x3(const at::Tensor& x, const at::Tensor& weight, const at::Tensor& bias, int64_t H,
-                             int64_t W, Epilogue act) {
+                             int64_t W, Epilogue act, float quantize_step) {
   RECORD_FUNCTION("t4t::depthwise_conv3x3", std::vector<c10::IValue>({x, weight}));
+  if (quantize_step != 0.0f && !(quantize_step > 0.0f && std::isfinite(quantize_step)))
+    throw std::invalid_argument("depthwise_conv3x3: the quantisation step must be a positive finite number, got " +
+                                std::to_string(quantize_step));
   if (x.dim() != 3 || x.size(1) != H * W || weight.dim() != 4 || weight.size(0) != x.size(2) || weight.size(1) != 1 ||
       weight.size(2) != 3 || weight.size(3) != 3 || (bias.defined() && bias.numel() != x.size(2)))
     throw std::invalid_argument("depthwise_conv3x3: expected tokens [B, H*W, C] with H*W = " + std::to_string(H * W) +
@@ -685,9 +693,11 @@ at::Tensor depthwise_conv3x3(const at::Tensor& x, const at::Tensor& weight, cons
       return source.to(at::kFloat).reshape({source.size(0), 9}).t().contiguous();
     });
     const at::Tensor b = bias.defined() ? as_float_cached(bias).contiguous() : at::Tensor();
-    at::Tensor y = at::empty_like(x);
+    const bool quantise = quantize_step > 0.0f;
+    at::Tensor y = quantise ? at::empty(x.sizes(), x.options().dtype(at::kChar)) : at::empty_like(x);
     const auto* in = reinterpret_cast<const uint16_t*>(x.data_ptr());
-    auto* out = reinterpret_cast<uint16_t*>(y.data_ptr());
+    auto* out = quantise ? nullptr : reinterpret_cast<uint16_t*>(y.data_ptr());
+    auto* out8 = quantise ? reinterpret_cast<int8_t*>(y.data_ptr()) : nullptr;
     const int code = act == Epilogue::Gelu ? 1 : act == Epilogue::Hardswish ? 2 : 0;
     const float* wp = w.data_ptr<float>();
     const float* bp = b.defined() ? b.data_ptr<float>() : nullptr;
@@ -696,8 +706,9 @@ at::Tensor depthwise_conv3x3(const at::Tensor& x, const at::Tensor& weight, cons
     at::parallel_for(0, B * H, grain, [&](int64_t begin, int64_t end) {
       for (int64_t r = begin; r < end;) {
         const int64_t image = r / H, last = std::min(end, (image + 1) * H);
-        detail::dwconv3x3_bf16_avx512(in + image * H * W * C, out + image * H * W * C, H, W, C, wp, bp, code,
-                                      r - image * H, last - image * H);
+        detail::dwconv3x3_bf16_avx512(in + image * H * W * C, out ? out + image * H * W * C : nullptr, H, W, C, wp,
+                                      bp, code, r - image * H, last - image * H,
+                                      out8 ? out8 + image * H * W * C : nullptr, quantize_step);
         r = last;
       }
     });
@@ -705,8 +716,10 @@ at::Tensor depthwise_conv3x3(const at::Tensor& x, const at::Tensor& weight, cons
   }
   const at::Tensor grid = x.reshape({B, H, W, C}).permute({0, 3, 1, 2});
   at::Tensor y = at::conv2d(grid, weight, bias, {1, 1}, {1, 1}, {1, 1}, C).permute({0, 2, 3, 1}).reshape({B, H * W, C});
-  if (act == Epilogue::Gelu) return at::gelu(y);
-  if (act == Epilogue::Hardswish) return at::hardswish(y);
+  if (act == Epilogue::Gelu) y = at::gelu(y);
+  else if (act == Epilogue::Hardswish) y = at::hardswish(y);
+  // unrounded values quantised, as the kernel does
+  if (quantize_step > 0.0f) return y.to(at::kFloat).mul(1.0f / quantize_step).round_().clamp_(-128, 127).to(at::kChar);
   return y.contiguous();
 }
 

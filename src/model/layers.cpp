@@ -198,9 +198,15 @@ torch::Tensor MlpImpl::forward_residual(const torch::Tensor& x, const torch::Ten
     h = inference_linear(fc1, x);
     if (h.scalar_type() == torch::kBFloat16 && is_depthwise_3x3(dwconv)) {
       // reduced precision: convolution and activation in one pass, rounded once
-      h = kernels::depthwise_conv3x3(h.contiguous(), dwconv->weight,
-                                     dwconv->options.bias() ? dwconv->bias : torch::Tensor(), H, W,
-                                     act == Activation::Gelu ? Epilogue::Gelu : Epilogue::Hardswish);
+      const torch::Tensor bias = dwconv->options.bias() ? dwconv->bias : torch::Tensor();
+      const Epilogue e = act == Activation::Gelu ? Epilogue::Gelu : Epilogue::Hardswish;
+      if (const auto p = int8_product_for(fc2->weight)) {
+        // the int8 mode: the activations quantised for fc2 in the same pass (no bfloat16 copy of them)
+        const torch::Tensor hq = kernels::depthwise_conv3x3(h.contiguous(), dwconv->weight, bias, H, W, e, p->input_scale);
+        return kernels::linear_int8_quantized(hq, p->weight, p->input_scale, bias_of(fc2), h.scalar_type(),
+                                              Epilogue::None, residual, reuse);
+      }
+      h = kernels::depthwise_conv3x3(h.contiguous(), dwconv->weight, bias, H, W, e);
     } else {
       h = grid_to_tokens(conv_channels_last(dwconv, tokens_to_grid(h, H, W)));
       h = act == Activation::Gelu ? kernels::gelu(h) : kernels::hardswish_(h);

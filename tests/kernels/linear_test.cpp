@@ -440,6 +440,14 @@ TEST(KernelsLinear, DepthwiseConvolutionWithItsActivationIsTheFloatOneRoundedOnc
           EXPECT_TRUE((err <= exact.abs() / 256 + 1e-4).all().item<bool>())
               << b << "x" << h << "x" << w << "x" << c << " act " << static_cast<int>(act) << " bias " << with_bias
               << ": worst " << err.max().item<float>();
+          // quantised in the same pass (the int8 mode's fc2 input): round(exact / step) up to the
+          // float sums' own rounding (one step at a tie), saturated at [-128, 127]
+          const float step = exact.abs().max().item<float>() / 100;  // the largest values saturate
+          const torch::Tensor q = t4t::kernels::depthwise_conv3x3(x, wt, bb, h, w, act, step);
+          ASSERT_EQ(q.scalar_type(), torch::kChar);
+          const torch::Tensor want = (exact / step).round().clamp(-128, 127);
+          EXPECT_LE((q.to(torch::kFloat) - want).abs().max().item<float>(), 1.0f);
+          EXPECT_GT(torch::eq(q.to(torch::kFloat), want).to(torch::kFloat).mean().item<float>(), 0.99f);
         }
     }
     set_native_bf16_rounding(before);
@@ -452,6 +460,11 @@ TEST(KernelsLinear, DepthwiseConvolutionWithItsActivationIsTheFloatOneRoundedOnc
           .reshape({1, 12, 8});
   EXPECT_LT(max_diff(t4t::kernels::depthwise_conv3x3(x, wt, bias, 3, 4, Epilogue::Gelu), exact), 1e-5);
   EXPECT_THROW(t4t::kernels::depthwise_conv3x3(x, wt, bias, 4, 4, Epilogue::Gelu), std::invalid_argument);
+  EXPECT_THROW(t4t::kernels::depthwise_conv3x3(x, wt, bias, 3, 4, Epilogue::Gelu, -1.0f), std::invalid_argument);
+  EXPECT_THROW(t4t::kernels::depthwise_conv3x3(x, wt, bias, 3, 4, Epilogue::Gelu, std::nanf("")), std::invalid_argument);
+  // the reference path quantises too
+  EXPECT_TRUE(torch::equal(t4t::kernels::depthwise_conv3x3(x, wt, bias, 3, 4, Epilogue::Gelu, 0.05f),
+                           (exact / 0.05f).round().clamp(-128, 127).to(torch::kChar)));
   EXPECT_THROW(t4t::kernels::depthwise_conv3x3(x, torch::randn({8, 1, 5, 5}), bias, 3, 4, Epilogue::Gelu),
                std::invalid_argument);
 }

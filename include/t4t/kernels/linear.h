@@ -42,9 +42,11 @@ at::Tensor hardswish_(at::Tensor x);
 // act(depthwise 3x3 convolution, zero padding 1, stride 1) of channels-last tokens x [B, H * W, C]
 // with weight [C, 1, 3, 3] and bias [C] or undefined: PVTv2's MLP. bfloat16 on an AVX512 CPU through
 // t4t's kernel, the activation fused (float32 sums, one rounding); otherwise ATen's conv2d, then the
-// activation. Returns new tokens [B, H * W, C] of x's type.
+// activation. Returns new tokens [B, H * W, C] of x's type; with a quantize_step (> 0) int8 tokens
+// round(value / step), half to even, saturated, from the unrounded values (the int8 mode: the next
+// product's input, quantised in the same pass).
 at::Tensor depthwise_conv3x3(const at::Tensor& x, const at::Tensor& weight, const at::Tensor& bias, int64_t H,
-                             int64_t W, Epilogue act);
+                             int64_t W, Epilogue act, float quantize_step = 0.0f);
 
 // The bfloat16 LayerNorm, GELU and Hardswish round with the CPU's own conversion where it has
 // AVX512-BF16 (subnormal results become zero); false makes them round in software, as on AVX512
@@ -70,9 +72,10 @@ at::Tensor linear_int8(const at::Tensor& x, const Int8Weight& w, float input_sca
                        Epilogue epilogue = Epilogue::None, const at::Tensor& residual = at::Tensor(),
                        bool reuse_residual = false);
 // The same product of an input already quantised: xq int8 [..., K] (x ~= xq * input_scale), the
-// result [..., N] of out_type (float32 or bfloat16).
+// result [..., N] (and the residual) of out_type (float32 or bfloat16).
 at::Tensor linear_int8_quantized(const at::Tensor& xq, const Int8Weight& w, float input_scale, const at::Tensor& bias,
-                                 at::ScalarType out_type, Epilogue epilogue = Epilogue::None);
+                                 at::ScalarType out_type, Epilogue epilogue = Epilogue::None,
+                                 const at::Tensor& residual = at::Tensor(), bool reuse_residual = false);
 // The patches of a square `kernel` convolution with this stride and zero padding over a channels-last
 // grid x [B, H, W, C] (int8, bfloat16 or float32): [B, Ho * Wo, kernel * kernel * C] of x's type,
 // each patch in (kh, kw, C) order; multiplied by the weight in that order, the convolution.
