@@ -32,6 +32,25 @@ inline __m512 gelu_ps(__m512 x) {
   return _mm512_fmadd_ps(half_x, e, half_x);
 }
 
+// GELU for values about to be quantised to int8 (the int8 mode's fc2 input, in steps of max |x| / 127):
+// erf as x P(x^2) / Q(x^2) of degrees 7 and 6 (2.1e-5 at most on [-4, 4], fitted for this) with the
+// reciprocal estimate alone (2^-14): within 2.5e-4 of the exact GELU for |x| < 6 and 3e-5 |x| beyond,
+// a small fraction of a step, in 15 operations instead of 21.
+inline __m512 gelu_coarse_ps(__m512 x) {
+  const __m512 a = _mm512_max_ps(_mm512_set1_ps(-4.0f),
+                                 _mm512_min_ps(_mm512_set1_ps(4.0f), _mm512_mul_ps(x, _mm512_set1_ps(0.70710678118654752f))));
+  const __m512 t = _mm512_mul_ps(a, a);
+  __m512 p = _mm512_fmadd_ps(t, _mm512_set1_ps(6.059366265835642e-04f), _mm512_set1_ps(4.1204715404170394e-02f));
+  p = _mm512_fmadd_ps(t, p, _mm512_set1_ps(1.7454350198583285e-01f));
+  p = _mm512_fmadd_ps(t, p, _mm512_set1_ps(1.1282508822350623f));
+  __m512 q = _mm512_fmadd_ps(t, _mm512_set1_ps(8.148947929074356e-03f), _mm512_set1_ps(1.0011088518298175e-01f));
+  q = _mm512_fmadd_ps(t, q, _mm512_set1_ps(4.87325830960662e-01f));
+  q = _mm512_fmadd_ps(t, q, _mm512_set1_ps(1.0f));
+  const __m512 e = _mm512_mul_ps(_mm512_mul_ps(a, p), _mm512_rcp14_ps(q));
+  const __m512 half_x = _mm512_mul_ps(x, _mm512_set1_ps(0.5f));
+  return _mm512_fmadd_ps(half_x, e, half_x);
+}
+
 // x * relu6(x + 3) / 6, as ATen writes it
 inline __m512 hardswish_ps(__m512 x) {
   const __m512 r = _mm512_min_ps(_mm512_max_ps(_mm512_add_ps(x, _mm512_set1_ps(3.0f)), _mm512_setzero_ps()),
@@ -191,7 +210,10 @@ void dwconv3x3(const uint16_t* x, uint16_t* y, int64_t H, int64_t W, int64_t C, 
       // the activation in a pass of its own over the row's sums: inside the loop above its constants
       // and temporaries do not fit in the registers beside the taps and the window (spilled, the
       // GELU cost four times its cost alone)
-      if (act == 1)
+      if (act == 1 && y8)
+        for (int64_t xx = 0; xx < W; ++xx)
+          store_dw(y, y8, out + xx * C, gelu_coarse_ps(_mm512_load_ps(sums + 16 * xx)), m, inv_step);
+      else if (act == 1)
         for (int64_t xx = 0; xx < W; ++xx)
           store_dw(y, y8, out + xx * C, gelu_ps(_mm512_load_ps(sums + 16 * xx)), m, inv_step);
       else if (act == 2)
