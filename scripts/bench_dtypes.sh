@@ -6,6 +6,8 @@
 # precision and the pixels' arg-max agreement. int8 needs calibrated input scales: `t4t calibrate-int8`
 # on CALIBRATE="DATASET:ROOT:SPLIT" (default: 32 generated close-ups of seed 5, none of the test
 # splits' scenes) into a temporary copy of the checkpoint; int8 is left out for --random-weights.
+# ROUNDS (default 3) rounds, each timing every precision in turn (this machine drifts by 10-20% over
+# minutes): medians over the rounds, each round's ratio to float32, their range.
 # Prints Markdown tables; progress on stderr.
 # The model: the shipped demo model by default; MODEL_ARGS="--model pvt_tiny --classes 12,13
 # --random-weights" for the issue's pvt_tiny (speed does not depend on the weights).
@@ -15,6 +17,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD=${1:-build}
 RUNS=${2:-40}
+ROUNDS=${ROUNDS:-3}
 shift $(( $# > 2 ? 2 : $# ))
 SIZES=("$@")
 [ ${#SIZES[@]} -gt 0 ] || SIZES=(512x512 256x256)
@@ -56,22 +59,36 @@ model_for() {  # model_for DTYPE: the model arguments of that precision
   if [ "$1" = int8 ]; then echo "${INT8_MODEL[@]}"; else echo "${MODEL[@]}"; fi
 }
 
+# ROUNDS rounds, each timing every precision once in turn: this machine's speed drifts by 10-20% over
+# minutes, so each round's ratios compare runs minutes apart at most; the table gives the median of the
+# rounds' medians and ratios, and the ratios' range
+median() { python3 -c "import statistics, sys; print(statistics.median(float(v) for v in sys.argv[1:]))" "$@"; }
 rows=()
 for size in "${SIZES[@]}"; do
   h=${size%x*}; w=${size#*x}
-  for dtype in "${DTYPES[@]}"; do
-    echo "bench_dtypes: $size $dtype, $RUNS runs" >&2
-    read -r -a M <<< "$(model_for "$dtype")"
-    "$T4T" bench "${M[@]}" --size "$size" --runs "$RUNS" --warmup 5 --threads "$THREADS" --dtype "$dtype" \
-      --image "$IMAGE" --json > "$TMP/${dtype}_$size.json"
+  for ((round = 1; round <= ROUNDS; round++)); do
+    for dtype in "${DTYPES[@]}"; do
+      echo "bench_dtypes: $size $dtype, $RUNS runs (round $round of $ROUNDS)" >&2
+      read -r -a M <<< "$(model_for "$dtype")"
+      "$T4T" bench "${M[@]}" --size "$size" --runs "$RUNS" --warmup 5 --threads "$THREADS" --dtype "$dtype" \
+        --image "$IMAGE" --json > "$TMP/${dtype}_${size}_$round.json"
+    done
   done
-  f=$(field "$TMP/float32_$size.json" "'%.1f' % j['latency_ms']['median']")
+  cp "$TMP/float32_${size}_1.json" "$TMP/float32_$size.json"
+  ms() { for ((r = 1; r <= ROUNDS; r++)); do field "$TMP/${1}_${size}_$r.json" "j['latency_ms']['median']"; done; }
+  read -r -a F <<< "$(ms float32 | tr '\n' ' ')"
+  f=$(median "${F[@]}")
   for dtype in "${DTYPES[@]}"; do
-    J="$TMP/${dtype}_$size.json"
+    J="$TMP/${dtype}_${size}_1.json"
     ran=$(field "$J" "j['dtype']")
     agree=$(field "$J" "' / '.join('%.2f%%' % (100 * a) for a in j.get('argmax_agreement_vs_float32', [])) or '-'")
-    t=$(field "$J" "'%.1f' % j['latency_ms']['median']")
-    rows+=("| $size | t4t $ran | $t | $(field "$J" "'%.2f' % j['fps']") | $(python3 -c "print('%.2fx' % ($t / $f))") | $agree |")
+    read -r -a T <<< "$(ms "$dtype" | tr '\n' ' ')"
+    ratios=()
+    for ((r = 0; r < ROUNDS; r++)); do ratios+=("$(python3 -c "print(${T[$r]} / ${F[$r]})")"); done
+    t=$(median "${T[@]}")
+    ratio=$(python3 -c "import sys; r = sorted(map(float, sys.argv[2:])); print('%.2fx' % float(sys.argv[1]) + ('' if len(r) < 2 else ' (%.2f-%.2f)' % (r[0], r[-1])))" \
+      "$(median "${ratios[@]}")" "${ratios[@]}")
+    rows+=("| $size | t4t $ran | $(printf %.1f "$t") | $(python3 -c "print('%.2f' % (1000 / $t))") | $ratio | $agree |")
   done
   if [ $USE_ORT = 1 ]; then
     echo "bench_dtypes: $size ONNX Runtime float32, $RUNS runs" >&2
@@ -82,7 +99,7 @@ for size in "${SIZES[@]}"; do
   fi
 done
 
-echo "$(field "$TMP/float32_${SIZES[0]}.json" "j['model'] + ', heads ' + ','.join(map(str, j['classes']))"), batch 1, $THREADS threads, median of $RUNS runs; agreement on '$IMAGE' (head 1 / head 2)"
+echo "$(field "$TMP/float32_${SIZES[0]}.json" "j['model'] + ', heads ' + ','.join(map(str, j['classes']))"), batch 1, $THREADS threads; the median of $ROUNDS rounds' medians of $RUNS frames (each round times every precision in turn; of float32's time: the median of the rounds' ratios, and their range); agreement on '$IMAGE' (head 1 / head 2)"
 echo "machine: $(nproc) CPUs ($(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//')), load average at the end: $(cut -d' ' -f1-3 /proc/loadavg)"
 echo
 echo "| size | path | median ms | frames/s | of float32's time | arg-max agreement with float32 |"
