@@ -98,11 +98,6 @@ inline __m512 dot_pairs(__m512 acc, __m512i a, __m512i b) {
   return _mm512_dpbf16_ps(acc, (__m512bh)a, (__m512bh)b);
 }
 
-inline int32_t load_pair(const uint16_t* p) {
-  int32_t v;
-  std::memcpy(&v, p, 4);
-  return v;
-}
 
 constexpr int kRows = 12;        // rows of both register tiles
 constexpr int kPanel = 32;       // keys per score tile (2 vectors)
@@ -111,18 +106,49 @@ constexpr int kKeyBlock = 512;   // keys per block (probabilities kept for the v
 // a row whose probabilities add up to less than this is computed again with its running maximum
 constexpr float kMinSum = 0x1p-96f;
 
-// acc[r][0..2) += sum over channel pairs of Q[r] . K-panel (32 keys), for kRows rows.
-inline void score_products(const uint16_t* q, int64_t dp, const uint16_t* panel, __m512 (&acc)[kRows][2]) {
-  for (int64_t kp = 0; kp < dp / 2; ++kp) {
-    const __m512i k0 = _mm512_loadu_si512(panel + kp * 2 * kPanel);
-    const __m512i k1 = _mm512_loadu_si512(panel + kp * 2 * kPanel + 32);
+// acc + the sums of four products of a's unsigned bytes by b's signed bytes, per int32 lane
+// (AVX512-VNNI's vpdpbusd; the int8 kernel below runs only where the CPU has it). GCC 12 keeps a copy
+// of every accumulator around its builtin (the register tiles then spill to the stack), so the
+// instruction is written here with the accumulator tied to the result.
+inline __m512i dot_quads(__m512i acc, __m512i a, __m512i b) {
+  asm("vpdpbusd %2, %1, %0" : "+v"(acc) : "v"(a), "vm"(b));
+  return acc;
+}
+struct PairDot {  // bfloat16 pairs, float32 sums
+  __m512 operator()(__m512 acc, __m512i a, __m512i b) const { return dot_pairs(acc, a, b); }
+};
+struct QuadDot {  // unsigned by signed byte quads, int32 sums
+  __m512i operator()(__m512i acc, __m512i a, __m512i b) const { return dot_quads(acc, a, b); }
+};
+
+// The register tiles' products, for both kernels and both products: acc[r][c] += the sum over
+// `groups` groups of the reduced dimension (32 bits each: a pair of bfloat16 or a quad of bytes) of
+// row r's group of A, broadcast, dotted with B's vector c of that group, for kRows rows and NV
+// vectors. Addresses in bytes: row r's group g of A at a + r * a_row + 4 g; B's group g, vector c at
+// b + g * b_group + 64 c.
+template <int NV, class Acc, class Dot>
+inline void group_products(const void* a, int64_t a_row, const void* b, int64_t b_group, int64_t groups,
+                           Acc (&acc)[kRows][NV], Dot dot) {
+  const auto* pa = static_cast<const uint8_t*>(a);
+  const auto* pb = static_cast<const uint8_t*>(b);
+  for (int64_t g = 0; g < groups; ++g) {
+    __m512i vv[NV];
+#pragma GCC unroll 4
+    for (int c = 0; c < NV; ++c) vv[c] = _mm512_loadu_si512(pb + g * b_group + 64 * c);
 #pragma GCC unroll 16
     for (int r = 0; r < kRows; ++r) {
-      const __m512i a = _mm512_set1_epi32(load_pair(q + r * dp + 2 * kp));
-      acc[r][0] = dot_pairs(acc[r][0], a, k0);
-      acc[r][1] = dot_pairs(acc[r][1], a, k1);
+      int32_t bits;
+      std::memcpy(&bits, pa + r * a_row + 4 * g, 4);
+      const __m512i x = _mm512_set1_epi32(bits);
+#pragma GCC unroll 4
+      for (int c = 0; c < NV; ++c) acc[r][c] = dot(acc[r][c], x, vv[c]);
     }
   }
+}
+
+// acc[r][0..2) += sum over channel pairs of Q[r] . K-panel (32 keys), for kRows rows.
+inline void score_products(const uint16_t* q, int64_t dp, const uint16_t* panel, __m512 (&acc)[kRows][2]) {
+  group_products(q, 2 * dp, panel, 4 * kPanel, dp / 2, acc, PairDot{});
 }
 
 // S[r][0..32) = sum over channel pairs of Q[r] . K-panel, for kRows rows (-inf past the valid keys:
@@ -188,17 +214,7 @@ inline void value_tile(const uint16_t* p, int64_t p_stride, const uint16_t* v, i
       }
     }
   }
-  for (int64_t jp = 0; jp < pairs; ++jp) {
-    __m512i vv[NV];
-#pragma GCC unroll 4
-    for (int c = 0; c < NV; ++c) vv[c] = _mm512_loadu_si512(v + jp * 2 * dp + 32 * c);
-#pragma GCC unroll 16
-    for (int r = 0; r < kRows; ++r) {
-      const __m512i a = _mm512_set1_epi32(load_pair(p + r * p_stride + 2 * jp));
-#pragma GCC unroll 4
-      for (int c = 0; c < NV; ++c) acc[r][c] = dot_pairs(acc[r][c], a, vv[c]);
-    }
-  }
+  group_products(p, 2 * p_stride, v, 4 * dp, pairs, acc, PairDot{});
 #pragma GCC unroll 16
   for (int r = 0; r < kRows; ++r)
 #pragma GCC unroll 4
@@ -473,21 +489,6 @@ void run_attention(const AttentionProblem& pr, const T* q, const T* kv, T* out) 
 #pragma GCC push_options
 #pragma GCC target("avx512f,avx512bw,avx512dq,avx512vl,avx512bf16,avx512vnni,fma")
 
-// acc + the sums of four products of a's unsigned bytes by b's signed bytes, per int32 lane. GCC 12
-// keeps a copy of every accumulator around its builtin (the register tiles then spill to the stack),
-// so the instruction is written here with the accumulator tied to the result.
-inline __m512i dot_quads(__m512i acc, __m512i a, __m512i b) {
-  asm("vpdpbusd %2, %1, %0" : "+v"(acc) : "v"(a), "vm"(b));
-  return acc;
-}
-
-inline int32_t load_quad(const uint8_t* p) {
-  int32_t v;
-  std::memcpy(&v, p, 4);
-  return v;
-}
-
-
 // One (batch, head)'s keys and values in int8.
 struct Int8Head {
   int8_t* k = nullptr;        // [Mpad/32][dp/4][32][4]
@@ -574,20 +575,6 @@ float pack_head_int8(const AttentionProblem& pr, const T* kv, int64_t b, int64_t
   return finite ? max_norm2 : std::numeric_limits<float>::quiet_NaN();
 }
 
-// acc[r][0..2) += sum over channel quads of Q[r] (unsigned) . K-panel (32 keys), for kRows rows.
-inline void score_products_i8(const uint8_t* q, int64_t dp, const int8_t* panel, __m512i (&acc)[kRows][2]) {
-  for (int64_t kq = 0; kq < dp / 4; ++kq) {
-    const __m512i k0 = _mm512_loadu_si512(panel + kq * 4 * kPanel);
-    const __m512i k1 = _mm512_loadu_si512(panel + kq * 4 * kPanel + 64);
-#pragma GCC unroll 16
-    for (int r = 0; r < kRows; ++r) {
-      const __m512i a = _mm512_set1_epi32(load_quad(q + r * dp + 4 * kq));
-      acc[r][0] = dot_quads(acc[r][0], a, k0);
-      acc[r][1] = dot_quads(acc[r][1], a, k1);
-    }
-  }
-}
-
 // P[r][0..32) = 2^(Q[r] . K-panel - bound[r]) in float32 (lanes past the valid keys 0) for kRows
 // rows; mx[r] (16 lanes) takes their running maximum.
 template <bool kMasked>
@@ -601,7 +588,7 @@ inline void score_exp_tile_i8(const uint8_t* q, int64_t dp, const int8_t* panel,
     acc[r][0] = start0;
     acc[r][1] = start1;
   }
-  score_products_i8(q, dp, panel, acc);
+  group_products(q, dp, panel, 4 * kPanel, dp / 4, acc, QuadDot{});  // the queries' channel quads
   const __m512 ks0 = _mm512_loadu_ps(k_scale), ks1 = _mm512_loadu_ps(k_scale + 16);
 #pragma GCC unroll 16
   for (int r = 0; r < kRows; ++r) {
@@ -627,17 +614,7 @@ inline void value_tile_i8(const uint8_t* p8, int64_t p_stride, const int8_t* v, 
   for (int r = 0; r < kRows; ++r)
 #pragma GCC unroll 4
     for (int c = 0; c < NV; ++c) acc[r][c] = _mm512_setzero_si512();
-  for (int64_t jq = 0; jq < quads; ++jq) {
-    __m512i vv[NV];
-#pragma GCC unroll 4
-    for (int c = 0; c < NV; ++c) vv[c] = _mm512_loadu_si512(v + jq * 4 * dp + 64 * c);
-#pragma GCC unroll 16
-    for (int r = 0; r < kRows; ++r) {
-      const __m512i a = _mm512_set1_epi32(load_quad(p8 + r * p_stride + 4 * jq));
-#pragma GCC unroll 4
-      for (int c = 0; c < NV; ++c) acc[r][c] = dot_quads(acc[r][c], a, vv[c]);
-    }
-  }
+  group_products(p8, p_stride, v, 4 * dp, quads, acc, QuadDot{});
 #pragma GCC unroll 4
   for (int c = 0; c < NV; ++c) {
     const __m512 vs = _mm512_loadu_ps(v_scale + 16 * c);

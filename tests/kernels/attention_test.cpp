@@ -258,14 +258,22 @@ TEST(Attention, BFloat16KernelIsCloseToFloat32) {
 // channels its queries do not use: the bound is ~200 in log2 units above every score, the
 // probabilities would all flush to 0) the rows are computed again with the running maximum. Head
 // 1 is ordinary and keeps the bound.
+struct FarBound {
+  at::Tensor q, kv;
+};
+// 2 heads of 32 channels; head 0's keys 200 times longer along the 16 channels its queries are 0 on
+FarBound far_bound_inputs(int64_t keys) {
+  FarBound f{torch::randn({2, 100, 64}), torch::randn({2, keys, 128})};
+  f.q.slice(2, 16, 32).zero_();
+  f.kv.slice(2, 16, 32).mul_(200.0);
+  return f;
+}
+
 TEST(Attention, BFloat16KernelWhereTheNormBoundIsFarAboveTheScores) {
   if (!attention_kernel_available(AttentionKernel::Avx512Bf16)) GTEST_SKIP() << "no AVX512-BF16";
   torch::manual_seed(15);
   for (int64_t keys : {40, 600}) {
-    at::Tensor q = torch::randn({2, 100, 64});
-    at::Tensor kv = torch::randn({2, keys, 128});
-    q.slice(2, 16, 32).zero_();
-    kv.slice(2, 16, 32).mul_(200.0);
+    const auto [q, kv] = far_bound_inputs(keys);
     const double scale = 1.0 / std::sqrt(32.0);
     const at::Tensor expected = attention_reference(q, kv, 2, scale);
     const at::Tensor got = attention_with(AttentionKernel::Avx512Bf16, q, kv, 2, scale);
@@ -388,10 +396,7 @@ TEST(Attention, Int8KernelWhereTheNormBoundIsFarAboveTheScores) {
   if (!attention_kernel_available(AttentionKernel::Avx512Vnni)) GTEST_SKIP() << "no AVX512-VNNI";
   torch::manual_seed(17);
   for (int64_t keys : {40, 600}) {
-    at::Tensor q = torch::randn({2, 100, 64});
-    at::Tensor kv = torch::randn({2, keys, 128});
-    q.slice(2, 16, 32).zero_();
-    kv.slice(2, 16, 32).mul_(200.0);
+    const auto [q, kv] = far_bound_inputs(keys);
     const double scale = 1.0 / std::sqrt(32.0);
     const at::Tensor expected = attention_reference(q, kv, 2, scale);
     const at::Tensor got = attention_with(AttentionKernel::Avx512Vnni, q, kv, 2, scale);
