@@ -391,22 +391,44 @@ bool bounded_tile(const uint16_t* qs, const uint16_t* kt, const uint16_t* vp, in
   return ok;
 }
 
+// The rows of one task: kTileRows queries (from n0; `rows` of them real, rows_c with the padding to
+// whole register tiles) of one (batch b, head h).
+struct TaskRows {
+  int64_t b, h, n0, rows, rows_c;
+};
+inline TaskRows task_rows(const AttentionProblem& pr, int64_t task, int64_t tiles) {
+  const int64_t bh = task / tiles, n0 = (task % tiles) * kTileRows;
+  const int64_t rows = std::min<int64_t>(kTileRows, pr.queries - n0);
+  return {bh / pr.heads, bh % pr.heads, n0, rows, round_up(rows, kRows)};
+}
+
+// The task's outputs: its rows of o (unnormalised, dp apart) divided by their sums, into out.
+template <class T>
+void write_rows(const AttentionProblem& pr, const TaskRows& t, const float* o, int64_t dp, const float* row_sum,
+                T* out) {
+  const int64_t d = pr.head_dim;
+  for (int64_t r = 0; r < t.rows; ++r) {
+    const __m512 inv = _mm512_set1_ps(1.0f / row_sum[r]);
+    T* dst = out + t.b * pr.out_batch_stride + (t.n0 + r) * pr.out_row_stride + t.h * d;
+    const float* src = o + r * dp;
+    for (int64_t k = 0; k < d; k += 16)
+      store_floats(dst + k, _mm512_mul_ps(_mm512_loadu_ps(src + k), inv), lanes_below(d - k));
+  }
+}
+
 // One task of the bfloat16 kernel: kTileRows queries of one (batch, head) against its packed keys
 // and values (kt, vp; key_norm2 the largest squared norm of a key), written to out.
 template <class T>
 void bf16_task(const AttentionProblem& pr, const T* q, T* out, int64_t task, int64_t tiles, const uint16_t* kt,
                const uint16_t* vp, float key_norm2, int64_t dp, int64_t key_block, TileBuffers& buf) {
-  const int64_t d = pr.head_dim, n = pr.queries, m = pr.keys, heads = pr.heads;
+  const int64_t d = pr.head_dim, m = pr.keys;
   const float q_scale = static_cast<float>(static_cast<double>(pr.scale) * 1.4426950408889634);
   const __m512 scale_v = _mm512_set1_ps(q_scale);
   uint16_t* const qs = buf.q.get();
   float* const bound = buf.stats.get();
   float* const row_sum = bound + kTileRows;
-  const int64_t bh = task / tiles, tile = task % tiles;
-  const int64_t b = bh / heads, h = bh % heads;
-  const int64_t n0 = tile * kTileRows;
-  const int64_t rows = std::min<int64_t>(kTileRows, n - n0);
-  const int64_t rows_c = round_up(rows, kRows);
+  const TaskRows t = task_rows(pr, task, tiles);
+  const int64_t b = t.b, h = t.h, n0 = t.n0, rows = t.rows, rows_c = t.rows_c;
 
   for (int64_t r = 0; r < rows_c; ++r) {
     uint16_t* dst = qs + r * dp;
@@ -430,14 +452,7 @@ void bf16_task(const AttentionProblem& pr, const T* q, T* out, int64_t task, int
   if (!bounded_tile(qs, kt, vp, dp, m, key_block, rows, rows_c, bound, buf, row_sum))
     online_tile(qs, kt, vp, dp, m, key_block, rows_c, buf, row_sum);
 
-  const float* o = buf.o.get();
-  for (int64_t r = 0; r < rows; ++r) {
-    const __m512 inv = _mm512_set1_ps(1.0f / row_sum[r]);
-    T* dst = out + b * pr.out_batch_stride + (n0 + r) * pr.out_row_stride + h * d;
-    const float* src = o + r * dp;
-    for (int64_t k = 0; k < d; k += 16)
-      store_floats(dst + k, _mm512_mul_ps(_mm512_loadu_ps(src + k), inv), lanes_below(d - k));
-  }
+  write_rows(pr, t, buf.o.get(), dp, row_sum, out);
 }
 
 // The bfloat16 layout of every (batch, head): keys and values packed, the keys' largest squared norms.
@@ -641,18 +656,15 @@ struct Int8TileBuffers {
 template <class T>
 bool int8_task(const AttentionProblem& pr, const T* q, T* out, int64_t task, int64_t tiles, const Int8Head& kh,
                float key_norm2, int64_t dp, int64_t key_block, Int8TileBuffers& buf) {
-  const int64_t d = pr.head_dim, n = pr.queries, m = pr.keys, heads = pr.heads;
+  const int64_t d = pr.head_dim, m = pr.keys;
   const __m512 scale_v = _mm512_set1_ps(static_cast<float>(static_cast<double>(pr.scale) * 1.4426950408889634));
   uint8_t* const qs = buf.q.get();
   float* const q_scale = buf.stats.get();
   float* const bound = q_scale + kTileRows;
   float* const row_sum = bound + kTileRows;
   float* const p_step = row_sum + kTileRows;
-  const int64_t bh = task / tiles, tile = task % tiles;
-  const int64_t b = bh / heads, h = bh % heads;
-  const int64_t n0 = tile * kTileRows;
-  const int64_t rows = std::min<int64_t>(kTileRows, n - n0);
-  const int64_t rows_c = round_up(rows, kRows);
+  const TaskRows t = task_rows(pr, task, tiles);
+  const int64_t b = t.b, h = t.h, n0 = t.n0, rows = t.rows, rows_c = t.rows_c;
   if (!(key_norm2 <= std::numeric_limits<float>::max())) return false;
 
   // the queries, scaled (log2 units), quantised per row, + 128
@@ -754,13 +766,7 @@ bool int8_task(const AttentionProblem& pr, const T* q, T* out, int64_t task, int
                          kh.v_scale + c0, p_step + r0, kb0 == 0);
   }
 
-  for (int64_t r = 0; r < rows; ++r) {
-    const __m512 inv = _mm512_set1_ps(1.0f / row_sum[r]);
-    T* dst = out + b * pr.out_batch_stride + (n0 + r) * pr.out_row_stride + h * d;
-    const float* src = o + r * dp;
-    for (int64_t k = 0; k < d; k += 16)
-      store_floats(dst + k, _mm512_mul_ps(_mm512_loadu_ps(src + k), inv), lanes_below(d - k));
-  }
+  write_rows(pr, t, o, dp, row_sum, out);
   return true;
 }
 
