@@ -132,9 +132,66 @@ void layer_norm_rows_fixed(const uint16_t* x, uint16_t* y, const float* weight, 
   }
 }
 
+// The sums of 16 vectors, one per lane (lane i: the sum of v[i]'s lanes), in 45 operations: pairs
+// interleaved and added within 128-bit lanes, then the 128-bit lanes added across.
+inline __m512 transposed_sums16(const __m512 (&v)[16]) {
+  __m512 x[8], yv[4], z[2];
+  for (int i = 0; i < 8; ++i)
+    x[i] = _mm512_add_ps(_mm512_unpacklo_ps(v[2 * i], v[2 * i + 1]), _mm512_unpackhi_ps(v[2 * i], v[2 * i + 1]));
+  for (int j = 0; j < 4; ++j)
+    yv[j] = _mm512_add_ps(_mm512_shuffle_ps(x[2 * j], x[2 * j + 1], 0x44), _mm512_shuffle_ps(x[2 * j], x[2 * j + 1], 0xEE));
+  for (int k = 0; k < 2; ++k)
+    z[k] = _mm512_add_ps(_mm512_shuffle_f32x4(yv[2 * k], yv[2 * k + 1], 0x88),
+                         _mm512_shuffle_f32x4(yv[2 * k], yv[2 * k + 1], 0xDD));
+  return _mm512_add_ps(_mm512_shuffle_f32x4(z[0], z[1], 0x88), _mm512_shuffle_f32x4(z[0], z[1], 0xDD));
+}
+
+// 16 rows of C channels (a multiple of 16): each row's sums as one lane of a vector
+// (transposed_sums16), so the 16 means and reciprocal deviations take one vector square root and
+// division instead of 16 chains of horizontal sums, square root and division.
+void layer_norm_rows16(const uint16_t* x, uint16_t* y, int64_t C, const float* weight, const float* bias, float eps) {
+  __m512 part[16];
+  for (int r = 0; r < 16; ++r) {
+    const uint16_t* row = x + r * C;
+    __m512 a = _mm512_setzero_ps(), b = _mm512_setzero_ps();  // two chains
+    int64_t c = 0;
+    for (; c + 32 <= C; c += 32) {
+      a = _mm512_add_ps(a, load_bf16(row + c, 0xffff));
+      b = _mm512_add_ps(b, load_bf16(row + c + 16, 0xffff));
+    }
+    if (c < C) a = _mm512_add_ps(a, load_bf16(row + c, 0xffff));
+    part[r] = _mm512_add_ps(a, b);
+  }
+  const float inv_c = 1.0f / static_cast<float>(C);
+  alignas(64) float mean[16], rstd[16];
+  _mm512_store_ps(mean, _mm512_mul_ps(transposed_sums16(part), _mm512_set1_ps(inv_c)));
+  for (int r = 0; r < 16; ++r) {
+    const uint16_t* row = x + r * C;
+    const __m512 m = _mm512_set1_ps(mean[r]);
+    __m512 q = _mm512_setzero_ps();
+    for (int64_t c = 0; c < C; c += 16) {
+      const __m512 d = _mm512_sub_ps(load_bf16(row + c, 0xffff), m);
+      q = _mm512_fmadd_ps(d, d, q);
+    }
+    part[r] = q;
+  }
+  const __m512 var = _mm512_add_ps(_mm512_mul_ps(transposed_sums16(part), _mm512_set1_ps(inv_c)), _mm512_set1_ps(eps));
+  _mm512_store_ps(rstd, _mm512_div_ps(_mm512_set1_ps(1.0f), _mm512_sqrt_ps(var)));
+  for (int64_t c = 0; c < C; c += 16) {
+    const __m512 w = _mm512_loadu_ps(weight + c), b = _mm512_loadu_ps(bias + c);
+    for (int r = 0; r < 16; ++r) {
+      const __m512 v = load_bf16(x + r * C + c, 0xffff);
+      const __m512 n = _mm512_mul_ps(_mm512_sub_ps(v, _mm512_set1_ps(mean[r])), _mm512_set1_ps(rstd[r]));
+      store_bf16(y + r * C + c, _mm512_fmadd_ps(n, w, b), 0xffff);
+    }
+  }
+}
+
 void layer_norm(const uint16_t* x, uint16_t* y, int64_t rows, int64_t channels, const float* weight, const float* bias,
                 float eps) {
   int64_t r = 0;
+  if (channels % 16 == 0)
+    for (; r + 16 <= rows; r += 16) layer_norm_rows16(x + r * channels, y + r * channels, channels, weight, bias, eps);
   if (channels == 64) {
     for (; r + 4 <= rows; r += 4) layer_norm_rows_fixed<4, 4>(x + r * 64, y + r * 64, weight, bias, eps);
   }

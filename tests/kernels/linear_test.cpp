@@ -217,12 +217,13 @@ TEST(KernelsLinear, Bfloat16NormsAndActivationsAreTheFloatOnesRoundedOnce) {
       EXPECT_TRUE(within_one_rounding(got, exact))
           << c << " channels: worst " << max_diff(got.to(torch::kFloat), exact);
     }
-    {
-      torch::Tensor x = bf(torch::randn({6, 40}));
+    // a NaN spoils its row only (also in a block of 16 rows normalised together)
+    for (const int64_t c : {int64_t{40}, int64_t{64}}) {
+      torch::Tensor x = bf(torch::randn({32, c}));
       x[2][7] = std::nan("");
-      const torch::Tensor got = layer_norm(x, bf(torch::ones({40})), bf(torch::zeros({40})), 1e-5).to(torch::kFloat);
-      EXPECT_TRUE(torch::isnan(got[2]).all().item<bool>());
-      EXPECT_TRUE(torch::isfinite(got[1]).all().item<bool>() && torch::isfinite(got[3]).all().item<bool>());
+      const torch::Tensor got = layer_norm(x, bf(torch::ones({c})), bf(torch::zeros({c})), 1e-5).to(torch::kFloat);
+      EXPECT_TRUE(torch::isnan(got[2]).all().item<bool>()) << c;
+      EXPECT_EQ(torch::isfinite(got).all(1).sum().item<int64_t>(), 31) << c;
     }
     // the activations: every finite bfloat16 in [-12, 12], odd lengths (a masked tail), and NaN
     for (int64_t n : {int64_t{100003}, int64_t{5}, int64_t{16}}) {
