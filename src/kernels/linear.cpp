@@ -191,14 +191,13 @@ at::Tensor packed_weight(const at::Tensor& w, dnnl::memory::data_type type, cons
   };
   static std::mutex mutex;
   static std::unordered_map<const c10::TensorImpl*, std::vector<Entry>> entries;
-  static size_t count = 0;
   std::lock_guard<std::mutex> lock(mutex);
   const auto it = entries.find(w.unsafeGetTensorImpl());
   if (it != entries.end())
     for (const Entry& e : it->second)
       if (e.version == tensor_version(w) && e.desc == desc) return e.packed;
   // drop the weights of models gone (the table holds the last reference) and older versions
-  count = 0;
+  size_t count = 0;
   for (auto e = entries.begin(); e != entries.end();) {
     auto& list = e->second;
     list.erase(std::remove_if(list.begin(), list.end(),
@@ -207,10 +206,7 @@ at::Tensor packed_weight(const at::Tensor& w, dnnl::memory::data_type type, cons
     count += list.size();
     e = list.empty() ? entries.erase(e) : std::next(e);
   }
-  if (count >= kMaxCachedPrimitives) {
-    entries.clear();
-    count = 0;
-  }
+  if (count >= kMaxCachedPrimitives) entries.clear();
   at::Tensor packed = at::empty({static_cast<int64_t>(desc.get_size())}, w.options().dtype(at::kByte));
   auto& eng = cpu_engine();
   const at::Tensor wc = w.contiguous();
@@ -218,7 +214,6 @@ at::Tensor packed_weight(const at::Tensor& w, dnnl::memory::data_type type, cons
   dnnl::reorder(from, to).execute(cpu_stream(), from, to);
   cpu_stream().wait();
   entries[w.unsafeGetTensorImpl()].push_back({w, tensor_version(w), desc, packed});
-  ++count;
   return packed;
 }
 
@@ -266,11 +261,10 @@ struct Int8MatmulKey {
 };
 // The int8 primitive with the weight layout it chose (oneDNN's blocked int8 kernels want the
 // weights packed in its own layout, with the signed input's compensation beside them).
-struct PreparedInt8Matmul : PreparedMatmul {
-  dnnl::memory::desc weights;
+struct PreparedInt8Matmul : PreparedPackedMatmul {
   at::Tensor weight_scale;  // the key's: kept alive with the primitive
   PreparedInt8Matmul(const dnnl::matmul::primitive_desc& pd, at::Tensor scale)
-      : PreparedMatmul(pd), weights(pd.weights_desc()), weight_scale(std::move(scale)) {}
+      : PreparedPackedMatmul(pd), weight_scale(std::move(scale)) {}
 };
 std::map<Int8MatmulKey, std::shared_ptr<PreparedInt8Matmul>> g_int8_matmuls;
 
@@ -718,8 +712,7 @@ at::Tensor depthwise_conv3x3(const at::Tensor& x, const at::Tensor& weight, cons
   at::Tensor y = at::conv2d(grid, weight, bias, {1, 1}, {1, 1}, {1, 1}, C).permute({0, 2, 3, 1}).reshape({B, H * W, C});
   if (act == Epilogue::Gelu) y = at::gelu(y);
   else if (act == Epilogue::Hardswish) y = at::hardswish(y);
-  // unrounded values quantised, as the kernel does
-  if (quantize_step > 0.0f) return y.to(at::kFloat).mul(1.0f / quantize_step).round_().clamp_(-128, 127).to(at::kChar);
+  if (quantize_step > 0.0f) return quantize_int8(y, quantize_step);
   return y.contiguous();
 }
 
