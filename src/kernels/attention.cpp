@@ -300,27 +300,32 @@ at::Tensor attention_with(AttentionKernel kernel, const at::Tensor& q, const at:
   return run_fused(kernel, q, kv, heads, scale);
 }
 
+namespace {
+// Whether a fused kernel may take these (checked) tensors: on the CPU, float32 or bfloat16, no gradient.
+bool fused_applies(const at::Tensor& q, const at::Tensor& kv) {
+  const bool needs_grad = c10::GradMode::is_enabled() && (q.requires_grad() || kv.requires_grad());
+  return q.device().is_cpu() && fused_dtype(q) && !needs_grad;
+}
+
+at::Tensor attention_checked(const at::Tensor& q, const at::Tensor& kv, int64_t heads, double scale) {
+  const AttentionKernel kernel = selected_attention_kernel(q.scalar_type());
+  if (kernel == AttentionKernel::Reference || !fused_applies(q, kv)) return attention_reference(q, kv, heads, scale);
+  return run_fused(kernel, q, kv, heads, scale);
+}
+}  // namespace
+
 at::Tensor attention(const at::Tensor& q, const at::Tensor& kv, int64_t heads, double scale) {
   RECORD_FUNCTION("t4t::attention", std::vector<c10::IValue>({q, kv}));  // visible to the PyTorch profiler
   check_arguments(q, kv, heads);
-  const AttentionKernel kernel = selected_attention_kernel(q.scalar_type());
-  const bool needs_grad =
-      c10::GradMode::is_enabled() && (q.requires_grad() || kv.requires_grad());
-  const bool fused = kernel != AttentionKernel::Reference && q.device().is_cpu() &&
-                     fused_dtype(q) && !needs_grad;
-  if (!fused) return attention_reference(q, kv, heads, scale);
-  return run_fused(kernel, q, kv, heads, scale);
+  return attention_checked(q, kv, heads, scale);
 }
 
 at::Tensor attention_int8(const at::Tensor& q, const at::Tensor& kv, int64_t heads, double scale) {
   RECORD_FUNCTION("t4t::attention_int8", std::vector<c10::IValue>({q, kv}));
   check_arguments(q, kv, heads);
-  AttentionKernel kernel;
-  const bool forced = forced_kernel(&kernel);
-  const bool needs_grad =
-      c10::GradMode::is_enabled() && (q.requires_grad() || kv.requires_grad());
-  if (forced || needs_grad || !cpu_has_avx512_vnni() || !q.device().is_cpu() || !fused_dtype(q))
-    return attention(q, kv, heads, scale);
+  AttentionKernel forced;
+  if (forced_kernel(&forced) || !cpu_has_avx512_vnni() || !fused_applies(q, kv))
+    return attention_checked(q, kv, heads, scale);
   return run_fused(AttentionKernel::Avx512Vnni, q, kv, heads, scale);
 }
 
