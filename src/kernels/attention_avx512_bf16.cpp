@@ -98,7 +98,6 @@ inline __m512 dot_pairs(__m512 acc, __m512i a, __m512i b) {
   return _mm512_dpbf16_ps(acc, (__m512bh)a, (__m512bh)b);
 }
 
-
 constexpr int kRows = 12;        // rows of both register tiles
 constexpr int kPanel = 32;       // keys per score tile (2 vectors)
 constexpr int kTileRows = 48;    // queries per task
@@ -516,6 +515,13 @@ struct Int8Head {
 // Lanes of x that are NaN or infinite.
 inline __mmask16 not_finite(__m512 x) { return _mm512_fpclass_ps_mask(x, 0x99); }
 
+// amax with |x|'s finite lanes; finite cleared where a lane is not.
+inline __m512 finite_abs_max(__m512 amax, __m512 x, bool& finite) {
+  const __mmask16 bad = not_finite(x);
+  if (bad) finite = false;
+  return _mm512_mask_max_ps(amax, static_cast<__mmask16>(~bad), amax, _mm512_abs_ps(x));
+}
+
 // 16 floats times inv, to nearest even, as 16 signed bytes (|x * inv| <= 127 here; not finite: 0).
 inline __m128i to_bytes(__m512 x, __m512 inv) {
   const __m512i i = _mm512_maskz_cvtps_epi32(static_cast<__mmask16>(~not_finite(x)), _mm512_mul_ps(x, inv));
@@ -537,11 +543,7 @@ float pack_head_int8(const AttentionProblem& pr, const T* kv, int64_t b, int64_t
     const T* row = base + j * pr.kv_row_stride;
     __m512 amax = _mm512_setzero_ps();
     if (j < m)
-      for (int64_t k = 0; k < d; k += 16) {
-        const __m512 x = load_floats(row + k, lanes_below(d - k));
-        if (not_finite(x)) finite = false;
-        amax = _mm512_mask_max_ps(amax, static_cast<__mmask16>(~not_finite(x)), amax, _mm512_abs_ps(x));
-      }
+      for (int64_t k = 0; k < d; k += 16) amax = finite_abs_max(amax, load_floats(row + k, lanes_below(d - k)), finite);
     const float top = _mm512_reduce_max_ps(amax), scale = top / 127.0f;
     const __m512 inv = _mm512_set1_ps(top > 0.0f ? 127.0f / top : 0.0f);
     // the bytes' sum (the queries' +128 is taken off through it) and sum of squares (|k|^2 as quantised)
@@ -564,11 +566,7 @@ float pack_head_int8(const AttentionProblem& pr, const T* kv, int64_t b, int64_t
   for (int64_t k0 = 0; k0 < dp; k0 += 16) {
     const __mmask16 lanes = lanes_below(d - k0);
     __m512 amax = _mm512_setzero_ps();
-    for (int64_t j = 0; j < m; ++j) {
-      const __m512 x = load_floats(base + j * pr.kv_row_stride + c + k0, lanes);
-      if (not_finite(x)) finite = false;
-      amax = _mm512_mask_max_ps(amax, static_cast<__mmask16>(~not_finite(x)), amax, _mm512_abs_ps(x));
-    }
+    for (int64_t j = 0; j < m; ++j) amax = finite_abs_max(amax, load_floats(base + j * pr.kv_row_stride + c + k0, lanes), finite);
     _mm512_storeu_ps(out.v_scale + k0, _mm512_mul_ps(amax, _mm512_set1_ps(1.0f / 127.0f)));
     const __m512 inv = _mm512_maskz_div_ps(_mm512_cmp_ps_mask(amax, _mm512_setzero_ps(), _CMP_GT_OQ),
                                            _mm512_set1_ps(127.0f), amax);
