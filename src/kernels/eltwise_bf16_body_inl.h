@@ -208,11 +208,6 @@ void hardswish(uint16_t* x, int64_t n) {
 }
 
 
-// The PVTv2 MLP's depthwise 3x3 convolution (zero padding 1, stride 1) with its activation fused:
-// x and y channels-last tokens [H, W, C] of one image, w [9][C] float32 (tap ky * 3 + kx), b [C]
-// float32 or null; rows [row_begin, row_end) of y. act 0 none, 1 GELU, 2 Hardswish; sums: scratch of
-// 16 * W floats, 64-byte aligned. A column of
-// 3 x 3 input vectors slides along the row, so each input value is read three times, not nine.
 // y as bfloat16, or with y8 given as int8: round(v / step), half to even, saturated (the next product's
 // quantised input; y then unused).
 inline void store_dw(uint16_t* y, int8_t* y8, int64_t at, __m512 v, __mmask16 m, __m512 inv_step) {
@@ -220,6 +215,18 @@ inline void store_dw(uint16_t* y, int8_t* y8, int64_t at, __m512 v, __mmask16 m,
   else store_bf16(y + at, v, m);
 }
 
+// F of a row's W sums of 16 channels, stored as store_dw stores them, C apart from `at`.
+template <__m512 (*F)(__m512)>
+inline void store_activated(uint16_t* y, int8_t* y8, int64_t at, int64_t W, int64_t C, const float* sums, __mmask16 m,
+                            __m512 inv_step) {
+  for (int64_t xx = 0; xx < W; ++xx) store_dw(y, y8, at + xx * C, F(_mm512_load_ps(sums + 16 * xx)), m, inv_step);
+}
+
+// The PVTv2 MLP's depthwise 3x3 convolution (zero padding 1, stride 1) with its activation fused:
+// x and y channels-last tokens [H, W, C] of one image, w [9][C] float32 (tap ky * 3 + kx), b [C]
+// float32 or null; rows [row_begin, row_end) of y. act 0 none, 1 GELU, 2 Hardswish; sums: scratch of
+// 16 * W floats, 64-byte aligned; with y8 the output goes there as int8 instead (store_dw). A column
+// of 3 x 3 input vectors slides along the row, so each input value is read three times, not nine.
 void dwconv3x3(const uint16_t* x, uint16_t* y, int64_t H, int64_t W, int64_t C, const float* w, const float* b,
                int act, int64_t row_begin, int64_t row_end, const uint16_t* zero_row, float* sums, int8_t* y8,
                float step) {
@@ -267,15 +274,9 @@ void dwconv3x3(const uint16_t* x, uint16_t* y, int64_t H, int64_t W, int64_t C, 
       // the activation in a pass of its own over the row's sums: inside the loop above its constants
       // and temporaries do not fit in the registers beside the taps and the window (spilled, the
       // GELU cost four times its cost alone)
-      if (act == 1 && y8)
-        for (int64_t xx = 0; xx < W; ++xx)
-          store_dw(y, y8, out + xx * C, gelu_coarse_ps(_mm512_load_ps(sums + 16 * xx)), m, inv_step);
-      else if (act == 1)
-        for (int64_t xx = 0; xx < W; ++xx)
-          store_dw(y, y8, out + xx * C, gelu_ps(_mm512_load_ps(sums + 16 * xx)), m, inv_step);
-      else if (act == 2)
-        for (int64_t xx = 0; xx < W; ++xx)
-          store_dw(y, y8, out + xx * C, hardswish_ps(_mm512_load_ps(sums + 16 * xx)), m, inv_step);
+      if (act == 1 && y8) store_activated<gelu_coarse_ps>(y, y8, out, W, C, sums, m, inv_step);
+      else if (act == 1) store_activated<gelu_ps>(y, y8, out, W, C, sums, m, inv_step);
+      else if (act == 2) store_activated<hardswish_ps>(y, y8, out, W, C, sums, m, inv_step);
     }
   }
 }
