@@ -232,21 +232,28 @@ TEST(Attention, GradModeUsesTheReferencePathAndGradientsFlow) {
   EXPECT_LT(max_abs_diff(fused, out.detach()), 1e-5);
 }
 
-TEST(Attention, BFloat16KernelIsCloseToFloat32) {
-  if (!attention_kernel_available(AttentionKernel::Avx512Bf16)) GTEST_SKIP() << "no AVX512-BF16";
-  torch::manual_seed(14);
+// A reduced-precision kernel on every shape of shapes() (random values, the models' 1/sqrt(d) scale):
+// float32 out of float32 in, q's shape, within max_error of the exact formula and mean_error on average.
+void expect_close_on_every_shape(AttentionKernel kernel, double max_error, double mean_error) {
   for (const Shape& s : shapes()) {
     const at::Tensor q = torch::randn({s.batch, s.queries, s.channels});
     const at::Tensor kv = torch::randn({s.batch, s.keys, 2 * s.channels});
     const double scale = 1.0 / std::sqrt(static_cast<double>(s.channels / s.heads));
     const at::Tensor expected = attention_reference(q, kv, s.heads, scale);
-    const at::Tensor got = attention_with(AttentionKernel::Avx512Bf16, q, kv, s.heads, scale);
-    ASSERT_EQ(got.scalar_type(), at::kFloat);
-    // bfloat16 has 8 bits of mantissa (2^-8 = 4e-3 relative): here ~3e-3 at most, ~3e-4 on
-    // average, less than eager bfloat16 attention
-    EXPECT_LT(max_abs_diff(got, expected), 2e-2) << describe(s);
-    EXPECT_LT((got - expected).abs().mean().item<double>(), 3e-3) << describe(s);
+    const at::Tensor got = attention_with(kernel, q, kv, s.heads, scale);
+    ASSERT_EQ(got.scalar_type(), at::kFloat) << name(kernel);
+    ASSERT_EQ(got.sizes(), q.sizes()) << name(kernel);
+    EXPECT_LT(max_abs_diff(got, expected), max_error) << name(kernel) << " " << describe(s);
+    EXPECT_LT((got - expected).abs().mean().item<double>(), mean_error) << name(kernel) << " " << describe(s);
   }
+}
+
+TEST(Attention, BFloat16KernelIsCloseToFloat32) {
+  if (!attention_kernel_available(AttentionKernel::Avx512Bf16)) GTEST_SKIP() << "no AVX512-BF16";
+  torch::manual_seed(14);
+  // bfloat16 has 8 bits of mantissa (2^-8 = 4e-3 relative): here ~3e-3 at most, ~3e-4 on
+  // average, less than eager bfloat16 attention
+  expect_close_on_every_shape(AttentionKernel::Avx512Bf16, 2e-2, 3e-3);
   // bfloat16 tensors pick this kernel by default
   ScopedEnv env("T4T_ATTENTION_KERNEL", "");
   EXPECT_EQ(selected_attention_kernel(at::kBFloat16), AttentionKernel::Avx512Bf16);
@@ -361,19 +368,9 @@ TEST(Attention, BadShapesAreClearErrors) {
 TEST(Attention, Int8KernelIsCloseToFloat32) {
   if (!attention_kernel_available(AttentionKernel::Avx512Vnni)) GTEST_SKIP() << "no AVX512-VNNI";
   torch::manual_seed(16);
-  for (const Shape& s : shapes()) {
-    const at::Tensor q = torch::randn({s.batch, s.queries, s.channels});
-    const at::Tensor kv = torch::randn({s.batch, s.keys, 2 * s.channels});
-    const double scale = 1.0 / std::sqrt(static_cast<double>(s.channels / s.heads));
-    const at::Tensor expected = attention_reference(q, kv, s.heads, scale);
-    const at::Tensor got = attention_with(AttentionKernel::Avx512Vnni, q, kv, s.heads, scale);
-    ASSERT_EQ(got.scalar_type(), at::kFloat);
-    ASSERT_EQ(got.sizes(), q.sizes());
-    // here at most 2.3e-2, 0.6e-3 to 2.3e-3 on average: about four times bfloat16's error (more
-    // where the softmax is more peaked than the models' 1/sqrt(d) gives: eight times at 0.3 here)
-    EXPECT_LT(max_abs_diff(got, expected), 4e-2) << describe(s);
-    EXPECT_LT((got - expected).abs().mean().item<double>(), 4e-3) << describe(s);
-  }
+  // here at most 2.3e-2, 0.6e-3 to 2.3e-3 on average: about four times bfloat16's error (more
+  // where the softmax is more peaked than the models' 1/sqrt(d) gives: eight times at 0.3 here)
+  expect_close_on_every_shape(AttentionKernel::Avx512Vnni, 4e-2, 4e-3);
   // a negative scale (the bound holds either way), and one thread against two: the same result
   const at::Tensor q = torch::randn({1, 300, 64}), kv = torch::randn({1, 700, 128});
   const double scale = -1.0 / std::sqrt(32.0);
