@@ -74,7 +74,6 @@ for size in "${SIZES[@]}"; do
         --image "$IMAGE" --json > "$TMP/${dtype}_${size}_$round.json"
     done
   done
-  cp "$TMP/float32_${size}_1.json" "$TMP/float32_$size.json"
   ms() { for ((r = 1; r <= ROUNDS; r++)); do field "$TMP/${1}_${size}_$r.json" "j['latency_ms']['median']"; done; }
   read -r -a F <<< "$(ms float32 | tr '\n' ' ')"
   f=$(median "${F[@]}")
@@ -99,7 +98,7 @@ for size in "${SIZES[@]}"; do
   fi
 done
 
-echo "$(field "$TMP/float32_${SIZES[0]}.json" "j['model'] + ', heads ' + ','.join(map(str, j['classes']))"), batch 1, $THREADS threads; the median of $ROUNDS rounds' medians of $RUNS frames (each round times every precision in turn; of float32's time: the median of the rounds' ratios, and their range); agreement on '$IMAGE' (head 1 / head 2)"
+echo "$(field "$TMP/float32_${SIZES[0]}_1.json" "j['model'] + ', heads ' + ','.join(map(str, j['classes']))"), batch 1, $THREADS threads; the median of $ROUNDS rounds' medians of $RUNS frames (each round times every precision in turn; of float32's time: the median of the rounds' ratios, and their range); agreement on '$IMAGE' (head 1 / head 2)"
 echo "machine: $(nproc) CPUs ($(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//')), load average at the end: $(cut -d' ' -f1-3 /proc/loadavg)"
 echo
 echo "| size | path | median ms | frames/s | of float32's time | arg-max agreement with float32 |"
