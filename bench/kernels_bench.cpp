@@ -16,6 +16,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "bench_threads.h"
 #include "t4t/data/condition.h"
 #include "t4t/kernels/attention.h"
 #include "t4t/kernels/linear.h"
@@ -24,11 +25,6 @@
 namespace {
 
 using t4t::kernels::AttentionKernel;
-
-int bench_threads() {
-  const char* env = std::getenv("T4T_BENCH_THREADS");
-  return env && *env ? std::atoi(env) : 2;
-}
 
 // args: N, M, C, heads, kernel (the AttentionKernel value: 0 reference, 1 scalar, 2 avx2,
 // 3 avx512, 4 avx512_bf16, 5 avx512_vnni); float32 tensors
@@ -230,6 +226,21 @@ BENCHMARK(BM_LogitsToIds)
     ->Args({12, 128, 128, 240, 320, 0})->Args({12, 128, 128, 240, 320, 1})
     ->Args({13, 128, 128, 240, 320, 0})->Args({13, 128, 128, 240, 320, 1})
     ->Args({12, 128, 128, 480, 640, 0})->Args({12, 128, 128, 480, 640, 1})
+    ->Unit(benchmark::kMicrosecond)
+    ->UseRealTime();
+
+// A decoder's last step in every forward: its logits [1, C, h, h] upscaled to the input's size (float32)
+void BM_ResizeLogits(benchmark::State& state) {
+  at::set_num_threads(bench_threads());
+  torch::NoGradGuard no_grad;
+  torch::manual_seed(0);
+  const at::Tensor x = torch::randn({1, state.range(0), state.range(1), state.range(1)});
+  for (auto _ : state)
+    benchmark::DoNotOptimize(t4t::kernels::resize_bilinear(x, state.range(2), state.range(2), true).data_ptr());
+}
+BENCHMARK(BM_ResizeLogits)
+    ->ArgNames({"C", "h", "out"})
+    ->Args({13, 64, 256})->Args({13, 128, 512})
     ->Unit(benchmark::kMicrosecond)
     ->UseRealTime();
 

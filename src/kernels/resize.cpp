@@ -6,9 +6,13 @@
 #include <c10/core/GradMode.h>
 
 #include <algorithm>
+#include <atomic>
 #include <type_traits>
 #include <vector>
 
+#include <immintrin.h>
+
+#include "kernels/cpu.h"
 #include "t4t/core/error.h"
 
 namespace t4t::kernels {
@@ -50,6 +54,123 @@ void interpolate_across(const T* plane, int64_t H, int64_t W, const std::vector<
   }
 }
 
+std::atomic<bool> g_vectorised{true};
+
+// AVX-512 forms of the upscaling's two passes: the same float operations in the same order as the
+// plain loops (w0 a, w1 b, then their sum; no fused multiply-add), so the results are equal bit for
+// bit whichever runs. Across: each 16 output columns read a window of 32 source columns starting at
+// the first one's left tap (an upscaling's 16 columns span at most 17), two in-register permutes
+// pick each column's two taps from it.
+struct AcrossPlan {
+  std::vector<int32_t> start;   // per 16 columns: the window's first source column
+  std::vector<int32_t> index;   // per 16 columns: 16 left, then 16 right taps, relative to start
+  std::vector<float> weight;    // per 16 columns: 16 left, then 16 right weights
+};
+
+// The plan for `cols` (a row of W source columns); empty where some 16 columns span 32 or more.
+AcrossPlan plan_across(const std::vector<Tap>& cols) {
+  AcrossPlan p;
+  const auto width = static_cast<int64_t>(cols.size());
+  for (int64_t c0 = 0; c0 < width; c0 += 16) {
+    const int64_t start = cols[static_cast<size_t>(c0)].i0;
+    for (int64_t j = 0; j < 16; ++j) {
+      const Tap& t = cols[static_cast<size_t>(std::min(c0 + j, width - 1))];  // the tail repeats the last
+      if (t.i0 < start || t.i1 - start >= 32) return {};
+      p.index.push_back(static_cast<int32_t>(t.i0 - start));
+    }
+    for (int64_t j = 0; j < 16; ++j)
+      p.index.push_back(static_cast<int32_t>(cols[static_cast<size_t>(std::min(c0 + j, width - 1))].i1 - start));
+    for (int64_t j = 0; j < 16; ++j) p.weight.push_back(cols[static_cast<size_t>(std::min(c0 + j, width - 1))].w0);
+    for (int64_t j = 0; j < 16; ++j) p.weight.push_back(cols[static_cast<size_t>(std::min(c0 + j, width - 1))].w1);
+    p.start.push_back(static_cast<int32_t>(start));
+  }
+  return p;
+}
+
+#pragma GCC push_options
+#pragma GCC target("avx512f,avx512bw,avx512dq,avx512vl")
+// GCC 12 warns about the deliberately undefined registers inside its own rounding intrinsics
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+
+// w0 a + w1 b rounded as the plain loops round it: two products, then their sum. (GCC would fuse
+// the intrinsics' plain vector products and sum into one multiply-add; the explicitly rounded forms
+// are instructions of their own.)
+inline __m512 blend(__m512 w0, __m512 a, __m512 w1, __m512 b) {
+  constexpr int kRound = _MM_FROUND_CUR_DIRECTION;
+  return _mm512_add_round_ps(_mm512_mul_round_ps(w0, a, kRound), _mm512_mul_round_ps(w1, b, kRound), kRound);
+}
+
+__mmask16 first_lanes(int64_t n) {
+  return n >= 16 ? static_cast<__mmask16>(0xffff) : static_cast<__mmask16>((1u << std::max<int64_t>(n, 0)) - 1);
+}
+
+// interpolate_across with a plan: [H, W] float rows -> [H, width]
+void interpolate_across_avx512(const float* plane, int64_t H, int64_t W, const AcrossPlan& p, int64_t width,
+                               float* dst) {
+  const auto vectors = static_cast<int64_t>(p.start.size());
+  for (int64_t y = 0; y < H; ++y) {
+    const float* src = plane + y * W;
+    float* row = dst + y * width;
+    for (int64_t v = 0; v < vectors; ++v) {
+      const int64_t start = p.start[static_cast<size_t>(v)];
+      const __m512 lo = _mm512_maskz_loadu_ps(first_lanes(W - start), src + start);
+      const __m512 hi = _mm512_maskz_loadu_ps(first_lanes(W - start - 16), src + start + 16);
+      const int32_t* index = p.index.data() + 32 * v;
+      const float* weight = p.weight.data() + 32 * v;
+      const __m512 a = _mm512_permutex2var_ps(lo, _mm512_loadu_si512(index), hi);
+      const __m512 b = _mm512_permutex2var_ps(lo, _mm512_loadu_si512(index + 16), hi);
+      const __m512 sum = blend(_mm512_loadu_ps(weight), a, _mm512_loadu_ps(weight + 16), b);
+      _mm512_mask_storeu_ps(row + 16 * v, first_lanes(width - 16 * v), sum);
+    }
+  }
+}
+
+// dst[c] = w0 r0[c] + w1 r1[c], c < n
+void blend_rows_avx512(const float* r0, const float* r1, float w0, float w1, float* dst, int64_t n) {
+  const __m512 a = _mm512_set1_ps(w0), b = _mm512_set1_ps(w1);
+  for (int64_t c = 0; c < n; c += 16) {
+    const __mmask16 m = first_lanes(n - c);
+    _mm512_mask_storeu_ps(dst + c, m, blend(a, _mm512_maskz_loadu_ps(m, r0 + c), b, _mm512_maskz_loadu_ps(m, r1 + c)));
+  }
+}
+
+// One output row of resize_bilinear_argmax: for 16 columns at a time, the blend of every class's two
+// rows (planes `plane` floats apart) and the running arg-max kept in registers, as uint8 ids.
+void blend_argmax_row_avx512(const float* r0, const float* r1, int64_t plane, int64_t classes, float w0, float w1,
+                             uint8_t* dst, int64_t n) {
+  const __m512 a = _mm512_set1_ps(w0), b = _mm512_set1_ps(w1);
+  for (int64_t c = 0; c < n; c += 16) {
+    const __mmask16 m = first_lanes(n - c);
+    __m512 best = blend(a, _mm512_maskz_loadu_ps(m, r0 + c), b, _mm512_maskz_loadu_ps(m, r1 + c));
+    __m512i arg = _mm512_setzero_si512();
+    for (int64_t k = 1; k < classes; ++k) {
+      const __m512 v = blend(a, _mm512_maskz_loadu_ps(m, r0 + k * plane + c), b, _mm512_maskz_loadu_ps(m, r1 + k * plane + c));
+      // torch's arg-max: the first maximum wins, and a NaN counts as the maximum
+      const __mmask16 take = _mm512_cmp_ps_mask(v, best, _CMP_GT_OQ) |
+                             (_mm512_cmp_ps_mask(v, v, _CMP_UNORD_Q) & _mm512_cmp_ps_mask(best, best, _CMP_ORD_Q));
+      best = _mm512_mask_mov_ps(best, take, v);
+      arg = _mm512_mask_mov_epi32(arg, take, _mm512_set1_epi32(static_cast<int32_t>(k)));
+    }
+    _mm_mask_storeu_epi8(dst + c, m, _mm512_cvtepi32_epi8(arg));
+  }
+}
+
+#pragma GCC diagnostic pop
+#pragma GCC pop_options
+
+// The upscaling's across pass by the plan where the CPU has AVX-512 and the plan exists, else plainly
+void across(const float* plane, int64_t H, int64_t W, const std::vector<Tap>& cols, const AcrossPlan& plan,
+            float* dst) {
+  if (!plan.start.empty()) interpolate_across_avx512(plane, H, W, plan, static_cast<int64_t>(cols.size()), dst);
+  else interpolate_across(plane, H, W, cols, dst);
+}
+
+// The plan where the vectorised passes apply (an empty one otherwise)
+AcrossPlan plan_for(const std::vector<Tap>& cols) {
+  return g_vectorised.load() && detail::cpu_has_avx512() ? plan_across(cols) : AcrossPlan{};
+}
+
 // The resize of `planes` planes [H, W] -> [height, width]. Sums in float whatever T is (float or
 // bfloat16: the bfloat16 mode's decoder maps, rounded once when written as U).
 template <class T, class U>
@@ -58,24 +179,31 @@ void resize_planes(const T* in, U* o, int64_t planes, int64_t H, int64_t W, int6
   if (H <= 2 * height) {
     // Upscaling (the logits): each source row is interpolated across once into a plane buffer,
     // then every output row is a blend of two such rows, a loop the compiler vectorises.
+    const AcrossPlan plan = plan_for(cols);
     at::parallel_for(0, planes, 1, [&](int64_t begin, int64_t end) {
-      std::vector<float> across(static_cast<size_t>(H * width));
+      std::vector<float> across_rows(static_cast<size_t>(H * width));
       // a bfloat16 plane is widened once, so that the taps read plain floats
       std::vector<float> source(std::is_same_v<T, float> ? 0 : static_cast<size_t>(H * W));
       for (int64_t plane = begin; plane < end; ++plane) {
         if constexpr (std::is_same_v<T, float>) {
-          interpolate_across(in + plane * H * W, H, W, cols, across.data());
+          across(in + plane * H * W, H, W, cols, plan, across_rows.data());
         } else {
           const T* p = in + plane * H * W;
           for (int64_t i = 0; i < H * W; ++i) source[static_cast<size_t>(i)] = static_cast<float>(p[i]);
-          interpolate_across(source.data(), H, W, cols, across.data());
+          across(source.data(), H, W, cols, plan, across_rows.data());
         }
         for (int64_t y = 0; y < height; ++y) {
           const Tap& ty = rows[static_cast<size_t>(y)];
-          const float* r0 = across.data() + ty.i0 * width;
-          const float* r1 = across.data() + ty.i1 * width;
+          const float* r0 = across_rows.data() + ty.i0 * width;
+          const float* r1 = across_rows.data() + ty.i1 * width;
           U* dst = o + (plane * height + y) * width;
           const float w0 = ty.w0, w1 = ty.w1;
+          if constexpr (std::is_same_v<U, float>) {
+            if (!plan.start.empty()) {
+              blend_rows_avx512(r0, r1, w0, w1, dst, width);
+              continue;
+            }
+          }
           for (int64_t c = 0; c < width; ++c) dst[c] = static_cast<U>(w0 * r0[c] + w1 * r1[c]);
         }
       }
@@ -154,10 +282,11 @@ at::Tensor resize_bilinear_argmax(const at::Tensor& logits, int64_t height, int6
   const std::vector<Tap> rows = taps(H, height, align_corners), cols = taps(W, width, align_corners);
   const float* in = x.data_ptr<float>();
   // Each source row interpolated across once, for every class (as resize_bilinear does per plane)
-  std::vector<float> across(static_cast<size_t>(C * H * width));
+  std::vector<float> across_rows(static_cast<size_t>(C * H * width));
+  const AcrossPlan plan = plan_for(cols);
   at::parallel_for(0, C, 1, [&](int64_t begin, int64_t end) {
     for (int64_t plane = begin; plane < end; ++plane)
-      interpolate_across(in + plane * H * W, H, W, cols, across.data() + plane * H * width);
+      across(in + plane * H * W, H, W, cols, plan, across_rows.data() + plane * H * width);
   });
   at::Tensor ids = at::empty({height, width}, x.options().dtype(at::kByte));
   uint8_t* out = ids.data_ptr<uint8_t>();
@@ -169,9 +298,14 @@ at::Tensor resize_bilinear_argmax(const at::Tensor& logits, int64_t height, int6
     for (int64_t y = begin; y < end; ++y) {
       const Tap& ty = rows[static_cast<size_t>(y)];
       const float w0 = ty.w0, w1 = ty.w1;
+      if (!plan.start.empty()) {
+        blend_argmax_row_avx512(across_rows.data() + ty.i0 * width, across_rows.data() + ty.i1 * width, H * width, C,
+                                w0, w1, out + y * width, width);
+        continue;
+      }
       for (int64_t k = 0; k < C; ++k) {
-        const float* r0 = across.data() + (k * H + ty.i0) * width;
-        const float* r1 = across.data() + (k * H + ty.i1) * width;
+        const float* r0 = across_rows.data() + (k * H + ty.i0) * width;
+        const float* r1 = across_rows.data() + (k * H + ty.i1) * width;
         float* b = best.data();
         int32_t* a = arg.data();
         if (k == 0) {
@@ -196,5 +330,9 @@ at::Tensor resize_bilinear_argmax(const at::Tensor& logits, int64_t height, int6
   });
   return ids;
 }
+
+namespace detail {
+bool set_vectorised_resize(bool allowed) { return g_vectorised.exchange(allowed); }
+}  // namespace detail
 
 }  // namespace t4t::kernels

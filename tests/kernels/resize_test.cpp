@@ -136,3 +136,38 @@ TEST(KernelsResize, FusedArgmaxFollowsTorchOnNaNAndOtherInputs) {
   EXPECT_THROW(kernels::resize_bilinear_argmax(torch::randn({3, 4, 4}), 8, 0, true), Error);
   EXPECT_THROW(kernels::resize_bilinear_argmax(torch::randn({4, 4}), 8, 8, true), Error);
 }
+
+// The upscaling's AVX-512 passes (where the CPU has AVX-512) and the plain loops give the same bits:
+// resized planes (float32, bfloat16 into float32) and fused arg-max, for widths with and without a
+// 16-column tail, source rows shorter and longer than a 32-column window, both corner rules, NaN.
+TEST(KernelsResize, VectorisedAndPlainPassesAreEqualBitForBit) {
+  torch::manual_seed(6);
+  torch::NoGradGuard ng;
+  struct Case { int64_t c, h, w, oh, ow; };
+  for (const Case& k : {Case{13, 64, 64, 256, 256}, Case{12, 32, 40, 240, 320}, Case{3, 37, 23, 100, 61},
+                        Case{2, 8, 8, 9, 40}, Case{4, 5, 3, 20, 17}, Case{1, 1, 1, 4, 3}, Case{5, 50, 40, 60, 35},
+                        Case{2, 9, 200, 20, 230}}) {
+    torch::Tensor x = torch::randn({1, k.c, k.h, k.w});
+    x[0][k.c - 1][k.h / 2][k.w / 2] = std::numeric_limits<float>::quiet_NaN();
+    const torch::Tensor coarse = torch::randint(-2, 3, {1, k.c, k.h, k.w}).to(torch::kFloat32);
+    for (bool align : {true, false}) {
+      std::vector<torch::Tensor> results[2];
+      for (int vectorised = 0; vectorised < 2; ++vectorised) {
+        const bool before = kernels::detail::set_vectorised_resize(vectorised == 1);
+        results[vectorised] = {kernels::resize_bilinear(x, k.oh, k.ow, align),
+                               kernels::resize_bilinear_float(x.to(torch::kBFloat16), k.oh, k.ow, align),
+                               kernels::resize_bilinear_argmax(x, k.oh, k.ow, align),
+                               kernels::resize_bilinear_argmax(coarse, k.oh, k.ow, align)};
+        kernels::detail::set_vectorised_resize(before);
+      }
+      for (size_t i = 0; i < results[0].size(); ++i)
+        EXPECT_TRUE(torch::equal(results[0][i].nan_to_num(7), results[1][i].nan_to_num(7)))
+            << "result " << i << ": " << k.c << " planes " << k.h << "x" << k.w << " -> " << k.oh << "x" << k.ow
+            << " align_corners " << align;
+      // and the plain fused arg-max is still the two steps
+      const bool before = kernels::detail::set_vectorised_resize(false);
+      EXPECT_TRUE(torch::equal(results[0][3], two_steps(coarse, k.oh, k.ow, align)));
+      kernels::detail::set_vectorised_resize(before);
+    }
+  }
+}
