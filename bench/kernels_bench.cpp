@@ -51,10 +51,12 @@ void BM_Attention(benchmark::State& state) {
 }
 
 void attention_args(benchmark::internal::Benchmark* b) {
-  // encoder stages 1-4, then the decoder's four blocks (E = 64, 2 heads)
+  // encoder stages 1-4, then the decoder's four blocks (E = 64, 2 heads); then the encoder's stages
+  // at 256x256 (64 keys each)
   const int64_t shapes[][4] = {{16384, 256, 64, 1}, {4096, 256, 128, 2}, {1024, 256, 320, 5},
                                {256, 256, 512, 8},  {16384, 1024, 64, 2}, {4096, 256, 64, 2},
-                               {1024, 64, 64, 2},   {256, 256, 64, 2}};
+                               {1024, 64, 64, 2},   {256, 256, 64, 2},    {4096, 64, 64, 1},
+                               {1024, 64, 128, 2},  {256, 64, 320, 5},    {64, 64, 512, 8}};
   for (const auto& s : shapes)
     for (AttentionKernel k : {AttentionKernel::Reference, AttentionKernel::Avx512,
                               AttentionKernel::Avx512Bf16, AttentionKernel::Avx512Vnni, AttentionKernel::Avx2,
