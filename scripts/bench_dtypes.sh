@@ -7,7 +7,10 @@
 # on CALIBRATE="DATASET:ROOT:SPLIT" (default: 32 generated close-ups of seed 5, none of the test
 # splits' scenes) into a temporary copy of the checkpoint; int8 is left out for --random-weights.
 # ROUNDS (default 3) rounds, each timing every precision in turn (this machine drifts by 10-20% over
-# minutes): medians over the rounds, each round's ratio to float32, their range.
+# minutes): medians over the rounds, each round's ratio to float32, their range. Then each reduced
+# precision once more with `t4t bench --paired` (PAIRED_RUNS, default 100: 20 pairs of 5-frame blocks
+# of it and of float32 alternating in one process, so that the drift cancels): the median ratio of
+# the pairs and its quartiles.
 # Prints Markdown tables; progress on stderr.
 # The model: the shipped demo model by default; MODEL_ARGS="--model pvt_tiny --classes 12,13
 # --random-weights" for the issue's pvt_tiny (speed does not depend on the weights).
@@ -18,6 +21,7 @@ cd "$(dirname "$0")/.."
 BUILD=${1:-build}
 RUNS=${2:-40}
 ROUNDS=${ROUNDS:-3}
+PAIRED_RUNS=${PAIRED_RUNS:-100}
 shift $(( $# > 2 ? 2 : $# ))
 SIZES=("$@")
 [ ${#SIZES[@]} -gt 0 ] || SIZES=(512x512 256x256)
@@ -87,22 +91,30 @@ for size in "${SIZES[@]}"; do
     t=$(median "${T[@]}")
     ratio=$(python3 -c "import sys; r = sorted(map(float, sys.argv[2:])); print('%.2fx' % float(sys.argv[1]) + ('' if len(r) < 2 else ' (%.2f-%.2f)' % (r[0], r[-1])))" \
       "$(median "${ratios[@]}")" "${ratios[@]}")
-    rows+=("| $size | t4t $ran | $(printf %.1f "$t") | $(python3 -c "print('%.2f' % (1000 / $t))") | $ratio | $agree |")
+    paired=-
+    if [ "$dtype" != float32 ] && [ "$ran" != float32 ]; then
+      echo "bench_dtypes: $size $dtype paired with float32, $PAIRED_RUNS runs" >&2
+      "$T4T" bench "${M[@]}" --size "$size" --runs "$PAIRED_RUNS" --warmup 5 --threads "$THREADS" --dtype "$dtype" \
+        --image "$IMAGE" --paired --json > "$TMP/paired_${dtype}_$size.json"
+      paired=$(field "$TMP/paired_${dtype}_$size.json" \
+        "(lambda p: '%.3fx (%.3f-%.3f)' % (p['ratio_median'], p['ratio_p25'], p['ratio_p75']))(j['paired_with_float32'])")
+    fi
+    rows+=("| $size | t4t $ran | $(printf %.1f "$t") | $(python3 -c "print('%.2f' % (1000 / $t))") | $ratio | $paired | $agree |")
   done
   if [ $USE_ORT = 1 ]; then
     echo "bench_dtypes: $size ONNX Runtime float32, $RUNS runs" >&2
     "$T4T" export "${MODEL[@]}" --size "$size" --out "$TMP/model_$size.onnx" >&2
     node "$ORT" bench "$TMP/model_$size.onnx" "1x3x${h}x${w}" --threads "$THREADS" --runs "$RUNS" --warmup 3 > "$TMP/ort_$size.json"
     o=$(field "$TMP/ort_$size.json" "'%.1f' % j['latency_ms']['median']")
-    rows+=("| $size | ONNX Runtime $(field "$TMP/ort_$size.json" "j['onnxruntime']") float32 | $o | $(field "$TMP/ort_$size.json" "'%.2f' % j['fps']") | $(python3 -c "print('%.2fx' % ($o / $f))") | - |")
+    rows+=("| $size | ONNX Runtime $(field "$TMP/ort_$size.json" "j['onnxruntime']") float32 | $o | $(field "$TMP/ort_$size.json" "'%.2f' % j['fps']") | $(python3 -c "print('%.2fx' % ($o / $f))") | - | - |")
   fi
 done
 
-echo "$(field "$TMP/float32_${SIZES[0]}_1.json" "j['model'] + ', heads ' + ','.join(map(str, j['classes']))"), batch 1, $THREADS threads; the median of $ROUNDS rounds' medians of $RUNS frames (each round times every precision in turn; of float32's time: the median of the rounds' ratios, and their range); agreement on '$IMAGE' (head 1 / head 2)"
+echo "$(field "$TMP/float32_${SIZES[0]}_1.json" "j['model'] + ', heads ' + ','.join(map(str, j['classes']))"), batch 1, $THREADS threads; the median of $ROUNDS rounds' medians of $RUNS frames (each round times every precision in turn; of float32's time: the median of the rounds' ratios, and their range; paired: the median of $((PAIRED_RUNS / 5)) ratios of alternating 5-frame blocks in one process, and their quartiles); agreement on '$IMAGE' (head 1 / head 2)"
 echo "machine: $(nproc) CPUs ($(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//')), load average at the end: $(cut -d' ' -f1-3 /proc/loadavg)"
 echo
-echo "| size | path | median ms | frames/s | of float32's time | arg-max agreement with float32 |"
-echo "|---|---|---|---|---|---|"
+echo "| size | path | median ms | frames/s | of float32's time | paired with float32 | arg-max agreement with float32 |"
+echo "|---|---|---|---|---|---|---|"
 printf '%s\n' "${rows[@]}"
 
 read -r -a SPLITS <<< "${EVAL:-}"

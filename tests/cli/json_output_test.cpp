@@ -144,6 +144,32 @@ TEST(BenchDtype, Bfloat16WithoutTheInstructionsRunsFloat32AndSaysSo) {
   EXPECT_EQ(native.err.find("no AVX512-BF16"), std::string::npos) << native.err;
 }
 
+// --paired: float32 timed in alternating blocks of 5 frames in the same process, one ratio per pair
+// of blocks (runs / 5 pairs), ordered quantiles; bfloat16 really is faster than float32 here. Asked
+// with float32 it is a clear error; where bfloat16 falls back to float32 there is nothing to pair.
+TEST(BenchDtype, PairedTimingReportsTheRatioOfAlternatingBlocks) {
+  TempDir dir;
+  const std::string args = "bench --model pvt_tiny --classes 12,13 --random-weights --size 128x128 --runs 20 --warmup 1 "
+                           "--threads 1 --json --paired";
+  const Output wrong = t4t_run(args, dir.path());
+  EXPECT_NE(wrong.rc, 0);
+  EXPECT_NE(wrong.err.find("--paired times a reduced precision against float32"), std::string::npos) << wrong.err;
+  const Output forced = t4t_run(args + " --dtype bfloat16", dir.path(), "T4T_NO_BF16=1");
+  ASSERT_EQ(forced.rc, 0) << forced.err;
+  EXPECT_FALSE(json_of(forced).contains("paired_with_float32"));
+  EXPECT_NE(forced.err.find("nothing to pair it with"), std::string::npos) << forced.err;
+  if (!cpu_has_bfloat16()) GTEST_SKIP() << "this CPU has no AVX512-BF16";
+  const Output r = t4t_run(args + " --dtype bfloat16", dir.path());
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const auto p = json_of(r)["paired_with_float32"];
+  EXPECT_EQ(p["pairs"], 4);
+  EXPECT_EQ(p["frames_per_block"], 5);
+  const double lo = p["ratio_min"], q1 = p["ratio_p25"], med = p["ratio_median"], q3 = p["ratio_p75"], hi = p["ratio_max"];
+  EXPECT_TRUE(lo <= q1 && q1 <= med && med <= q3 && q3 <= hi) << p.dump();
+  EXPECT_GT(lo, 0.0);
+  EXPECT_LT(med, 1.0) << "bfloat16 is no faster than float32 when timed side by side: " << p.dump();
+}
+
 TEST(DefaultModel, SegmentSaysWhichWeightsItRuns) {
   TempDir dir;
   const std::string image = (source_dir() / "assets" / "samples" / "room_1.png").string();

@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <iostream>
 #include <map>
+#include <optional>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -32,7 +33,7 @@ struct BenchArgs {
   std::string size = "512x512", dtype = "float32", checkpoint, profile, image;
   const CLI::Option* size_flag = nullptr;
   int runs = 300, warmup = 10, threads = 0;
-  bool json = false, stages = false, baseline = false;
+  bool json = false, stages = false, baseline = false, paired = false;
 };
 
 using Clock = std::chrono::steady_clock;
@@ -68,6 +69,65 @@ double measure_matmul_gflops() {
     }
   }
   return 2.0 * n * n * n / (best * 1e-3) / 1e9;
+}
+
+// --paired: a reduced precision's latency against float32's in the same process, in alternating
+// blocks of kPairedBlock timed frames (one untimed frame first, as the other model's weights have
+// just passed through the caches), the order swapped every pair (ABBA); each pair's ratio of block
+// medians. Drift of the machine over seconds and minutes (a shared VM's neighbours, its clock) moves
+// both blocks of a pair alike and so cancels out of the ratio, which separate runs minutes apart do
+// not.
+constexpr int kPairedBlock = 5;
+struct PairedRatio {
+  double median = 0, p25 = 0, p75 = 0, min = 0, max = 0;
+  int pairs = 0;
+};
+
+double quantile(const std::vector<double>& sorted, double q) {
+  const double at = q * static_cast<double>(sorted.size() - 1);
+  const auto i = static_cast<size_t>(at);
+  const double f = at - static_cast<double>(i);
+  return i + 1 < sorted.size() ? sorted[i] * (1 - f) + sorted[i + 1] * f : sorted[i];
+}
+
+PairedRatio run_paired(Trans4Trans& low, const torch::Tensor& input, Trans4Trans& f32, const torch::Tensor& input32,
+                       int runs) {
+  torch::InferenceMode guard;
+  auto block = [](Trans4Trans& m, const torch::Tensor& x) {
+    m->forward(x);
+    std::vector<double> t;
+    for (int i = 0; i < kPairedBlock; ++i) {
+      const auto t0 = Clock::now();
+      m->forward(x);
+      t.push_back(ms_since(t0));
+    }
+    return stats_of(t).median;
+  };
+  const int pairs = std::max(1, runs / kPairedBlock);
+  ProgressBar bar("bench paired with float32", pairs, "pair");
+  std::vector<double> ratios;
+  for (int i = 0; i < pairs; ++i) {
+    double a = 0, b = 0;
+    if (i % 2 == 0) {
+      a = block(low, input);
+      b = block(f32, input32);
+    } else {
+      b = block(f32, input32);
+      a = block(low, input);
+    }
+    ratios.push_back(a / b);
+    bar.advance(1, fmt::format("last {:.3f}x", ratios.back()));
+  }
+  bar.finish();
+  std::sort(ratios.begin(), ratios.end());
+  PairedRatio r;
+  r.pairs = pairs;
+  r.median = quantile(ratios, 0.5);
+  r.p25 = quantile(ratios, 0.25);
+  r.p75 = quantile(ratios, 0.75);
+  r.min = ratios.front();
+  r.max = ratios.back();
+  return r;
 }
 
 struct RunResult {
@@ -191,6 +251,8 @@ int run_bench(const BenchArgs& a) {
   check_input_size(h, w);
   if (a.runs < 1) throw Error("--runs must be at least 1");
   if (a.threads < 0) throw Error("--threads must be 0 (one per available core) or more");
+  if (a.paired && parse_dtype(a.dtype) == torch::kFloat32)
+    throw Error("--paired times a reduced precision against float32: give --dtype bfloat16 or int8");
   if (a.threads > 0) torch::set_num_threads(a.threads);
   const torch::ScalarType dtype = inference_dtype(a.dtype, torch::kCPU);
   const std::string ran = dtype_name(dtype);  // what runs: float32 where bfloat16 cannot be had
@@ -207,10 +269,11 @@ int run_bench(const BenchArgs& a) {
 
   // bfloat16, int8: how often each head's arg-max agrees with float32 (the accuracy cost of the mode)
   std::vector<double> agreement;
+  Trans4Trans reference{nullptr};
+  const torch::Tensor x32 = input.to(torch::kFloat32);
   if (dtype != torch::kFloat32) {
-    Trans4Trans reference = build();
+    reference = build();
     torch::InferenceMode guard;
-    const torch::Tensor x32 = input.to(torch::kFloat32);
     const ModelOutput r32 = reference->forward(x32), rlow = model->forward(input);
     for (size_t k = 0; k < r32.logits.size(); ++k)
       agreement.push_back(r32.logits[k].argmax(1).eq(rlow.logits[k].to(torch::kFloat32).argmax(1)).to(torch::kFloat64).mean().item<double>());
@@ -222,6 +285,13 @@ int run_bench(const BenchArgs& a) {
     std::cerr << "bench: wrote the profile to '" << a.profile << "'\n";
   }
   RunResult ours = run_model(model, input, a, "t4t");
+  std::optional<PairedRatio> paired;
+  if (a.paired) {
+    if (dtype == torch::kFloat32)
+      std::cerr << "bench: --paired: float32 runs (" << a.dtype << " was not to be had), nothing to pair it with\n";
+    else
+      paired = run_paired(model, input, reference, x32, a.runs);
+  }
   RunResult eager;
   if (a.baseline) {
     // The eager reference: the PyTorch reference's op sequence in ATen (NCHW copies, plain
@@ -250,6 +320,11 @@ int run_bench(const BenchArgs& a) {
     j["fraction_of_matmul"] = rate / mm_rate;
     for (const auto& [n, t] : ours.stages) j["stages_ms"][n] = t;
     if (!agreement.empty()) j["argmax_agreement_vs_float32"] = agreement;
+    if (paired)
+      j["paired_with_float32"] = {{"ratio_median", paired->median}, {"ratio_p25", paired->p25},
+                                  {"ratio_p75", paired->p75},       {"ratio_min", paired->min},
+                                  {"ratio_max", paired->max},       {"pairs", paired->pairs},
+                                  {"frames_per_block", kPairedBlock}};
     j["input"] = a.image.empty() ? "random" : a.image;
     if (a.baseline) {
       j["eager_latency_ms"] = {{"median", eager.latency.median}, {"min", eager.latency.min}, {"max", eager.latency.max}};
@@ -276,6 +351,11 @@ int run_bench(const BenchArgs& a) {
   for (size_t k = 0; k < agreement.size(); ++k)
     std::cout << fmt::format("head {}: arg-max agrees with float32 on {:.2f}% of pixels ({})\n", k + 1, 100 * agreement[k],
                              a.image.empty() ? "random input" : "'" + a.image + "'");
+  if (paired)
+    std::cout << fmt::format("paired with float32 ({} pairs of {}-frame blocks, alternating): {:.3f}x of float32's time "
+                             "(quartiles {:.3f}-{:.3f}, range {:.3f}-{:.3f})\n",
+                             paired->pairs, kPairedBlock, paired->median, paired->p25, paired->p75, paired->min,
+                             paired->max);
   if (a.stages) {
     std::cout << "\n| stage | t4t median ms |" << (a.baseline ? " eager median ms |" : "") << "\n|---|---|"
               << (a.baseline ? "---|" : "") << "\n";
@@ -302,6 +382,9 @@ T4T_COMMAND(bench) {
   add_weights_options(cmd, args.model, args.checkpoint);  // speed does not depend on the weights: --random-weights times any model
   cmd->add_flag("--stages", args.stages, "time each encoder stage and each decoder");
   cmd->add_flag("--baseline", args.baseline, "also time the eager reference path (plain ATen ops) side by side");
+  cmd->add_flag("--paired", args.paired,
+                "with --dtype bfloat16 or int8: also time float32 in alternating blocks of frames in this process and "
+                "report the ratio of each pair of blocks (the machine's drift cancels)");
   cmd->add_flag("--json", args.json, "print JSON");
   cmd->add_option("--image", args.image,
                   "the input: this image (resized and normalised as segment does it; the bfloat16 agreement is "
