@@ -362,6 +362,20 @@ bool onednn_linear_enabled() {
 #endif
 }
 
+namespace {
+// x's values in place by fn(begin pointer, count) over chunks on the ATen thread pool
+template <class Fn>
+void map_in_place_bf16(at::Tensor& x, Fn fn) {
+  auto* p = reinterpret_cast<uint16_t*>(x.data_ptr());
+  at::parallel_for(0, x.numel(), 1 << 14, [&](int64_t begin, int64_t end) { fn(p + begin, end - begin); });
+}
+// (T4T_LINEAR=aten turns these off too: every function here then takes the plain ATen formula)
+bool bf16_in_place_ok(const at::Tensor& x) {
+  return onednn_linear_enabled() && x.scalar_type() == at::kBFloat16 && x.device().is_cpu() && x.is_contiguous() &&
+         x.numel() > 0 && !(c10::GradMode::is_enabled() && x.requires_grad()) && detail::cpu_has_avx512();
+}
+}  // namespace
+
 at::Tensor linear(const at::Tensor& x, const at::Tensor& weight, const at::Tensor& bias, Epilogue epilogue) {
   RECORD_FUNCTION("t4t::linear", std::vector<c10::IValue>({x, weight}));  // visible to the PyTorch profiler
 #if T4T_HAVE_DNNL
@@ -369,7 +383,18 @@ at::Tensor linear(const at::Tensor& x, const at::Tensor& weight, const at::Tenso
     const at::Tensor xc = x.contiguous(), wc = weight.contiguous();
     const at::Tensor bc = bias.defined() ? bias.contiguous() : bias;
     at::Tensor y = at::empty(output_shape(x, weight.size(0)), x.options());
-    if (run_matmul(xc, wc, bc, epilogue, false, y)) return y;
+    // bfloat16 with GELU: the product alone, then t4t's GELU over its bfloat16 result in place, where
+    // the CPU has AVX-512. oneDNN's erf post-op cost as much as the product it follows (pvt_tiny's
+    // stage-1 fc1, 4096x64 by 512, one thread: 1355 us fused, 664 without it); the pass over
+    // bfloat16 takes 438 us (in float32 the two ways cost the same: 1948 and 1911 us).
+    if (epilogue == Epilogue::Gelu && bf16_in_place_ok(y)) {
+      if (run_matmul(xc, wc, bc, Epilogue::None, false, y)) {
+        map_in_place_bf16(y, detail::gelu_bf16_avx512);
+        return y;
+      }
+    } else if (run_matmul(xc, wc, bc, epilogue, false, y)) {
+      return y;
+    }
   }
 #endif
   return aten_epilogue(at::linear(x, weight, bias), epilogue);
@@ -654,19 +679,6 @@ bool cpu_has_int8_products() {
 #endif
 }
 
-namespace {
-// x's values in place by fn(begin pointer, count) over chunks on the ATen thread pool
-template <class Fn>
-void map_in_place_bf16(at::Tensor& x, Fn fn) {
-  auto* p = reinterpret_cast<uint16_t*>(x.data_ptr());
-  at::parallel_for(0, x.numel(), 1 << 14, [&](int64_t begin, int64_t end) { fn(p + begin, end - begin); });
-}
-// (T4T_LINEAR=aten turns these off too: every function here then takes the plain ATen formula)
-bool bf16_in_place_ok(const at::Tensor& x) {
-  return onednn_linear_enabled() && x.scalar_type() == at::kBFloat16 && x.device().is_cpu() && x.is_contiguous() &&
-         x.numel() > 0 && !(c10::GradMode::is_enabled() && x.requires_grad()) && detail::cpu_has_avx512();
-}
-}  // namespace
 
 at::Tensor depthwise_conv3x3(const at::Tensor& x, const at::Tensor& weight, const at::Tensor& bias, int64_t H,
                              int64_t W, Epilogue act, float quantize_step) {

@@ -1,4 +1,5 @@
 // The inference linear layers (oneDNN with fused epilogues) against the plain ATen formulas.
+#include "t4t/kernels/attention.h"
 #include "t4t/kernels/linear.h"
 
 #include <gtest/gtest.h>
@@ -121,6 +122,27 @@ TEST(KernelsLinear, GeluInPlaceEqualsAten) {
   if (onednn_linear_enabled()) EXPECT_EQ(yb.data_ptr(), xb.data_ptr());
   EXPECT_TRUE(((yb.to(torch::kFloat) - exact).abs() <= exact.abs() / 128 + 1e-6).all().item<bool>())
       << "worst " << max_diff(yb.to(torch::kFloat), exact);
+}
+
+// bfloat16 with GELU (the bfloat16 mode's pvt v1 MLPs): the product rounded to bfloat16, then the GELU
+// pass over it in place (t4t's, where the CPU has AVX-512): equal to the two calls bit for bit, and
+// within one bfloat16 rounding of the exact GELU of the rounded product.
+TEST(KernelsLinear, Bfloat16GeluIsThePassOverTheRoundedProduct) {
+  if (!onednn_linear_enabled()) GTEST_SKIP() << "T4T_LINEAR=aten: ATen's bfloat16 kernels";
+  torch::NoGradGuard no_grad;
+  torch::manual_seed(12);
+  auto bf = [](const torch::Tensor& t) { return t.to(torch::kBFloat16); };
+  for (const auto& [m, k, n] : std::vector<std::tuple<int64_t, int64_t, int64_t>>{{300, 64, 512}, {7, 33, 19}, {1, 128, 1024}}) {
+    const torch::Tensor x = bf(torch::randn({1, m, k})), w = bf(torch::randn({n, k}) / std::sqrt(double(k))), b = bf(torch::randn({n}));
+    const torch::Tensor y = linear(x, w, b, Epilogue::Gelu), product = linear(x, w, b);
+    ASSERT_EQ(y.scalar_type(), torch::kBFloat16);
+    // (without AVX-512 oneDNN's post-op computes it from the float32 sums: not the same bits)
+    if (t4t::kernels::attention_kernel_available(t4t::kernels::AttentionKernel::Avx512))
+      EXPECT_TRUE(torch::equal(y, t4t::kernels::gelu(product.clone()))) << m << "x" << k << "x" << n;
+    const torch::Tensor exact = torch::gelu(product.to(torch::kFloat));
+    EXPECT_TRUE(((y.to(torch::kFloat) - exact).abs() <= exact.abs() / 256 + 1e-5).all().item<bool>())
+        << m << "x" << k << "x" << n << ": worst " << max_diff(y.to(torch::kFloat), exact);
+  }
 }
 
 TEST(KernelsLinear, GradientsTakeTheAtenPath) {

@@ -19,6 +19,8 @@ namespace t4t::kernels {
 enum class Epilogue { None, Gelu, Hardswish };
 
 // epilogue(x W^T + b): x [..., K], weight [N, K], bias [N] or undefined. A new tensor [..., N].
+// In bfloat16 on a CPU with AVX-512 the GELU is not oneDNN's post-op but gelu() below over the
+// product's bfloat16 result in place (the post-op cost as much as the product; the pass about 60% of it).
 at::Tensor linear(const at::Tensor& x, const at::Tensor& weight, const at::Tensor& bias,
                   Epilogue epilogue = Epilogue::None);
 
