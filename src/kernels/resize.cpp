@@ -178,7 +178,7 @@ void resize_planes(const T* in, U* o, int64_t planes, int64_t H, int64_t W, int6
                    const std::vector<Tap>& rows, const std::vector<Tap>& cols) {
   if (H <= 2 * height) {
     // Upscaling (the logits): each source row is interpolated across once into a plane buffer,
-    // then every output row is a blend of two such rows, a loop the compiler vectorises.
+    // then every output row is a blend of two such rows (both passes in AVX-512 where planned).
     const AcrossPlan plan = plan_for(cols);
     at::parallel_for(0, planes, 1, [&](int64_t begin, int64_t end) {
       std::vector<float> across_rows(static_cast<size_t>(H * width));
