@@ -253,7 +253,7 @@ TEST(JsonOutput, ListenPrintsOneObjectPerLine) {
   std::string line;
   int n = 0;
   while (std::getline(lines, line)) {
-    EXPECT_NO_THROW((void)nlohmann::json::parse(line)) << line;
+    EXPECT_TRUE(nlohmann::json::accept(line)) << line;
     ++n;
   }
   EXPECT_GE(n, 1) << r.out << r.err;
