@@ -679,7 +679,6 @@ bool cpu_has_int8_products() {
 #endif
 }
 
-
 at::Tensor depthwise_conv3x3(const at::Tensor& x, const at::Tensor& weight, const at::Tensor& bias, int64_t H,
                              int64_t W, Epilogue act, float quantize_step) {
   RECORD_FUNCTION("t4t::depthwise_conv3x3", std::vector<c10::IValue>({x, weight}));

@@ -71,18 +71,23 @@ struct AcrossPlan {
 AcrossPlan plan_across(const std::vector<Tap>& cols) {
   AcrossPlan p;
   const auto width = static_cast<int64_t>(cols.size());
-  for (int64_t c0 = 0; c0 < width; c0 += 16) {
-    const int64_t start = cols[static_cast<size_t>(c0)].i0;
+  const int64_t vectors = (width + 15) / 16;
+  p.start.resize(static_cast<size_t>(vectors));
+  p.index.resize(static_cast<size_t>(32 * vectors));
+  p.weight.resize(static_cast<size_t>(32 * vectors));
+  for (int64_t v = 0; v < vectors; ++v) {
+    const int64_t start = cols[static_cast<size_t>(16 * v)].i0;
+    int32_t* index = p.index.data() + 32 * v;
+    float* weight = p.weight.data() + 32 * v;
     for (int64_t j = 0; j < 16; ++j) {
-      const Tap& t = cols[static_cast<size_t>(std::min(c0 + j, width - 1))];  // the tail repeats the last
+      const Tap& t = cols[static_cast<size_t>(std::min(16 * v + j, width - 1))];  // the tail repeats the last
       if (t.i0 < start || t.i1 - start >= 32) return {};
-      p.index.push_back(static_cast<int32_t>(t.i0 - start));
+      index[j] = static_cast<int32_t>(t.i0 - start);
+      index[16 + j] = static_cast<int32_t>(t.i1 - start);
+      weight[j] = t.w0;
+      weight[16 + j] = t.w1;
     }
-    for (int64_t j = 0; j < 16; ++j)
-      p.index.push_back(static_cast<int32_t>(cols[static_cast<size_t>(std::min(c0 + j, width - 1))].i1 - start));
-    for (int64_t j = 0; j < 16; ++j) p.weight.push_back(cols[static_cast<size_t>(std::min(c0 + j, width - 1))].w0);
-    for (int64_t j = 0; j < 16; ++j) p.weight.push_back(cols[static_cast<size_t>(std::min(c0 + j, width - 1))].w1);
-    p.start.push_back(static_cast<int32_t>(start));
+    p.start[static_cast<size_t>(v)] = static_cast<int32_t>(start);
   }
   return p;
 }
@@ -293,8 +298,10 @@ at::Tensor resize_bilinear_argmax(const at::Tensor& logits, int64_t height, int6
   // Per output row: the same blend of two rows as resize_bilinear (bit for bit), class after class,
   // keeping the running maximum instead of writing C full-size planes and reducing them again.
   at::parallel_for(0, height, std::max<int64_t>(1, 4096 / std::max<int64_t>(width, 1)), [&](int64_t begin, int64_t end) {
-    std::vector<float> best(static_cast<size_t>(width));
-    std::vector<int32_t> arg(static_cast<size_t>(width));
+    // the plain loop's running maxima (the vectorised one keeps them in registers)
+    const size_t plain = plan.start.empty() ? static_cast<size_t>(width) : 0;
+    std::vector<float> best(plain);
+    std::vector<int32_t> arg(plain);
     for (int64_t y = begin; y < end; ++y) {
       const Tap& ty = rows[static_cast<size_t>(y)];
       const float w0 = ty.w0, w1 = ty.w1;
