@@ -42,12 +42,20 @@ double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std
 struct LatencyStats {
   double median = 0, min = 0, max = 0, mean = 0;
 };
+// The q-quantile of sorted values, linearly interpolated (0.5: the median)
+double quantile(const std::vector<double>& sorted, double q) {
+  const double at = q * static_cast<double>(sorted.size() - 1);
+  const auto i = static_cast<size_t>(at);
+  const double f = at - static_cast<double>(i);
+  return i + 1 < sorted.size() ? sorted[i] * (1 - f) + sorted[i + 1] * f : sorted[i];
+}
+
 LatencyStats stats_of(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   LatencyStats s;
   s.min = v.front();
   s.max = v.back();
-  s.median = v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+  s.median = quantile(v, 0.5);
   for (double x : v) s.mean += x / v.size();
   return s;
 }
@@ -82,13 +90,6 @@ struct PairedRatio {
   double median = 0, p25 = 0, p75 = 0, min = 0, max = 0;
   int pairs = 0;
 };
-
-double quantile(const std::vector<double>& sorted, double q) {
-  const double at = q * static_cast<double>(sorted.size() - 1);
-  const auto i = static_cast<size_t>(at);
-  const double f = at - static_cast<double>(i);
-  return i + 1 < sorted.size() ? sorted[i] * (1 - f) + sorted[i + 1] * f : sorted[i];
-}
 
 PairedRatio run_paired(Trans4Trans& low, const torch::Tensor& input, Trans4Trans& f32, const torch::Tensor& input32,
                        int runs) {
