@@ -7,6 +7,8 @@
 
 #include "kernels/cpu.h"
 
+#include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <cstdint>
@@ -19,6 +21,50 @@
 #pragma GCC diagnostic ignored "-Wuninitialized"
 
 namespace t4t::kernels::detail {
+
+// The normal distribution function Phi for the reduced-precision GELU (gelu_ps in the body): a cubic
+// in t in [0, 1) for each of kGeluPieces equal pieces of [kGeluLow, kGeluHigh), as 4 x kGeluPieces
+// coefficients (those of t^0 first), interpolating Phi at each piece's four Chebyshev nodes. Below
+// kGeluLow GELU is taken as 0 (|GELU(-5.5)| = 1.1e-7), from kGeluHigh on as x (1 - Phi(4) = 3.2e-5).
+constexpr int kGeluPieces = 32;
+constexpr float kGeluLow = -5.5f, kGeluHigh = 4.0f;
+
+namespace {
+std::array<float, 4 * kGeluPieces> fit_gelu_phi() {
+  std::array<float, 4 * kGeluPieces> table{};
+  const double width = (static_cast<double>(kGeluHigh) - kGeluLow) / kGeluPieces;
+  for (int i = 0; i < kGeluPieces; ++i) {
+    // the cubic through (t_k, Phi(low + (i + t_k) width)) at the nodes t_k: Gauss-Jordan on the 4x4
+    // Vandermonde system (double precision; well conditioned on [0, 1])
+    double m[4][5];
+    for (int k = 0; k < 4; ++k) {
+      const double t = 0.5 - 0.5 * std::cos((2 * k + 1) * 3.14159265358979323846 / 8);
+      const double x = kGeluLow + (i + t) * width;
+      m[k][0] = 1.0;
+      for (int d = 1; d < 4; ++d) m[k][d] = m[k][d - 1] * t;
+      m[k][4] = 0.5 * std::erfc(-x / std::sqrt(2.0));
+    }
+    for (int c = 0; c < 4; ++c) {
+      int pivot = c;
+      for (int r = c + 1; r < 4; ++r)
+        if (std::fabs(m[r][c]) > std::fabs(m[pivot][c])) pivot = r;
+      for (int j = 0; j < 5; ++j) std::swap(m[c][j], m[pivot][j]);
+      for (int r = 0; r < 4; ++r) {
+        if (r == c) continue;
+        const double f = m[r][c] / m[c][c];
+        for (int j = 0; j < 5; ++j) m[r][j] -= f * m[c][j];
+      }
+    }
+    for (int d = 0; d < 4; ++d) table[static_cast<size_t>(d * kGeluPieces + i)] = static_cast<float>(m[d][4] / m[d][d]);
+  }
+  return table;
+}
+}  // namespace
+
+const float* gelu_phi_table() {
+  static const std::array<float, 4 * kGeluPieces> table = fit_gelu_phi();
+  return table.data();
+}
 
 // Compiled for AVX512; callers check cpu_has_avx512() (kernels/cpu.h) first, and the second copy
 // runs only where the CPU has AVX512-BF16 too.

@@ -3,52 +3,40 @@
 // CPU's own conversion, a fifth of the instructions). No include guard, no target of its own.
 // Needs bf16_avx512_inl.h first.
 
-// erf(x) for float32, a rational approximation on [-4, 4] (+-1 outside; the one of Eigen and XLA,
-// a few float32 ulps): odd numerator of degree 13 over an even denominator of degree 8.
-inline __m512 erf_ps(__m512 a) {
-  const __m512 x = _mm512_max_ps(_mm512_set1_ps(-4.0f), _mm512_min_ps(_mm512_set1_ps(4.0f), a));
-  const __m512 x2 = _mm512_mul_ps(x, x);
-  __m512 p = _mm512_fmadd_ps(x2, _mm512_set1_ps(-2.72614225801306e-10f), _mm512_set1_ps(2.77068142495902e-08f));
-  p = _mm512_fmadd_ps(x2, p, _mm512_set1_ps(-2.10102402082508e-06f));
-  p = _mm512_fmadd_ps(x2, p, _mm512_set1_ps(-5.69250639462346e-05f));
-  p = _mm512_fmadd_ps(x2, p, _mm512_set1_ps(-7.34990630326855e-04f));
-  p = _mm512_fmadd_ps(x2, p, _mm512_set1_ps(-2.95459980854025e-03f));
-  p = _mm512_fmadd_ps(x2, p, _mm512_set1_ps(-1.60960333262415e-02f));
-  p = _mm512_mul_ps(x, p);
-  __m512 q = _mm512_fmadd_ps(x2, _mm512_set1_ps(-1.45660718464996e-05f), _mm512_set1_ps(-2.13374055278905e-04f));
-  q = _mm512_fmadd_ps(x2, q, _mm512_set1_ps(-1.68282697438203e-03f));
-  q = _mm512_fmadd_ps(x2, q, _mm512_set1_ps(-7.37332916720468e-03f));
-  q = _mm512_fmadd_ps(x2, q, _mm512_set1_ps(-1.42647390514189e-02f));
-  // p / q with a reciprocal estimate (14 bits) and one Newton step (~23 bits): a division's
-  // throughput is the loop's limit otherwise
-  const __m512 r0 = _mm512_rcp14_ps(q);
-  const __m512 r = _mm512_fmadd_ps(r0, _mm512_fnmadd_ps(q, r0, _mm512_set1_ps(1.0f)), r0);
-  return _mm512_mul_ps(p, r);
+// GELU for values rounded to bfloat16 (or quantised to int8) right after: x Phi(x), Phi the normal
+// distribution function as a cubic in each of kGeluPieces equal pieces of [kGeluLow, kGeluHigh)
+// (gelu_phi_table(): interpolated at each piece's Chebyshev nodes), 0 below that range and x above
+// it. Within 0.27 (2^-11 |GELU(x)| + 1e-6) of the exact GELU for every float32 x, the negative tail
+// included (Phi itself is the cubic, so nothing cancels), in 17 operations where the rational erf
+// took 22: the four coefficients are picked from two registers each by the piece's index.
+struct GeluTable {
+  __m512 c[4][2];  // c[k]: the pieces' coefficients of t^k, 16 pieces a register
+};
+
+inline GeluTable load_gelu_table() {
+  const float* coefficients = gelu_phi_table();
+  GeluTable t;
+  for (int k = 0; k < 4; ++k)
+    for (int h = 0; h < 2; ++h) t.c[k][h] = _mm512_loadu_ps(coefficients + k * kGeluPieces + 16 * h);
+  return t;
 }
 
-inline __m512 gelu_ps(__m512 x) {
-  const __m512 e = erf_ps(_mm512_mul_ps(x, _mm512_set1_ps(0.70710678118654752f)));
-  const __m512 half_x = _mm512_mul_ps(x, _mm512_set1_ps(0.5f));
-  return _mm512_fmadd_ps(half_x, e, half_x);
-}
-
-// GELU for values about to be quantised to int8 (the int8 mode's fc2 input, in steps of max |x| / 127):
-// erf as x P(x^2) / Q(x^2) of degrees 7 and 6 (2.1e-5 at most on [-4, 4], fitted for this) with the
-// reciprocal estimate alone (2^-14): within 2.5e-4 of the exact GELU for |x| < 6 and 3e-5 |x| beyond,
-// a small fraction of a step, in 15 operations instead of 21.
-inline __m512 gelu_coarse_ps(__m512 x) {
-  const __m512 a = _mm512_max_ps(_mm512_set1_ps(-4.0f),
-                                 _mm512_min_ps(_mm512_set1_ps(4.0f), _mm512_mul_ps(x, _mm512_set1_ps(0.70710678118654752f))));
-  const __m512 t = _mm512_mul_ps(a, a);
-  __m512 p = _mm512_fmadd_ps(t, _mm512_set1_ps(6.059366265835642e-04f), _mm512_set1_ps(4.1204715404170394e-02f));
-  p = _mm512_fmadd_ps(t, p, _mm512_set1_ps(1.7454350198583285e-01f));
-  p = _mm512_fmadd_ps(t, p, _mm512_set1_ps(1.1282508822350623f));
-  __m512 q = _mm512_fmadd_ps(t, _mm512_set1_ps(8.148947929074356e-03f), _mm512_set1_ps(1.0011088518298175e-01f));
-  q = _mm512_fmadd_ps(t, q, _mm512_set1_ps(4.87325830960662e-01f));
-  q = _mm512_fmadd_ps(t, q, _mm512_set1_ps(1.0f));
-  const __m512 e = _mm512_mul_ps(_mm512_mul_ps(a, p), _mm512_rcp14_ps(q));
-  const __m512 half_x = _mm512_mul_ps(x, _mm512_set1_ps(0.5f));
-  return _mm512_fmadd_ps(half_x, e, half_x);
+inline __m512 gelu_ps(__m512 x, const GeluTable& t) {
+  constexpr float kScale = kGeluPieces / (kGeluHigh - kGeluLow);
+  // the piece (NaN: the first; the product below keeps it NaN) and the place in it, t in [0, 1)
+  __m512 u = _mm512_fmadd_ps(x, _mm512_set1_ps(kScale), _mm512_set1_ps(-kGeluLow * kScale));
+  u = _mm512_min_ps(_mm512_max_ps(u, _mm512_setzero_ps()), _mm512_set1_ps(kGeluPieces - 0x1p-10f));
+  const __m512 floor = _mm512_roundscale_ps(u, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
+  const __m512i piece = _mm512_cvttps_epi32(floor);
+  const __m512 f = _mm512_sub_ps(u, floor);
+  __m512 phi = _mm512_permutex2var_ps(t.c[3][0], piece, t.c[3][1]);
+  phi = _mm512_fmadd_ps(phi, f, _mm512_permutex2var_ps(t.c[2][0], piece, t.c[2][1]));
+  phi = _mm512_fmadd_ps(phi, f, _mm512_permutex2var_ps(t.c[1][0], piece, t.c[1][1]));
+  phi = _mm512_fmadd_ps(phi, f, _mm512_permutex2var_ps(t.c[0][0], piece, t.c[0][1]));
+  const __mmask16 below = _mm512_cmp_ps_mask(x, _mm512_set1_ps(kGeluLow), _CMP_LT_OQ);
+  const __mmask16 above = _mm512_cmp_ps_mask(x, _mm512_set1_ps(kGeluHigh), _CMP_GE_OQ);
+  phi = _mm512_mask_mov_ps(phi, above, _mm512_set1_ps(1.0f));
+  return _mm512_maskz_mul_ps(static_cast<__mmask16>(~below), x, phi);
 }
 
 // x * relu6(x + 3) / 6, as ATen writes it
@@ -200,7 +188,13 @@ void layer_norm(const uint16_t* x, uint16_t* y, int64_t rows, int64_t channels, 
 }
 
 void gelu(uint16_t* x, int64_t n) {
-  map_bf16<gelu_ps>(x, n);
+  const GeluTable t = load_gelu_table();
+  int64_t i = 0;
+  for (; i + 16 <= n; i += 16) store_bf16(x + i, gelu_ps(load_bf16(x + i, 0xffff), t), 0xffff);
+  if (i < n) {
+    const __mmask16 m = lanes_below(n - i);
+    store_bf16(x + i, gelu_ps(load_bf16(x + i, m), t), m);
+  }
 }
 
 void hardswish(uint16_t* x, int64_t n) {
@@ -215,11 +209,17 @@ inline void store_dw(uint16_t* y, int8_t* y8, int64_t at, __m512 v, __mmask16 m,
   else store_bf16(y + at, v, m);
 }
 
-// F of a row's W sums of 16 channels, stored as store_dw stores them, C apart from `at`.
-template <__m512 (*F)(__m512)>
-inline void store_activated(uint16_t* y, int8_t* y8, int64_t at, int64_t W, int64_t C, const float* sums, __mmask16 m,
-                            __m512 inv_step) {
-  for (int64_t xx = 0; xx < W; ++xx) store_dw(y, y8, at + xx * C, F(_mm512_load_ps(sums + 16 * xx)), m, inv_step);
+// GELU or Hardswish of a row's W sums of 16 channels, stored as store_dw stores them, C apart from `at`.
+inline void store_activated(int act, uint16_t* y, int8_t* y8, int64_t at, int64_t W, int64_t C, const float* sums,
+                            __mmask16 m, __m512 inv_step) {
+  if (act == 1) {
+    const GeluTable t = load_gelu_table();
+    for (int64_t xx = 0; xx < W; ++xx)
+      store_dw(y, y8, at + xx * C, gelu_ps(_mm512_load_ps(sums + 16 * xx), t), m, inv_step);
+  } else {
+    for (int64_t xx = 0; xx < W; ++xx)
+      store_dw(y, y8, at + xx * C, hardswish_ps(_mm512_load_ps(sums + 16 * xx)), m, inv_step);
+  }
 }
 
 // The PVTv2 MLP's depthwise 3x3 convolution (zero padding 1, stride 1) with its activation fused:
@@ -274,9 +274,7 @@ void dwconv3x3(const uint16_t* x, uint16_t* y, int64_t H, int64_t W, int64_t C, 
       // the activation in a pass of its own over the row's sums: inside the loop above its constants
       // and temporaries do not fit in the registers beside the taps and the window (spilled, the
       // GELU cost four times its cost alone)
-      if (act == 1 && y8) store_activated<gelu_coarse_ps>(y, y8, out, W, C, sums, m, inv_step);
-      else if (act == 1) store_activated<gelu_ps>(y, y8, out, W, C, sums, m, inv_step);
-      else if (act == 2) store_activated<hardswish_ps>(y, y8, out, W, C, sums, m, inv_step);
+      if (act != 0) store_activated(act, y, y8, out, W, C, sums, m, inv_step);
     }
   }
 }

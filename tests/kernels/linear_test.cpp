@@ -257,6 +257,17 @@ TEST(KernelsLinear, Bfloat16NormsAndActivationsAreTheFloatOnesRoundedOnce) {
       EXPECT_TRUE(within_one_rounding(t4t::kernels::hardswish_(h), exact_hardswish)) << n;
       EXPECT_TRUE(within_one_rounding(h, exact_hardswish)) << "hardswish_ is in place";
     }
+    // every finite bfloat16 (all bit patterns but NaN and the infinities): the GELU within one rounding
+    // of the exact one (in double), with an absolute slack of only 1e-6 (the negative tail, where
+    // 1 + erf cancels: -2.9e-4 at x = -4, -1.4e-6 at -5)
+    {
+      const torch::Tensor all = torch::arange(65536, torch::kInt32).to(torch::kInt16).view(torch::kBFloat16);
+      const torch::Tensor x = all.masked_select(torch::isfinite(all.to(torch::kFloat)));
+      const torch::Tensor exact = torch::gelu(x.to(torch::kDouble));
+      const torch::Tensor err = (t4t::kernels::gelu(x.clone()).to(torch::kDouble) - exact).abs();
+      EXPECT_TRUE((err <= exact.abs() / 256 + 1e-6).all().item<bool>())
+          << "worst " << (err - exact.abs() / 256).max().item<double>() << " over " << x.numel() << " values";
+    }
     torch::Tensor special = bf(torch::tensor({std::nanf(""), 0.0f, -0.0f, 1e30f, -1e30f}));
     const torch::Tensor gs = t4t::kernels::gelu(special.clone()).to(torch::kFloat);
     EXPECT_TRUE(std::isnan(gs[0].item<float>()));
