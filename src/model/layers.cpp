@@ -94,7 +94,10 @@ torch::Tensor conv_channels_last(torch::nn::Conv2d& conv, const torch::Tensor& x
   const torch::Tensor weight = cache.get(conv->weight, [](const torch::Tensor& source) {
     return source.contiguous(at::MemoryFormat::ChannelsLast);
   });
-  return torch::conv2d(x, weight, o.bias() ? conv->bias : torch::Tensor(), *o.stride(), **padding, *o.dilation(),
+  // an NCHW input (the image) is made channels-last first: given NCHW, the float32 convolution ran
+  // at half the speed (patch_embed1 at 256x256, two threads: 466 us against 208 + 36 for the copy)
+  const torch::Tensor input = x.is_contiguous() && x.size(1) > 1 ? x.contiguous(at::MemoryFormat::ChannelsLast) : x;
+  return torch::conv2d(input, weight, o.bias() ? conv->bias : torch::Tensor(), *o.stride(), **padding, *o.dilation(),
                        o.groups());
 }
 
