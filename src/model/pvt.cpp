@@ -2,6 +2,7 @@
 #include <torch/torch.h>
 
 #include "t4t/core/error.h"
+#include "t4t/kernels/tensor_cache.h"
 #include "t4t/model/trans4trans.h"
 
 namespace t4t {
@@ -86,7 +87,21 @@ torch::Tensor PvtEncoderImpl::position_embedding(int stage, int64_t H, int64_t W
 torch::Tensor PvtEncoderImpl::forward_stage(int k, const torch::Tensor& x) {
   int64_t H = 0, W = 0;
   torch::Tensor tokens = patch_embed[k]->forward(x, H, W);
-  if (spec.version == 1) tokens = tokens + position_embedding(k, H, W);
+  if (spec.version == 1) {
+    if (fused_inference(*this)) {
+      // the embedding resized to this grid once per size (and per change of the parameter), not
+      // every frame (pvt_tiny at 256x256: 0.35 ms of a 19 ms float32 frame), added in place to the
+      // patch embedding's fresh output
+      static kernels::DerivedTensorCache resized(64);
+      const torch::Tensor pe = resized.get(
+          pos_embed[static_cast<size_t>(k)],
+          [&](const torch::Tensor&) { return position_embedding(k, H, W).contiguous(); }, torch::Tensor(),
+          static_cast<double>(H) * 65536.0 + static_cast<double>(W));
+      tokens.add_(pe);
+    } else {
+      tokens = tokens + position_embedding(k, H, W);
+    }
+  }
   // moved in: a block may then write its residual sums into the tokens' own memory
   for (const auto& blk : *block[k]) tokens = blk->as<BlockImpl>()->forward(std::move(tokens), H, W);
   if (spec.version == 2) tokens = apply_norm(norm[k], tokens);

@@ -194,6 +194,32 @@ TEST(Model, PatchConvolutionsAsProductsFollowInPlaceWeightUpdates) {
   EXPECT_LE(compare(torch::randn({2, 3, 224, 224})), 1e-4);
 }
 
+TEST(Model, PositionEmbeddingsResizedOncePerSizeFollowSizeAndParameter) {
+  // pvt v1 adds position embeddings made for 224x224, resized to each stage's grid; at inference the
+  // resized ones are kept per size: they must follow a change of size (and back) and of the parameter
+  ModelConfig config;
+  config.encoder = "pvt_tiny";
+  config.classes = {5};
+  Trans4Trans model(config);
+  initialize_weights(model, 4);
+  model->eval();
+  torch::InferenceMode guard;
+  auto run = [&](const torch::Tensor& input, bool reference) {
+    set_reference_execution(reference);
+    torch::Tensor out = model->forward(input).logits[0];
+    set_reference_execution(false);
+    return out;
+  };
+  const torch::Tensor a = torch::randn({1, 3, 96, 160}), b = torch::randn({1, 3, 128, 128});
+  for (const torch::Tensor* image : {&a, &b, &a})
+    EXPECT_LE((run(*image, true) - run(*image, false)).abs().max().item<double>(), 1e-4) << image->sizes();
+  const torch::Tensor before = run(a, false);
+  for (auto& pe : model->encoder->pos_embed) pe.mul_(-3.0);
+  const torch::Tensor after = run(a, false);
+  EXPECT_GT((after - before).abs().max().item<double>(), 1e-3) << "the embeddings should matter";
+  EXPECT_LE((run(a, true) - after).abs().max().item<double>(), 1e-4) << "a stale resized embedding";
+}
+
 TEST(Model, HeadsSideBySideEqualHeadsOneAfterTheOther) {
   // with two intra-op threads the two heads are decoded on one thread each (decode_all)
   ModelConfig config;
