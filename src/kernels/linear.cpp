@@ -16,6 +16,7 @@
 #include <stdexcept>
 #include <string>
 #include <cstring>
+#include <type_traits>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -664,6 +665,48 @@ at::Tensor gather_patches(const at::Tensor& x, int64_t kernel, int64_t stride, i
       }
     }
   });
+  return out;
+}
+
+at::Tensor gather_patches_nchw(const at::Tensor& x, int64_t kernel) {
+  const at::ScalarType type = x.scalar_type();
+  if (x.dim() != 4 || !x.device().is_cpu() || (type != at::kChar && type != at::kBFloat16 && type != at::kFloat))
+    throw std::invalid_argument("gather_patches_nchw: expected a CPU int8, bfloat16 or float32 image [B, C, H, W], got " +
+                                c10::str(x.sizes()) + " " + c10::toString(type));
+  if (kernel < 1 || kernel > x.size(2) || kernel > x.size(3))
+    throw std::invalid_argument("gather_patches_nchw: kernel " + std::to_string(kernel) + " for a " +
+                                std::to_string(x.size(2)) + "x" + std::to_string(x.size(3)) +
+                                " image: expected 1 to the smaller side");
+  const at::Tensor xc = x.contiguous();
+  const int64_t B = xc.size(0), C = xc.size(1), H = xc.size(2), W = xc.size(3);
+  const int64_t Ho = H / kernel, Wo = W / kernel;
+  at::Tensor out = at::empty({B, Ho * Wo, C * kernel * kernel}, xc.options());
+  const auto* in = static_cast<const uint8_t*>(xc.data_ptr());
+  auto* dst = static_cast<uint8_t*>(out.data_ptr());
+  const int64_t element = static_cast<int64_t>(xc.element_size());
+  const int64_t run = kernel * element;  // one patch row: kernel values, contiguous in both
+  const int64_t patch = C * kernel * run;
+  // the copy of one patch row, of a size known at compile time where it is a common one (inlined
+  // moves instead of a call per run)
+  const auto rows = [&](auto fixed) {
+    constexpr int64_t kFixed = decltype(fixed)::value;
+    at::parallel_for(0, B * Ho, 1, [&](int64_t begin, int64_t end) {
+      for (int64_t bo = begin; bo < end; ++bo) {
+        const int64_t b = bo / Ho, oy = bo % Ho;
+        uint8_t* row_of_patches = dst + bo * Wo * patch;
+        for (int64_t c = 0; c < C; ++c)
+          for (int64_t ky = 0; ky < kernel; ++ky) {
+            const uint8_t* src = in + (((b * C + c) * H) + oy * kernel + ky) * W * element;
+            uint8_t* d = row_of_patches + (c * kernel + ky) * run;
+            for (int64_t ox = 0; ox < Wo; ++ox)
+              std::memcpy(d + ox * patch, src + ox * run, static_cast<size_t>(kFixed > 0 ? kFixed : run));
+          }
+      }
+    });
+  };
+  if (run == 8) rows(std::integral_constant<int64_t, 8>());         // bfloat16, kernel 4
+  else if (run == 16) rows(std::integral_constant<int64_t, 16>());  // float32, kernel 4
+  else rows(std::integral_constant<int64_t, 0>());
   return out;
 }
 

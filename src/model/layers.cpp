@@ -132,7 +132,9 @@ torch::Tensor patch_conv_tokens(const torch::nn::Conv2d& conv, const torch::Tens
     return kernels::linear(patches, channels_last_patch_weight(conv->weight), bias);
   }
   const torch::Tensor patches =
-      g.reshape({B, C, Ho, kh, Wo, kw}).permute({0, 2, 4, 1, 3, 5}).reshape({B, Ho * Wo, C * kh * kw});
+      kh == kw && (grid.scalar_type() == torch::kFloat || grid.scalar_type() == torch::kBFloat16)
+          ? kernels::gather_patches_nchw(grid, kh)
+          : g.reshape({B, C, Ho, kh, Wo, kw}).permute({0, 2, 4, 1, 3, 5}).reshape({B, Ho * Wo, C * kh * kw});
   return kernels::linear(patches, conv->weight.reshape({Cout, -1}), bias);
 }
 }  // namespace

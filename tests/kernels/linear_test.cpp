@@ -383,6 +383,35 @@ TEST(KernelsLinearInt8, QuantisesAsDocumentedAndMultipliesExactly) {
                std::invalid_argument);
 }
 
+// pvt v1's first patch embedding: the image's non-overlapping patches in the weight's (C, kh, kw)
+// order, the rows and columns past the last whole patch dropped (as the convolution drops them).
+TEST(KernelsLinear, ImagePatchesInTheWeightsOrder) {
+  torch::manual_seed(6);
+  for (const auto& [b, c, h, w, k] : std::vector<std::array<int64_t, 5>>{
+           {1, 3, 16, 16, 4}, {2, 3, 18, 13, 4}, {1, 1, 5, 7, 2}, {2, 5, 9, 9, 3}, {1, 3, 4, 4, 4}, {1, 2, 3, 5, 1}}) {
+    const torch::Tensor image = torch::randn({b, c, h, w});
+    const int64_t ho = h / k, wo = w / k;
+    const torch::Tensor expected = image.narrow(2, 0, ho * k)
+                                       .narrow(3, 0, wo * k)
+                                       .reshape({b, c, ho, k, wo, k})
+                                       .permute({0, 2, 4, 1, 3, 5})
+                                       .reshape({b, ho * wo, c * k * k});
+    for (const auto type : {torch::kFloat, torch::kBFloat16, torch::kChar}) {
+      const torch::Tensor x = type == torch::kChar ? (image * 40).clamp(-128, 127).to(type) : image.to(type);
+      const torch::Tensor got = t4t::kernels::gather_patches_nchw(x, k);
+      EXPECT_EQ(got.scalar_type(), type);
+      const torch::Tensor want = type == torch::kChar ? (expected * 40).clamp(-128, 127).to(type) : expected.to(type);
+      EXPECT_TRUE(torch::equal(got, want)) << b << "x" << c << "x" << h << "x" << w << " k" << k << " " << c10::toString(type);
+    }
+    // a channels-last image gives the same patches
+    EXPECT_TRUE(torch::equal(t4t::kernels::gather_patches_nchw(image.contiguous(at::MemoryFormat::ChannelsLast), k), expected));
+  }
+  EXPECT_THROW(t4t::kernels::gather_patches_nchw(torch::zeros({1, 3, 8, 8}, torch::kDouble), 4), std::invalid_argument);
+  EXPECT_THROW(t4t::kernels::gather_patches_nchw(torch::zeros({3, 8, 8}), 4), std::invalid_argument);
+  EXPECT_THROW(t4t::kernels::gather_patches_nchw(torch::zeros({1, 3, 8, 8}), 0), std::invalid_argument);
+  EXPECT_THROW(t4t::kernels::gather_patches_nchw(torch::zeros({1, 3, 8, 3}), 4), std::invalid_argument);
+}
+
 // The overlapping patch embeddings: a grid's patches gathered with zero padding (ATen's unfold in
 // the channels-last order), in int8 then multiplied as they are (no second quantisation): the
 // convolution of the dequantised grid.

@@ -82,6 +82,12 @@ at::Tensor linear_int8_quantized(const at::Tensor& xq, const Int8Weight& w, floa
 // grid x [B, H, W, C] (int8, bfloat16 or float32): [B, Ho * Wo, kernel * kernel * C] of x's type,
 // each patch in (kh, kw, C) order; multiplied by the weight in that order, the convolution.
 at::Tensor gather_patches(const at::Tensor& x, int64_t kernel, int64_t stride, int64_t padding);
+// The non-overlapping patches (stride = kernel, no padding; rows and columns past the last whole
+// patch dropped, as the convolution drops them) of an NCHW image x [B, C, H, W] (int8, bfloat16 or
+// float32): [B, Ho * Wo, C * kernel * kernel] of x's type, each patch in the weight's own (C, kh, kw)
+// order. pvt v1's first patch embedding (ATen's reshape copied its runs of `kernel` values at a fifth
+// of this speed: 226 against 41 us at 256x256, one thread).
+at::Tensor gather_patches_nchw(const at::Tensor& x, int64_t kernel);
 // Whether this CPU runs int8 products natively (AVX512-VNNI) through oneDNN. T4T_NO_VNNI=1 in the
 // environment makes it answer no, as on a CPU without them (the fallback's tests).
 bool cpu_has_int8_products();
