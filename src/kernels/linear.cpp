@@ -648,6 +648,22 @@ at::Tensor gather_patches(const at::Tensor& x, int64_t kernel, int64_t stride, i
   auto* dst = static_cast<uint8_t*>(out.data_ptr());
   const int64_t bytes = C * static_cast<int64_t>(xc.element_size());  // one tap: a pixel's channels
   const int64_t row = kernel * kernel * bytes;
+  if (stride == kernel && padding == 0) {
+    // non-overlapping patches (the spatial reductions, pvt v1's patch embeddings): a patch row's
+    // kernel taps are adjacent pixels, so each is one run of kernel * C values
+    const int64_t run = kernel * bytes;
+    at::parallel_for(0, B * Ho, 1, [&](int64_t begin, int64_t end) {
+      for (int64_t bo = begin; bo < end; ++bo) {
+        const int64_t b = bo / Ho, oy = bo % Ho;
+        for (int64_t ky = 0; ky < kernel; ++ky) {
+          const uint8_t* src = in + ((b * H + oy * kernel + ky) * W) * bytes;
+          uint8_t* d = dst + bo * Wo * row + ky * run;
+          for (int64_t ox = 0; ox < Wo; ++ox) std::memcpy(d + ox * row, src + ox * run, static_cast<size_t>(run));
+        }
+      }
+    });
+    return out;
+  }
   at::parallel_for(0, B * Ho, 1, [&](int64_t begin, int64_t end) {
     for (int64_t bo = begin; bo < end; ++bo) {
       const int64_t b = bo / Ho, oy = bo % Ho;

@@ -124,8 +124,11 @@ torch::Tensor patch_conv_tokens(const torch::nn::Conv2d& conv, const torch::Tens
   const torch::Tensor bias = conv->options.bias() ? conv->bias : torch::Tensor();
   const bool channels_last = C > 1 && grid.stride(1) == 1;
   if (channels_last) {
+    // (kh, kw, C) order: a square kernel's patch rows are runs of kw * C values (gather_patches)
+    const bool square = kh == kw && (grid.scalar_type() == torch::kFloat || grid.scalar_type() == torch::kBFloat16);
     const torch::Tensor patches =
-        g.reshape({B, C, Ho, kh, Wo, kw}).permute({0, 2, 4, 3, 5, 1}).reshape({B, Ho * Wo, kh * kw * C});
+        square ? kernels::gather_patches(grid.permute({0, 2, 3, 1}), kh, kh, 0)
+               : g.reshape({B, C, Ho, kh, Wo, kw}).permute({0, 2, 4, 3, 5, 1}).reshape({B, Ho * Wo, kh * kw * C});
     if (const auto p = int8_product_for(conv->weight))
       return kernels::linear_int8(patches, p->weight, p->input_scale, bias);
     observe_product_input(conv->weight, patches);

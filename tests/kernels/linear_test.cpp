@@ -418,8 +418,11 @@ TEST(KernelsLinear, ImagePatchesInTheWeightsOrder) {
 TEST(KernelsLinearInt8, PatchesOfAQuantisedGridMakeTheConvolution) {
   torch::NoGradGuard no_grad;
   torch::manual_seed(4);
+  // (the last four non-overlapping, as the spatial reductions: runs of kernel * C values; some with
+  // rows and columns dropped)
   for (const auto& [h, w, c, k, stride, pad] : std::vector<std::array<int64_t, 6>>{
-           {16, 16, 8, 3, 2, 1}, {15, 9, 5, 3, 2, 1}, {7, 7, 3, 7, 4, 3}, {8, 6, 16, 2, 2, 0}, {5, 4, 1, 3, 1, 1}}) {
+           {16, 16, 8, 3, 2, 1}, {15, 9, 5, 3, 2, 1}, {7, 7, 3, 7, 4, 3}, {5, 4, 1, 3, 1, 1}, {8, 6, 16, 2, 2, 0},
+           {9, 7, 4, 2, 2, 0}, {16, 16, 8, 4, 4, 0}, {11, 13, 3, 4, 4, 0}}) {
     const torch::Tensor grid = torch::randint(-128, 128, {2, h, w, c}).to(torch::kChar);
     const torch::Tensor patches = gather_patches(grid, k, stride, pad);
     const int64_t ho = (h + 2 * pad - k) / stride + 1, wo = (w + 2 * pad - k) / stride + 1;
