@@ -14,6 +14,17 @@ using namespace t4t;
 namespace fs = std::filesystem;
 
 namespace {
+// A pvt_tiny model with these heads, its weights initialised from `seed`, in evaluation mode.
+Trans4Trans eval_pvt_tiny(std::vector<int> classes, uint64_t seed) {
+  ModelConfig config;
+  config.encoder = "pvt_tiny";
+  config.classes = std::move(classes);
+  Trans4Trans model(config);
+  initialize_weights(model, seed);
+  model->eval();
+  return model;
+}
+
 struct ReferenceCase {
   std::string encoder;
   std::vector<int> classes;
@@ -81,12 +92,7 @@ TEST(Reference, StateDictKeysAndShapesMatchReferenceListsForEveryVariant) {
 }
 
 TEST(Model, NonSquareInputsAndPositionEmbeddingResize) {
-  ModelConfig config;
-  config.encoder = "pvt_tiny";
-  config.classes = {3};
-  Trans4Trans model(config);
-  initialize_weights(model, 1);
-  model->eval();
+  Trans4Trans model = eval_pvt_tiny({3}, 1);
   torch::InferenceMode guard;
   auto out = model->forward(torch::randn({2, 3, 96, 160}), true);
   EXPECT_EQ(out.logits[0].sizes(), (c10::IntArrayRef{2, 3, 96, 160}));
@@ -171,12 +177,7 @@ TEST(Model, PatchConvolutionsAsProductsFollowInPlaceWeightUpdates) {
   // pvt_tiny's patch embeddings and spatial reductions run as products over gathered patches with a
   // cached permuted weight; it must equal the plain convolutions, also on a size that the
   // reduction does not divide (the conv drops the rest), and follow weights changed in place.
-  ModelConfig config;
-  config.encoder = "pvt_tiny";
-  config.classes = {5};
-  Trans4Trans model(config);
-  initialize_weights(model, 3);
-  model->eval();
+  Trans4Trans model = eval_pvt_tiny({5}, 3);
   torch::InferenceMode guard;
   auto compare = [&](const torch::Tensor& input) {
     set_reference_execution(true);
@@ -197,12 +198,7 @@ TEST(Model, PatchConvolutionsAsProductsFollowInPlaceWeightUpdates) {
 TEST(Model, PositionEmbeddingsResizedOncePerSizeFollowSizeAndParameter) {
   // pvt v1 adds position embeddings made for 224x224, resized to each stage's grid; at inference the
   // resized ones are kept per size: they must follow a change of size (and back) and of the parameter
-  ModelConfig config;
-  config.encoder = "pvt_tiny";
-  config.classes = {5};
-  Trans4Trans model(config);
-  initialize_weights(model, 4);
-  model->eval();
+  Trans4Trans model = eval_pvt_tiny({5}, 4);
   torch::InferenceMode guard;
   auto run = [&](const torch::Tensor& input, bool reference) {
     set_reference_execution(reference);
@@ -222,12 +218,7 @@ TEST(Model, PositionEmbeddingsResizedOncePerSizeFollowSizeAndParameter) {
 
 TEST(Model, HeadsSideBySideEqualHeadsOneAfterTheOther) {
   // with two intra-op threads the two heads are decoded on one thread each (decode_all)
-  ModelConfig config;
-  config.encoder = "pvt_tiny";
-  config.classes = {12, 13};
-  Trans4Trans model(config);
-  initialize_weights(model, 4);
-  model->eval();
+  Trans4Trans model = eval_pvt_tiny({12, 13}, 4);
   torch::InferenceMode guard;
   const torch::Tensor image = torch::randn({1, 3, 64, 96});
   const int threads = at::get_num_threads();
@@ -237,6 +228,6 @@ TEST(Model, HeadsSideBySideEqualHeadsOneAfterTheOther) {
   for (size_t k = 0; k < 2; ++k) {
     const torch::Tensor alone = model->decode(k, side_by_side.features, 64, 96);
     EXPECT_LE((alone - side_by_side.logits[k]).abs().max().item<double>(), 1e-5) << "head " << k + 1;
-    EXPECT_EQ(side_by_side.logits[k].size(1), config.classes[k]);
+    EXPECT_EQ(side_by_side.logits[k].size(1), model->config.classes[k]);
   }
 }
