@@ -46,14 +46,14 @@ inline __m512 hardswish_ps(__m512 x) {
   return _mm512_mul_ps(_mm512_mul_ps(x, r), _mm512_set1_ps(1.0f / 6.0f));
 }
 
-// x[i] = F(x[i]) in place, F one of the functions above
-template <__m512 (*F)(__m512)>
-void map_bf16(uint16_t* x, int64_t n) {
+// x[i] = f(x[i]) in place, f one of the functions above (of 16 float32 lanes)
+template <class F>
+void map_bf16(uint16_t* x, int64_t n, F f) {
   int64_t i = 0;
-  for (; i + 16 <= n; i += 16) store_bf16(x + i, F(load_bf16(x + i, 0xffff)), 0xffff);
+  for (; i + 16 <= n; i += 16) store_bf16(x + i, f(load_bf16(x + i, 0xffff)), 0xffff);
   if (i < n) {
     const __mmask16 m = lanes_below(n - i);
-    store_bf16(x + i, F(load_bf16(x + i, m)), m);
+    store_bf16(x + i, f(load_bf16(x + i, m)), m);
   }
 }
 
@@ -189,16 +189,11 @@ void layer_norm(const uint16_t* x, uint16_t* y, int64_t rows, int64_t channels, 
 
 void gelu(uint16_t* x, int64_t n) {
   const GeluTable t = load_gelu_table();
-  int64_t i = 0;
-  for (; i + 16 <= n; i += 16) store_bf16(x + i, gelu_ps(load_bf16(x + i, 0xffff), t), 0xffff);
-  if (i < n) {
-    const __mmask16 m = lanes_below(n - i);
-    store_bf16(x + i, gelu_ps(load_bf16(x + i, m), t), m);
-  }
+  map_bf16(x, n, [&t](__m512 v) { return gelu_ps(v, t); });
 }
 
 void hardswish(uint16_t* x, int64_t n) {
-  map_bf16<hardswish_ps>(x, n);
+  map_bf16(x, n, hardswish_ps);
 }
 
 
@@ -209,17 +204,11 @@ inline void store_dw(uint16_t* y, int8_t* y8, int64_t at, __m512 v, __mmask16 m,
   else store_bf16(y + at, v, m);
 }
 
-// GELU or Hardswish of a row's W sums of 16 channels, stored as store_dw stores them, C apart from `at`.
-inline void store_activated(int act, uint16_t* y, int8_t* y8, int64_t at, int64_t W, int64_t C, const float* sums,
+// f of a row's W sums of 16 channels, stored as store_dw stores them, C apart from `at`.
+template <class F>
+inline void store_activated(F f, uint16_t* y, int8_t* y8, int64_t at, int64_t W, int64_t C, const float* sums,
                             __mmask16 m, __m512 inv_step) {
-  if (act == 1) {
-    const GeluTable t = load_gelu_table();
-    for (int64_t xx = 0; xx < W; ++xx)
-      store_dw(y, y8, at + xx * C, gelu_ps(_mm512_load_ps(sums + 16 * xx), t), m, inv_step);
-  } else {
-    for (int64_t xx = 0; xx < W; ++xx)
-      store_dw(y, y8, at + xx * C, hardswish_ps(_mm512_load_ps(sums + 16 * xx)), m, inv_step);
-  }
+  for (int64_t xx = 0; xx < W; ++xx) store_dw(y, y8, at + xx * C, f(_mm512_load_ps(sums + 16 * xx)), m, inv_step);
 }
 
 // The PVTv2 MLP's depthwise 3x3 convolution (zero padding 1, stride 1) with its activation fused:
@@ -274,7 +263,12 @@ void dwconv3x3(const uint16_t* x, uint16_t* y, int64_t H, int64_t W, int64_t C, 
       // the activation in a pass of its own over the row's sums: inside the loop above its constants
       // and temporaries do not fit in the registers beside the taps and the window (spilled, the
       // GELU cost four times its cost alone)
-      if (act != 0) store_activated(act, y, y8, out, W, C, sums, m, inv_step);
+      if (act == 1) {
+        const GeluTable t = load_gelu_table();
+        store_activated([&t](__m512 v) { return gelu_ps(v, t); }, y, y8, out, W, C, sums, m, inv_step);
+      } else if (act == 2) {
+        store_activated(hardswish_ps, y, y8, out, W, C, sums, m, inv_step);
+      }
     }
   }
 }
