@@ -123,11 +123,12 @@ torch::Tensor patch_conv_tokens(const torch::nn::Conv2d& conv, const torch::Tens
   const torch::Tensor g = grid.narrow(2, 0, Ho * kh).narrow(3, 0, Wo * kw);  // as the conv: the rest is dropped
   const torch::Tensor bias = conv->options.bias() ? conv->bias : torch::Tensor();
   const bool channels_last = C > 1 && grid.stride(1) == 1;
+  // a square kernel over a float32 or bfloat16 grid: t4t's gathers (runs of kw * C values from
+  // channels-last tokens, of kw values from an NCHW image), else ATen's reshape
+  const bool gather = kh == kw && (grid.scalar_type() == torch::kFloat || grid.scalar_type() == torch::kBFloat16);
   if (channels_last) {
-    // (kh, kw, C) order: a square kernel's patch rows are runs of kw * C values (gather_patches)
-    const bool square = kh == kw && (grid.scalar_type() == torch::kFloat || grid.scalar_type() == torch::kBFloat16);
     const torch::Tensor patches =
-        square ? kernels::gather_patches(grid.permute({0, 2, 3, 1}), kh, kh, 0)
+        gather ? kernels::gather_patches(grid.permute({0, 2, 3, 1}), kh, kh, 0)
                : g.reshape({B, C, Ho, kh, Wo, kw}).permute({0, 2, 4, 3, 5, 1}).reshape({B, Ho * Wo, kh * kw * C});
     if (const auto p = int8_product_for(conv->weight))
       return kernels::linear_int8(patches, p->weight, p->input_scale, bias);
@@ -135,9 +136,8 @@ torch::Tensor patch_conv_tokens(const torch::nn::Conv2d& conv, const torch::Tens
     return kernels::linear(patches, channels_last_patch_weight(conv->weight), bias);
   }
   const torch::Tensor patches =
-      kh == kw && (grid.scalar_type() == torch::kFloat || grid.scalar_type() == torch::kBFloat16)
-          ? kernels::gather_patches_nchw(grid, kh)
-          : g.reshape({B, C, Ho, kh, Wo, kw}).permute({0, 2, 4, 1, 3, 5}).reshape({B, Ho * Wo, C * kh * kw});
+      gather ? kernels::gather_patches_nchw(grid, kh)
+             : g.reshape({B, C, Ho, kh, Wo, kw}).permute({0, 2, 4, 1, 3, 5}).reshape({B, Ho * Wo, C * kh * kw});
   return kernels::linear(patches, conv->weight.reshape({Cout, -1}), bias);
 }
 }  // namespace
