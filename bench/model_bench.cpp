@@ -1,5 +1,6 @@
 // The model's parts one at a time, float32 and bfloat16, the demo model's architecture (pvtv2_b1,
-// heads of 12 and 13 classes; random weights: the time does not depend on them): where a
+// heads of 12 and 13 classes; T4T_BENCH_ENCODER names another encoder, e.g. pvt_tiny; random
+// weights: the time does not depend on them): where a
 // precision's frame goes. The encoder, both heads side by side and the whole frame run on
 // T4T_BENCH_THREADS threads (default 2), one head alone on one thread (as the frame runs each).
 // args: size (square), part (0 encoder, 1 and 2 one head, 3 both heads, 4 the frame), bfloat16
@@ -7,6 +8,7 @@
 #include <benchmark/benchmark.h>
 #include <torch/torch.h>
 
+#include <cstdlib>
 #include <string>
 
 #include "bench_threads.h"
@@ -22,7 +24,8 @@ void BM_ModelPart(benchmark::State& state) {
   const bool bf16 = state.range(2) != 0;
   torch::set_num_threads(part == 1 || part == 2 ? 1 : bench_threads());
   ModelConfig config;
-  config.encoder = "pvtv2_b1";
+  const char* encoder = std::getenv("T4T_BENCH_ENCODER");
+  config.encoder = encoder && *encoder ? encoder : "pvtv2_b1";
   Trans4Trans model = build_model(config, "", torch::kCPU);
   to_precision(model, bf16 ? torch::kBFloat16 : torch::kFloat32, "");
   torch::InferenceMode guard;
@@ -40,7 +43,7 @@ void BM_ModelPart(benchmark::State& state) {
 }
 BENCHMARK(BM_ModelPart)
     ->ArgNames({"size", "part", "bf16"})
-    ->ArgsProduct({{256, 512}, {0, 1, 2, 3, 4}, {0, 1}})
+    ->ArgsProduct({{128, 256, 512}, {0, 1, 2, 3, 4}, {0, 1}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 }  // namespace
