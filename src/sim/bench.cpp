@@ -17,10 +17,14 @@
 #include "t4t/core/error.h"
 #include "t4t/core/image_io.h"
 #include "t4t/core/progress.h"
+#include "t4t/sim/dataset.h"
 #include "t4t/sim/seeds.h"
 #include "t4t/sim/walk.h"
 
 namespace t4t::sim {
+// the walk views of generated datasets (t4t/sim/dataset.h) are never one of sim-bench's walks (at most 10000)
+static_assert(kDatasetWalkFirst >= kSimBenchFirstWalk + 10000, "dataset walk views overlap sim-bench's walks");
+
 
 namespace {
 

@@ -9,9 +9,24 @@
 #include "t4t/core/image_io.h"
 #include "t4t/core/paths.h"
 #include "t4t/data/classes.h"
+#include "t4t/sim/builder.h"
+#include "t4t/sim/walk.h"
 #include "t4t/sim/world.h"
 
 namespace t4t::sim {
+
+RenderedFrame render_dataset_walk_view(uint64_t seed, uint64_t index, int height, int width, Appearance appearance,
+                                       int threads) {
+  Walk walk = generate_walk(seed, kDatasetWalkFirst + index, kDatasetWalkFrames, 10.0, height, width);
+  Rng rng = Rng::for_scene(seed, kWalkIndexBase + kDatasetWalkFirst + index, 5);
+  const int i = rng.integer(0, static_cast<int>(walk.frames.size()) - 1);
+  if (appearance == Appearance::standard) return render_walk_frame(walk, i, threads);
+  RenderOptions ro = walk.render;
+  Rng wide = Rng::for_scene(seed, kWalkIndexBase + kDatasetWalkFirst + index, 4);
+  widen_appearance(walk.scene, ro, walk.frames[static_cast<size_t>(i)].camera.position, wide);
+  walk.render = ro;
+  return render_walk_frame(walk, i, threads);
+}
 
 std::string sim_image_name(uint64_t seed, uint64_t index) {
   char buf[64];
@@ -104,6 +119,8 @@ void write_dataset(const DatasetOptions& o) {
         "--size: " + std::to_string(o.height) + "x" + std::to_string(o.width) + " is outside 8..4096");
   check(o.room_views >= 0.0 && o.room_views <= 1.0,
         "--room-views: " + std::to_string(o.room_views) + " is not a fraction; expected 0..1");
+  check(o.walk_views >= 0.0 && o.walk_views <= 1.0,
+        "--walk-views: " + std::to_string(o.walk_views) + " is not a fraction; expected 0..1");
   check(trans10k || o.room_views == 0.0, "--room-views applies to --format trans10k only (stanford2d3d images are all room views)");
   const bool select = !o.prefer_classes.empty();
   check(trans10k || !select, "--prefer applies to --format trans10k only");
@@ -127,9 +144,13 @@ void write_dataset(const DatasetOptions& o) {
   for (int split = 0; split < 3; ++split) {
     for (int i = 0; i < counts[split]; ++i) {
       const uint64_t index = static_cast<uint64_t>(split) * kSplitIndexStride + static_cast<uint64_t>(i);
+      const bool walk = is_room_view(o.walk_views, static_cast<uint64_t>(i));
       const bool room = !trans10k || is_room_view(o.room_views, static_cast<uint64_t>(i));
-      const SimView view = generate_view(o.seed, index, room ? ViewStyle::room : ViewStyle::closeup, o.height, o.width, -1, o.appearance);
-      const RenderedFrame frame = render_view(view, o.threads);
+      const RenderedFrame frame =
+          walk ? render_dataset_walk_view(o.seed, index, o.height, o.width, o.appearance, o.threads)
+               : render_view(generate_view(o.seed, index, room ? ViewStyle::room : ViewStyle::closeup, o.height,
+                                           o.width, -1, o.appearance),
+                             o.threads);
       const std::string name = sim_image_name(o.seed, index);
       if (trans10k) {
         const fs::path dir = o.out / trans_split_dirs[split];
@@ -173,6 +194,7 @@ void write_dataset(const DatasetOptions& o) {
       {"size", {o.height, o.width}},
       {"splits", {{"train", o.train}, {"validation", o.val}, {"test", o.test}}},
       {"room_views", trans10k ? o.room_views : 1.0},
+      {"walk_views", o.walk_views},
       {"appearance", appearance_name(o.appearance)},
       {"scene_index_ranges", "train [0, 1e6), validation [1e6, 2e6), test [2e6, 3e6): never the same world"},
       {"labels", trans10k ? "masks_12: Trans10K-v2 ids 0..11 (255 = ignore)"

@@ -360,6 +360,68 @@ TEST(SimDataset, RoomViewFractionMixesRoomViewsIntoTheTrans10kLayout) {
   EXPECT_THROW(write_dataset(bad), t4t::Error);
 }
 
+// Walk views (issue 42: a fine-tune that keeps what walking needs): frames of corridor walks of their
+// own, in either layout, the labels those of a frame of that walk; the wide appearance keeps them.
+TEST(SimDataset, WalkViewsAreFramesOfCorridorWalksOfTheirOwn) {
+  TempDir tmp;
+  DatasetOptions o = trans10k_options(tmp.path() / "walks", 4, 0, 0, 24, 32, 5);
+  o.walk_views = 0.5;  // train images 1 and 3 are walk views, 0 and 2 close-ups
+  o.room_views = 0.5;  // ... and not also room views
+  write_dataset(o);
+  DatasetOptions wide = o;
+  wide.out = tmp.path() / "wide";
+  wide.appearance = Appearance::wide;
+  write_dataset(wide);
+  for (uint64_t i = 0; i < 4; ++i) {
+    const std::string name = sim_image_name(5, i);
+    const cv::Mat mask = read_label_png(o.out / "train" / "masks_12" / (name + "_mask.png"));
+    EXPECT_TRUE(same(mask, read_label_png(wide.out / "train" / "masks_12" / (name + "_mask.png")))) << name;
+    if (i % 2 == 0) {
+      EXPECT_TRUE(same(mask, render_view(generate_view(5, i, ViewStyle::closeup, 24, 32), 1).trans_ids)) << name;
+      continue;
+    }
+    const RenderedFrame f = render_dataset_walk_view(5, i, 24, 32, Appearance::standard, 1);
+    EXPECT_TRUE(same(mask, f.trans_ids)) << name;
+    EXPECT_FALSE(same(f.bgr, render_view(generate_view(5, i, ViewStyle::room, 24, 32), 1).bgr)) << name;
+    // a frame of walk kDatasetWalkFirst + i of this seed, as t4t sim walk would render it
+    const Walk walk = generate_walk(5, kDatasetWalkFirst + i, kDatasetWalkFrames, 10.0, 24, 32);
+    int frame = -1;
+    for (int k = 0; k < kDatasetWalkFrames && frame < 0; ++k)
+      if (same(f.bgr, render_walk_frame(walk, k, 1).bgr)) frame = k;
+    EXPECT_GE(frame, 0) << name << " is no frame of its walk";
+    EXPECT_GT(cv::countNonZero(f.general_ids == general_id::floor) + cv::countNonZero(f.general_ids == general_id::wall), 0)
+        << name << ": a corridor frame shows floor or walls";
+    const RenderedFrame w = render_dataset_walk_view(5, i, 24, 32, Appearance::wide, 1);
+    EXPECT_TRUE(same(w.general_ids, f.general_ids)) << name;
+    EXPECT_FALSE(same(w.bgr, f.bgr)) << name << ": the wide appearance did not change the look";
+  }
+  EXPECT_EQ(nlohmann::json::parse(read_file(o.out / "sim_trans10k.json"))["walk_views"], 0.5);
+  // the general layout: every image a walk view, read by the ordinary reader
+  DatasetOptions g;
+  g.format = "stanford2d3d";
+  g.out = tmp.path() / "stanford";
+  g.train = 5;  // one in each train area
+  g.height = 24;
+  g.width = 32;
+  g.seed = 5;
+  g.walk_views = 1.0;
+  write_dataset(g);
+  auto ds = make_dataset("stanford2d3d", g.out, t4t::DatasetOptions{"train"});
+  ASSERT_EQ(ds->size(), 5u);
+  const cv::Mat sem = read_image(g.out / "area_1" / "data" / "semantic" / (sim_image_name(5, 0) + "_semantic.png"));
+  const cv::Mat expected = StanfordEncoder(shared_dir() / "data" / "stanford2d3d")
+                               .encode(render_dataset_walk_view(5, 0, 24, 32, Appearance::standard, 1).general_ids);
+  EXPECT_TRUE(same(sem, expected));
+  DatasetOptions bad = o;
+  bad.walk_views = -0.1;
+  try {
+    write_dataset(bad);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("--walk-views"), std::string::npos) << e.what();
+  }
+}
+
 TEST(SimDataset, SelectPreferredKeepsPreferredScenesFirstInSceneOrder) {
   const std::vector<bool> shows = {false, true, false, true, true, false};
   EXPECT_EQ(select_preferred(shows, 4), (std::vector<int>{0, 1, 3, 4}));  // all three preferred, then scene 0

@@ -25,6 +25,7 @@ struct SimDatasetArgs {
   std::string format = "trans10k", out, size = "256x256", label_maps, appearance = "standard";
   int train = 100, val = 20, test = 20, threads = 0;
   double room_views = 0.0;
+  double walk_views = 0.0;
   uint64_t seed = 0;
   std::string prefer;  // comma-separated Trans10K-v2 class names or ids
   int candidates = 0;
@@ -83,6 +84,7 @@ int run_sim_dataset(const SimDatasetArgs& a) {
   o.threads = a.threads;
   o.stanford_label_maps_dir = a.label_maps;
   o.room_views = a.room_views;
+  o.walk_views = a.walk_views;
   o.appearance = sim::parse_appearance(a.appearance);
   if (!a.prefer.empty()) o.prefer_classes = parse_preferred_classes(a.prefer);
   o.candidates = a.candidates;
@@ -160,6 +162,10 @@ T4T_COMMAND(sim) {
   ds->add_option("--threads", dataset_args.threads, "rendering threads (0 = all cores)")->capture_default_str();
   ds->add_option("--room-views", dataset_args.room_views,
                  "trans10k: fraction 0..1 of images that are whole-room views instead of close-ups")
+      ->capture_default_str();
+  ds->add_option("--walk-views", dataset_args.walk_views,
+                 "fraction 0..1 of images that are frames of corridor walks (a head-mounted camera walking towards "
+                 "glass doors and walls; walks of their own, never sim-bench's)")
       ->capture_default_str();
   ds->add_option("--appearance", dataset_args.appearance,
                  "standard, or wide: materials, lights and camera effects re-drawn over a wider range (textures, "

@@ -5,6 +5,7 @@
 //                ROOT/{train,validation,test}/masks_12/NAME_mask.png   (palette PNG, values = ids 0..11)
 //                close-up views (ViewStyle::closeup) cycling through the 11 transparent classes,
 //                optionally mixed with a fraction of room views (DatasetOptions::room_views).
+//                Either layout may mix in frames of corridor walks (DatasetOptions::walk_views).
 //  Stanford2D3D: ROOT/area_N/data/rgb/NAME_rgb.png
 //                ROOT/area_N/data/semantic/NAME_semantic.png  (R = 0, G*256 + B = an index into
 //                semantic_labels.json whose class maps to the pixel's class through name2label.json)
@@ -21,6 +22,7 @@
 
 #include "t4t/core/fs.h"
 #include "t4t/sim/appearance.h"
+#include "t4t/sim/render.h"
 
 namespace t4t::sim {
 
@@ -38,6 +40,11 @@ struct DatasetOptions {
   // trans10k only: the fraction (0..1) of images that are whole-room views (ViewStyle::room) instead of
   // close-ups, spread evenly over each split; the transparency head then also learns glass as a walker sees it
   double room_views = 0.0;
+  // the fraction (0..1) of images, spread evenly over each split, that are frames of corridor walks
+  // (t4t/sim/walk.h: a head-mounted camera walking towards a glass door, glass wall or door, past
+  // obstacles): glass and the floor as the assistance system sees them. Their scenes are walks of
+  // their own (render_dataset_walk_view), never one of sim-bench's. A walk view is not also a room view.
+  double walk_views = 0.0;
   // materials, lights and camera effects: standard, or wide (t4t/sim/appearance.h; the same labels)
   Appearance appearance = Appearance::standard;
   // trans10k only, the train split: render `candidates` scenes (>= train) and keep `train` of them,
@@ -77,8 +84,20 @@ class StanfordEncoder {
 // shows a preferred class, the candidates kept (indices into the list, ascending), `keep` at most.
 std::vector<int> select_preferred(const std::vector<bool>& shows_preferred, int keep);
 
-// Whether image i of a split is a room view when a fraction `room_views` of them are (evenly spread).
+// Whether image i of a split is a room view when a fraction `room_views` of them are (evenly spread);
+// the same spreading picks the walk views.
 bool is_room_view(double room_views, uint64_t i);
+
+// Walk views (DatasetOptions::walk_views) are frames of walks with indices from here on (scene index
+// kWalkIndexBase + kDatasetWalkFirst + the image's scene index): far from sim-bench's walks
+// (kSimBenchFirstWalk, t4t/sim/bench.h, at most 10000 of them) and from `t4t sim walk`'s (0, 1, ...).
+constexpr uint64_t kDatasetWalkFirst = 10 * kSplitIndexStride;
+constexpr int kDatasetWalkFrames = 80;  // each walk view's walk: 80 frames at 10 frames/s, as sim-bench's
+
+// Image `index` of a dataset with `seed` as a walk view: frame F, drawn from the scene's own stream,
+// of walk kDatasetWalkFirst + index, rendered at height x width, with the appearance re-drawn when wide.
+RenderedFrame render_dataset_walk_view(uint64_t seed, uint64_t index, int height, int width, Appearance appearance,
+                                       int threads = 0);
 
 // The file stem a generated image gets: "sim_S_NNNNNNN" (seed S, scene index).
 std::string sim_image_name(uint64_t seed, uint64_t index);

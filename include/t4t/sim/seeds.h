@@ -8,7 +8,8 @@
 //     7001  held out: the published sim-bench figures (scripts/sim_bench_table.sh); no choice was
 //           made on them
 //   generated datasets (t4t sim dataset --seed)
-//     11-530  training data of the demo model's stages (configs/sim/, docs/demo_model.md)
+//     11-596  training data of the demo model's stages and of the tries after it (configs/sim/,
+//             docs/demo_model.md, docs/robustness.md)
 //     1001    the validation close-ups the demo model's stages, averages and weights were chosen on
 //   Walk scenes and dataset scenes are disjoint whatever the seed: sim-bench walks have scene
 //   indices from kWalkIndexBase + kSimBenchFirstWalk (t4t/sim/bench.h).
