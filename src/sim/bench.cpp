@@ -22,9 +22,8 @@
 #include "t4t/sim/walk.h"
 
 namespace t4t::sim {
-// the walk views of generated datasets (t4t/sim/dataset.h) are never one of sim-bench's walks (at most 10000)
-static_assert(kDatasetWalkFirst >= kSimBenchFirstWalk + 10000, "dataset walk views overlap sim-bench's walks");
-
+// the walk views of generated datasets (t4t/sim/dataset.h) are never one of sim-bench's walks
+static_assert(kDatasetWalkFirst >= kSimBenchFirstWalk + kSimBenchMaxWalks, "dataset walk views overlap sim-bench's walks");
 
 namespace {
 
@@ -605,7 +604,8 @@ bool walk_on_disk(const fs::path& dir, const SimBenchOptions& o, uint64_t index)
 }  // namespace
 
 SimBenchResult run_sim_bench(const SimBenchOptions& o, FrameSegmenter* segmenter) {
-  check(o.walks >= 1 && o.walks <= 10000, "--walks must be in 1..10000, got " + std::to_string(o.walks));
+  check(o.walks >= 1 && o.walks <= kSimBenchMaxWalks,
+        "--walks must be in 1.." + std::to_string(kSimBenchMaxWalks) + ", got " + std::to_string(o.walks));
   check(o.frames >= 2 && o.frames <= 100000, "--frames must be in 2..100000, got " + std::to_string(o.frames));
   check(o.height >= 8 && o.width >= 8 && o.height <= 4096 && o.width <= 4096,
         "--size: " + std::to_string(o.height) + "x" + std::to_string(o.width) + " is outside 8..4096");

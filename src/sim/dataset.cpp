@@ -17,14 +17,14 @@ namespace t4t::sim {
 
 RenderedFrame render_dataset_walk_view(uint64_t seed, uint64_t index, int height, int width, Appearance appearance,
                                        int threads) {
-  Walk walk = generate_walk(seed, kDatasetWalkFirst + index, kDatasetWalkFrames, 10.0, height, width);
-  Rng rng = Rng::for_scene(seed, kWalkIndexBase + kDatasetWalkFirst + index, 5);
+  const uint64_t walk_index = kDatasetWalkFirst + index;
+  Walk walk = generate_walk(seed, walk_index, kDatasetWalkFrames, 10.0, height, width);
+  Rng rng = Rng::for_scene(seed, kWalkIndexBase + walk_index, 5);
   const int i = rng.integer(0, static_cast<int>(walk.frames.size()) - 1);
-  if (appearance == Appearance::standard) return render_walk_frame(walk, i, threads);
-  RenderOptions ro = walk.render;
-  Rng wide = Rng::for_scene(seed, kWalkIndexBase + kDatasetWalkFirst + index, 4);
-  widen_appearance(walk.scene, ro, walk.frames[static_cast<size_t>(i)].camera.position, wide);
-  walk.render = ro;
+  if (appearance == Appearance::wide) {
+    Rng wide = Rng::for_scene(seed, kWalkIndexBase + walk_index, 4);
+    widen_appearance(walk.scene, walk.render, walk.frames[static_cast<size_t>(i)].camera.position, wide);
+  }
   return render_walk_frame(walk, i, threads);
 }
 

@@ -66,6 +66,7 @@ namespace t4t::sim {
 // from the dataset splits (never seen in training) and from the walks `t4t sim walk` writes by
 // default (0, 1, ...; the shipped demo walk among them).
 constexpr uint64_t kSimBenchFirstWalk = 100000;
+constexpr int kSimBenchMaxWalks = 10000;  // walks per run (--walks)
 
 // The settings the ground truth of a walk uses: `settings` with the walk's depth scale (1000).
 AssistSettings walk_assist_settings(AssistSettings settings);

@@ -90,7 +90,7 @@ bool is_room_view(double room_views, uint64_t i);
 
 // Walk views (DatasetOptions::walk_views) are frames of walks with indices from here on (scene index
 // kWalkIndexBase + kDatasetWalkFirst + the image's scene index): far from sim-bench's walks
-// (kSimBenchFirstWalk, t4t/sim/bench.h, at most 10000 of them) and from `t4t sim walk`'s (0, 1, ...).
+// (kSimBenchFirstWalk, t4t/sim/bench.h, at most kSimBenchMaxWalks of them) and from `t4t sim walk`'s (0, 1, ...).
 constexpr uint64_t kDatasetWalkFirst = 10 * kSplitIndexStride;
 constexpr int kDatasetWalkFrames = 80;  // each walk view's walk: 80 frames at 10 frames/s, as sim-bench's
 
