@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Reproduces the shipped demo model, models/demo/t4t_demo.pth (stage 65), from random weights: renders
+# Reproduces the shipped demo model, models/demo/t4t_demo.pth (stage 70), from random weights: renders
 # every stage's data (`t4t sim dataset`), links the mixes, runs every stage's `t4t train` from the
 # stage it started from, and every average (`t4t convert --average`), in the order of the record
 # (docs/demo_model.md; each stage's config in configs/sim/ has the same commands at its top).
@@ -7,7 +7,7 @@
 #   scripts/train_demo_model.sh [--work DIR] [--from STAGE] [--to STAGE] [--tiny] [--dry-run] [--t4t PATH]
 #
 #   --work DIR     where data/ and runs/ go (default runs/recipe); the result is DIR/t4t_demo.pth
-#   --from, --to   run only the stages in this range (1..65); a stage's inputs must exist
+#   --from, --to   run only the stages in this range (1..70); a stage's inputs must exist
 #   --tiny         a few 64x64 images per dataset and one short epoch per stage: checks the chain
 #                  works, in minutes (the test does this for stage 1); its model is worth nothing
 #   --dry-run      print the commands (stdout), run nothing; a step already done is marked "# done"
@@ -17,8 +17,8 @@
 # a step whose output exists is skipped. An interrupted `t4t train` (Ctrl-C writes a snapshot)
 # continues from DIR/runs/demoN.tmp/snapshot_last.pth. Progress goes to stderr.
 #
-# Full size it takes about 31 h on 2 cores (the record's times) and about 17 GB of disk (data/ some
-# 10 GB, each run about 140 MB).
+# Full size it takes about 32 h on 2 cores (the record's times) and about 18 GB of disk (data/ some
+# 11 GB, each run about 140 MB).
 # Not bitwise the shipped file: stages 1-21 trained on renders made before the generator changed
 # (since stage 23 a door in a glass wall stands under a transom; the recipe renders today's scenes
 # for them), with the encoder's stochastic depth at 0.1 (not bitwise reproducible) and stages 1-2 on
@@ -31,7 +31,7 @@ set -euo pipefail
 REPO=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 WORK=runs/recipe
 FROM=1
-TO=65
+TO=70
 TINY=0
 DRY=0
 T4T=${T4T:-}
@@ -51,8 +51,8 @@ while (($#)); do
     *) die "unknown argument '$1' (see --help)" ;;
   esac
 done
-[[ $FROM =~ ^[0-9]+$ && $FROM -ge 1 && $FROM -le 65 ]] || die "--from: '$FROM' is not a stage; expected 1..65"
-[[ $TO =~ ^[0-9]+$ && $TO -ge 1 && $TO -le 65 ]] || die "--to: '$TO' is not a stage; expected 1..65"
+[[ $FROM =~ ^[0-9]+$ && $FROM -ge 1 && $FROM -le 70 ]] || die "--from: '$FROM' is not a stage; expected 1..70"
+[[ $TO =~ ^[0-9]+$ && $TO -ge 1 && $TO -le 70 ]] || die "--to: '$TO' is not a stage; expected 1..70"
 ((FROM <= TO)) || die "--from $FROM is after --to $TO"
 if [[ -z $T4T ]]; then
   if [[ -x $REPO/build/t4t ]]; then T4T=$REPO/build/t4t; else T4T=t4t; fi
@@ -480,12 +480,26 @@ stage_61() { chain 61 46 mean:60; }
 stage_62() { chain 62 47 half:61; }
 stage_63() { chain 63 48 half:62; }
 stage_64() { chain 64 49 half:63; }
-# the shipped weights: stage 60 counted twice, stages 61-64 once each; then WORK/t4t_demo.pth
-stage_65() {
-  average t4t_demo65.pth mean:60 half:61 half:62 half:63 half:64 --weights 2,1,1,1,1
+# stage 65, shipped until stage 70: stage 60 counted twice, stages 61-64 once each
+stage_65() { average t4t_demo65.pth mean:60 half:61 half:62 half:63 half:64 --weights 2,1,1,1,1; }
+# (stages 66-68 were tries for issue 42, which lost glass warnings on the walks: docs/robustness.md)
+# stage 69: stage 65 continued with the corruption augmentation and corridor walk views
+stage_69() {
+  render t10k_c69 trans10k 2000 50 0 256x256 591
+  render t10k_w69 trans10k 1000 0 0 256x256 596 --appearance wide
+  render t10k_rw69 trans10k 1200 0 0 192x256 593 --room-views 0.35 --walk-views 0.5
+  render s2d69 stanford2d3d 1500 50 0 256x256 592
+  render s2d_walk69 stanford2d3d 700 0 0 192x256 594 --walk-views 1
+  mix_t10k t10k_mix69 t10k_c69:train,validation t10k_w69:train t10k_rw69:train
+  mix_s2d s2d_mix69 s2d69:area_5a s2d69 s2d_walk69
+  train pvtv2_b1_dual_sim_stage69.yaml t10k_mix69 s2d_mix69 mean:65 --drop-path 0
+}
+# the shipped weights: stage 65 and stage 69, half each; then WORK/t4t_demo.pth
+stage_70() {
+  average t4t_demo70.pth mean:65 best:69
   local out=$WORK/t4t_demo.pth
   if ! done_already "$out"; then
-    run cp "$RUNS/t4t_demo65.pth" "$out.tmp"
+    run cp "$RUNS/t4t_demo70.pth" "$out.tmp"
     run mv "$out.tmp" "$out"
   fi
   if ((!DRY)); then
@@ -502,8 +516,8 @@ stage_65() {
 }
 
 STAGES=(1 2 3 4 5 7 8 9 10 11 12 13 15 16 18 19 21 24 25 26 27 29 30 31 32 33 34 35 36 37 38 39 40 41 42
-  43 44 45 46 47 48 49 50 51 52 56 57 58 59 60 61 62 63 64 65)
-AVERAGES=" 27 32 36 40 44 51 60 65 "
+  43 44 45 46 47 48 49 50 51 52 56 57 58 59 60 61 62 63 64 65 69 70)
+AVERAGES=" 27 32 36 40 44 51 60 65 70 "
 
 # The per-stage functions refer to the stage being run as $STAGE.
 TINY_NOTE=""

@@ -29,12 +29,12 @@ std::vector<std::string> lines_of(const std::string& s) {
   return lines;
 }
 
-// The stages of the chain: 47 training runs and 8 averages; the tries (6, 14, 17, 20, 22, 23, 28,
-// 53-55) are not in it.
+// The stages of the chain: 48 training runs and 9 averages; the tries (6, 14, 17, 20, 22, 23, 28,
+// 53-55, 66-68) are not in it.
 const std::vector<int> kStages = {1,  2,  3,  4,  5,  7,  8,  9,  10, 11, 12, 13, 15, 16, 18, 19, 21, 24, 25,
                                   26, 27, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45,
-                                  46, 47, 48, 49, 50, 51, 52, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65};
-const std::set<int> kAverages = {27, 32, 36, 40, 44, 51, 60, 65};
+                                  46, 47, 48, 49, 50, 51, 52, 56, 57, 58, 59, 60, 61, 62, 63, 64, 65, 69, 70};
+const std::set<int> kAverages = {27, 32, 36, 40, 44, 51, 60, 65, 70};
 }  // namespace
 
 TEST(RecipeScript, DryRunListsEveryStageThroughTheFinalConvert) {
@@ -73,12 +73,14 @@ TEST(RecipeScript, DryRunListsEveryStageThroughTheFinalConvert) {
     EXPECT_TRUE(fs::exists(config)) << config;
     configs_used.insert(name);
   }
-  // configs/sim holds no config of the tries up to the shipped stage 65 (later stages are new work)
+  // configs/sim holds no config of the tries up to stage 65; of the later tries only 66-68, which
+  // docs/robustness.md records (stage 69's config builds on stage 67's)
   const std::regex stage_file(R"(pvtv2_b1_dual_sim(_stage(\d+))?\.yaml)");
   for (const auto& e : fs::directory_iterator(source_dir() / "configs" / "sim")) {
     const std::string name = e.path().filename().string();
-    if (std::regex_match(name, m, stage_file) && (!m[2].matched || std::stoi(m[2]) <= 65))
-      EXPECT_EQ(configs_used.count(name), 1u) << e.path() << " is not used by the recipe";
+    if (!std::regex_match(name, m, stage_file)) continue;
+    const int stage = m[2].matched ? std::stoi(m[2]) : 1;
+    if (stage < 66 || stage > 68) EXPECT_EQ(configs_used.count(name), 1u) << e.path() << " is not used by the recipe";
   }
   EXPECT_THAT(commands_of(2), HasSubstr("--init " + (dir.path() / "w" / "runs" / "demo" / "final.pth").string()));
   EXPECT_THAT(commands_of(8), HasSubstr("--init " + (dir.path() / "w" / "runs" / "demo7" / "t4t_demo7.pth").string()));
@@ -87,17 +89,27 @@ TEST(RecipeScript, DryRunListsEveryStageThroughTheFinalConvert) {
   EXPECT_THAT(commands_of(24), HasSubstr("--drop-path 0"));
   EXPECT_THAT(commands_of(21), ::testing::Not(HasSubstr("--drop-path")));
   EXPECT_THAT(commands_of(48), HasSubstr("--prefer eyeglass,cup,shelf --candidates 10000"));
-  // the final average: stage 60 twice and the float16 endpoints of 61-64, written as float16 state dict
-  const std::string last = commands_of(65);
-  EXPECT_THAT(last, HasSubstr(" convert --checkpoint " + (dir.path() / "w" / "runs" / "t4t_demo60.pth").string() +
-                              " --average "));
-  EXPECT_THAT(last, HasSubstr((dir.path() / "w" / "runs" / "demo64" / "t4t_demo64.pth").string()));
-  EXPECT_THAT(last, HasSubstr("--weights 2,1,1,1,1"));
+  // stage 65: stage 60 twice and the float16 endpoints of 61-64, written as float16 state dict
+  const std::string s65 = commands_of(65);
+  EXPECT_THAT(s65, HasSubstr(" convert --checkpoint " + (dir.path() / "w" / "runs" / "t4t_demo60.pth").string() +
+                             " --average "));
+  EXPECT_THAT(s65, HasSubstr((dir.path() / "w" / "runs" / "demo64" / "t4t_demo64.pth").string()));
+  EXPECT_THAT(s65, HasSubstr("--weights 2,1,1,1,1"));
+  EXPECT_THAT(s65, HasSubstr("--model pvtv2_b1 --classes 12,13 --dtype float16 --state-dict-only"));
+  // stage 69 starts from stage 65 on walk views; the shipped weights are 65 and 69 half each
+  const std::string s69 = commands_of(69);
+  EXPECT_THAT(s69, HasSubstr("--init " + (dir.path() / "w" / "runs" / "t4t_demo65.pth").string()));
+  EXPECT_THAT(s69, HasSubstr("--seed 593 --room-views 0.35 --walk-views 0.5"));
+  EXPECT_THAT(s69, HasSubstr("--seed 596 --appearance wide"));
+  const std::string last = commands_of(70);
+  EXPECT_THAT(last, HasSubstr(" convert --checkpoint " + (dir.path() / "w" / "runs" / "t4t_demo65.pth").string() +
+                              " --average " + (dir.path() / "w" / "runs" / "demo69" / "best.pth").string() + " --out "));
   EXPECT_THAT(last, HasSubstr("--model pvtv2_b1 --classes 12,13 --dtype float16 --state-dict-only"));
   EXPECT_THAT(last, HasSubstr((dir.path() / "w" / "t4t_demo.pth").string()));
+  EXPECT_THAT(s65, ::testing::Not(HasSubstr((dir.path() / "w" / "t4t_demo.pth").string())));
   // bad arguments are refused with a message
-  EXPECT_NE(run_command("bash " + script() + " --from 70 --dry-run", &out), 0);
-  EXPECT_THAT(out, HasSubstr("--from: '70'"));
+  EXPECT_NE(run_command("bash " + script() + " --from 71 --dry-run", &out), 0);
+  EXPECT_THAT(out, HasSubstr("--from: '71'"));
 }
 
 TEST(RecipeScript, TinyFirstStageWritesACheckpointThatLoadsAndIsNotRunTwice) {

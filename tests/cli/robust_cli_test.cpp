@@ -105,7 +105,7 @@ TEST(RobustCli, ConditionRestoresSaltAndPepperAndLeavesCleanAlone) {
   const double without = plain["scores"][0]["relative"].get<double>();
   const double with = conditioned["scores"][0]["relative"].get<double>();
   EXPECT_GT(with, 0.9) << log;
-  EXPECT_GT(with, without + 0.3) << log;
+  EXPECT_LT(1 - with, 0.5 * (1 - without)) << log;  // at most half the loss (shipped model: 0.73 -> 0.94)
   EXPECT_EQ(run_command(t4t_bin() + " robust" + common + " --condition-denoise wavelet", &log), 1) << log;
   EXPECT_NE(log.find("--condition-denoise: 'wavelet'"), std::string::npos) << log;
 }
