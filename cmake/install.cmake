@@ -14,6 +14,8 @@ install(FILES ${CMAKE_SOURCE_DIR}/models/demo/t4t_demo.pth ${CMAKE_SOURCE_DIR}/m
         DESTINATION ${T4T_INSTALL_DATA_DIR}/models/demo COMPONENT runtime)
 install(DIRECTORY ${CMAKE_SOURCE_DIR}/configs DESTINATION ${T4T_INSTALL_DATA_DIR} COMPONENT runtime)
 install(DIRECTORY ${CMAKE_SOURCE_DIR}/web/assist DESTINATION ${T4T_INSTALL_DATA_DIR}/web COMPONENT runtime)
+# the wearer's voice enrollment (its prompts are configs/voice_enroll.txt, beside it as in the tree)
+install(PROGRAMS ${CMAKE_SOURCE_DIR}/scripts/voice_enroll.sh DESTINATION ${T4T_INSTALL_DATA_DIR}/scripts COMPONENT runtime)
 set(T4T_LABEL_MAPS ${CMAKE_SOURCE_DIR}/../shared/data/stanford2d3d)
 if(EXISTS ${T4T_LABEL_MAPS}/semantic_labels.json)
   install(FILES ${T4T_LABEL_MAPS}/semantic_labels.json ${T4T_LABEL_MAPS}/name2label.json
@@ -55,7 +57,7 @@ set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 set(CPACK_DEBIAN_PACKAGE_DEPENDS "libopenblas0-openmp")
 set(CPACK_DEBIAN_PACKAGE_RECOMMENDS "espeak-ng-data, pocketsphinx-en-us")
-set(CPACK_DEBIAN_PACKAGE_SUGGESTS "libtorch-dev, libopencv-dev, libyaml-cpp-dev, nlohmann-json3-dev, libfmt-dev, libspdlog-dev, libpng-dev, cmake")
+set(CPACK_DEBIAN_PACKAGE_SUGGESTS "sphinxtrain, pocketsphinx, sphinxbase-utils, libtorch-dev, libopencv-dev, libyaml-cpp-dev, nlohmann-json3-dev, libfmt-dev, libspdlog-dev, libpng-dev, cmake")
 set(CPACK_GENERATOR DEB)
 include(CPack)
 

@@ -112,6 +112,7 @@ control:                # live commands (t4t assist --control stdin | evdev:/dev
     extra_classes: []        # more search/count classes (spoken = command words)
     pronunciations: {}       # CMU phones for words the model's dictionary lacks, e.g. {unmute: AH N M Y UW T}
     model_dir: /usr/share/pocketsphinx/model/en-us
+    enrolled_model_dir:      # the wearer's own model from scripts/voice_enroll.sh, for quiet utterances (empty: none)
   keys:                 # terminal single keys (':' then a command and Enter types a whole command)
     m: toggle mute
     s: search next      # cycles the search target through the object classes, then off

@@ -9,6 +9,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev python3-torch
   espeak-ng libespeak-ng-dev sox
   libpocketsphinx-dev libsphinxbase-dev pocketsphinx-en-us alsa-utils
+  sphinxtrain pocketsphinx sphinxbase-utils
   libcpp-httplib-dev chromium
   libonnx-dev libprotobuf-dev
 )

@@ -11,7 +11,10 @@
 # (another draw of the commands), FALSE_SET=2 (other sentences for the false commands), NOISY_FALSE=0
 # (not the same sentences again under white and babble noise at SNR_DB); KEEP=1 keeps
 # the work files (condition WAVs, truth, events); with RENDER_ONLY=1 (and KEEP=1) it only renders
-# them, for tuning on a development set apart from the one reported.
+# them, for tuning on a development set apart from the one reported. ENROLL=1: each voice first
+# reads configs/voice_enroll.txt (at ENROLL_RATE words a minute, default 160, a rate the commands
+# are not said at), scripts/voice_enroll.sh adapts the model to it, and that voice's recordings are
+# decoded with its enrolled model (the non-command talk once with each voice's).
 set -euo pipefail
 T4T=${1:-build/t4t}
 N=${2:-60}
@@ -159,6 +162,21 @@ print(len(truth), right, wrong, rejected)
 EOF
 }
 
+declare -A ENROLLED=()
+if [ -n "${ENROLL:-}" ]; then
+  mapfile -t enroll_prompts < <(grep -v '^[[:space:]]*#' "$(dirname "$0")/../configs/voice_enroll.txt" | grep -v '^[[:space:]]*$')
+  for voice in $VOICES; do
+    mkdir -p "$WORK/enroll_$voice"
+    for i in "${!enroll_prompts[@]}"; do
+      render "${enroll_prompts[$i]}" "$voice" "${ENROLL_RATE:-160}" "$WORK/enroll_$voice/$(printf '%02d' $((i + 1))).wav"
+    done
+    "$(dirname "$0")/voice_enroll.sh" --wavs "$WORK/enroll_$voice" "$WORK/model_$voice" 2> "$WORK/enroll_$voice.log" ||
+      { cat "$WORK/enroll_$voice.log" >&2; exit 1; }
+    ENROLLED[$voice]="$WORK/model_$voice"
+  done
+fi
+enrolled_args() { [ -n "${ENROLLED[$1]:-}" ] && printf '%s\n' --enrolled-model "${ENROLLED[$1]}"; return 0; }
+
 echo "| voice | rate | noise | n | right | wrong | rejected | right % | wrong % |"
 echo "|---|---|---|---|---|---|---|---|---|"
 for voice in $VOICES; do
@@ -180,7 +198,8 @@ for voice in $VOICES; do
     for noise in $NOISES; do
       add_noise "$noise" "$WORK/speech.wav" "$srms" "$WORK/cond.wav"
       if [ -n "${RENDER_ONLY:-}" ]; then cp "$WORK/cond.wav" "$WORK/wav_${voice}_${rate}_$noise.wav"; cp "$WORK/truth.tsv" "$WORK/tr_${voice}_${rate}.tsv"; continue; fi
-      "$T4T" listen --wav "$WORK/cond.wav" --json "${LISTEN_ARGS[@]}" > "$WORK/events.jsonl"
+      mapfile -t own < <(enrolled_args "$voice")
+      "$T4T" listen --wav "$WORK/cond.wav" --json "${own[@]}" "${LISTEN_ARGS[@]}" > "$WORK/events.jsonl"
       [ -n "${KEEP:-}" ] && cp "$WORK/events.jsonl" "$WORK/ev_${voice}_${rate}_$noise.jsonl" && cp "$WORK/truth.tsv" "$WORK/tr_${voice}_${rate}.tsv" && cp "$WORK/cond.wav" "$WORK/wav_${voice}_${rate}_$noise.wav"
       read -r n right wrong rejected < <(score "$WORK/truth.tsv" "$WORK/events.jsonl")
       python3 -c "print(f'| $voice | $rate | $noise | $n | $right | $wrong | $rejected | {100*$right/$n:.1f} | {100*$wrong/$n:.1f} |')"
@@ -211,8 +230,8 @@ make_babble "$half" "$WORK/babble_only.wav"
 sox -n -r 16000 -c 1 -b 16 "$WORK/white_only.wav" synth "$half" whitenoise vol 0.05
 sox "$WORK/talk.wav" "$WORK/babble_only.wav" "$WORK/white_only.wav" "$WORK/false.wav"
 [ -n "${RENDER_ONLY:-}" ] && exit 0
-false_row() {  # wav label
-  "$T4T" listen --wav "$1" --json "${LISTEN_ARGS[@]}" > "$WORK/false.jsonl"
+false_row() {  # wav label [listen options]
+  "$T4T" listen --wav "$1" --json "${@:3}" "${LISTEN_ARGS[@]}" > "$WORK/false.jsonl"
   [ -n "${KEEP:-}" ] && cp "$WORK/false.jsonl" "$WORK/ev_$(basename "$1" .wav).jsonl"
   python3 - "$WORK/false.jsonl" "$(soxi -D "$1")" "$2" <<'EOF'
 import json, sys
@@ -227,7 +246,11 @@ EOF
 echo
 echo "| non-command audio | seconds | false commands | confirmation questions | 'say again' prompts |"
 echo "|---|---|---|---|---|"
-false_row "$WORK/false.wav" "$k sentences, then babble and white noise"
-if [ "${NOISY_FALSE:-1}" = 1 ]; then
-  for noise in white babble; do false_row "$WORK/talk_$noise.wav" "the $k sentences in $noise noise at $SNR_DB dB"; done
-fi
+false_rows() {  # [label suffix] [listen options]
+  false_row "$WORK/false.wav" "$k sentences, then babble and white noise$1" "${@:2}"
+  if [ "${NOISY_FALSE:-1}" = 1 ]; then
+    for noise in white babble; do false_row "$WORK/talk_$noise.wav" "the $k sentences in $noise noise at $SNR_DB dB$1" "${@:2}"; done
+  fi
+}
+if [ ${#ENROLLED[@]} -eq 0 ]; then false_rows ""
+else for voice in $VOICES; do false_rows ", $voice's enrolled model" --enrolled-model "${ENROLLED[$voice]}"; done; fi

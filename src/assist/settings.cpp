@@ -369,7 +369,8 @@ AssistSettings parse_assist_settings(const std::string& yaml_text, const std::st
                                      s.voice.pronunciations[w] = r.text(item.second, k + "." + w);
                                    }
                                  }},
-                                {"model_dir", text(s.voice.model_dir)}}),
+                                {"model_dir", text(s.voice.model_dir)},
+                                {"enrolled_model_dir", text(s.voice.enrolled_model_dir)}}),
                   {"keys",
                    [&r, &s](const YAML::Node& n, const std::string& k) {
                      if (!n.IsMap()) r.fail(k, "expected a mapping KEY: COMMAND, e.g. {m: toggle mute}");
@@ -482,7 +483,8 @@ std::string assist_settings_to_yaml(const AssistSettings& s) {
       << YAML::Key << "extra_classes" << YAML::Value << YAML::Flow << v.extra_classes << YAML::Key
       << "pronunciations" << YAML::Value << YAML::BeginMap;
     for (const auto& [w, p] : v.pronunciations) e << YAML::Key << w << YAML::Value << p;
-    e << YAML::EndMap << YAML::Key << "model_dir" << YAML::Value << v.model_dir << YAML::EndMap;
+    e << YAML::EndMap << YAML::Key << "model_dir" << YAML::Value << v.model_dir << YAML::Key << "enrolled_model_dir"
+      << YAML::Value << v.enrolled_model_dir << YAML::EndMap;
     e << YAML::Key << "keys" << YAML::Value << YAML::BeginMap;
     for (const auto& [k, c] : s.control_keys) e << YAML::Key << k << YAML::Value << c;
     e << YAML::EndMap << YAML::Key << "buttons" << YAML::Value << YAML::BeginMap;

@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <random>
 #include <thread>
 
@@ -302,6 +304,93 @@ TEST_F(VoiceTest, TheConfigsVoiceSettingsReachTheInput) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("control.voice.denoise"), std::string::npos) << e.what();
   }
+}
+
+// scripts/voice_enroll.sh adapts the model to one voice from configs/voice_enroll.txt read once;
+// with control.voice.enrolled_model_dir quiet utterances are decoded by it (and recognised), noisy
+// ones by the stock model; a directory without a model, and recordings of other texts, are refused.
+TEST_F(VoiceTest, EnrolledModelDecodesQuietSpeechAndNoisyKeepsTheStockOne) {
+  ASSERT_EQ(run_command("command -v sphinx_fe && command -v pocketsphinx_mdef_convert && test -x /usr/lib/sphinxtrain/bw"), 0)
+      << "enrollment needs sphinxtrain, pocketsphinx and sphinxbase-utils (scripts/install_deps.sh)";
+  const std::string script = std::string(T4T_SOURCE_DIR) + "/scripts/voice_enroll.sh";
+  const auto prompts_file = std::filesystem::path(T4T_SOURCE_DIR) / "configs" / "voice_enroll.txt";
+  std::vector<std::string> prompts;
+  {
+    std::ifstream in(prompts_file);
+    for (std::string line; std::getline(in, line);)
+      if (!line.empty() && line[0] != '#') prompts.push_back(line);
+  }
+  ASSERT_GE(prompts.size(), 30u);
+  const auto wavs = dir_.path() / "wavs", shuffled = dir_.path() / "shuffled";
+  std::filesystem::create_directories(wavs);
+  std::filesystem::create_directories(shuffled);
+  auto name = [](size_t i) { return (i + 1 < 10 ? "0" : "") + std::to_string(i + 1) + ".wav"; };
+  auto read_file = [](const std::filesystem::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  for (size_t i = 0; i < prompts.size(); ++i) {
+    Pcm pcm;
+    pcm.sample_rate = 16000;
+    pcm.samples = speak(prompts[i], 160);
+    write_wav(wavs / name(i), pcm);
+  }
+  // every recording under another prompt's number: refused, and nothing written
+  for (size_t i = 0; i < prompts.size(); ++i)
+    std::filesystem::copy_file(wavs / name((i + prompts.size() / 2) % prompts.size()), shuffled / name(i));
+  std::string output;
+  const auto bad = dir_.path() / "bad_model";
+  EXPECT_NE(run_command(script + " --wavs '" + shuffled.string() + "' '" + bad.string() + "'", &output), 0) << output;
+  EXPECT_NE(output.find("do not match their prompts"), std::string::npos) << output;
+  EXPECT_FALSE(std::filesystem::exists(bad));
+  // a missing recording is named
+  std::filesystem::remove(shuffled / name(3));
+  EXPECT_NE(run_command(script + " --wavs '" + shuffled.string() + "' '" + bad.string() + "'", &output), 0);
+  EXPECT_NE(output.find(name(3)), std::string::npos) << output;
+
+  const auto model = dir_.path() / "model";
+  ASSERT_EQ(run_command(script + " --wavs '" + wavs.string() + "' '" + model.string() + "'", &output), 0) << output;
+  const auto stock_means = read_file(std::filesystem::path(VoiceSettings{}.model_dir) / "en-us" / "means");
+  const auto own_means = read_file(model / "en-us" / "means");
+  EXPECT_EQ(own_means.size(), stock_means.size());
+  EXPECT_NE(own_means, stock_means) << "the means were not adapted";
+
+  VoiceSettings with;
+  with.enrolled_model_dir = model.string();
+  VoiceRecognizer rec{with};
+  const std::vector<std::string> said = {"navigator search chair", "navigator louder", "navigator count cup",
+                                         "navigator on walkable"};
+  const auto events = run(rec, stream(said));
+  EXPECT_EQ(commands(events), (std::vector<std::string>{"search chair", "louder", "count cup", "on walkable"}));
+  for (const auto& e : events) EXPECT_TRUE(e.enrolled) << e.heard;
+  // the same commands in white noise at 10 dB: the stock model (after noise suppression)
+  auto noisy = stream(said);
+  std::mt19937 rng(5);
+  double power = 0;
+  size_t loud = 0;
+  for (const int16_t v : noisy)
+    if (std::abs(v) > 300) power += double(v) * v, ++loud;
+  std::normal_distribution<double> noise(0, std::sqrt(power / std::max<size_t>(loud, 1) / 10.0));
+  for (auto& v : noisy) v = static_cast<int16_t>(std::clamp(v + noise(rng), -32768.0, 32767.0));
+  VoiceRecognizer rec2{with};
+  const auto noisy_events = run(rec2, noisy);
+  ASSERT_FALSE(noisy_events.empty());
+  for (const auto& e : noisy_events) {
+    EXPECT_FALSE(e.enrolled) << e.heard << " at " << e.snr_db << " dB";
+    EXPECT_FALSE(e.second_heard.empty()) << "a noisy utterance is decoded twice, denoised";
+  }
+
+  VoiceSettings wrong;
+  wrong.enrolled_model_dir = wavs.string();
+  try {
+    VoiceRecognizer r{wrong};
+    FAIL() << "a directory without a model was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(wavs.string()), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("enrolled_model_dir"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(parse_assist_settings("control:\n  voice:\n    enrolled_model_dir: /x/y\n").voice.enrolled_model_dir, "/x/y");
+  EXPECT_EQ(parse_assist_settings("control:\n  voice:\n    wake_word: navigator\n").voice.enrolled_model_dir, "");
 }
 
 TEST_F(VoiceTest, BadSpecsSayWhatIsExpected) {

@@ -45,6 +45,7 @@ int run_listen(ListenArgs& a) {
                           {"margin", e.margin},
                           {"snr_db", e.snr_db}};
       if (!e.second_heard.empty()) j["second_heard"] = e.second_heard;
+      if (e.enrolled) j["enrolled"] = true;
       if (!e.command.empty()) j["command"] = e.command;
       if (!e.say.empty()) j["say"] = e.say;
       if (!e.asked.empty()) j["asked"] = e.asked;
@@ -111,6 +112,9 @@ T4T_COMMAND(listen) {
        &VoiceSettings::confirm_timeout_s);
   cmd->add_flag("--no-confirm", args.no_confirm, "run safety-off commands at once (measurements)");
   cmd->add_flag("--no-denoise", args.no_denoise, "decode noisy utterances as they are, once (no noise suppression)");
+  over(cmd->add_option("--enrolled-model", args.voice.enrolled_model_dir,
+                       "the wearer's enrolled model (scripts/voice_enroll.sh), for quiet utterances"),
+       &VoiceSettings::enrolled_model_dir);
   cmd->add_option("--decoder-arg", args.decoder_args, "a pocketsphinx option, repeated: --decoder-arg=-lw --decoder-arg=2");
   cmd->callback([] { exit_code() = run_listen(args); });
 }

@@ -74,6 +74,9 @@ struct VoiceSettings {
   std::vector<std::string> decoder_args;
   // The acoustic model and dictionary (Debian's pocketsphinx-en-us).
   std::string model_dir = "/usr/share/pocketsphinx/model/en-us";
+  // The wearer's own acoustic model, adapted to their voice by scripts/voice_enroll.sh (a directory
+  // holding en-us/): quiet utterances are decoded with it, noisy ones with model_dir's. Empty: none.
+  std::string enrolled_model_dir;
 };
 
 struct AssistSettings {

@@ -57,6 +57,7 @@ struct VoiceEvent {
   // A noisy utterance decoded twice after noise suppression: the second decode's words (a command
   // counts only when both give it); "" for a quiet one.
   std::string second_heard;
+  bool enrolled = false;  // decoded with the wearer's enrolled model (control.voice.enrolled_model_dir)
 };
 
 // The recogniser itself, on 16 kHz mono samples stamped by the caller (no thread, no clock):

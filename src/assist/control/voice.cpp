@@ -328,6 +328,8 @@ struct VoiceRecognizer::Impl {
   };
   std::optional<Pending> pending;
   std::unique_ptr<detail::SphinxDecoder> decoder;
+  // The wearer's enrolled model (control.voice.enrolled_model_dir), for quiet utterances; none: `decoder`
+  std::unique_ptr<detail::SphinxDecoder> enrolled;
   const bool debug = std::getenv("T4T_VOICE_DEBUG") != nullptr;
 
   struct Decoded {
@@ -336,6 +338,7 @@ struct VoiceRecognizer::Impl {
     std::vector<VoiceWord> path;
     bool agree = true;          // the front ends (denoised twice) heard the same command
     std::string second_heard;   // the second front end's words
+    bool enrolled = false;      // by the wearer's enrolled model
   };
 
   explicit Impl(const VoiceSettings& s) : settings(s), vocab(make_vocabulary(s)),
@@ -363,22 +366,32 @@ struct VoiceRecognizer::Impl {
     decoder = std::make_unique<detail::SphinxDecoder>((model / "en-us").string(), dict_path.string(), grammar,
                                                       answer_grammar, (model / "en-us-phone.lm.bin").string(),
                                                       settings.decoder_args);
+    if (!settings.enrolled_model_dir.empty()) {
+      const std::filesystem::path own = settings.enrolled_model_dir;
+      check(std::filesystem::exists(own / "en-us" / "means") && std::filesystem::exists(own / "en-us" / "mdef"),
+            "voice: control.voice.enrolled_model_dir '" + own.string() +
+                "' holds no enrolled model (expected en-us/means and en-us/mdef, as scripts/voice_enroll.sh writes)");
+      enrolled = std::make_unique<detail::SphinxDecoder>((own / "en-us").string(), dict_path.string(), grammar,
+                                                         answer_grammar, (model / "en-us-phone.lm.bin").string(),
+                                                         settings.decoder_args);
+    }
   }
 
   ~Impl() {
+    enrolled.reset();
     decoder.reset();
     if (!dict_path.empty()) std::filesystem::remove(dict_path);
   }
 
   // Decodes one utterance as it is: the grammar's words and the confidences of the wake word and
-  // the command.
-  Decoded decode_audio(const std::vector<int16_t>& audio) {
+  // the command, by `ps` (the stock model's decoder, or the enrolled one).
+  Decoded decode_audio(const std::vector<int16_t>& audio, detail::SphinxDecoder& ps) {
     Decoded d;
     std::string hyp;
     const auto t0 = std::chrono::steady_clock::now();
     double best = 0;
     const bool answering = pending.has_value();
-    const auto words = decoder->decode(answering ? "answer" : "commands", audio, &hyp, &best);
+    const auto words = ps.decode(answering ? "answer" : "commands", audio, &hyp, &best);
     d.words = words_of(hyp);
     if (debug && d.words.empty()) fmt::print(stderr, "voice debug: {} frames, no path through the grammar\n", audio.size() / kFrame);
     if (d.words.empty()) return d;
@@ -387,15 +400,15 @@ struct VoiceRecognizer::Impl {
       const std::vector<std::string> cw(d.words.begin() + (settings.push_to_talk || !woke ? 0 : 1), d.words.end());
       const std::string command = command_of(cw, vocab);
       const std::string name = (answering ? "a:" : "c:") + command;
-      if (!decoder->has_grammar(name)) decoder->add_grammar(name, make_rival_grammar(settings, vocab, answering, command));
+      if (!ps.has_grammar(name)) ps.add_grammar(name, make_rival_grammar(settings, vocab, answering, command));
       std::string rival;
       double second = 0;
-      decoder->decode(name, audio, &rival, &second);
+      ps.decode(name, audio, &rival, &second);
       d.margin = rival.empty() ? 1e3 : best - second;
       if (debug) fmt::print(stderr, "voice debug: '{}' {:.1f}, rival '{}' {:.1f}\n", hyp, best, rival, second);
     }
     const auto t1 = std::chrono::steady_clock::now();
-    const auto phones = decoder->decode("phones", audio, nullptr);
+    const auto phones = ps.decode("phones", audio, nullptr);
     const auto t2 = std::chrono::steady_clock::now();
     // The free phone loop's acoustic score over frames [sf, ef], shared out by overlap.
     auto phone_score = [&](int sf, int ef) {
@@ -448,8 +461,10 @@ struct VoiceRecognizer::Impl {
   // measure is the lower of the two, and the two must hear the same command (`agree`).
   Decoded decode(const std::vector<int16_t>& raw, const std::vector<int16_t>& noise, double snr_db) {
     if (!settings.denoise || snr_db >= settings.noisy_below_snr_db) {
-      Decoded d = decode_audio(raw);
+      // the wearer's enrolled model where there is one: it was adapted on their quiet speech
+      Decoded d = decode_audio(raw, enrolled ? *enrolled : *decoder);
       d.snr_db = snr_db;
+      d.enrolled = enrolled != nullptr;
       return d;
     }
     detail::DenoiseSettings fixed, tracked;
@@ -457,8 +472,8 @@ struct VoiceRecognizer::Impl {
     fixed.min_gain_db = -20;
     tracked.track_noise = true;
     tracked.min_gain_db = -30;
-    Decoded a = decode_audio(detail::denoise(raw, noise, fixed));
-    const Decoded b = decode_audio(detail::denoise(raw, noise, tracked));
+    Decoded a = decode_audio(detail::denoise(raw, noise, fixed), *decoder);
+    const Decoded b = decode_audio(detail::denoise(raw, noise, tracked), *decoder);
     a.snr_db = snr_db;
     a.second_heard = join(b.words);
     a.agree = !a.words.empty() && !b.words.empty() && command_in(a.words) == command_in(b.words);
@@ -507,6 +522,7 @@ struct VoiceRecognizer::Impl {
     e.snr_db = d.snr_db;
     e.words = d.path;
     e.second_heard = d.second_heard;
+    e.enrolled = d.enrolled;
     const auto [woke, command] = command_in(d.words);
     e.decision = "ignored";
     if (!woke) {  // a bare answer: only to a pending question, only when clear
