@@ -350,7 +350,24 @@ TEST_F(VoiceTest, EnrolledModelDecodesQuietSpeechAndNoisyKeepsTheStockOne) {
 
   const auto model = dir_.path() / "model";
   ASSERT_EQ(run_command(script + " --wavs '" + wavs.string() + "' '" + model.string() + "'", &output), 0) << output;
+  // --record: each prompt spoken, then recorded from ALSA (here an arecord that plays back the
+  // recordings in turn, so the same loop runs as with a microphone); the same model comes out
+  const auto bin = dir_.path() / "bin";
+  std::filesystem::create_directories(bin);
+  {
+    std::ofstream f(bin / "arecord");
+    f << "#!/bin/sh\n# arecord ... -d SECONDS OUT.wav: the next recording\nn=$(cat '" << (dir_.path() / "count").string()
+      << "' 2>/dev/null || echo 0); n=$((n + 1)); echo $n > '" << (dir_.path() / "count").string()
+      << "'\nfor last; do :; done\ncp \"$(printf '" << wavs.string() << "/%02d.wav' $n)\" \"$last\"\n";
+  }
+  std::filesystem::permissions(bin / "arecord", std::filesystem::perms::owner_all);
+  const auto recorded = dir_.path() / "recorded";
+  ASSERT_EQ(run_command("PATH='" + bin.string() + "':$PATH " + script + " --record '" + recorded.string() + "'", &output), 0)
+      << output;
+  const std::string last = "prompt " + std::to_string(prompts.size()) + " of " + std::to_string(prompts.size());
+  EXPECT_NE(output.find(last), std::string::npos) << output;
   const auto stock_means = read_file(std::filesystem::path(VoiceSettings{}.model_dir) / "en-us" / "means");
+  EXPECT_EQ(read_file(recorded / "en-us" / "means"), read_file(model / "en-us" / "means"));
   const auto own_means = read_file(model / "en-us" / "means");
   EXPECT_EQ(own_means.size(), stock_means.size());
   EXPECT_NE(own_means, stock_means) << "the means were not adapted";
