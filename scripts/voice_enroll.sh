@@ -119,6 +119,11 @@ pocketsphinx_mdef_convert -text "$MODEL_DIR/en-us/mdef" "$WORK/am/mdef.txt" >/de
   printf '%s\n' "unmute AH N M Y UW T" "walkable W AO K AH B AH L" "navigator N AE V AH G EY T ER" \
     "navigator(2) N AE V IH G EY T ER" "navigator(3) N AE V IH G EY T AH"; } > "$WORK/dict"
 
+# every prompt word must have a pronunciation (bw would skip its recording, unexplained)
+unknown=$(printf '%s\n' "${prompts[@]}" | tr ' ' '\n' | grep -v '^$' | sort -u |
+  awk 'NR == FNR { sub(/\(.*/, "", $1); d[$1] = 1; next } !($1 in d)' "$WORK/dict" - | head -5 | tr '\n' ' ')
+[ -z "$unknown" ] || die "$PROMPTS: words without a pronunciation in '$MODEL_DIR/cmudict-en-us.dict': $unknown"
+
 echo "voice_enroll: features, alignment and the transform (${#prompts[@]} recordings)" >&2
 sphinx_fe -argfile "$WORK/am/feat.params" -samprate 16000 -dither yes -seed 1 -c "$WORK/ctl" -di "$WORK/wav" \
   -do "$WORK/mfc" -ei wav -eo mfc -mswav yes > "$WORK/fe.log" 2>&1 || die "sphinx_fe failed: see below

@@ -348,6 +348,16 @@ TEST_F(VoiceTest, EnrolledModelDecodesQuietSpeechAndNoisyKeepsTheStockOne) {
   EXPECT_NE(run_command(script + " --wavs '" + shuffled.string() + "' '" + bad.string() + "'", &output), 0);
   EXPECT_NE(output.find(name(3)), std::string::npos) << output;
 
+  // a prompt word the dictionary lacks is named before any work
+  {
+    std::ofstream f(dir_.path() / "prompts.txt");
+    for (size_t i = 0; i < prompts.size(); ++i) f << (i == 2 ? "navigator frobnicate" : prompts[i]) << "\n";
+  }
+  EXPECT_NE(run_command("PROMPTS='" + (dir_.path() / "prompts.txt").string() + "' " + script + " --wavs '" +
+                            wavs.string() + "' '" + bad.string() + "'",
+                        &output),
+            0);
+  EXPECT_NE(output.find("frobnicate"), std::string::npos) << output;
   const auto model = dir_.path() / "model";
   ASSERT_EQ(run_command(script + " --wavs '" + wavs.string() + "' '" + model.string() + "'", &output), 0) << output;
   // --record: each prompt spoken, then recorded from ALSA (here an arecord that plays back the
