@@ -16,6 +16,9 @@
 # are not said at), scripts/voice_enroll.sh adapts the model to it, and that voice's recordings are
 # decoded with its enrolled model (the non-command talk once with each voice's).
 set -euo pipefail
+# sox in its repeatable mode (-R: fixed seeds for its dither and noise), so that a run renders the
+# same audio every time and two runs (with and without ENROLL) decode the very same WAVs
+sox() { command sox -R "$@"; }
 T4T=${1:-build/t4t}
 N=${2:-60}
 shift $(($# > 2 ? 2 : $#))
