@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The wearer's own voice model (issue 35): pocketsphinx's en-us model adapted to one speaker by a
 # global MLLR transform of its means (SphinxTrain's bw, mllr_solve and mllr_transform), from the
-# prompts of configs/voice_enroll.txt read once each in a quiet place (about 3 minutes).
+# prompts of configs/voice_enroll.txt read once each in a quiet place (about 5 minutes).
 # `t4t assist` / `t4t listen` then decode quiet utterances with it (control.voice.enrolled_model_dir;
 # noisy ones keep the stock model: an adaptation to quiet speech makes noisy speech worse).
 #
