@@ -178,7 +178,6 @@ if [ -n "${ENROLL:-}" ]; then
     ENROLLED[$voice]="$WORK/model_$voice"
   done
 fi
-enrolled_args() { [ -n "${ENROLLED[$1]:-}" ] && printf '%s\n' --enrolled-model "${ENROLLED[$1]}"; return 0; }
 
 echo "| voice | rate | noise | n | right | wrong | rejected | right % | wrong % |"
 echo "|---|---|---|---|---|---|---|---|---|"
@@ -201,7 +200,7 @@ for voice in $VOICES; do
     for noise in $NOISES; do
       add_noise "$noise" "$WORK/speech.wav" "$srms" "$WORK/cond.wav"
       if [ -n "${RENDER_ONLY:-}" ]; then cp "$WORK/cond.wav" "$WORK/wav_${voice}_${rate}_$noise.wav"; cp "$WORK/truth.tsv" "$WORK/tr_${voice}_${rate}.tsv"; continue; fi
-      mapfile -t own < <(enrolled_args "$voice")
+      own=(); [ -n "${ENROLLED[$voice]:-}" ] && own=(--enrolled-model "${ENROLLED[$voice]}")
       "$T4T" listen --wav "$WORK/cond.wav" --json "${own[@]}" "${LISTEN_ARGS[@]}" > "$WORK/events.jsonl"
       [ -n "${KEEP:-}" ] && cp "$WORK/events.jsonl" "$WORK/ev_${voice}_${rate}_$noise.jsonl" && cp "$WORK/truth.tsv" "$WORK/tr_${voice}_${rate}.tsv" && cp "$WORK/cond.wav" "$WORK/wav_${voice}_${rate}_$noise.wav"
       read -r n right wrong rejected < <(score "$WORK/truth.tsv" "$WORK/events.jsonl")

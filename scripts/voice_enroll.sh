@@ -46,13 +46,14 @@ mkdir -p "$WORK/wav" "$WORK/mfc" "$WORK/acc" "$WORK/am" "$WORK/out/en-us"
 mapfile -t prompts < <(grep -v '^[[:space:]]*#' "$PROMPTS" | sed 's/[[:space:]]*$//' | grep -v '^$')
 [ ${#prompts[@]} -ge 10 ] || die "'$PROMPTS' has ${#prompts[@]} prompts; at least 10 are needed"
 : > "$WORK/ctl"; : > "$WORK/lsn"
+[ "$mode" = record ] && sox -n -r 16000 -c 1 -b 16 "$WORK/beep.wav" synth 0.15 sine 880 vol 0.3
 for i in "${!prompts[@]}"; do
   id=$(printf '%02d' $((i + 1))); text=${prompts[$i]}
   case "$text" in *[!a-z\ \']*) die "$PROMPTS: prompt $id '$text': expected lower-case words" ;; esac
   if [ "$mode" = record ]; then
     echo "prompt $id of ${#prompts[@]}: $text" >&2
     espeak-ng "say: $text" 2>/dev/null || true
-    sox -n -r 16000 -c 1 -b 16 "$WORK/beep.wav" synth 0.15 sine 880 vol 0.3 2>/dev/null && { aplay -q "$WORK/beep.wav" 2>/dev/null || true; }
+    aplay -q "$WORK/beep.wav" 2>/dev/null || true
     arecord -q -D "$device" -f S16_LE -r 16000 -c 1 -d "$RECORD_S" "$WORK/rec.wav" || die "cannot record from ALSA device '$device'"
     in="$WORK/rec.wav"
   else

@@ -14,6 +14,7 @@
 #include "t4t/assist/feedback.h"
 #include "t4t/assist/voice.h"
 #include "t4t/core/error.h"
+#include "t4t/core/fs.h"
 #include "test_util.h"
 
 namespace t4t {
@@ -325,10 +326,6 @@ TEST_F(VoiceTest, EnrolledModelDecodesQuietSpeechAndNoisyKeepsTheStockOne) {
   std::filesystem::create_directories(wavs);
   std::filesystem::create_directories(shuffled);
   auto name = [](size_t i) { return (i + 1 < 10 ? "0" : "") + std::to_string(i + 1) + ".wav"; };
-  auto read_file = [](const std::filesystem::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    return std::string(std::istreambuf_iterator<char>(in), {});
-  };
   for (size_t i = 0; i < prompts.size(); ++i) {
     Pcm pcm;
     pcm.sample_rate = 16000;
@@ -391,16 +388,8 @@ TEST_F(VoiceTest, EnrolledModelDecodesQuietSpeechAndNoisyKeepsTheStockOne) {
   EXPECT_EQ(commands(events), (std::vector<std::string>{"search chair", "louder", "count cup", "on walkable"}));
   for (const auto& e : events) EXPECT_TRUE(e.enrolled) << e.heard;
   // the same commands in white noise at 10 dB: the stock model (after noise suppression)
-  auto noisy = stream(said);
-  std::mt19937 rng(5);
-  double power = 0;
-  size_t loud = 0;
-  for (const int16_t v : noisy)
-    if (std::abs(v) > 300) power += double(v) * v, ++loud;
-  std::normal_distribution<double> noise(0, std::sqrt(power / std::max<size_t>(loud, 1) / 10.0));
-  for (auto& v : noisy) v = static_cast<int16_t>(std::clamp(v + noise(rng), -32768.0, 32767.0));
   VoiceRecognizer rec2{with};
-  const auto noisy_events = run(rec2, noisy);
+  const auto noisy_events = run(rec2, with_white_noise(stream(said), 10, 5));
   ASSERT_FALSE(noisy_events.empty());
   for (const auto& e : noisy_events) {
     EXPECT_FALSE(e.enrolled) << e.heard << " at " << e.snr_db << " dB";

@@ -363,17 +363,19 @@ struct VoiceRecognizer::Impl {
     const bool written = ::write(fd, dict.data(), dict.size()) == static_cast<ssize_t>(dict.size());
     ::close(fd);
     check(written, "voice: cannot write the dictionary " + dict_path.string());
-    decoder = std::make_unique<detail::SphinxDecoder>((model / "en-us").string(), dict_path.string(), grammar,
-                                                      answer_grammar, (model / "en-us-phone.lm.bin").string(),
-                                                      settings.decoder_args);
+    // a decoder of the acoustic model in `dir`/en-us (the dictionary and phone model are model_dir's)
+    auto make_decoder = [&](const std::filesystem::path& dir) {
+      return std::make_unique<detail::SphinxDecoder>((dir / "en-us").string(), dict_path.string(), grammar,
+                                                     answer_grammar, (model / "en-us-phone.lm.bin").string(),
+                                                     settings.decoder_args);
+    };
+    decoder = make_decoder(model);
     if (!settings.enrolled_model_dir.empty()) {
       const std::filesystem::path own = settings.enrolled_model_dir;
       check(std::filesystem::exists(own / "en-us" / "means") && std::filesystem::exists(own / "en-us" / "mdef"),
             "voice: control.voice.enrolled_model_dir '" + own.string() +
                 "' holds no enrolled model (expected en-us/means and en-us/mdef, as scripts/voice_enroll.sh writes)");
-      enrolled = std::make_unique<detail::SphinxDecoder>((own / "en-us").string(), dict_path.string(), grammar,
-                                                         answer_grammar, (model / "en-us-phone.lm.bin").string(),
-                                                         settings.decoder_args);
+      enrolled = make_decoder(own);
     }
   }
 
