@@ -19,7 +19,7 @@ target_link_libraries(make_seeds PRIVATE ${TORCH_LIBRARIES})
 # ---------------------------------------------------------------------------------------------------
 # The other readers of outside input: the engine-free library (core, data, assist) built again with
 # the sanitizers and coverage, and one target per reader.
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio highgui)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs videoio highgui photo)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(fmt REQUIRED)

@@ -23,14 +23,25 @@ struct Origin {
   std::string key;
   [[noreturn]] void fail(const std::string& expected, const YAML::Node& node) const {
     std::string got;
-    if (node.IsScalar())
-      got = "'" + node.Scalar() + "'";
-    else if (node.IsSequence())
+    if (node.IsScalar()) {
+      got = "'";
+      for (const char c : node.Scalar()) {  // control characters shown as \xNN
+        const auto u = static_cast<unsigned char>(c);
+        if (u < 0x20 || u == 0x7f) {
+          static const char* hex = "0123456789abcdef";
+          got += std::string("\\x") + hex[u >> 4] + hex[u & 15];
+        } else {
+          got += c;
+        }
+      }
+      got += "'";
+    } else if (node.IsSequence()) {
       got = "a list";
-    else if (node.IsMap())
+    } else if (node.IsMap()) {
       got = "a mapping";
-    else
+    } else {
       got = "nothing";
+    }
     throw Error(source + ": key '" + key + "' expects " + expected + ", got " + got);
   }
 };
@@ -101,9 +112,18 @@ bool parse_bool(const YAML::Node& n, const Origin& o) {
   o.fail("True or False", n);
 }
 
+// A text value with a control character (a carriage return, a NUL, ...) is refused: it is no name
+// or path anyone meant, and config_to_yaml could not write it so that it reads back the same.
+void refuse_control_characters(const std::string& text, const Origin& o, const YAML::Node& n) {
+  for (const char c : text)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f)
+      o.fail("text without control characters (found byte " + std::to_string(static_cast<unsigned char>(c)) + ")", n);
+}
+
 std::string parse_string(const YAML::Node& n, const Origin& o) {
   if (is_none(n)) return "";
   if (!n.IsScalar()) o.fail("a string", n);
+  refuse_control_characters(n.Scalar(), o, n);
   return n.Scalar();
 }
 
@@ -113,11 +133,13 @@ std::vector<std::string> list_items(const YAML::Node& n, const Origin& o, const 
   if (n.IsSequence()) {
     for (const auto& item : n) {
       if (!item.IsScalar()) o.fail(expected, n);
+      refuse_control_characters(item.Scalar(), o, item);
       items.push_back(item.Scalar());
     }
     return items;
   }
   if (!n.IsScalar()) o.fail(expected, n);
+  refuse_control_characters(n.Scalar(), o, n);
   std::string s = trim(n.Scalar());
   if (s.size() >= 2 && ((s.front() == '(' && s.back() == ')') || (s.front() == '[' && s.back() == ']')))
     s = s.substr(1, s.size() - 2);

@@ -100,6 +100,28 @@ TEST(ConfigValues, BaseFilesAreBounded) {
   EXPECT_THAT(e, HasSubstr("256"));
 }
 
+// A text value with a control character in it (a quoted "\r", as the config fuzz target found: a
+// list item ending in a carriage return, which config_to_yaml wrote as a plain scalar that read back
+// without it) is refused, naming the key and showing the byte.
+TEST(ConfigValues, TextWithControlCharactersIsRefused) {
+  TempDir tmp;
+  const fs::path file = tmp.path() / "run.yaml";
+  for (const std::string& bad : {std::string("\"chairs\\r\""), std::string("\"a\\0b\""),
+                                 std::string("[gaussian_noise, \"fog\\r\"]")}) {
+    const std::string key = bad[0] == '[' ? "AUG.CORRUPT_NAMES" : "DATASET.NAME";
+    const std::string e = load_error(file, yaml_of(key, bad));
+    EXPECT_THAT(e, HasSubstr(key.substr(key.find('.') + 1))) << bad;
+    EXPECT_THAT(e, HasSubstr("control characters")) << bad;
+    EXPECT_THAT(e, HasSubstr("\\x")) << bad;
+  }
+  // what it was: read, written and read again, the text no longer the same
+  write_file_atomically(file, "DATASET:\n  NAME: trans10k_extra\n");
+  const Config c = load_config(file);
+  Config back;
+  apply_config_text(back, config_to_yaml(c), "written");
+  EXPECT_EQ(config_to_yaml(back), config_to_yaml(c));
+}
+
 TEST(ConfigValues, SensibleValuesStillLoad) {
   TempDir tmp;
   const fs::path file = tmp.path() / "run.yaml";
