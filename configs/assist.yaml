@@ -97,15 +97,20 @@ control:                # live commands (t4t assist --control stdin | evdev:/dev
     push_to_talk: false      # true: no wake word, only what is said while the button is held
     # confidences (docs/assist.md): the wake word and the command against free phones (log-likelihood
     # per frame; below the first: ignored, below the second: "say again"), and the margin over the
-    # next best command ("say again" below it); an utterance under noisy_below_snr_db over the
-    # noise floor is held to the noisy_* ones
-    wake_threshold: -4
-    command_threshold: -4.4
-    margin_threshold: 10
-    noisy_wake_threshold: -5
-    noisy_command_threshold: -5.25
-    noisy_margin_threshold: 50
+    # next best command per frame of its words ("say again" below it); an utterance under
+    # noisy_below_snr_db over the noise floor is held to the noisy_* ones
+    wake_threshold: -4.5
+    command_threshold: -5
+    margin_threshold: 0.25
+    noisy_wake_threshold: -5.5
+    noisy_command_threshold: -6
+    noisy_margin_threshold: 0.36
     noisy_below_snr_db: 40
+    # talk, ignored: this many seconds of the utterance that its path takes as silence or noise
+    # though free phones fit them better by more than -stray_confidence a frame (speech around the
+    # words, as in "the navigator on the ship checked the map")
+    stray_speech_s: 0.5
+    stray_confidence: -4
     denoise: true            # a noisy utterance: decoded twice after noise suppression, both must agree
     confirm: true            # obstacle/glass warnings off and mute wait for "yes"
     confirm_timeout_s: 5

@@ -212,6 +212,8 @@ void AssistSettings::validate() const {
                                {"control.voice.noisy_command_threshold", v.noisy_command_threshold},
                                {"control.voice.noisy_margin_threshold", v.noisy_margin_threshold},
                                {"control.voice.noisy_below_snr_db", v.noisy_below_snr_db},
+                               {"control.voice.stray_speech_s", v.stray_speech_s},
+                               {"control.voice.stray_confidence", v.stray_confidence},
                                {"control.voice.confirm_timeout_s", v.confirm_timeout_s}})
     need(std::isfinite(x), key, "must be a finite number");
   auto lower_words = [](const std::string& w, bool spaces) {
@@ -225,12 +227,16 @@ void AssistSettings::validate() const {
   for (const auto& [key, x] : {std::pair<const char*, double>{"control.voice.wake_threshold", v.wake_threshold},
                                {"control.voice.command_threshold", v.command_threshold},
                                {"control.voice.noisy_wake_threshold", v.noisy_wake_threshold},
-                               {"control.voice.noisy_command_threshold", v.noisy_command_threshold}})
+                               {"control.voice.noisy_command_threshold", v.noisy_command_threshold},
+                               {"control.voice.stray_confidence", v.stray_confidence}})
     need(x >= -20 && x <= 5, key, "must be in -20..5 (log-likelihood per frame against free phones)");
-  need(v.margin_threshold >= 0 && v.margin_threshold <= 1000, "control.voice.margin_threshold",
-       "must be in 0..1000 (log-likelihood over the next best command)");
-  need(v.noisy_margin_threshold >= 0 && v.noisy_margin_threshold <= 1000, "control.voice.noisy_margin_threshold",
-       "must be in 0..1000 (log-likelihood over the next best command)");
+  // per frame since 2026-12-24 (before: over the whole path, 10 and 50): an old value is refused, not
+  // taken for a threshold no command could pass
+  need(v.margin_threshold >= 0 && v.margin_threshold <= 5, "control.voice.margin_threshold",
+       "must be in 0..5 (log-likelihood per frame of the command over the next best command; 0.25 by default)");
+  need(v.noisy_margin_threshold >= 0 && v.noisy_margin_threshold <= 5, "control.voice.noisy_margin_threshold",
+       "must be in 0..5 (log-likelihood per frame of the command over the next best command; 0.36 by default)");
+  need(v.stray_speech_s >= 0.1 && v.stray_speech_s <= 10, "control.voice.stray_speech_s", "must be in 0.1..10 seconds");
   need(v.noisy_below_snr_db >= 0 && v.noisy_below_snr_db <= 100, "control.voice.noisy_below_snr_db",
        "must be in 0..100 dB");
   need(v.confirm_timeout_s >= 1 && v.confirm_timeout_s <= 60, "control.voice.confirm_timeout_s",
@@ -355,6 +361,8 @@ AssistSettings parse_assist_settings(const std::string& yaml_text, const std::st
                                 {"noisy_command_threshold", num(s.voice.noisy_command_threshold)},
                                 {"noisy_margin_threshold", num(s.voice.noisy_margin_threshold)},
                                 {"noisy_below_snr_db", num(s.voice.noisy_below_snr_db)},
+                                {"stray_speech_s", num(s.voice.stray_speech_s)},
+                                {"stray_confidence", num(s.voice.stray_confidence)},
                                 {"denoise", flag(s.voice.denoise)},
                                 {"confirm", flag(s.voice.confirm)},
                                 {"confirm_timeout_s", num(s.voice.confirm_timeout_s)},
@@ -478,7 +486,8 @@ std::string assist_settings_to_yaml(const AssistSettings& s) {
       << YAML::Key << "margin_threshold" << YAML::Value << v.margin_threshold << YAML::Key << "noisy_wake_threshold"
       << YAML::Value << v.noisy_wake_threshold << YAML::Key << "noisy_command_threshold" << YAML::Value
       << v.noisy_command_threshold << YAML::Key << "noisy_margin_threshold" << YAML::Value << v.noisy_margin_threshold << YAML::Key << "noisy_below_snr_db"
-      << YAML::Value << v.noisy_below_snr_db << YAML::Key << "denoise" << YAML::Value << v.denoise << YAML::Key << "confirm"
+      << YAML::Value << v.noisy_below_snr_db << YAML::Key << "stray_speech_s" << YAML::Value << v.stray_speech_s
+      << YAML::Key << "stray_confidence" << YAML::Value << v.stray_confidence << YAML::Key << "denoise" << YAML::Value << v.denoise << YAML::Key << "confirm"
       << YAML::Value << v.confirm << YAML::Key << "confirm_timeout_s" << YAML::Value << v.confirm_timeout_s
       << YAML::Key << "extra_classes" << YAML::Value << YAML::Flow << v.extra_classes << YAML::Key
       << "pronunciations" << YAML::Value << YAML::BeginMap;

@@ -95,12 +95,13 @@ TEST(AssistSettings, WrongTypesAndRangesAreClear) {
 
 TEST(AssistSettings, VoiceKeysAreReadAndChecked) {
   const AssistSettings s = parse_assist_settings(
-      "control:\n  voice:\n    wake_word: computer\n    wake_threshold: -2.5\n    margin_threshold: 40\n"
-      "    confirm_timeout_s: 8\n    push_to_talk: true\n    extra_classes: [bus stop]\n"
+      "control:\n  voice:\n    wake_word: computer\n    wake_threshold: -2.5\n    margin_threshold: 0.4\n"
+      "    stray_speech_s: 0.8\n    confirm_timeout_s: 8\n    push_to_talk: true\n    extra_classes: [bus stop]\n"
       "    pronunciations: {unmute: AH N M Y UW T|AH N M UW T}\n");
   EXPECT_EQ(s.voice.wake_word, "computer");
   EXPECT_DOUBLE_EQ(s.voice.wake_threshold, -2.5);
-  EXPECT_DOUBLE_EQ(s.voice.margin_threshold, 40);
+  EXPECT_DOUBLE_EQ(s.voice.margin_threshold, 0.4);
+  EXPECT_DOUBLE_EQ(s.voice.stray_speech_s, 0.8);
   EXPECT_DOUBLE_EQ(s.voice.confirm_timeout_s, 8);
   EXPECT_TRUE(s.voice.push_to_talk);
   EXPECT_EQ(s.voice.extra_classes, std::vector<std::string>{"bus stop"});
@@ -116,6 +117,13 @@ TEST(AssistSettings, VoiceKeysAreReadAndChecked) {
   EXPECT_THAT(error_of("control:\n  voice:\n    command_threshold: loud\n"),
               HasSubstr("control.voice.command_threshold"));
   EXPECT_THAT(error_of("control:\n  voice:\n    margin_threshold: -1\n"), HasSubstr("control.voice.margin_threshold"));
+  // the margins were over the whole path before they were per frame: such a value is refused, not
+  // taken for a margin no command reaches
+  EXPECT_THAT(error_of("control:\n  voice:\n    noisy_margin_threshold: 50\n"),
+              HasSubstr("control.voice.noisy_margin_threshold"));
+  EXPECT_THAT(error_of("control:\n  voice:\n    margin_threshold: 10\n"), HasSubstr("per frame"));
+  EXPECT_THAT(error_of("control:\n  voice:\n    stray_speech_s: 0\n"), HasSubstr("control.voice.stray_speech_s"));
+  EXPECT_THAT(error_of("control:\n  voice:\n    stray_confidence: 7\n"), HasSubstr("control.voice.stray_confidence"));
   EXPECT_THAT(error_of("control:\n  voice:\n    noisy_wake_threshold: -30\n"),
               HasSubstr("control.voice.noisy_wake_threshold"));
   EXPECT_THAT(error_of("control:\n  voice:\n    noisy_below_snr_db: 300\n"),

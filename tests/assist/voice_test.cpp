@@ -98,6 +98,36 @@ TEST_F(VoiceTest, TalkAndCommandsWithoutTheWakeWordGiveNothing) {
   for (const auto& e : events) EXPECT_TRUE(e.asked.empty()) << e.heard;
 }
 
+// Talk with the wake word and command words inside it: the grammar can only take the rest of the
+// sentence as silence or noise, which free phones fit far better: stray speech, ignored, whatever
+// the confidence thresholds. A command said on its own has none, and a command that runs on into
+// more talk is talk too.
+TEST_F(VoiceTest, SpeechAroundTheWordsIsTalkNotACommand) {
+  VoiceSettings open;  // every other measure open: the stray speech alone decides here
+  open.wake_threshold = open.command_threshold = open.noisy_wake_threshold = open.noisy_command_threshold = -50;
+  open.margin_threshold = open.noisy_margin_threshold = 0;
+  VoiceRecognizer rec{open};
+  const auto events = run(rec, stream({"the navigator on the ship checked the map twice", "navigator search chair",
+                                       "navigator count chair and then tell me what the weather is like today"}),
+                          nullptr);
+  std::vector<VoiceEvent> heard;
+  for (const auto& e : events)
+    if (!e.heard.empty()) heard.push_back(e);
+  ASSERT_EQ(heard.size(), 3u) << ::testing::PrintToString(commands(events));
+  EXPECT_GE(heard[0].stray_speech_s, open.stray_speech_s) << heard[0].heard;
+  EXPECT_EQ(heard[0].decision, "ignored") << heard[0].heard;
+  EXPECT_LT(heard[1].stray_speech_s, 0.1) << heard[1].heard;
+  EXPECT_EQ(heard[1].command, "search chair");
+  EXPECT_GE(heard[2].stray_speech_s, open.stray_speech_s) << heard[2].heard;
+  EXPECT_EQ(heard[2].decision, "ignored") << heard[2].heard;
+  EXPECT_EQ(commands(events), std::vector<std::string>{"search chair"});
+  // with the limit raised past it, the first sentence is taken for what it resembles
+  VoiceSettings loose = open;
+  loose.stray_speech_s = 10;
+  VoiceRecognizer rec2{loose};
+  EXPECT_GE(commands(run(rec2, stream({"the navigator on the ship checked the map twice"}))).size(), 1u);
+}
+
 TEST_F(VoiceTest, SafetyOffWaitsForYes) {
   VoiceRecognizer rec{VoiceSettings{}};
   const auto events = run(rec, stream({"navigator off glass", "yes"}));

@@ -43,6 +43,7 @@ int run_listen(ListenArgs& a) {
                           {"wake_confidence", e.wake_confidence},
                           {"command_confidence", e.command_confidence},
                           {"margin", e.margin},
+                          {"stray_speech_s", e.stray_speech_s},
                           {"snr_db", e.snr_db}};
       if (!e.second_heard.empty()) j["second_heard"] = e.second_heard;
       if (e.enrolled) j["enrolled"] = true;
@@ -89,7 +90,7 @@ T4T_COMMAND(listen) {
            ->capture_default_str(),
        &VoiceSettings::command_threshold);
   over(cmd->add_option("--margin-threshold", args.voice.margin_threshold,
-                       "how far a command must beat the best other one, else 'say again'")
+                       "how far a command must beat the best other one (per frame of its words), else 'say again'")
            ->capture_default_str(),
        &VoiceSettings::margin_threshold);
   over(cmd->add_option("--noisy-wake-threshold", args.voice.noisy_wake_threshold, "the wake word's below --noisy-below-snr")
@@ -107,6 +108,10 @@ T4T_COMMAND(listen) {
                        "an utterance less than this many dB over the noise floor is noisy")
            ->capture_default_str(),
        &VoiceSettings::noisy_below_snr_db);
+  over(cmd->add_option("--stray-speech", args.voice.stray_speech_s,
+                       "seconds of speech around the words that make an utterance talk, ignored")
+           ->capture_default_str(),
+       &VoiceSettings::stray_speech_s);
   over(cmd->add_option("--confirm-timeout", args.voice.confirm_timeout_s, "seconds a safety-off command waits for 'yes'")
            ->capture_default_str(),
        &VoiceSettings::confirm_timeout_s);

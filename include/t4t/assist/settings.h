@@ -43,18 +43,23 @@ struct VoiceSettings {
   //    grammar that is not a command scores far lower). Below `wake_threshold` on the wake word:
   //    not addressed to us, ignored. Below `command_threshold` on the command: "say again".
   // 2. The margin: how far the heard command's path beats the best path of every other command
-  //    (log-likelihood difference, natural log; 1000: no other command stayed within the beam).
-  //    Below `margin_threshold`: "say again".
+  //    (log-likelihood difference, natural log, per 10 ms frame of the command's words; 1000: no
+  //    other command stayed within the beam). Below `margin_threshold`: "say again".
   // 3. Quiet or noisy: an utterance less than `noisy_below_snr_db` over the noise floor (its
   //    loudest 100 ms over the 20th percentile of the 3 s before it) is held to the noisy_*
   //    thresholds, on the lower of the two denoised decodes' measures (`denoise`).
-  double wake_threshold = -4.0;
-  double command_threshold = -4.4;
-  double margin_threshold = 10;
-  double noisy_wake_threshold = -5.0;
-  double noisy_command_threshold = -5.25;
-  double noisy_margin_threshold = 50;
+  // 4. Talk: `stray_speech_s` seconds or more of the utterance that its path takes as silence or
+  //    noise while free phones fit them better by more than -`stray_confidence` per frame (speech
+  //    around the words: "the navigator on the ship checked the map"): not addressed to us, ignored.
+  double wake_threshold = -4.5;
+  double command_threshold = -5.0;
+  double margin_threshold = 0.25;
+  double noisy_wake_threshold = -5.5;
+  double noisy_command_threshold = -6.0;
+  double noisy_margin_threshold = 0.36;
   double noisy_below_snr_db = 40;
+  double stray_speech_s = 0.5;
+  double stray_confidence = -4.0;
   // Noise suppression for noisy utterances: decoded twice after a log-MMSE filter (the noise
   // spectrum of the pause before the utterance, held fixed and tracked through it), and a command
   // counts only when both decodes hear it; the noisy_* thresholds apply to the lower of their

@@ -46,8 +46,12 @@ struct VoiceEvent {
   std::string heard;      // the grammar's best path ("navigator search chair"), "" for a timeout
   double wake_confidence = 0, command_confidence = 0;
   // How far the heard command beats the best other command of the grammar: the difference of their
-  // paths' log-likelihoods over the utterance (natural log; a second decode without the heard one).
+  // paths' log-likelihoods over the utterance (natural log; a second decode without the heard one),
+  // per 10 ms frame of the command's words; 1000: no other command stayed within the beam.
   double margin = 0;
+  // Seconds of the utterance its path takes as silence or noise though free phones fit them far
+  // better (per frame under control.voice.stray_confidence): speech around the command, i.e. talk.
+  double stray_speech_s = 0;
   double snr_db = 0;      // the utterance's loud frames over its quiet ones (dB)
   std::string command;    // the command emitted, or ""
   std::string say;        // the prompt emitted ("say again", "glass warnings off? say yes", ...), or ""

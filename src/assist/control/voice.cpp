@@ -335,6 +335,7 @@ struct VoiceRecognizer::Impl {
   struct Decoded {
     std::vector<std::string> words;
     double wake_conf = 0, command_conf = 0, margin = 0, snr_db = 0;
+    double stray_s = 0;         // seconds the path takes as silence or noise that fit speech better
     std::vector<VoiceWord> path;
     bool agree = true;          // the front ends (denoised twice) heard the same command
     std::string second_heard;   // the second front end's words
@@ -447,6 +448,13 @@ struct VoiceRecognizer::Impl {
     }
     d.wake_conf = has_wake ? per_frame(wake_g, wake_p, wake_n) : 0;
     d.command_conf = per_frame(cmd_g, cmd_p, cmd_n);
+    // the margin per frame of the command's words: a long command's margin is not worth more than a
+    // short one's for it (1000 stays 1000: no other command within the beam)
+    if (d.margin < 1e3) d.margin /= std::max(cmd_n, 1);
+    // silence and fillers the free phones fit far better: speech the command does not account for
+    for (const auto& w : d.path)
+      if (!w.word.empty() && (w.word[0] == '<' || w.word[0] == '[') && w.confidence < settings.stray_confidence)
+        d.stray_s += w.end - w.start;
     return d;
   }
 
@@ -482,6 +490,7 @@ struct VoiceRecognizer::Impl {
     a.wake_conf = std::min(a.wake_conf, b.wake_conf);
     a.command_conf = std::min(a.command_conf, b.command_conf);
     a.margin = std::min(a.margin, b.margin);
+    a.stray_s = std::max(a.stray_s, b.stray_s);
     if (debug) fmt::print(stderr, "voice debug: denoised twice: '{}' / '{}'{}\n", join(a.words), a.second_heard,
                           a.agree ? "" : " (disagree)");
     return a;
@@ -525,16 +534,20 @@ struct VoiceRecognizer::Impl {
     e.words = d.path;
     e.second_heard = d.second_heard;
     e.enrolled = d.enrolled;
+    e.stray_speech_s = d.stray_s;
     const auto [woke, command] = command_in(d.words);
     e.decision = "ignored";
+    // talk with the words in it ("the navigator on the ship checked the map"): speech the path could
+    // only take as silence or noise; not addressed to us
+    const bool talk = d.stray_s >= settings.stray_speech_s;
     if (!woke) {  // a bare answer: only to a pending question, only when clear
-      if (pending && d.agree && d.command_conf >= needed_command(d) && d.margin >= needed_margin(d) &&
+      if (pending && !talk && d.agree && d.command_conf >= needed_command(d) && d.margin >= needed_margin(d) &&
           start_t <= pending->deadline)
         answer(command, e);
       out.push_back(e);
       return;
     }
-    if (!settings.push_to_talk && d.wake_conf < needed_wake(d)) {  // not addressed to us
+    if ((!settings.push_to_talk && d.wake_conf < needed_wake(d)) || talk) {  // not addressed to us
       out.push_back(e);
       return;
     }
