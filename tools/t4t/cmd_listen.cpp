@@ -61,8 +61,8 @@ int run_listen(ListenArgs& a) {
     } else if (!e.say.empty()) {
       std::cout << fmt::format("{:8.2f}  say      {}\n", e.t, e.say);
     } else {
-      std::cout << fmt::format("{:8.2f}  ignored  '{}' (wake {:.2f}, command {:.2f})\n", e.t, e.heard,
-                               e.wake_confidence, e.command_confidence);
+      std::cout << fmt::format("{:8.2f}  ignored  '{}' (wake {:.2f}, command {:.2f}, stray speech {:.2f} s)\n", e.t,
+                               e.heard, e.wake_confidence, e.command_confidence, e.stray_speech_s);
     }
   }
   return 0;
