@@ -17,6 +17,9 @@ namespace t4t {
 
 namespace {
 
+// A control character (a carriage return, a NUL, DEL, ...): refused in text values, shown as \xNN.
+bool is_control(char c) { return static_cast<unsigned char>(c) < 0x20 || c == 0x7f; }
+
 // Where a value came from, for error messages: "config 'file.yaml'" or "override 'KEY=VALUE'".
 struct Origin {
   std::string source;
@@ -25,10 +28,10 @@ struct Origin {
     std::string got;
     if (node.IsScalar()) {
       got = "'";
-      for (const char c : node.Scalar()) {  // control characters shown as \xNN
-        const auto u = static_cast<unsigned char>(c);
-        if (u < 0x20 || u == 0x7f) {
+      for (const char c : node.Scalar()) {
+        if (is_control(c)) {
           static const char* hex = "0123456789abcdef";
+          const auto u = static_cast<unsigned char>(c);
           got += std::string("\\x") + hex[u >> 4] + hex[u & 15];
         } else {
           got += c;
@@ -116,7 +119,7 @@ bool parse_bool(const YAML::Node& n, const Origin& o) {
 // or path anyone meant, and config_to_yaml could not write it so that it reads back the same.
 void refuse_control_characters(const std::string& text, const Origin& o, const YAML::Node& n) {
   for (const char c : text)
-    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f)
+    if (is_control(c))
       o.fail("text without control characters (found byte " + std::to_string(static_cast<unsigned char>(c)) + ")", n);
 }
 

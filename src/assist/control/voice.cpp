@@ -430,7 +430,12 @@ struct VoiceRecognizer::Impl {
     for (const auto& s : words) {
       const int n = s.ef - s.sf + 1;
       d.path.push_back(VoiceWord{s.word, s.sf * 0.01, (s.ef + 1) * 0.01, (s.ascr - phone_score(s.sf, s.ef)) / n});
-      if (s.word.empty() || s.word[0] == '<' || s.word[0] == '[') continue;  // silence and fillers
+      if (s.word.empty() || s.word[0] == '<' || s.word[0] == '[') {  // silence and fillers
+        // ones the free phones fit far better: speech the command does not account for
+        const VoiceWord& w = d.path.back();
+        if (!s.word.empty() && w.confidence < settings.stray_confidence) d.stray_s += w.end - w.start;
+        continue;
+      }
       if (first && has_wake) {
         wake_g += s.ascr, wake_p += phone_score(s.sf, s.ef), wake_n += n;
       } else {
@@ -451,10 +456,6 @@ struct VoiceRecognizer::Impl {
     // the margin per frame of the command's words: a long command's margin is not worth more than a
     // short one's for it (1000 stays 1000: no other command within the beam)
     if (d.margin < 1e3) d.margin /= std::max(cmd_n, 1);
-    // silence and fillers the free phones fit far better: speech the command does not account for
-    for (const auto& w : d.path)
-      if (!w.word.empty() && (w.word[0] == '<' || w.word[0] == '[') && w.confidence < settings.stray_confidence)
-        d.stray_s += w.end - w.start;
     return d;
   }
 
