@@ -118,8 +118,8 @@ void dwconv3x3_bf16_avx512(const uint16_t* x, uint16_t* y, int64_t H, int64_t W,
                            const float* b, int act, int64_t row_begin, int64_t row_end, int8_t* y8, float step) {
   thread_local std::vector<uint16_t> zeros;
   if (static_cast<int64_t>(zeros.size()) < W * C) zeros.assign(static_cast<size_t>(W * C), 0);
-  thread_local std::vector<float> sums;  // one row's sums of 16 channels, 64-byte aligned
-  if (static_cast<int64_t>(sums.size()) < 16 * W + 16) sums.assign(static_cast<size_t>(16 * W + 16), 0.0f);
+  thread_local std::vector<float> sums;  // two rows' sums of 16 channels, 64-byte aligned
+  if (static_cast<int64_t>(sums.size()) < 32 * W + 16) sums.assign(static_cast<size_t>(32 * W + 16), 0.0f);
   float* aligned = reinterpret_cast<float*>((reinterpret_cast<uintptr_t>(sums.data()) + 63) & ~uintptr_t{63});
   if (native_bf16())
     native::dwconv3x3(x, y, H, W, C, w, b, act, row_begin, row_end, zeros.data(), aligned, y8, step);

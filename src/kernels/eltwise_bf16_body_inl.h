@@ -214,60 +214,71 @@ inline void store_activated(F f, uint16_t* y, int8_t* y8, int64_t at, int64_t W,
 // The PVTv2 MLP's depthwise 3x3 convolution (zero padding 1, stride 1) with its activation fused:
 // x and y channels-last tokens [H, W, C] of one image, w [9][C] float32 (tap ky * 3 + kx), b [C]
 // float32 or null; rows [row_begin, row_end) of y. act 0 none, 1 GELU, 2 Hardswish; sums: scratch of
-// 16 * W floats, 64-byte aligned; with y8 the output goes there as int8 instead (store_dw). A column
-// of 3 x 3 input vectors slides along the row, so each input value is read three times, not nine.
+// 32 * W floats, 64-byte aligned; with y8 the output goes there as int8 instead (store_dw). Two output
+// rows at a time: a column of 4 x 3 input vectors (the four input rows they need) slides along the
+// row, so each input value is read twice, not nine times (one row at a time read it three times, and
+// its loads held it back: 10-15% slower on the models' shapes). Each output is summed in the same
+// order as one row at a time would (three sums, one per input row, added at the end): the same bits.
 void dwconv3x3(const uint16_t* x, uint16_t* y, int64_t H, int64_t W, int64_t C, const float* w, const float* b,
                int act, int64_t row_begin, int64_t row_end, const uint16_t* zero_row, float* sums, int8_t* y8,
                float step) {
+  constexpr int kRows = 2;
   const __m512 inv_step = _mm512_set1_ps(y8 ? 1.0f / step : 0.0f);
-  // row by row (its three input rows stay in the cache), 16 channels at a time along the row; rows
-  // above and below the image read zero_row (W * C zeros), columns beyond it are zero vectors
-  for (int64_t r = row_begin; r < row_end; ++r) {
-    const uint16_t* rows[3];
-    for (int d = 0; d < 3; ++d) {
+  // rows above and below the image (and the second row's input past row_end) read zero_row (W * C
+  // zeros), columns beyond it are zero vectors
+  for (int64_t r = row_begin; r < row_end; r += kRows) {
+    const int count = static_cast<int>(std::min<int64_t>(kRows, row_end - r));
+    const uint16_t* rows[kRows + 2];
+    for (int d = 0; d < kRows + 2; ++d) {
       const int64_t yy = r + d - 1;
-      rows[d] = yy >= 0 && yy < H ? x + yy * W * C : zero_row;
+      rows[d] = yy >= 0 && yy < H && d < count + 2 ? x + yy * W * C : zero_row;
     }
     for (int64_t c = 0; c < C; c += 16) {
       const __mmask16 m = lanes_below(C - c);
       __m512 k[9];
       for (int t = 0; t < 9; ++t) k[t] = _mm512_maskz_loadu_ps(m, w + t * C + c);
       const __m512 bias = b ? _mm512_maskz_loadu_ps(m, b + c) : _mm512_setzero_ps();
-      __m512 left[3], mid[3], right[3];
-      for (int d = 0; d < 3; ++d) {
+      __m512 left[kRows + 2], mid[kRows + 2], right[kRows + 2];
+      for (int d = 0; d < kRows + 2; ++d) {
         left[d] = _mm512_setzero_ps();
         mid[d] = load_bf16(rows[d] + c, m);
       }
       const int64_t out = r * W * C + c;
       for (int64_t xx = 0; xx < W; ++xx) {
         if (xx + 1 < W) {
-          for (int d = 0; d < 3; ++d) right[d] = load_bf16(rows[d] + (xx + 1) * C + c, m);
+          for (int d = 0; d < kRows + 2; ++d) right[d] = load_bf16(rows[d] + (xx + 1) * C + c, m);
         } else {
-          for (int d = 0; d < 3; ++d) right[d] = _mm512_setzero_ps();
+          for (int d = 0; d < kRows + 2; ++d) right[d] = _mm512_setzero_ps();
         }
-        // three independent sums (one per input row), added at the end
-        __m512 acc[3];
-        for (int d = 0; d < 3; ++d) {
-          acc[d] = _mm512_mul_ps(left[d], k[d * 3 + 0]);
-          acc[d] = _mm512_fmadd_ps(mid[d], k[d * 3 + 1], acc[d]);
-          acc[d] = _mm512_fmadd_ps(right[d], k[d * 3 + 2], acc[d]);
+        for (int o = 0; o < kRows; ++o) {
+          // three independent sums (one per input row), added at the end
+          __m512 acc[3];
+          for (int d = 0; d < 3; ++d) {
+            acc[d] = _mm512_mul_ps(left[o + d], k[d * 3 + 0]);
+            acc[d] = _mm512_fmadd_ps(mid[o + d], k[d * 3 + 1], acc[d]);
+            acc[d] = _mm512_fmadd_ps(right[o + d], k[d * 3 + 2], acc[d]);
+          }
+          const __m512 v = _mm512_add_ps(_mm512_add_ps(acc[0], bias), _mm512_add_ps(acc[1], acc[2]));
+          if (act != 0) _mm512_store_ps(sums + 16 * (o * W + xx), v);
+          else if (o < count) store_dw(y, y8, out + o * W * C + xx * C, v, m, inv_step);
         }
-        const __m512 v = _mm512_add_ps(_mm512_add_ps(acc[0], bias), _mm512_add_ps(acc[1], acc[2]));
-        if (act == 0) store_dw(y, y8, out + xx * C, v, m, inv_step);
-        else _mm512_store_ps(sums + 16 * xx, v);
-        for (int d = 0; d < 3; ++d) {
+        for (int d = 0; d < kRows + 2; ++d) {
           left[d] = mid[d];
           mid[d] = right[d];
         }
       }
-      // the activation in a pass of its own over the row's sums: inside the loop above its constants
+      // the activation in a pass of its own over the rows' sums: inside the loop above its constants
       // and temporaries do not fit in the registers beside the taps and the window (spilled, the
       // GELU cost four times its cost alone)
-      if (act == 1) {
-        const GeluTable t = load_gelu_table();
-        store_activated([&t](__m512 v) { return gelu_ps(v, t); }, y, y8, out, W, C, sums, m, inv_step);
-      } else if (act == 2) {
-        store_activated(hardswish_ps, y, y8, out, W, C, sums, m, inv_step);
+      for (int o = 0; o < count; ++o) {
+        const float* row_sums = sums + 16 * o * W;
+        if (act == 1) {
+          const GeluTable t = load_gelu_table();
+          store_activated([&t](__m512 v) { return gelu_ps(v, t); }, y, y8, out + o * W * C, W, C, row_sums, m,
+                          inv_step);
+        } else if (act == 2) {
+          store_activated(hardswish_ps, y, y8, out + o * W * C, W, C, row_sums, m, inv_step);
+        }
       }
     }
   }
