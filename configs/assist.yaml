@@ -94,7 +94,7 @@ control:                # live commands (t4t assist --control stdin | evdev:/dev
   double_press_s: 0.35  # a second press within this: a double press
   voice:                # --control voice (pocketsphinx, a grammar of the commands; docs/assist.md)
     wake_word: navigator     # said before every command ("navigator search chair")
-    push_to_talk: false      # true: no wake word, only what is said while the button is held
+    push_to_talk: false      # true: no wake word, only what is said while a 'talk' button is held (control.buttons)
     # confidences (docs/assist.md): the wake word and the command against free phones (log-likelihood
     # per frame; below the first: ignored, below the second: "say again"), and the margin over the
     # next best command per frame of its words ("say again" below it); an utterance under
@@ -105,6 +105,8 @@ control:                # live commands (t4t assist --control stdin | evdev:/dev
     noisy_wake_threshold: -5.5
     noisy_command_threshold: -6
     noisy_margin_threshold: 0.36
+    push_to_talk_noisy_command_threshold: -4.5  # push-to-talk has no wake word to pass: held to these in noise
+    push_to_talk_noisy_margin_threshold: 0.4
     noisy_below_snr_db: 40
     # talk, ignored: this many seconds of the utterance that its path takes as silence or noise
     # though free phones fit them better by more than -stray_confidence a frame (speech around the
@@ -144,3 +146,4 @@ control:                # live commands (t4t assist --control stdin | evdev:/dev
     KEY_PAGEDOWN: {short: repeat, long: status, double: count}  # 3-button presenter clicker: forward
     KEY_PAGEUP: {short: search next, long: search off}          # back
     KEY_B: {short: toggle mute}                                  # "blank screen"
+    BTN_TR2: talk       # gamepad right trigger, held while speaking: push-to-talk (control.voice.push_to_talk)

@@ -14,7 +14,10 @@
 # them, for tuning on a development set apart from the one reported. ENROLL=1: each voice first
 # reads configs/voice_enroll.txt (at ENROLL_RATE words a minute, default 160, a rate the commands
 # are not said at), scripts/voice_enroll.sh adapts the model to it, and that voice's recordings are
-# decoded with its enrolled model (the non-command talk once with each voice's).
+# decoded with its enrolled model (the non-command talk once with each voice's). PTT=1: push-to-talk,
+# the commands said without the wake word and decoded with `t4t listen --push-to-talk --presses`
+# (the button held from 0.3 s before each command to 0.4 s after it); no false-command rows, since
+# nothing is listened to while the button is up.
 set -euo pipefail
 # sox in its repeatable mode (-R: fixed seeds for its dither and noise), so that a run renders the
 # same audio every time and two runs (with and without ENROLL) decode the very same WAVs
@@ -24,6 +27,8 @@ N=${2:-60}
 shift $(($# > 2 ? 2 : $#))
 [ "${1:-}" = "--" ] && shift
 LISTEN_ARGS=("$@")
+PTT=${PTT:-}
+[ -n "$PTT" ] && LISTEN_ARGS+=(--push-to-talk)
 VOICES=${VOICES:-"en-us+klatt en-us+klatt4"}
 RATES=${RATES:-"140 180"}
 NOISES=${NOISES:-"clean white babble"}
@@ -188,6 +193,7 @@ for voice in $VOICES; do
     mapfile -t order < <(python3 -c "import random; r=random.Random('$ORDER_SEED$voice$rate'); n=${#COMMANDS[@]}; print('\n'.join(str(r.randrange(n)) for _ in range($N)))")
     for k in "${!order[@]}"; do
       IFS='|' read -r text expected <<< "${COMMANDS[${order[$k]}]}"
+      [ -n "$PTT" ] && text=${text#navigator }
       f="$WORK/u_$k.wav"; render "$text" "$voice" "$rate" "$f"
       d=$(soxi -D "$f"); r=$(rms "$f")
       read -r sum_rms t0 t < <(awk -v a="$sum_rms" -v r="$r" -v t="$t" -v d="$d" 'BEGIN {printf "%.6f %.3f %.3f\n", a + r, t + 2.0, t + 2.0 + d}')
@@ -201,6 +207,9 @@ for voice in $VOICES; do
       add_noise "$noise" "$WORK/speech.wav" "$srms" "$WORK/cond.wav"
       if [ -n "${RENDER_ONLY:-}" ]; then cp "$WORK/cond.wav" "$WORK/wav_${voice}_${rate}_$noise.wav"; cp "$WORK/truth.tsv" "$WORK/tr_${voice}_${rate}.tsv"; continue; fi
       own=(); [ -n "${ENROLLED[$voice]:-}" ] && own=(--enrolled-model "${ENROLLED[$voice]}")
+      # push-to-talk: the button pressed 0.3 s before each command and let go 0.4 s after it
+      [ -n "$PTT" ] && awk -F'\t' '{printf "%.2f %.2f\n", $1 - 0.3, $2 + 0.4}' "$WORK/truth.tsv" > "$WORK/presses.txt" &&
+        own+=(--presses "$WORK/presses.txt")
       "$T4T" listen --wav "$WORK/cond.wav" --json "${own[@]}" "${LISTEN_ARGS[@]}" > "$WORK/events.jsonl"
       [ -n "${KEEP:-}" ] && cp "$WORK/events.jsonl" "$WORK/ev_${voice}_${rate}_$noise.jsonl" && cp "$WORK/truth.tsv" "$WORK/tr_${voice}_${rate}.tsv" && cp "$WORK/cond.wav" "$WORK/wav_${voice}_${rate}_$noise.wav"
       read -r n right wrong rejected < <(score "$WORK/truth.tsv" "$WORK/events.jsonl")
@@ -209,6 +218,11 @@ for voice in $VOICES; do
   done
 done
 
+if [ -n "$PTT" ]; then
+  echo
+  echo "(push-to-talk: no false-command rows; nothing is listened to while the button is up)"
+  exit 0
+fi
 # False commands: FALSE_S seconds of ordinary speech (both voices, both rates, 1 s apart) followed by
 # babble and white noise alone, half as long again.
 files=(); total=0; k=0; sum_rms=0

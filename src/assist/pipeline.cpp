@@ -298,6 +298,14 @@ AssistSummary AssistPipeline::run() {
   view_ = make_view_sink(options_.view, s.source_fps);
   speech_rate_wpm_ = s.speech_rate_wpm;
   tone_volume_ = s.tone_volume;
+  bool voice = false, device = false;
+  for (const auto& spec : options_.controls) {
+    voice = voice || spec == "voice" || spec.rfind("voice:", 0) == 0;
+    device = device || spec.rfind("evdev:", 0) == 0;
+  }
+  check(!voice || !s.voice.push_to_talk || device,
+        "--control voice with control.voice.push_to_talk: true also needs the device of its talk button "
+        "(--control evdev:/dev/input/eventN, a button mapped to 'talk' in control.buttons): the voice would never listen");
   for (const auto& spec : options_.controls) {
     inputs_.push_back(make_control_input(spec, s));
     spdlog::info("assist: control: {}", inputs_.back()->describe());

@@ -211,6 +211,8 @@ void AssistSettings::validate() const {
                                {"control.voice.noisy_wake_threshold", v.noisy_wake_threshold},
                                {"control.voice.noisy_command_threshold", v.noisy_command_threshold},
                                {"control.voice.noisy_margin_threshold", v.noisy_margin_threshold},
+                               {"control.voice.push_to_talk_noisy_command_threshold", v.push_to_talk_noisy_command_threshold},
+                               {"control.voice.push_to_talk_noisy_margin_threshold", v.push_to_talk_noisy_margin_threshold},
                                {"control.voice.noisy_below_snr_db", v.noisy_below_snr_db},
                                {"control.voice.stray_speech_s", v.stray_speech_s},
                                {"control.voice.stray_confidence", v.stray_confidence},
@@ -228,6 +230,7 @@ void AssistSettings::validate() const {
                                {"control.voice.command_threshold", v.command_threshold},
                                {"control.voice.noisy_wake_threshold", v.noisy_wake_threshold},
                                {"control.voice.noisy_command_threshold", v.noisy_command_threshold},
+                               {"control.voice.push_to_talk_noisy_command_threshold", v.push_to_talk_noisy_command_threshold},
                                {"control.voice.stray_confidence", v.stray_confidence}})
     need(x >= -20 && x <= 5, key, "must be in -20..5 (log-likelihood per frame against free phones)");
   // per frame since 2026-12-24 (before: over the whole path, 10 and 50): an old value is refused, not
@@ -236,6 +239,9 @@ void AssistSettings::validate() const {
        "must be in 0..5 (log-likelihood per frame of the command over the next best command; 0.25 by default)");
   need(v.noisy_margin_threshold >= 0 && v.noisy_margin_threshold <= 5, "control.voice.noisy_margin_threshold",
        "must be in 0..5 (log-likelihood per frame of the command over the next best command; 0.36 by default)");
+  need(v.push_to_talk_noisy_margin_threshold >= 0 && v.push_to_talk_noisy_margin_threshold <= 5,
+       "control.voice.push_to_talk_noisy_margin_threshold",
+       "must be in 0..5 (log-likelihood per frame of the command over the next best command; 0.4 by default)");
   need(v.stray_speech_s >= 0.1 && v.stray_speech_s <= 10, "control.voice.stray_speech_s", "must be in 0.1..10 seconds");
   need(v.noisy_below_snr_db >= 0 && v.noisy_below_snr_db <= 100, "control.voice.noisy_below_snr_db",
        "must be in 0..100 dB");
@@ -252,9 +258,16 @@ void AssistSettings::validate() const {
          "'" + phones + "' must be CMU phones in capitals, variants split by '|' (e.g. AH N M Y UW T)");
   }
   need(!v.model_dir.empty(), "control.voice.model_dir", "must name the acoustic model's directory");
+  bool talk_button = false;
+  for (const auto& [key, command] : control_buttons) talk_button = talk_button || command == kTalkButton;
+  need(!v.push_to_talk || talk_button, "control.voice.push_to_talk",
+       "is true, but no button is mapped to 'talk' in control.buttons (e.g. BTN_TR2: talk): the voice would never "
+       "listen");
   for (const auto& [key, command] : control_keys) {
     need(key.size() == 1 && key[0] > ' ' && key[0] < 127, "control.keys." + key,
          "a terminal key is one printable character (e.g. m, 1, +)");
+    need(command != kTalkButton, "control.keys." + key,
+         "'talk' (push-to-talk) needs a button that is held (control.buttons): a terminal cannot tell that a key is held");
     const std::string why = check_command(command);
     need(why.empty(), "control.keys." + key, "command '" + command + "': " + why);
   }
@@ -266,6 +279,13 @@ void AssistSettings::validate() const {
          "KEY_VOLUMEUP, or CODE_N)");
     need(press == "short" || press == "long" || press == "double", "control.buttons." + name,
          "press '" + press + "' must be short, long or double");
+    if (command == kTalkButton) {  // held while speaking: the key has nothing else
+      const bool alone = press == "short" && control_buttons.count(name + "/long") == 0 &&
+                         control_buttons.count(name + "/double") == 0;
+      need(alone, "control.buttons." + name,
+           "'talk' (push-to-talk, held while speaking) must be the key's only command (" + name + ": talk)");
+      continue;
+    }
     const std::string why = check_command(command);
     need(why.empty(), "control.buttons." + name + "." + press, "command '" + command + "': " + why);
   }
@@ -360,6 +380,8 @@ AssistSettings parse_assist_settings(const std::string& yaml_text, const std::st
                                 {"noisy_wake_threshold", num(s.voice.noisy_wake_threshold)},
                                 {"noisy_command_threshold", num(s.voice.noisy_command_threshold)},
                                 {"noisy_margin_threshold", num(s.voice.noisy_margin_threshold)},
+                                {"push_to_talk_noisy_command_threshold", num(s.voice.push_to_talk_noisy_command_threshold)},
+                                {"push_to_talk_noisy_margin_threshold", num(s.voice.push_to_talk_noisy_margin_threshold)},
                                 {"noisy_below_snr_db", num(s.voice.noisy_below_snr_db)},
                                 {"stray_speech_s", num(s.voice.stray_speech_s)},
                                 {"stray_confidence", num(s.voice.stray_confidence)},
@@ -485,7 +507,9 @@ std::string assist_settings_to_yaml(const AssistSettings& s) {
       << YAML::Value << v.wake_threshold << YAML::Key << "command_threshold" << YAML::Value << v.command_threshold
       << YAML::Key << "margin_threshold" << YAML::Value << v.margin_threshold << YAML::Key << "noisy_wake_threshold"
       << YAML::Value << v.noisy_wake_threshold << YAML::Key << "noisy_command_threshold" << YAML::Value
-      << v.noisy_command_threshold << YAML::Key << "noisy_margin_threshold" << YAML::Value << v.noisy_margin_threshold << YAML::Key << "noisy_below_snr_db"
+      << v.noisy_command_threshold << YAML::Key << "noisy_margin_threshold" << YAML::Value << v.noisy_margin_threshold
+      << YAML::Key << "push_to_talk_noisy_command_threshold" << YAML::Value << v.push_to_talk_noisy_command_threshold
+      << YAML::Key << "push_to_talk_noisy_margin_threshold" << YAML::Value << v.push_to_talk_noisy_margin_threshold << YAML::Key << "noisy_below_snr_db"
       << YAML::Value << v.noisy_below_snr_db << YAML::Key << "stray_speech_s" << YAML::Value << v.stray_speech_s
       << YAML::Key << "stray_confidence" << YAML::Value << v.stray_confidence << YAML::Key << "denoise" << YAML::Value << v.denoise << YAML::Key << "confirm"
       << YAML::Value << v.confirm << YAML::Key << "confirm_timeout_s" << YAML::Value << v.confirm_timeout_s

@@ -186,6 +186,60 @@ TEST(Control, RecordingReplayedOnItsOwnClock) {
   }
 }
 
+// A button mapped to "talk" is held while speaking (push-to-talk): its down and up go to the queue's
+// talk state at their own times, never as a command; the device going away with it held lets go.
+TEST(Control, TalkButtonIsHeldNotPressed) {
+  TempDir dir;
+  const auto dev = dir.path() / "event7";
+  write_events(dev, {{0.0, BTN_MODE, 1}, {0.05, BTN_MODE, 0},                   // (the recording's time 0)
+                     {0.5, BTN_TR2, 1}, {0.9, BTN_TR2, 2}, {2.0, BTN_TR2, 0},  // 2: autorepeat while held
+                     {2.2, BTN_EAST, 1}, {2.3, BTN_EAST, 0},                     // toggle mute, as before
+                     {3.0, BTN_TR2, 1},                                          // held when the recording ends
+                     {4.0, BTN_MODE, 1}, {4.05, BTN_MODE, 0}});                  // (a key without a command)
+  CommandQueue q;
+  replay_input_events(dev.string(), AssistSettings{}, q);
+  std::vector<std::string> got;
+  for (const auto& c : q.drain()) got.push_back(c.command);
+  EXPECT_THAT(got, ::testing::ElementsAre("toggle mute"));
+  for (const auto& [t, held] : std::vector<std::pair<double, bool>>{
+           {0.0, false}, {0.49, false}, {0.5, true}, {1.5, true}, {1.99, true}, {2.0, false}, {2.9, false},
+           {3.0, true}, {4.0, true}}) {
+    EXPECT_EQ(q.talk_held_at(t), held) << t;
+  }
+  EXPECT_FALSE(q.talk_held_at(4.1));  // the recording ended with it held: released there (unplugged)
+  // changes from two inputs in any order are kept in time order
+  CommandQueue two;
+  two.set_talk(5.0, true);
+  two.set_talk(4.0, true);
+  two.set_talk(6.0, false);
+  EXPECT_FALSE(two.talk_held_at(3.9));
+  EXPECT_TRUE(two.talk_held_at(4.5));
+  EXPECT_FALSE(two.talk_held_at(6.0));
+
+  // the map: "talk" alone on a key, not a press kind beside others, not a terminal key; push-to-talk
+  // needs a talk button
+  const auto s = parse_assist_settings("control:\n  buttons:\n    KEY_F5: talk\n  voice:\n    push_to_talk: true\n");
+  EXPECT_EQ(s.control_buttons.at("KEY_F5/short"), "talk");
+  EXPECT_EQ(parse_assist_settings(assist_settings_to_yaml(s)).control_buttons, s.control_buttons);
+  struct Bad {
+    const char* yaml;
+    const char* names;
+  };
+  for (const Bad& b : {Bad{"control:\n  buttons:\n    BTN_TR2: {short: talk, long: status}\n", "control.buttons.BTN_TR2"},
+                       Bad{"control:\n  buttons:\n    BTN_TR2: {long: talk}\n", "control.buttons.BTN_TR2"},
+                       Bad{"control:\n  keys: {t: talk}\n", "control.keys.t"},
+                       Bad{"control:\n  buttons:\n    BTN_SOUTH: repeat\n  voice:\n    push_to_talk: true\n",
+                           "control.voice.push_to_talk"}}) {
+    try {
+      parse_assist_settings(b.yaml, "cfg.yaml");
+      ADD_FAILURE() << b.yaml;
+    } catch (const Error& e) {
+      EXPECT_THAT(e.what(), HasSubstr(b.names)) << b.yaml;
+      EXPECT_THAT(e.what(), HasSubstr("cfg.yaml")) << b.yaml;
+    }
+  }
+}
+
 TEST(Control, ButtonsDriveTheRealPipeline) {
   TempDir dir;
   testing::ReplayWriter w(dir.path() / "seq");
@@ -348,6 +402,16 @@ TEST(Control, BadControlSpecIsAClearError) {
   o.realtime = true;
   o.controls = {"stdin", "joystick"};
   EXPECT_THROW(run_assist(o, nullptr), Error);
+  // push-to-talk without the talk button's device: the voice would never listen
+  o.controls = {"voice:" + (dir.path() / "none.wav").string()};
+  o.settings.voice.push_to_talk = true;
+  try {
+    run_assist(o, nullptr);
+    FAIL() << "push-to-talk ran without a talk button";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("push_to_talk"));
+    EXPECT_THAT(e.what(), HasSubstr("evdev"));
+  }
   try {
     make_control_input("evdev:", AssistSettings{});
     FAIL();

@@ -1,6 +1,7 @@
 // Voice commands: espeak-ng speaks, pocketsphinx listens. Commands after the wake word are
 // recognised; talk, and commands without the wake word, give none; safety-off commands wait for
 // "yes"; audio while the system speaks is ignored; the WAV input runs against the clock.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -191,6 +192,57 @@ TEST_F(VoiceTest, WavInputRunsInRealTimeOnTheQueue) {
   EXPECT_EQ(got[0].source, "voice");
   // the utterance ends about 1.5 s before the end of the file: it cannot be heard before then
   EXPECT_GE(got[0].t, 100.0 + duration - 1.5);
+}
+
+// Push-to-talk: no wake word; only what is said while the talk button is held counts. The button
+// reaches the voice input through the queue (an input device's "talk" button sets it there), on
+// the pipeline's clock; `t4t listen --presses` gives a recording's presses the same way.
+TEST_F(VoiceTest, PushToTalkListensOnlyWhileTheButtonIsHeld) {
+  std::vector<int16_t> audio = silence(1.0);
+  std::vector<std::pair<double, double>> spans;  // each utterance's start and end, seconds
+  for (const char* text : {"search chair", "the weather was nice so we walked to the market", "count", "louder"}) {
+    const auto s = speak(text);
+    spans.emplace_back(audio.size() / 16000.0, (audio.size() + s.size()) / 16000.0);
+    audio.insert(audio.end(), s.begin(), s.end());
+    const auto gap = silence(1.5);
+    audio.insert(audio.end(), gap.begin(), gap.end());
+  }
+  Pcm pcm;
+  pcm.sample_rate = 16000;
+  pcm.samples = audio;
+  const auto wav = dir_.path() / "ptt.wav";
+  write_wav(wav, pcm);
+  VoiceSettings s;
+  s.push_to_talk = true;
+  // held around "search chair", the talk and "count"; "louder" is said with the button up
+  const std::vector<std::pair<double, double>> presses = {{spans[0].first - 0.3, spans[0].second + 0.4},
+                                                          {spans[1].first - 0.3, spans[1].second + 0.4},
+                                                          {spans[2].first - 0.3, spans[2].second + 0.4}};
+  std::vector<std::string> heard;
+  for (const auto& e : listen_wav(wav.string(), s, presses))
+    if (!e.command.empty()) heard.push_back(e.command);
+  EXPECT_EQ(heard, (std::vector<std::string>{"search chair", "count"}));
+
+  // live: the microphone's stand-in in real time, the button on the queue
+  auto input = make_voice_input(wav.string(), s);
+  CommandQueue queue;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto clock = [t0] { return 100.0 + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  queue.set_talk(100.0 + spans[2].first - 0.3, true);  // "count" only
+  queue.set_talk(100.0 + spans[2].second + 0.4, false);
+  input->start(queue, clock);
+  const double duration = audio.size() / 16000.0;
+  std::vector<ControlCommand> got;
+  while (clock() < 100.0 + duration + 1.0) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    for (auto& c : queue.drain()) got.push_back(c);
+  }
+  input->stop();
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(got[0].command, "count");
+  EXPECT_EQ(got[0].source, "voice");
+  EXPECT_GE(got[0].t, 100.0 + spans[2].second + 0.4);  // decoded when the button is let go
+  EXPECT_LT(got[0].t, 100.0 + spans[3].first);
 }
 
 TEST_F(VoiceTest, ACommandNeedsItsMarginOverTheNextOne) {

@@ -258,3 +258,44 @@ TEST(JsonOutput, ListenPrintsOneObjectPerLine) {
   }
   EXPECT_GE(n, 1) << r.out << r.err;
 }
+
+// t4t listen --push-to-talk: the recording said with the talk button held, or only over --presses;
+// a presses file that is not "DOWN UP" seconds a line is refused by file, line and value.
+TEST(JsonOutput, ListenPushToTalkTakesThePressesOfAFile) {
+  if (!voice_available()) GTEST_SKIP() << "built without pocketsphinx";
+  TempDir dir;
+  const fs::path raw = dir.path() / "raw.wav", wav = dir.path() / "say.wav";
+  std::string out;
+  ASSERT_EQ(run_command("espeak-ng -v en-us+klatt -s 150 -w " + raw.string() + " 'status' && sox " + raw.string() +
+                            " -r 16000 -c 1 -b 16 " + wav.string() + " pad 1 1.5 norm -3",
+                        &out),
+            0)
+      << out;
+  const Output whole = t4t_run("listen --wav " + wav.string() + " --push-to-talk --json", dir.path());
+  ASSERT_EQ(whole.rc, 0) << whole.err;
+  EXPECT_NE(whole.out.find("\"command\":\"status\""), std::string::npos) << whole.out << whole.err;
+  auto write = [&](const std::string& name, const std::string& text) {
+    std::ofstream(dir.path() / name) << text;
+    return (dir.path() / name).string();
+  };
+  // held before the words only: nothing said while it was held
+  const Output early = t4t_run("listen --wav " + wav.string() + " --push-to-talk --json --presses " +
+                                   write("early.txt", "# down up\n0 0.8\n"),
+                               dir.path());
+  ASSERT_EQ(early.rc, 0) << early.err;
+  EXPECT_EQ(early.out, "") << early.out;
+  struct Bad {
+    std::string text, names;
+  };
+  for (const Bad& b : {Bad{"0.5 0.2\n", "line 1"}, Bad{"0.5\n", "line 1"}, Bad{"1 2\nsoon later\n", "line 2"},
+                       Bad{"1 2 3\n", "line 1"}}) {
+    const std::string file = write("bad.txt", b.text);
+    const Output r = t4t_run("listen --wav " + wav.string() + " --push-to-talk --presses " + file, dir.path());
+    EXPECT_NE(r.rc, 0) << b.text;
+    EXPECT_NE(r.err.find(file), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(b.names), std::string::npos) << r.err;
+  }
+  const Output no_ptt = t4t_run("listen --wav " + wav.string() + " --presses " + write("p.txt", "0 3\n"), dir.path());
+  EXPECT_NE(no_ptt.rc, 0);
+  EXPECT_NE(no_ptt.err.find("--push-to-talk"), std::string::npos) << no_ptt.err;
+}

@@ -1,18 +1,22 @@
 // t4t listen: the voice recogniser over a WAV file, as fast as it decodes: what it would say and do.
 #include <nlohmann/json.hpp>
 
+#include <cmath>
+#include <fstream>
 #include <iostream>
+#include <sstream>
 
 #include <fmt/format.h>
 
 #include "command.h"
 #include "t4t/assist/settings.h"
 #include "t4t/assist/voice.h"
+#include "t4t/core/error.h"
 
 namespace t4t::cli {
 namespace {
 struct ListenArgs {
-  std::string wav, config;
+  std::string wav, config, presses;
   bool json = false, all = false, push_to_talk = false, no_confirm = false, no_denoise = false;
   VoiceSettings voice;
   std::vector<std::string> decoder_args;
@@ -20,6 +24,31 @@ struct ListenArgs {
 
 // The options given on the command line, over control.voice of --config.
 std::vector<std::pair<CLI::Option*, std::function<void(VoiceSettings&, const VoiceSettings&)>>> overrides;
+
+// --presses: one press of the talk button a line, "DOWN UP" in seconds of the recording ('#' starts
+// a comment).
+std::vector<std::pair<double, double>> read_presses(const std::string& path) {
+  std::ifstream in(path);
+  check(in.good(), "--presses '" + path + "' does not open");
+  std::vector<std::pair<double, double>> out;
+  std::string line;
+  for (int n = 1; std::getline(in, line); ++n) {
+    line = line.substr(0, line.find('#'));
+    std::istringstream fields(line);
+    double down = 0, up = 0;
+    std::string rest;
+    if (!(fields >> down)) {
+      check(line.find_first_not_of(" \t\r") == std::string::npos,
+            fmt::format("--presses '{}' line {}: '{}' is not 'DOWN UP' (seconds)", path, n, line));
+      continue;
+    }
+    check(static_cast<bool>(fields >> up) && !(fields >> rest) && std::isfinite(down) && std::isfinite(up) &&
+              down >= 0 && up > down,
+          fmt::format("--presses '{}' line {}: '{}': expected 'DOWN UP', seconds with 0 <= DOWN < UP", path, n, line));
+    out.emplace_back(down, up);
+  }
+  return out;
+}
 
 int run_listen(ListenArgs& a) {
   if (!a.config.empty()) {
@@ -33,7 +62,12 @@ int run_listen(ListenArgs& a) {
   if (a.no_confirm) a.voice.confirm = false;
   if (a.no_denoise) a.voice.denoise = false;
   if (!a.decoder_args.empty()) a.voice.decoder_args = a.decoder_args;
-  for (const VoiceEvent& e : listen_wav(a.wav, a.voice)) {
+  std::vector<std::pair<double, double>> presses;
+  if (!a.presses.empty()) {
+    check(a.voice.push_to_talk, "--presses '" + a.presses + "': the talk button's presses need --push-to-talk");
+    presses = read_presses(a.presses);
+  }
+  for (const VoiceEvent& e : listen_wav(a.wav, a.voice, presses)) {
     if (!a.all && e.command.empty() && e.say.empty()) continue;
     if (a.json) {
       nlohmann::json j = {{"t", e.t},
@@ -82,7 +116,11 @@ T4T_COMMAND(listen) {
   };
   over(cmd->add_option("--wake-word", args.voice.wake_word, "the wake word")->capture_default_str(),
        &VoiceSettings::wake_word);
-  cmd->add_flag("--push-to-talk", args.push_to_talk, "no wake word (the recording is what was said with the button held)");
+  cmd->add_flag("--push-to-talk", args.push_to_talk,
+                "no wake word: the recording is what was said with the talk button held (or see --presses)");
+  cmd->add_option("--presses", args.presses,
+                  "with --push-to-talk: a file of the talk button's presses, 'DOWN UP' seconds a line; only what is "
+                  "said while it is held counts");
   over(cmd->add_option("--wake-threshold", args.voice.wake_threshold, "confidence the wake word needs")
            ->capture_default_str(),
        &VoiceSettings::wake_threshold);

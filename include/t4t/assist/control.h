@@ -34,16 +34,24 @@ struct ControlCommand {
   std::string say;
 };
 
-// Thread-safe: inputs push from their own threads, the pipeline drains.
+// Thread-safe: inputs push from their own threads, the pipeline drains. It also carries the
+// push-to-talk button between the inputs: a button mapped to "talk" (held while speaking) sets it,
+// the voice input (control.voice.push_to_talk) listens while it is held.
 class CommandQueue {
  public:
   void push(ControlCommand c);
   std::vector<ControlCommand> drain();
   size_t size() const;
 
+  // The talk button went down (held) or up at time t, on the pipeline's clock.
+  void set_talk(double t, bool held);
+  // Whether the talk button was held at time t (false before its first press).
+  bool talk_held_at(double t) const;
+
  private:
   mutable std::mutex mu_;
   std::deque<ControlCommand> queue_;
+  std::deque<std::pair<double, bool>> talk_;  // the button's last changes, in time order
 };
 
 // The pipeline's clock, for stamping arrivals.
@@ -58,6 +66,12 @@ class ControlInput {
   virtual void stop() = 0;
   virtual std::string describe() const = 0;
 };
+
+// A button's command that is not an engine command: "talk", the push-to-talk button (held while
+// speaking; control.voice.push_to_talk). Mapped alone (BTN_TR2: talk), never as a short, long or
+// double press of a key that has other commands, and not a terminal key (a terminal cannot tell
+// that a key is held).
+inline constexpr const char* kTalkButton = "talk";
 
 // Whether `command` is a command the engine knows (syntax and names): "" if so, else the answer to
 // give ("unknown class 'chiar'; say a class like chair").

@@ -57,6 +57,10 @@ struct VoiceSettings {
   double noisy_wake_threshold = -5.5;
   double noisy_command_threshold = -6.0;
   double noisy_margin_threshold = 0.36;
+  // Push-to-talk has no wake word to pass: a noisy utterance is held to these instead of
+  // noisy_command_threshold and noisy_margin_threshold (babble gave 1-3% wrong commands with those).
+  double push_to_talk_noisy_command_threshold = -4.5;
+  double push_to_talk_noisy_margin_threshold = 0.4;
   double noisy_below_snr_db = 40;
   double stray_speech_s = 0.5;
   double stray_confidence = -4.0;
@@ -182,7 +186,8 @@ struct AssistSettings {
       {"+", "louder"},             {"-", "quieter"},           {">", "faster"},
       {"<", "slower"}};
   // Input-device buttons (--control evdev:/dev/input/eventN): "KEY_NAME/press" -> command, press
-  // one of short, long, double. Defaults: a common gamepad (A/B/X/Y, shoulder buttons) and a
+  // one of short, long, double; or "KEY_NAME/short" -> "talk" (kTalkButton, t4t/assist/control.h):
+  // held while speaking, push-to-talk. Defaults: a common gamepad (A/B/X/Y, shoulder buttons) and a
   // 3-button presenter clicker (page up, page down, the "blank screen" key B).
   std::map<std::string, std::string> control_buttons = {
       {"BTN_SOUTH/short", "repeat"},        {"BTN_SOUTH/long", "status"},
@@ -193,7 +198,8 @@ struct AssistSettings {
       {"BTN_SELECT/long", "toggle transparency"}, {"BTN_START/long", "toggle obstacle"},
       {"KEY_PAGEDOWN/short", "repeat"},     {"KEY_PAGEDOWN/long", "status"},
       {"KEY_PAGEDOWN/double", "count"},     {"KEY_PAGEUP/short", "search next"},
-      {"KEY_PAGEUP/long", "search off"},    {"KEY_B/short", "toggle mute"}};
+      {"KEY_PAGEUP/long", "search off"},    {"KEY_B/short", "toggle mute"},
+      {"BTN_TR2/short", "talk"}};  // the right trigger, held: push-to-talk (control.voice.push_to_talk)
   double control_long_press_s = 0.6;     // held this long: a long press
   double control_double_press_s = 0.35;  // a second press within this after the first: a double press
   VoiceSettings voice;                   // --control voice (control.voice)

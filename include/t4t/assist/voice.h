@@ -82,6 +82,9 @@ class VoiceRecognizer {
   // times out.
   std::vector<VoiceEvent> finish(double t);
   void set_push_to_talk(bool pressed);
+  // Push-to-talk from a button's recorded state: held(t) at each 10 ms frame's time t (the times
+  // given to feed); the audio counts while it or set_push_to_talk(true) says the button is held.
+  void set_talk_source(std::function<bool(double t)> held);
 
   // The JSGF grammar and the dictionary lines the recogniser uses (for docs and tests).
   std::string grammar() const;
@@ -110,7 +113,10 @@ std::unique_ptr<VoiceInput> make_voice_input(const std::string& spec, const Voic
 // Whether this build has pocketsphinx.
 bool voice_available();
 
-// Runs the recogniser over a whole WAV as fast as it decodes (times from 0).
-std::vector<VoiceEvent> listen_wav(const std::string& path, const VoiceSettings& settings);
+// Runs the recogniser over a whole WAV as fast as it decodes (times from 0). Push-to-talk
+// (settings.push_to_talk): the talk button is held over each [down, up) of `presses` (seconds), or
+// over the whole recording when there are none.
+std::vector<VoiceEvent> listen_wav(const std::string& path, const VoiceSettings& settings,
+                                   const std::vector<std::pair<double, double>>& presses = {});
 
 }  // namespace t4t

@@ -1,5 +1,6 @@
 // The command queue, the command grammar check, Linux key names and press detection.
 #include <algorithm>
+#include <iterator>
 #include <linux/input-event-codes.h>
 
 #include "t4t/assist/control.h"
@@ -24,6 +25,25 @@ std::vector<ControlCommand> CommandQueue::drain() {
 size_t CommandQueue::size() const {
   std::lock_guard<std::mutex> lock(mu_);
   return queue_.size();
+}
+
+void CommandQueue::set_talk(double t, bool held) {
+  std::lock_guard<std::mutex> lock(mu_);
+  // in time order (two devices' events may cross); the audio is at most seconds behind
+  auto at = talk_.end();
+  while (at != talk_.begin() && std::prev(at)->first > t) --at;
+  talk_.insert(at, {t, held});
+  if (talk_.size() > 64) talk_.pop_front();
+}
+
+bool CommandQueue::talk_held_at(double t) const {
+  std::lock_guard<std::mutex> lock(mu_);
+  bool held = false;
+  for (const auto& [when, h] : talk_) {
+    if (when > t) break;
+    held = h;
+  }
+  return held;
 }
 
 namespace {

@@ -9,6 +9,7 @@
 #include <linux/input.h>
 #include <optional>
 #include <poll.h>
+#include <set>
 #include <sys/ioctl.h>
 #include <sys/stat.h>
 #include <termios.h>
@@ -143,7 +144,9 @@ class EvdevInput : public ControlInput {
     for (const auto& [key, command] : s.control_buttons) {
       const auto slash = key.find('/');
       const int code = evdev_key_code(key.substr(0, slash));
-      if (code >= 0) map_[code][key.substr(slash + 1)] = command;
+      if (code < 0) continue;
+      if (command == kTalkButton) talk_codes_.insert(code);  // held, not pressed: push-to-talk
+      else map_[code][key.substr(slash + 1)] = command;
     }
   }
   ~EvdevInput() override { stop(); }
@@ -174,6 +177,7 @@ class EvdevInput : public ControlInput {
     }
     read_events(fd, true, st);
     ::close(fd);
+    if (talking_) talk(false, virtual_now_);
   }
 
  private:
@@ -191,6 +195,12 @@ class EvdevInput : public ControlInput {
       return;
     }
     queue_->push({clock_(), c->second, "evdev", ""});
+  }
+  // The talk button down or up (event time t: a replay's own time; live, the pipeline's clock now).
+  void talk(bool held, double t) {
+    if (virtual_clock_) virtual_now_ = std::max(virtual_now_, t);
+    talking_ = held;
+    queue_->set_talk(clock_(), held);
   }
   static bool same_file(const struct stat& a, const struct stat& b) { return a.st_dev == b.st_dev && a.st_ino == b.st_ino; }
 
@@ -217,6 +227,7 @@ class EvdevInput : public ControlInput {
       }
       read_events(fd, recorded, st);
       ::close(fd);
+      if (talking_) talk(false, 0);  // unplugged with the talk button held: not listening on and on
       if (!stop_ && !lost_said) say("controller lost"), lost_said = true;
     }
   }
@@ -255,8 +266,11 @@ class EvdevInput : public ControlInput {
             sleep_for(std::min(0.01, t - now()));
           }
         }
-        if (ev.type == EV_KEY)
+        if (ev.type == EV_KEY && talk_codes_.count(ev.code) > 0) {
+          if (ev.value != 2) talk(ev.value == 1, t);  // 2: autorepeat while held
+        } else if (ev.type == EV_KEY) {
           for (const auto& p : detector.key(t, ev.code, ev.value)) pressed(p);
+        }
         continue;
       }
       if (n < 0 && errno != EAGAIN && errno != EINTR) return;  // ENODEV: unplugged
@@ -284,6 +298,8 @@ class EvdevInput : public ControlInput {
   std::string path_;
   double long_s_, double_s_;
   std::map<int, std::map<std::string, std::string>> map_;  // code -> press kind -> command
+  std::set<int> talk_codes_;                                 // buttons mapped to "talk"
+  bool talking_ = false;                                     // a talk button is held
   CommandQueue* queue_ = nullptr;
   ControlClock clock_;
   std::atomic<bool> stop_{false};

@@ -202,6 +202,43 @@ double utterance_snr_db(const std::vector<int16_t>& audio) {
   return db[db.size() * 95 / 100] - db[db.size() / 10];
 }
 
+// A push-to-talk press's audio cut to its speech: from kLeadFrames before the first to kTailFrames
+// after the last 10 ms frame kStartDb over the press's own floor (its 10th percentile). The button
+// is pressed before speaking and let go after: a press of "search door" held 0.3 s before and 0.4 s
+// after the words decoded as "slower" (the batch CMN over that much silence and a first word that
+// silence can absorb); cut, it decodes as with the wake word (development set, every threshold
+// open: clean 199 -> 235 of 240 first choices right, white 216 -> 219, babble 166 -> 181). What is
+// cut before the speech is the noise sample for the noise filter. Empty speech: nothing was said.
+struct PressAudio {
+  std::vector<int16_t> speech, before;
+  double offset_s = 0;  // where the speech starts in the press
+};
+PressAudio cut_to_speech(const std::vector<int16_t>& audio) {
+  constexpr double kStartDb = 9, kMinDb = 30;
+  constexpr size_t kLeadFrames = 5, kTailFrames = 10;
+  std::vector<double> db;
+  for (size_t i = 0; i + kFrame <= audio.size(); i += kFrame) {
+    double e = 0;
+    for (int k = 0; k < kFrame; ++k) e += static_cast<double>(audio[i + k]) * audio[i + k];
+    db.push_back(10 * std::log10(e / kFrame + 1.0));
+  }
+  PressAudio out;
+  if (db.empty()) return out;
+  std::vector<double> sorted = db;
+  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 10, sorted.end());
+  const double floor = sorted[sorted.size() / 10];
+  size_t first = db.size(), last = 0;
+  for (size_t f = 0; f < db.size(); ++f)
+    if (db[f] > floor + kStartDb && db[f] > kMinDb) first = std::min(first, f), last = f;
+  if (first == db.size()) return out;
+  const size_t a = (first > kLeadFrames ? first - kLeadFrames : 0) * kFrame;
+  const size_t b = std::min(audio.size(), (last + 1 + kTailFrames) * kFrame);
+  out.speech.assign(audio.begin() + static_cast<long>(a), audio.begin() + static_cast<long>(b));
+  out.before.assign(audio.begin(), audio.begin() + static_cast<long>(a));
+  out.offset_s = static_cast<double>(a) / kRate;
+  return out;
+}
+
 // ---------------------------------------------------------------------------------------------
 // Utterances from the stream: an energy detector against a tracked noise floor. An utterance
 // starts when the energy rises kStartDb over the floor; it ends after kHangFrames of pause, where a
@@ -318,6 +355,7 @@ struct VoiceRecognizer::Impl {
   std::vector<int16_t> carry;  // samples short of a whole frame
   double carry_t = 0;
   std::atomic<bool> ptt{false};
+  std::function<bool(double)> talk_source;  // the talk button at an audio time (push-to-talk)
   bool ptt_active = false;  // a push-to-talk utterance is being recorded
   std::vector<int16_t> ptt_audio;
   double ptt_start = 0;
@@ -500,11 +538,13 @@ struct VoiceRecognizer::Impl {
   // The thresholds for this utterance: quiet or noisy.
   bool noisy(const Decoded& d) const { return d.snr_db < settings.noisy_below_snr_db; }
   double needed_margin(const Decoded& d) const {
-    return noisy(d) ? settings.noisy_margin_threshold : settings.margin_threshold;
+    if (!noisy(d)) return settings.margin_threshold;
+    return settings.push_to_talk ? settings.push_to_talk_noisy_margin_threshold : settings.noisy_margin_threshold;
   }
   double needed_wake(const Decoded& d) const { return noisy(d) ? settings.noisy_wake_threshold : settings.wake_threshold; }
   double needed_command(const Decoded& d) const {
-    return noisy(d) ? settings.noisy_command_threshold : settings.command_threshold;
+    if (!noisy(d)) return settings.command_threshold;
+    return settings.push_to_talk ? settings.push_to_talk_noisy_command_threshold : settings.noisy_command_threshold;
   }
 
   void timeout_check(double t, double utterance_start, std::vector<VoiceEvent>& out) {
@@ -516,6 +556,14 @@ struct VoiceRecognizer::Impl {
       pending.reset();
       out.push_back(e);
     }
+  }
+
+  // The talk button let go at t: what was said while it was held (cut to its speech), decoded.
+  void press_released(double t, std::vector<VoiceEvent>& out) {
+    PressAudio p = cut_to_speech(ptt_audio);
+    if (p.speech.size() < 20 * kFrame) return;  // nothing said
+    // its signal-to-noise ratio over the whole press (the cut keeps too little of the pause for it)
+    utterance(p.speech, ptt_start + p.offset_s, t, out, utterance_snr_db(ptt_audio), p.before);
   }
 
   // `snr_db`: the segmenter's estimate, or < 0 to estimate it from the utterance alone (push-to-talk).
@@ -607,13 +655,13 @@ struct VoiceRecognizer::Impl {
       const bool ignored = t < speaking_until;
       const int16_t* f = carry.data() + i;
       if (settings.push_to_talk) {
-        const bool pressed = ptt.load();
+        const bool pressed = ptt.load() || (talk_source && talk_source(t));
         if (pressed && !ignored) {
           if (!ptt_active) ptt_active = true, ptt_audio.clear(), ptt_start = t;
           ptt_audio.insert(ptt_audio.end(), f, f + kFrame);
         } else if (ptt_active) {
           ptt_active = false;
-          if (!ignored && ptt_audio.size() >= 20 * kFrame) utterance(ptt_audio, ptt_start, t, out);
+          if (!ignored && ptt_audio.size() >= 20 * kFrame) press_released(t, out);
           ptt_audio.clear();
         }
       } else if (seg.frame(f, t, ignored)) {
@@ -629,7 +677,7 @@ struct VoiceRecognizer::Impl {
   std::vector<VoiceEvent> finish(double t) {
     std::vector<VoiceEvent> out;
     if (settings.push_to_talk) {
-      if (ptt_active && ptt_audio.size() >= 20 * kFrame) utterance(ptt_audio, ptt_start, t, out);
+      if (ptt_active && ptt_audio.size() >= 20 * kFrame) press_released(t, out);
       ptt_active = false;
     } else if (seg.flush(t)) {
       utterance(seg.take(), seg.start_t(), seg.end_t(), out, seg.snr_db(), seg.noise());
@@ -656,6 +704,7 @@ std::vector<VoiceEvent> VoiceRecognizer::feed(const int16_t* samples, size_t n, 
 }
 std::vector<VoiceEvent> VoiceRecognizer::finish(double t) { return impl_->finish(t); }
 void VoiceRecognizer::set_push_to_talk(bool pressed) { impl_->ptt = pressed; }
+void VoiceRecognizer::set_talk_source(std::function<bool(double t)> held) { impl_->talk_source = std::move(held); }
 std::string VoiceRecognizer::grammar() const { return impl_->grammar; }
 
 namespace {
@@ -740,6 +789,9 @@ class StreamVoiceInput : public VoiceInput {
     uint64_t n_total = 0;
     try {
       open();
+      // push-to-talk: the talk button (an input device's button mapped to "talk") through the queue,
+      // at each 10 ms frame's time
+      if (settings_.push_to_talk) rec_.set_talk_source([this](double t) { return queue_->talk_held_at(t); });
       std::vector<int16_t> buf(kRate / 10);
       auto speaking = [this](double t) {
         std::lock_guard<std::mutex> lock(mu_);
@@ -904,9 +956,19 @@ std::unique_ptr<VoiceInput> make_voice_input(const std::string& spec, const Voic
   throw Error("voice input '" + spec + "': expected FILE.wav (16 kHz mono), alsa or alsa:DEVICE");
 }
 
-std::vector<VoiceEvent> listen_wav(const std::string& path, const VoiceSettings& settings) {
+std::vector<VoiceEvent> listen_wav(const std::string& path, const VoiceSettings& settings,
+                                   const std::vector<std::pair<double, double>>& presses) {
   const Pcm pcm = read_voice_wav(path);
   VoiceRecognizer rec(settings);
+  if (settings.push_to_talk) {
+    if (presses.empty()) rec.set_push_to_talk(true);  // the whole recording, said with the button held
+    else
+      rec.set_talk_source([&presses](double t) {
+        for (const auto& [down, up] : presses)
+          if (t >= down && t < up) return true;
+        return false;
+      });
+  }
   std::vector<VoiceEvent> out;
   const size_t chunk = kRate / 10;
   for (size_t i = 0; i < pcm.samples.size(); i += chunk) {
