@@ -50,7 +50,8 @@ for s in "${SECTIONS[@]}"; do
     dtypes) scripts/bench_dtypes.sh "$BUILD" 40 > "$OUT/dtypes.md" ;;
     timing) OUT_DEMO="$OUT/demo_run" ; OUT="$OUT_DEMO" scripts/demo.sh "$BUILD" > "$OUT/timing.md" ;;
     voice) ORDER_SEED=1 BABBLE_SEED=1 FALSE_SET=2 scripts/voice_accuracy.sh "$T4T" 60 > "$OUT/voice.md"  # the README's draw
-      ORDER_SEED=1 BABBLE_SEED=1 FALSE_SET=2 ENROLL=1 scripts/voice_accuracy.sh "$T4T" 60 > "$OUT/voice_enrolled.md" ;;
+      ORDER_SEED=1 BABBLE_SEED=1 FALSE_SET=2 ENROLL=1 scripts/voice_accuracy.sh "$T4T" 60 > "$OUT/voice_enrolled.md"
+      PTT=1 ORDER_SEED=1 BABBLE_SEED=1 scripts/voice_accuracy.sh "$T4T" 60 > "$OUT/voice_ptt.md" ;;
     fuzz) make fuzz FUZZ_SECONDS=600 > "$OUT/fuzz.md" 2>&1 ;;
     soak) [ -x scripts/soak.sh ] && scripts/soak.sh "$BUILD" > "$OUT/soak.md" ;;
     *) echo "unknown section '$s' (expected: complexity exactness demo robust simbench faults speed onnx dtypes timing voice fuzz soak)" >&2; exit 2 ;;

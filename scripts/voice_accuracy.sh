@@ -213,11 +213,20 @@ for voice in $VOICES; do
       "$T4T" listen --wav "$WORK/cond.wav" --json "${own[@]}" "${LISTEN_ARGS[@]}" > "$WORK/events.jsonl"
       [ -n "${KEEP:-}" ] && cp "$WORK/events.jsonl" "$WORK/ev_${voice}_${rate}_$noise.jsonl" && cp "$WORK/truth.tsv" "$WORK/tr_${voice}_${rate}.tsv" && cp "$WORK/cond.wav" "$WORK/wav_${voice}_${rate}_$noise.wav"
       read -r n right wrong rejected < <(score "$WORK/truth.tsv" "$WORK/events.jsonl")
+      echo "$noise $n $right $wrong" >> "$WORK/tally.txt"
       python3 -c "print(f'| $voice | $rate | $noise | $n | $right | $wrong | $rejected | {100*$right/$n:.1f} | {100*$wrong/$n:.1f} |')"
     done
   done
 done
 
+# each condition over all voices and rates (the README's rows)
+if [ -f "$WORK/tally.txt" ]; then
+  echo
+  echo "| noise | n | right | wrong | right % | wrong % |"
+  echo "|---|---|---|---|---|---|"
+  awk '{n[$1] += $2; r[$1] += $3; w[$1] += $4; if (!($1 in seen)) { seen[$1] = 1; order[++k] = $1 } }
+       END { for (i = 1; i <= k; i++) { c = order[i]; printf "| %s | %d | %d | %d | %.1f | %.2f |\n", c, n[c], r[c], w[c], 100 * r[c] / n[c], 100 * w[c] / n[c] } }' "$WORK/tally.txt"
+fi
 if [ -n "$PTT" ]; then
   echo
   echo "(push-to-talk: no false-command rows; nothing is listened to while the button is up)"

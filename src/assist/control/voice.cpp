@@ -207,7 +207,7 @@ double utterance_snr_db(const std::vector<int16_t>& audio) {
 // is pressed before speaking and let go after: a press of "search door" held 0.3 s before and 0.4 s
 // after the words decoded as "slower" (the batch CMN over that much silence and a first word that
 // silence can absorb); cut, it decodes as with the wake word (development set, every threshold
-// open: clean 199 -> 235 of 240 first choices right, white 216 -> 219, babble 166 -> 181). What is
+// open: clean 199 -> 235 of 240 first choices right, white 216 -> 225, babble 166 -> 171). What is
 // cut before the speech is the noise sample for the noise filter. Empty speech: nothing was said.
 struct PressAudio {
   std::vector<int16_t> speech, before;
