@@ -215,9 +215,11 @@ TEST_F(VoiceTest, PushToTalkListensOnlyWhileTheButtonIsHeld) {
   VoiceSettings s;
   s.push_to_talk = true;
   // held around "search chair", the talk and "count"; "louder" is said with the button up
-  const std::vector<std::pair<double, double>> presses = {{spans[0].first - 0.3, spans[0].second + 0.4},
+  // (given out of order, one twice, overlapping: the same presses)
+  const std::vector<std::pair<double, double>> presses = {{spans[2].first - 0.3, spans[2].second + 0.4},
+                                                          {spans[0].first - 0.3, spans[0].second + 0.4},
                                                           {spans[1].first - 0.3, spans[1].second + 0.4},
-                                                          {spans[2].first - 0.3, spans[2].second + 0.4}};
+                                                          {spans[0].first, spans[0].second}};
   std::vector<std::string> heard;
   for (const auto& e : listen_wav(wav.string(), s, presses))
     if (!e.command.empty()) heard.push_back(e.command);

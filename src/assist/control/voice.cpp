@@ -3,6 +3,8 @@
 #include "t4t/assist/voice.h"
 
 #include <algorithm>
+#include <iterator>
+#include <limits>
 #include <array>
 #include <atomic>
 #include <cerrno>
@@ -960,13 +962,20 @@ std::vector<VoiceEvent> listen_wav(const std::string& path, const VoiceSettings&
                                    const std::vector<std::pair<double, double>>& presses) {
   const Pcm pcm = read_voice_wav(path);
   VoiceRecognizer rec(settings);
+  // the presses in time order, overlapping ones merged: a lookup is a binary search
+  std::vector<std::pair<double, double>> held(presses.begin(), presses.end());
+  std::sort(held.begin(), held.end());
+  std::vector<std::pair<double, double>> merged;
+  for (const auto& p : held) {
+    if (!merged.empty() && p.first <= merged.back().second) merged.back().second = std::max(merged.back().second, p.second);
+    else merged.push_back(p);
+  }
   if (settings.push_to_talk) {
-    if (presses.empty()) rec.set_push_to_talk(true);  // the whole recording, said with the button held
+    if (merged.empty()) rec.set_push_to_talk(true);  // the whole recording, said with the button held
     else
-      rec.set_talk_source([&presses](double t) {
-        for (const auto& [down, up] : presses)
-          if (t >= down && t < up) return true;
-        return false;
+      rec.set_talk_source([&merged](double t) {
+        auto it = std::upper_bound(merged.begin(), merged.end(), std::make_pair(t, std::numeric_limits<double>::infinity()));
+        return it != merged.begin() && t < std::prev(it)->second;
       });
   }
   std::vector<VoiceEvent> out;
