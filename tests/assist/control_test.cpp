@@ -20,6 +20,23 @@ namespace {
 
 using ::testing::HasSubstr;
 
+// Each configuration is refused with an error naming its origin ("cfg.yaml") and `names` (the key).
+struct BadConfig {
+  const char* yaml;
+  const char* names;
+};
+void expect_each_refused(std::initializer_list<BadConfig> configs) {
+  for (const BadConfig& b : configs) {
+    try {
+      parse_assist_settings(b.yaml, "cfg.yaml");
+      ADD_FAILURE() << b.yaml;
+    } catch (const Error& e) {
+      EXPECT_THAT(e.what(), HasSubstr(b.names)) << b.yaml;
+      EXPECT_THAT(e.what(), HasSubstr("cfg.yaml")) << b.yaml;
+    }
+  }
+}
+
 TEST(Control, CommandGrammar) {
   for (const char* ok : {"mute", "unmute", "on obstacle", "off transparency", "toggle walkable", "toggle mute",
                          "search chair", "search off", "search next", "count", "count chair", "repeat", "status",
@@ -78,23 +95,11 @@ TEST(Control, KeyMapsInTheConfigAreCheckedByName) {
   const auto again = parse_assist_settings(assist_settings_to_yaml(s));
   EXPECT_EQ(again.control_buttons, s.control_buttons);
   EXPECT_EQ(again.control_keys, s.control_keys);
-  struct Bad {
-    const char* yaml;
-    const char* names;
-  };
-  for (const Bad& b : {Bad{"control:\n  buttons:\n    BTN_FOO: repeat\n", "BTN_FOO"},
-                       Bad{"control:\n  buttons:\n    BTN_SOUTH: dance\n", "control.buttons.BTN_SOUTH.short"},
-                       Bad{"control:\n  buttons:\n    BTN_SOUTH: {triple: repeat}\n", "triple"},
-                       Bad{"control:\n  keys: {mm: mute}\n", "control.keys.mm"},
-                       Bad{"control:\n  keys: {q: search chiar}\n", "control.keys.q"}}) {
-    try {
-      parse_assist_settings(b.yaml, "cfg.yaml");
-      ADD_FAILURE() << b.yaml;
-    } catch (const Error& e) {
-      EXPECT_THAT(e.what(), HasSubstr(b.names)) << b.yaml;
-      EXPECT_THAT(e.what(), HasSubstr("cfg.yaml")) << b.yaml;
-    }
-  }
+  expect_each_refused({{"control:\n  buttons:\n    BTN_FOO: repeat\n", "BTN_FOO"},
+                       {"control:\n  buttons:\n    BTN_SOUTH: dance\n", "control.buttons.BTN_SOUTH.short"},
+                       {"control:\n  buttons:\n    BTN_SOUTH: {triple: repeat}\n", "triple"},
+                       {"control:\n  keys: {mm: mute}\n", "control.keys.mm"},
+                       {"control:\n  keys: {q: search chiar}\n", "control.keys.q"}});
   // the shipped config is valid, with its default maps
   const auto shipped = load_assist_settings(std::filesystem::path(T4T_SOURCE_DIR) / "configs" / "assist.yaml");
   EXPECT_EQ(shipped.control_buttons, AssistSettings{}.control_buttons);
@@ -221,23 +226,11 @@ TEST(Control, TalkButtonIsHeldNotPressed) {
   const auto s = parse_assist_settings("control:\n  buttons:\n    KEY_F5: talk\n  voice:\n    push_to_talk: true\n");
   EXPECT_EQ(s.control_buttons.at("KEY_F5/short"), "talk");
   EXPECT_EQ(parse_assist_settings(assist_settings_to_yaml(s)).control_buttons, s.control_buttons);
-  struct Bad {
-    const char* yaml;
-    const char* names;
-  };
-  for (const Bad& b : {Bad{"control:\n  buttons:\n    BTN_TR2: {short: talk, long: status}\n", "control.buttons.BTN_TR2"},
-                       Bad{"control:\n  buttons:\n    BTN_TR2: {long: talk}\n", "control.buttons.BTN_TR2"},
-                       Bad{"control:\n  keys: {t: talk}\n", "control.keys.t"},
-                       Bad{"control:\n  buttons:\n    BTN_SOUTH: repeat\n  voice:\n    push_to_talk: true\n",
-                           "control.voice.push_to_talk"}}) {
-    try {
-      parse_assist_settings(b.yaml, "cfg.yaml");
-      ADD_FAILURE() << b.yaml;
-    } catch (const Error& e) {
-      EXPECT_THAT(e.what(), HasSubstr(b.names)) << b.yaml;
-      EXPECT_THAT(e.what(), HasSubstr("cfg.yaml")) << b.yaml;
-    }
-  }
+  expect_each_refused({{"control:\n  buttons:\n    BTN_TR2: {short: talk, long: status}\n", "control.buttons.BTN_TR2"},
+                       {"control:\n  buttons:\n    BTN_TR2: {long: talk}\n", "control.buttons.BTN_TR2"},
+                       {"control:\n  keys: {t: talk}\n", "control.keys.t"},
+                       {"control:\n  buttons:\n    BTN_SOUTH: repeat\n  voice:\n    push_to_talk: true\n",
+                        "control.voice.push_to_talk"}});
 }
 
 TEST(Control, ButtonsDriveTheRealPipeline) {

@@ -38,6 +38,15 @@ class VoiceTest : public ::testing::Test {
     EXPECT_EQ(rc, 0) << output;
     return read_wav(out).samples;
   }
+  // `audio` as a 16 kHz WAV file in the test's folder.
+  std::filesystem::path write_recording(const std::vector<int16_t>& audio, const std::string& name) {
+    Pcm pcm;
+    pcm.sample_rate = 16000;
+    pcm.samples = audio;
+    const auto wav = dir_.path() / name;
+    write_wav(wav, pcm);
+    return wav;
+  }
   static std::vector<int16_t> silence(double s) { return std::vector<int16_t>(static_cast<size_t>(s * 16000), 0); }
   // Utterances with 1.5 s of silence around each.
   std::vector<int16_t> stream(const std::vector<std::string>& texts) {
@@ -168,11 +177,7 @@ TEST_F(VoiceTest, AudioWhileTheSystemSpeaksIsIgnored) {
 
 TEST_F(VoiceTest, WavInputRunsInRealTimeOnTheQueue) {
   const auto audio = stream({"navigator status"});
-  Pcm pcm;
-  pcm.sample_rate = 16000;
-  pcm.samples = audio;
-  const auto wav = dir_.path() / "status.wav";
-  write_wav(wav, pcm);
+  const auto wav = write_recording(audio, "status.wav");
   VoiceSettings s;
   s.command_threshold = -8.0;  // the clock is tested here, not the confidence
   auto input = make_voice_input(wav.string(), s);
@@ -207,11 +212,7 @@ TEST_F(VoiceTest, PushToTalkListensOnlyWhileTheButtonIsHeld) {
     const auto gap = silence(1.5);
     audio.insert(audio.end(), gap.begin(), gap.end());
   }
-  Pcm pcm;
-  pcm.sample_rate = 16000;
-  pcm.samples = audio;
-  const auto wav = dir_.path() / "ptt.wav";
-  write_wav(wav, pcm);
+  const auto wav = write_recording(audio, "ptt.wav");
   VoiceSettings s;
   s.push_to_talk = true;
   // held around "search chair", the talk and "count"; "louder" is said with the button up
