@@ -237,16 +237,22 @@ TEST(JsonOutput, InfoEvalAndCalibrateOnAGeneratedSplit) {
   EXPECT_TRUE(fs::exists(dir.path() / "cal.pth"));
 }
 
-TEST(JsonOutput, ListenPrintsOneObjectPerLine) {
-  if (!voice_available()) GTEST_SKIP() << "built without pocketsphinx";
-  TempDir dir;
-  const fs::path raw = dir.path() / "raw.wav", wav = dir.path() / "say.wav";
+// `text` spoken by espeak-ng into DIR/say.wav (16 kHz mono, 1 s of silence before, 1.5 s after).
+fs::path say(const fs::path& dir, const std::string& text) {
+  const fs::path raw = dir / "raw.wav", wav = dir / "say.wav";
   std::string out;
-  ASSERT_EQ(run_command("espeak-ng -v en-us+klatt -s 150 -w " + raw.string() + " 'navigator status' && sox " + raw.string() +
+  EXPECT_EQ(run_command("espeak-ng -v en-us+klatt -s 150 -w " + raw.string() + " '" + text + "' && sox " + raw.string() +
                             " -r 16000 -c 1 -b 16 " + wav.string() + " pad 1 1.5 norm -3",
                         &out),
             0)
       << out;
+  return wav;
+}
+
+TEST(JsonOutput, ListenPrintsOneObjectPerLine) {
+  if (!voice_available()) GTEST_SKIP() << "built without pocketsphinx";
+  TempDir dir;
+  const fs::path wav = say(dir.path(), "navigator status");
   const Output r = t4t_run("listen --wav " + wav.string() + " --all --json", dir.path());
   ASSERT_EQ(r.rc, 0) << r.out << r.err;
   std::istringstream lines(r.out);
@@ -264,13 +270,7 @@ TEST(JsonOutput, ListenPrintsOneObjectPerLine) {
 TEST(JsonOutput, ListenPushToTalkTakesThePressesOfAFile) {
   if (!voice_available()) GTEST_SKIP() << "built without pocketsphinx";
   TempDir dir;
-  const fs::path raw = dir.path() / "raw.wav", wav = dir.path() / "say.wav";
-  std::string out;
-  ASSERT_EQ(run_command("espeak-ng -v en-us+klatt -s 150 -w " + raw.string() + " 'status' && sox " + raw.string() +
-                            " -r 16000 -c 1 -b 16 " + wav.string() + " pad 1 1.5 norm -3",
-                        &out),
-            0)
-      << out;
+  const fs::path wav = say(dir.path(), "status");
   const Output whole = t4t_run("listen --wav " + wav.string() + " --push-to-talk --json", dir.path());
   ASSERT_EQ(whole.rc, 0) << whole.err;
   EXPECT_NE(whole.out.find("\"command\":\"status\""), std::string::npos) << whole.out << whole.err;
