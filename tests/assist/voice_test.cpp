@@ -248,6 +248,35 @@ TEST_F(VoiceTest, PushToTalkListensOnlyWhileTheButtonIsHeld) {
   EXPECT_LT(got[0].t, 100.0 + spans[3].first);
 }
 
+// The system speaking over a held button: before any speech the press starts again when it is done;
+// over speech, the rest of the press is not listened to and its release is answered "say again"
+// (the rest alone could be another command: "un|mute" would be "mute").
+TEST_F(VoiceTest, PushToTalkSpokenOverIsAskedAgain) {
+  VoiceSettings s;
+  s.push_to_talk = true;
+  std::vector<int16_t> audio = silence(1.0);
+  const auto words = speak("search chair");
+  const double start = audio.size() / 16000.0, end = start + words.size() / 16000.0;
+  audio.insert(audio.end(), words.begin(), words.end());
+  const auto gap = silence(1.5);
+  audio.insert(audio.end(), gap.begin(), gap.end());
+  auto held = [&](double t) { return t >= start - 0.6 && t < end + 0.4; };
+  {  // the system speaks in the middle of the words
+    VoiceRecognizer rec(s);
+    rec.set_talk_source(held);
+    const auto events = run(rec, audio, [&](double t) { return t >= start + 0.3 && t < start + 0.5; });
+    EXPECT_TRUE(commands(events).empty()) << commands(events).front();
+    EXPECT_EQ(prompts(events), std::vector<std::string>{"say again"});
+  }
+  {  // it speaks just after the press, before the words: heard once it is done
+    VoiceRecognizer rec(s);
+    rec.set_talk_source(held);
+    const auto events = run(rec, audio, [&](double t) { return t >= start - 0.6 && t < start - 0.3; });
+    EXPECT_EQ(commands(events), std::vector<std::string>{"search chair"});
+    EXPECT_TRUE(prompts(events).empty()) << prompts(events).front();
+  }
+}
+
 TEST_F(VoiceTest, ACommandNeedsItsMarginOverTheNextOne) {
   const auto audio = stream({"navigator search chair"});
   VoiceRecognizer rec{VoiceSettings{}};

@@ -358,7 +358,8 @@ struct VoiceRecognizer::Impl {
   double carry_t = 0;
   std::atomic<bool> ptt{false};
   std::function<bool(double)> talk_source;  // the talk button at an audio time (push-to-talk)
-  bool ptt_active = false;  // a push-to-talk utterance is being recorded
+  bool ptt_active = false;   // a push-to-talk utterance is being recorded
+  bool ptt_spoiled = false;  // ... and the system spoke over its speech: "say again" at the release
   std::vector<int16_t> ptt_audio;
   double ptt_start = 0;
   double speaking_until = -1e30;  // the system's speech, plus a margin for echo
@@ -568,6 +569,16 @@ struct VoiceRecognizer::Impl {
     utterance(p.speech, ptt_start + p.offset_s, t, out, utterance_snr_db(ptt_audio), p.before);
   }
 
+  // The talk button let go at t after the system spoke over what was said: asked again.
+  void press_interrupted(double t, std::vector<VoiceEvent>& out) const {
+    VoiceEvent e;
+    e.t = t;
+    e.start = ptt_start;
+    e.say = "say again";
+    e.decision = "interrupted";  // by the system's own speech
+    out.push_back(e);
+  }
+
   // `snr_db`: the segmenter's estimate, or < 0 to estimate it from the utterance alone (push-to-talk).
   void utterance(const std::vector<int16_t>& audio, double start_t, double end_t, std::vector<VoiceEvent>& out,
                  double snr_db = -1, const std::vector<int16_t>& noise = {}) {
@@ -658,12 +669,24 @@ struct VoiceRecognizer::Impl {
       const int16_t* f = carry.data() + i;
       if (settings.push_to_talk) {
         const bool pressed = ptt.load() || (talk_source && talk_source(t));
-        if (pressed && !ignored) {
-          if (!ptt_active) ptt_active = true, ptt_audio.clear(), ptt_start = t;
-          ptt_audio.insert(ptt_audio.end(), f, f + kFrame);
+        if (pressed && ignored) {
+          // The system speaks over the press. Before any speech in it: the press starts again when
+          // the system is done. After some: the rest of the press is not listened to and its
+          // release gets "say again" (what follows alone could be another command: "un|mute").
+          if (ptt_active && !ptt_spoiled) {
+            if (cut_to_speech(ptt_audio).speech.size() >= 20 * kFrame) ptt_spoiled = true;
+            else ptt_active = false, ptt_audio.clear();
+          }
+        } else if (pressed) {
+          if (!ptt_active) ptt_active = true, ptt_spoiled = false, ptt_audio.clear(), ptt_start = t;
+          if (!ptt_spoiled) ptt_audio.insert(ptt_audio.end(), f, f + kFrame);
         } else if (ptt_active) {
-          ptt_active = false;
-          if (!ignored && ptt_audio.size() >= 20 * kFrame) press_released(t, out);
+          if (ptt_spoiled) {
+            press_interrupted(t, out);
+          } else if (ptt_audio.size() >= 20 * kFrame) {
+            press_released(t, out);
+          }
+          ptt_active = ptt_spoiled = false;
           ptt_audio.clear();
         }
       } else if (seg.frame(f, t, ignored)) {
@@ -679,7 +702,11 @@ struct VoiceRecognizer::Impl {
   std::vector<VoiceEvent> finish(double t) {
     std::vector<VoiceEvent> out;
     if (settings.push_to_talk) {
-      if (ptt_active && ptt_audio.size() >= 20 * kFrame) press_released(t, out);
+      if (ptt_active && ptt_spoiled) {
+        press_interrupted(t, out);
+      } else if (ptt_active && ptt_audio.size() >= 20 * kFrame) {
+        press_released(t, out);
+      }
       ptt_active = false;
     } else if (seg.flush(t)) {
       utterance(seg.take(), seg.start_t(), seg.end_t(), out, seg.snr_db(), seg.noise());
