@@ -190,18 +190,29 @@ std::string make_dictionary(const std::string& cmudict_path, const std::set<std:
   return out;
 }
 
-// The utterance's signal-to-noise ratio, dB: its loud frames (95th percentile of the 10 ms frame
-// energies) over its quiet ones (10th percentile: the lead-in and the pause that ended it).
-double utterance_snr_db(const std::vector<int16_t>& audio) {
+// The energy of each 10 ms frame of `audio`, dB.
+std::vector<double> frame_db(const std::vector<int16_t>& audio) {
   std::vector<double> db;
   for (size_t i = 0; i + kFrame <= audio.size(); i += kFrame) {
     double e = 0;
     for (int k = 0; k < kFrame; ++k) e += static_cast<double>(audio[i + k]) * audio[i + k];
     db.push_back(10 * std::log10(e / kFrame + 1.0));
   }
-  if (db.size() < 10) return 0;
+  return db;
+}
+
+// The signal-to-noise ratio of an utterance whose frame energies are `sorted` (ascending), dB: its
+// loud frames (95th percentile) over its quiet ones (10th percentile: the lead-in and the pause
+// that ended it).
+double snr_of_sorted(const std::vector<double>& sorted) {
+  if (sorted.size() < 10) return 0;
+  return sorted[sorted.size() * 95 / 100] - sorted[sorted.size() / 10];
+}
+
+double utterance_snr_db(const std::vector<int16_t>& audio) {
+  std::vector<double> db = frame_db(audio);
   std::sort(db.begin(), db.end());
-  return db[db.size() * 95 / 100] - db[db.size() / 10];
+  return snr_of_sorted(db);
 }
 
 // A push-to-talk press's audio cut to its speech: from kLeadFrames before the first to kTailFrames
@@ -214,21 +225,18 @@ double utterance_snr_db(const std::vector<int16_t>& audio) {
 struct PressAudio {
   std::vector<int16_t> speech, before;
   double offset_s = 0;  // where the speech starts in the press
+  double snr_db = 0;    // the whole press's (utterance_snr_db: the cut keeps too little of the pause)
 };
 PressAudio cut_to_speech(const std::vector<int16_t>& audio) {
   constexpr double kStartDb = 9, kMinDb = 30;
   constexpr size_t kLeadFrames = 5, kTailFrames = 10;
-  std::vector<double> db;
-  for (size_t i = 0; i + kFrame <= audio.size(); i += kFrame) {
-    double e = 0;
-    for (int k = 0; k < kFrame; ++k) e += static_cast<double>(audio[i + k]) * audio[i + k];
-    db.push_back(10 * std::log10(e / kFrame + 1.0));
-  }
+  const std::vector<double> db = frame_db(audio);
   PressAudio out;
   if (db.empty()) return out;
   std::vector<double> sorted = db;
-  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 10, sorted.end());
+  std::sort(sorted.begin(), sorted.end());
   const double floor = sorted[sorted.size() / 10];
+  out.snr_db = snr_of_sorted(sorted);
   size_t first = db.size(), last = 0;
   for (size_t f = 0; f < db.size(); ++f)
     if (db[f] > floor + kStartDb && db[f] > kMinDb) first = std::min(first, f), last = f;
@@ -565,8 +573,7 @@ struct VoiceRecognizer::Impl {
   void press_released(double t, std::vector<VoiceEvent>& out) {
     PressAudio p = cut_to_speech(ptt_audio);
     if (p.speech.size() < 20 * kFrame) return;  // nothing said
-    // its signal-to-noise ratio over the whole press (the cut keeps too little of the pause for it)
-    utterance(p.speech, ptt_start + p.offset_s, t, out, utterance_snr_db(ptt_audio), p.before);
+    utterance(p.speech, ptt_start + p.offset_s, t, out, p.snr_db, p.before);
   }
 
   // The talk button let go at t after the system spoke over what was said: asked again.
@@ -579,7 +586,7 @@ struct VoiceRecognizer::Impl {
     out.push_back(e);
   }
 
-  // `snr_db`: the segmenter's estimate, or < 0 to estimate it from the utterance alone (push-to-talk).
+  // `snr_db`: the segmenter's or the press's estimate, or < 0 to estimate it from the utterance alone.
   void utterance(const std::vector<int16_t>& audio, double start_t, double end_t, std::vector<VoiceEvent>& out,
                  double snr_db = -1, const std::vector<int16_t>& noise = {}) {
     timeout_check(end_t, start_t, out);
@@ -989,15 +996,15 @@ std::vector<VoiceEvent> listen_wav(const std::string& path, const VoiceSettings&
                                    const std::vector<std::pair<double, double>>& presses) {
   const Pcm pcm = read_voice_wav(path);
   VoiceRecognizer rec(settings);
-  // the presses in time order, overlapping ones merged: a lookup is a binary search
-  std::vector<std::pair<double, double>> held(presses.begin(), presses.end());
-  std::sort(held.begin(), held.end());
-  std::vector<std::pair<double, double>> merged;
-  for (const auto& p : held) {
-    if (!merged.empty() && p.first <= merged.back().second) merged.back().second = std::max(merged.back().second, p.second);
-    else merged.push_back(p);
-  }
+  std::vector<std::pair<double, double>> merged;  // the presses in time order, overlapping ones merged
   if (settings.push_to_talk) {
+    std::vector<std::pair<double, double>> held(presses.begin(), presses.end());
+    std::sort(held.begin(), held.end());
+    for (const auto& p : held) {
+      if (!merged.empty() && p.first <= merged.back().second) merged.back().second = std::max(merged.back().second, p.second);
+      else merged.push_back(p);
+    }
+    // a lookup a frame is a binary search
     if (merged.empty()) rec.set_push_to_talk(true);  // the whole recording, said with the button held
     else
       rec.set_talk_source([&merged](double t) {
