@@ -27,12 +27,14 @@ class VoiceTest : public ::testing::Test {
     if (!voice_available()) GTEST_SKIP() << "built without pocketsphinx";
     ASSERT_EQ(run_command("command -v espeak-ng && command -v sox"), 0) << "the tests need espeak-ng and sox";
   }
-  // `text` spoken by espeak-ng's Klatt voice, 16 kHz mono.
+  // `text` spoken by espeak-ng's Klatt voice, 16 kHz mono. sox in its repeatable mode (-R: its dither
+  // seeded), so that a test decodes the same audio every run (without it a sentence near a
+  // threshold flipped between runs).
   std::vector<int16_t> speak(const std::string& text, int rate = 150) {
     const auto raw = dir_.path() / "raw.wav", out = dir_.path() / "out.wav";
     std::string output;
     const int rc = run_command("espeak-ng -v en-us+klatt -s " + std::to_string(rate) + " -w '" + raw.string() + "' '" +
-                                   text + "' && sox '" + raw.string() + "' -r 16000 -c 1 -b 16 '" + out.string() +
+                                   text + "' && sox -R '" + raw.string() + "' -r 16000 -c 1 -b 16 '" + out.string() +
                                    "' norm -3",
                                &output);
     EXPECT_EQ(rc, 0) << output;
@@ -309,7 +311,7 @@ TEST_F(VoiceTest, UtterancesEndInBabble) {
   ASSERT_EQ(run_command("espeak-ng -v en-gb -s 160 -w '" + b.string() + "1.wav' '" + text + "' && espeak-ng -v en-us+f3 "
                         "-s 150 -w '" + b.string() + "2.wav' 'she bought fresh bread and a bottle of milk at the market "
                         "on the corner' && espeak-ng -v en-us+m3 -s 170 -w '" + b.string() + "3.wav' 'have you seen "
-                        "the new film at the cinema my brother is coming to visit us next weekend' && sox -m '" +
+                        "the new film at the cinema my brother is coming to visit us next weekend' && sox -R -m '" +
                         b.string() + "1.wav' '" + b.string() + "2.wav' '" + b.string() + "3.wav' -r 16000 -c 1 -b 16 '" +
                         b.string() + ".wav' norm -6 repeat 3",
                         &output), 0) << output;

@@ -241,7 +241,7 @@ TEST(JsonOutput, InfoEvalAndCalibrateOnAGeneratedSplit) {
 fs::path say(const fs::path& dir, const std::string& text) {
   const fs::path raw = dir / "raw.wav", wav = dir / "say.wav";
   std::string out;
-  EXPECT_EQ(run_command("espeak-ng -v en-us+klatt -s 150 -w " + raw.string() + " '" + text + "' && sox " + raw.string() +
+  EXPECT_EQ(run_command("espeak-ng -v en-us+klatt -s 150 -w " + raw.string() + " '" + text + "' && sox -R " + raw.string() +
                             " -r 16000 -c 1 -b 16 " + wav.string() + " pad 1 1.5 norm -3",
                         &out),
             0)
