@@ -95,6 +95,7 @@ control:                # live commands (t4t assist --control stdin | evdev:/dev
   voice:                # --control voice (pocketsphinx, a grammar of the commands; docs/assist.md)
     wake_word: navigator     # said before every command ("navigator search chair")
     push_to_talk: false      # true: no wake word, only what is said while a 'talk' button is held (control.buttons)
+    push_to_talk_max_s: 10   # held longer: not a command (a stuck button), said once; while held, sentences wait
     # confidences (docs/assist.md): the wake word and the command against free phones (log-likelihood
     # per frame; below the first: ignored, below the second: "say again"), and the margin over the
     # next best command per frame of its words ("say again" below it); an utterance under

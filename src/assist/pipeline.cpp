@@ -123,7 +123,8 @@ nlohmann::json AssistSummary::to_json() const {
           {"faults_at_end", faults_at_end},
           {"delivery",
            {{"started", started}, {"vibrated", vibrated}, {"interrupted", interrupted}, {"dropped", dropped},
-            {"replaced", replaced}, {"failed", failed}, {"late", late}}},
+            {"replaced", replaced}, {"failed", failed}, {"late", late},
+            {"interrupted_by_talk", held_back}}},
           {"latency_ms", {{"median", latency_median_ms}, {"p95", latency_p95_ms}, {"n", latency_n}, {"paper", 176.11}}},
           {"stopped", stopped}};
 }
@@ -159,9 +160,9 @@ std::string AssistSummary::timing_table() const {
                 latency_median_ms, latency_p95_ms, latency_n, frames_dropped);
   s += buf;
   std::snprintf(buf, sizeof buf,
-                "feedback: %d sounds started, %d vibrations, %d interrupted by a warning, %d dropped (too old), "
-                "%d replaced by a newer one, %d failed, %d late\n",
-                started, vibrated, interrupted, dropped, replaced, failed, late);
+                "feedback: %d sounds started, %d vibrations, %d interrupted by a warning, %d by the talk button, "
+                "%d dropped (too old), %d replaced by a newer one, %d failed, %d late\n",
+                started, vibrated, interrupted, held_back, dropped, replaced, failed, late);
   s += buf;
   return s;
 }
@@ -257,7 +258,7 @@ void AssistPipeline::deliveries(AssistSummary& summary) {
         if (d.t - d.decided_t > options_.settings.cycle_s(f) + 1e-6) ++summary.late;
       }
     }
-    if (d.what == "interrupted") ++summary.interrupted;
+    if (d.what == "interrupted") ++(d.output.contains("by") ? summary.held_back : summary.interrupted);
     if (d.what == "dropped") ++summary.dropped;
     if (d.what == "replaced") ++summary.replaced;
     if (d.what == "failed") ++summary.failed;
@@ -290,14 +291,6 @@ AssistSummary AssistPipeline::run() {
       spdlog::warn("assist: obstacle warnings reach no device (haptic '{}', no audio): only the event log has them",
                    options_.haptic);
   }
-  if (live_) {
-    feedback_->start_worker([this] { return now(nullptr); });
-    watchdog_ = std::thread([this] { watchdog_loop(); });
-  }
-  if (!options_.events_path.empty()) log_ = std::make_unique<EventLog>(options_.events_path);
-  view_ = make_view_sink(options_.view, s.source_fps);
-  speech_rate_wpm_ = s.speech_rate_wpm;
-  tone_volume_ = s.tone_volume;
   bool voice = false, device = false;
   for (const auto& spec : options_.controls) {
     voice = voice || spec == "voice" || spec.rfind("voice:", 0) == 0;
@@ -306,6 +299,21 @@ AssistSummary AssistPipeline::run() {
   check(!voice || !s.voice.push_to_talk || device,
         "--control voice with control.voice.push_to_talk: true also needs the device of its talk button "
         "(--control evdev:/dev/input/eventN, a button mapped to 'talk' in control.buttons): the voice would never listen");
+  // Push-to-talk: while the wearer holds the button (not past push_to_talk_max_s: a stuck one),
+  // sentences wait so that the words are heard; warnings still play.
+  if (voice && s.voice.push_to_talk)
+    feedback_->set_listening([this, max_s = s.voice.push_to_talk_max_s](double t) {
+      const std::optional<double> since = queue_.talk_held_since(t);
+      return since && t - *since < max_s;
+    });
+  if (live_) {
+    feedback_->start_worker([this] { return now(nullptr); });
+    watchdog_ = std::thread([this] { watchdog_loop(); });
+  }
+  if (!options_.events_path.empty()) log_ = std::make_unique<EventLog>(options_.events_path);
+  view_ = make_view_sink(options_.view, s.source_fps);
+  speech_rate_wpm_ = s.speech_rate_wpm;
+  tone_volume_ = s.tone_volume;
   for (const auto& spec : options_.controls) {
     inputs_.push_back(make_control_input(spec, s));
     spdlog::info("assist: control: {}", inputs_.back()->describe());

@@ -216,7 +216,8 @@ void AssistSettings::validate() const {
                                {"control.voice.noisy_below_snr_db", v.noisy_below_snr_db},
                                {"control.voice.stray_speech_s", v.stray_speech_s},
                                {"control.voice.stray_confidence", v.stray_confidence},
-                               {"control.voice.confirm_timeout_s", v.confirm_timeout_s}})
+                               {"control.voice.confirm_timeout_s", v.confirm_timeout_s},
+                               {"control.voice.push_to_talk_max_s", v.push_to_talk_max_s}})
     need(std::isfinite(x), key, "must be a finite number");
   auto lower_words = [](const std::string& w, bool spaces) {
     if (w.empty() || w.front() == ' ' || w.back() == ' ') return false;
@@ -247,6 +248,8 @@ void AssistSettings::validate() const {
        "must be in 0..100 dB");
   need(v.confirm_timeout_s >= 1 && v.confirm_timeout_s <= 60, "control.voice.confirm_timeout_s",
        "must be in 1..60 seconds");
+  need(v.push_to_talk_max_s >= 2 && v.push_to_talk_max_s <= 60, "control.voice.push_to_talk_max_s",
+       "must be in 2..60 seconds (the longest a command is held for)");
   for (const auto& c : v.extra_classes)
     need(lower_words(c, true), "control.voice.extra_classes",
          "'" + c + "' must be lower-case words (e.g. bus stop)");
@@ -374,6 +377,7 @@ AssistSettings parse_assist_settings(const std::string& yaml_text, const std::st
                   {"double_press_s", num(s.control_double_press_s)},
                   sub("voice", {{"wake_word", text(s.voice.wake_word)},
                                 {"push_to_talk", flag(s.voice.push_to_talk)},
+                                {"push_to_talk_max_s", num(s.voice.push_to_talk_max_s)},
                                 {"wake_threshold", num(s.voice.wake_threshold)},
                                 {"command_threshold", num(s.voice.command_threshold)},
                                 {"margin_threshold", num(s.voice.margin_threshold)},
@@ -503,7 +507,8 @@ std::string assist_settings_to_yaml(const AssistSettings& s) {
       << YAML::Value << s.control_double_press_s;
     const VoiceSettings& v = s.voice;
     e << YAML::Key << "voice" << YAML::Value << YAML::BeginMap << YAML::Key << "wake_word" << YAML::Value
-      << v.wake_word << YAML::Key << "push_to_talk" << YAML::Value << v.push_to_talk << YAML::Key << "wake_threshold"
+      << v.wake_word << YAML::Key << "push_to_talk" << YAML::Value << v.push_to_talk << YAML::Key << "push_to_talk_max_s"
+      << YAML::Value << v.push_to_talk_max_s << YAML::Key << "wake_threshold"
       << YAML::Value << v.wake_threshold << YAML::Key << "command_threshold" << YAML::Value << v.command_threshold
       << YAML::Key << "margin_threshold" << YAML::Value << v.margin_threshold << YAML::Key << "noisy_wake_threshold"
       << YAML::Value << v.noisy_wake_threshold << YAML::Key << "noisy_command_threshold" << YAML::Value

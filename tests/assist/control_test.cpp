@@ -13,6 +13,7 @@
 #include "t4t/assist/control.h"
 #include "t4t/assist/feedback.h"
 #include "t4t/assist/pipeline.h"
+#include "t4t/assist/voice.h"
 #include "t4t/core/error.h"
 
 namespace t4t {
@@ -262,6 +263,83 @@ TEST(Control, ButtonsDriveTheRealPipeline) {
   EXPECT_THAT(commands, ::testing::ElementsAre("mute", "status", "unmute"));
   EXPECT_GT(s.muted, 0) << "the walkable message of 0.3-3.2 s was muted";
   EXPECT_FALSE(s.messages.empty()) << "and the ones after unmute are said";
+}
+
+// Push-to-talk in the real pipeline: while the wearer holds the talk button, the sentence in
+// progress stops and the next ones wait (so that the words are heard, not the system); a glass
+// warning still plays. A button held past push_to_talk_max_s (stuck) stops holding them back and
+// is said once.
+TEST(Control, HoldingTheTalkButtonHoldsBackSentencesNotWarnings) {
+  if (!voice_available()) GTEST_SKIP() << "built without pocketsphinx";
+  TempDir dir;
+  testing::ReplayWriter w(dir.path() / "seq");
+  // a path on the left (a sentence every 2 s), a glass door for a moment at 4.4 s
+  w.add_span([](double t) {
+    testing::Scene sc;
+    sc.floor_in_third(kLeft, 60);
+    if (t >= 4.4 && t < 5.0) sc.trans(cv::Rect(0, 0, 90, 36), kTransGlassDoor);
+    return sc;
+  }, 0.0, 9.0);
+  Pcm quiet;  // the microphone's stand-in: nobody speaks
+  quiet.sample_rate = 16000;
+  quiet.samples.assign(16000 * 9, 0);
+  write_wav(dir.path() / "mic.wav", quiet);
+  auto run = [&](const std::vector<std::tuple<double, int, int>>& buttons, double max_s, const std::string& name) {
+    const auto dev = dir.path() / (name + ".events");
+    write_events(dev, buttons);
+    AssistOptions o;
+    o.source = "replay:" + (dir.path() / "seq").string();
+    o.speech = "wav:" + (dir.path() / name).string();
+    o.haptic = "log";
+    o.realtime = true;
+    o.settings.voice.push_to_talk = true;
+    o.settings.voice.push_to_talk_max_s = max_s;
+    o.controls = {"evdev:" + dev.string(), "voice:" + (dir.path() / "mic.wav").string()};
+    return run_assist(o, nullptr);
+  };
+  // "left": a normal sentence (a walkable one that names glass is a glass warning)
+  auto sentence = [](const Delivery& d) { return d.key == "walkable" && d.text == "left"; };
+  {  // held from 4.1 s to 6.5 s
+    const auto s = run({{0.0, BTN_SOUTH, 0}, {4.1, BTN_TR2, 1}, {6.5, BTN_TR2, 0}, {8.9, BTN_SOUTH, 0}}, 10, "held");
+    int cut = 0, before = 0, after = 0, glass_held = 0;
+    for (const Delivery& d : s.deliveries) {
+      if (d.what == "interrupted" && d.output.value("by", "") == "talk button") {
+        ++cut;
+        EXPECT_NEAR(d.t, 4.1, 0.1) << d.text;
+      }
+      if (d.what != "started") continue;
+      if (sentence(d)) {
+        EXPECT_FALSE(d.t > 4.15 && d.t < 6.5) << "'" << d.text << "' started at " << d.t << " while held";
+        before += d.t < 4.1;
+        if (d.t >= 6.5 && d.t < 6.6) ++after;
+      }
+      glass_held += d.key == "transparency" && d.t > 4.15 && d.t < 6.5;
+    }
+    EXPECT_EQ(cut, 1) << "the sentence of 4.0 s was playing at the press";
+    EXPECT_EQ(s.held_back, 1);
+    EXPECT_EQ(before, 2);
+    EXPECT_EQ(after, 1) << "let go, the sentence of 6.0 s comes at once";
+    EXPECT_GT(glass_held, 0) << "the glass warning is not held back";
+  }
+  {  // stuck from 4.1 s (the device goes on: a press at 8.9 s): held back for 2 s only, said once
+    const auto s = run({{0.0, BTN_SOUTH, 0}, {4.1, BTN_TR2, 1}, {8.9, BTN_SOUTH, 1}, {8.95, BTN_SOUTH, 0}}, 2, "stuck");
+    int after = 0, said = 0;
+    for (const Delivery& d : s.deliveries) {
+      if (d.what != "started") continue;
+      if (sentence(d)) {
+        EXPECT_FALSE(d.t > 4.15 && d.t < 6.1) << "'" << d.text << "' started at " << d.t << " while held";
+        after += d.t >= 6.1 && d.t < 8.5;
+      }
+      if (d.key == "ack" && d.text == "talk button held too long") {
+        ++said;
+        EXPECT_GE(d.t, 6.1);
+        EXPECT_LT(d.t, 7.0);
+      }
+    }
+    EXPECT_EQ(said, 1);
+    EXPECT_EQ(after, 2) << "a stuck button does not silence the sentences: 6.0 s (at 6.1 s) and 8.0 s";
+    EXPECT_EQ(s.held_back, 1) << "the sentence of 4.0 s, cut at the press";
+  }
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -216,6 +216,40 @@ TEST(AudioTrack, DrainPlaysWhatIsInTimeAndDropsTheRest) {
   EXPECT_NEAR(end, 2.5, 1e-9);
 }
 
+// The wearer holds the push-to-talk button: a sentence in progress stops at once and the next ones
+// wait (still dropped when too old, never said late); warnings play as ever; let go, the rest plays.
+TEST(AudioTrack, HeldForTheTalkButtonSentencesWaitWarningsPlay) {
+  AudioTrack tr;
+  EXPECT_TRUE(has(tr.submit(item(0, "object", false, 0.0, 2.0, 1.5), 0.0), TrackEvent::started, 0, 0.0));
+  auto ev = tr.hold(true, 0.5);
+  ASSERT_TRUE(has(ev, TrackEvent::interrupted, 0, 0.5));
+  EXPECT_TRUE(ev.front().by_hold);
+  EXPECT_TRUE(tr.submit(item(1, "walkable", false, 0.6, 2.0, 1.0), 0.6).empty()) << "waits while held";
+  EXPECT_TRUE(tr.submit(item(2, "count", false, 0.65, 2.0, 1.0), 0.65).empty());
+  ev = tr.submit(item(3, "obstacle", true, 0.7, 1.0, 0.3), 0.7);
+  EXPECT_TRUE(has(ev, TrackEvent::started, 3, 0.7)) << "a warning is never held back";
+  ev = tr.advance(1.5);
+  EXPECT_TRUE(has(ev, TrackEvent::finished, 3, 1.0));
+  for (const auto& e : ev) EXPECT_NE(e.kind, TrackEvent::started) << "id " << e.id << " started while held";
+  ev = tr.hold(false, 1.8);
+  EXPECT_TRUE(has(ev, TrackEvent::started, 1, 1.8)) << "let go: in their order";
+  ev = tr.advance(2.8);
+  EXPECT_TRUE(has(ev, TrackEvent::finished, 1, 2.8));
+  EXPECT_TRUE(has(ev, TrackEvent::dropped, 2, 2.8)) << "due by 2.65 s";
+  // held past a sentence's deadline: dropped then, not said at the release
+  tr.hold(true, 3.0);
+  EXPECT_TRUE(tr.submit(item(4, "walkable", false, 3.0, 2.0, 1.0), 3.0).empty());
+  EXPECT_TRUE(has(tr.advance(5.5), TrackEvent::dropped, 4, 5.5));
+  EXPECT_TRUE(tr.hold(false, 6.0).empty());
+  // a hold at the end of a recording is over: what is queued plays out
+  tr.hold(true, 7.0);
+  tr.submit(item(5, "object", false, 7.0, 2.0, 1.0), 7.0);
+  double end = 0;
+  EXPECT_TRUE(has(tr.drain(7.0, &end), TrackEvent::started, 5, 7.0));
+  EXPECT_NEAR(end, 8.0, 1e-9);
+  EXPECT_FALSE(tr.held());
+}
+
 // ---------------------------------------------------------------------------------------------
 // The whole pipeline over a replay with injected faults.
 AssistSummary run_with(const std::filesystem::path& dir, const std::string& faults, AssistSettings s = {},

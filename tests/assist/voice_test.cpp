@@ -279,6 +279,47 @@ TEST_F(VoiceTest, PushToTalkSpokenOverIsAskedAgain) {
   }
 }
 
+// A talk button held past push_to_talk_max_s (stuck, or squeezed by the grip) is no command: said
+// once, its audio dropped (it would grow without end), nothing listened to until it is let go;
+// the next press is heard as ever.
+TEST_F(VoiceTest, PushToTalkHeldTooLongIsSaidOnceAndNotDecoded) {
+  VoiceSettings s;
+  s.push_to_talk = true;
+  s.push_to_talk_max_s = 3;
+  std::vector<int16_t> audio = silence(1.0);
+  for (const char* text : {"search chair", "count"}) {
+    const auto w = speak(text);
+    audio.insert(audio.end(), w.begin(), w.end());
+    const auto gap = silence(4.0);
+    audio.insert(audio.end(), gap.begin(), gap.end());
+  }
+  const double first_end = 1.0 + speak("search chair").size() / 16000.0;
+  const double count_start = first_end + 4.0, count_end = count_start + speak("count").size() / 16000.0;
+  ASSERT_GT(count_start - 0.5, 0.5 + s.push_to_talk_max_s + 0.5);
+  // held from 0.5 s over "search chair" and the pause (past the limit), then a press around "count"
+  auto held = [&](double t) { return (t >= 0.5 && t < count_start - 0.5) || (t >= count_start - 0.3 && t < count_end + 0.4); };
+  VoiceRecognizer rec(s);
+  rec.set_talk_source(held);
+  const auto events = run(rec, audio);
+  EXPECT_EQ(commands(events), std::vector<std::string>{"count"});
+  ASSERT_EQ(prompts(events), std::vector<std::string>{"talk button held too long"});
+  for (const auto& e : events) {
+    if (e.decision != "too_long") continue;
+    EXPECT_NEAR(e.t, 0.5 + s.push_to_talk_max_s, 0.02) << "at the limit, not at the release";
+    EXPECT_NEAR(e.start, 0.5, 0.02);
+  }
+  // the limit is a setting with a range
+  EXPECT_EQ(parse_assist_settings("control:\n  voice:\n    push_to_talk_max_s: 6\n").voice.push_to_talk_max_s, 6);
+  for (const char* bad : {"1", "61", ".nan"}) {
+    try {
+      parse_assist_settings(std::string("control:\n  voice:\n    push_to_talk_max_s: ") + bad + "\n", "cfg.yaml");
+      ADD_FAILURE() << bad;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("control.voice.push_to_talk_max_s"), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST_F(VoiceTest, ACommandNeedsItsMarginOverTheNextOne) {
   const auto audio = stream({"navigator search chair"});
   VoiceRecognizer rec{VoiceSettings{}};

@@ -17,6 +17,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -47,6 +48,8 @@ class CommandQueue {
   void set_talk(double t, bool held);
   // Whether the talk button was held at time t (false before its first press).
   bool talk_held_at(double t) const;
+  // Since when the talk button held at time t has been held; none when it was up at t.
+  std::optional<double> talk_held_since(double t) const;
 
  private:
   mutable std::mutex mu_;

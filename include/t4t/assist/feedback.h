@@ -225,6 +225,10 @@ class Feedback {
   bool has_audio() const { return speech_out_ || tone_out_; }
   // Whether a sound of ours is playing at clock time t (the voice input must not hear it).
   bool speaking_at(double t) const { return t < busy_until_.load(); }
+  // Push-to-talk: whether the wearer holds the talk button to speak at clock time t. While it says
+  // so, normal sentences wait and one in progress stops (AudioTrack::hold); warnings still play.
+  // Set before start_worker.
+  void set_listening(std::function<bool(double)> listening) { listening_ = std::move(listening); }
 
  private:
   struct Request {
@@ -250,6 +254,7 @@ class Feedback {
   void vibrate(const VibrationPattern& p, const Message& m, const std::string& key, double decided_t,
                double captured_t, double now);
   void handle(const std::vector<TrackEvent>& events);
+  void follow_listening(double now);  // the track held while listening_ says so
   void record(Delivery d);
   void worker_loop();
 
@@ -272,6 +277,7 @@ class Feedback {
   bool stop_ = false, draining_ = false;
   std::chrono::steady_clock::time_point drain_deadline_;
   std::function<double()> clock_;
+  std::function<bool(double)> listening_;
   std::thread worker_;
 };
 

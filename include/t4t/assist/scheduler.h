@@ -7,7 +7,10 @@
 //     (the newer decision wins); an urgent one also cuts its own kind in progress (a newer
 //     command's answer, a closer obstacle);
 //   - a sound that has not started by its deadline (its decision time plus its cycle) is dropped,
-//     never said late.
+//     never said late;
+//   - held (the wearer holds the push-to-talk button to speak), normal sounds wait and one in
+//     progress is cut, so that the wearer's words are heard; urgent ones play as ever (a warning
+//     is never held back for a command).
 #include <deque>
 #include <optional>
 #include <string>
@@ -28,6 +31,7 @@ struct TrackEvent {
   enum Kind { started, finished, interrupted, dropped, replaced } kind = started;
   int id = 0;
   double t = 0;            // when it happened on the track's clock
+  bool by_hold = false;    // interrupted: by the hold (the talk button), not by an urgent sound
 };
 const char* track_event_name(TrackEvent::Kind k);
 
@@ -37,8 +41,11 @@ class AudioTrack {
   std::vector<TrackEvent> submit(const TrackItem& item, double now);
   // Moves the clock to `now`: finishes what has played out, starts the next, drops the expired.
   std::vector<TrackEvent> advance(double now);
-  // Plays everything queued to its end (for the end of a recording); returns the events and sets
-  // `end` to when the track falls silent.
+  // Holds normal sounds back from `now` (held) or lets them play again (not held).
+  std::vector<TrackEvent> hold(bool held, double now);
+  bool held() const { return held_; }
+  // Plays everything queued to its end (for the end of a recording; it ends a hold); returns the
+  // events and sets `end` to when the track falls silent.
   std::vector<TrackEvent> drain(double now, double* end = nullptr);
   std::optional<TrackItem> playing() const { return playing_; }
   double playing_since() const { return playing_start_; }
@@ -51,6 +58,7 @@ class AudioTrack {
   std::optional<TrackItem> playing_;
   double playing_start_ = 0;
   std::deque<TrackItem> queue_;
+  bool held_ = false;
 };
 
 }  // namespace t4t

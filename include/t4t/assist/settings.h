@@ -35,6 +35,11 @@ struct VoiceSettings {
   std::string wake_word = "navigator";
   // Push-to-talk instead of the wake word: only audio while set_push_to_talk(true) counts.
   bool push_to_talk = false;
+  // A press held longer than this is not a command (a stuck button, the trigger held by the grip):
+  // its audio is dropped, the wearer is told once, and nothing is listened to until it is let go.
+  // While the button is held (up to this long) the system's normal sentences wait and one in
+  // progress stops, so that the wearer's words are heard; obstacle, glass and fault warnings still play.
+  double push_to_talk_max_s = 10.0;
   // Confidence: three measures of each utterance, each with a threshold below which it is not taken,
   // one set for quiet utterances and one for noisy ones (chosen on espeak-ng voices apart from the
   // reported ones: scripts/voice_accuracy.sh, docs/assist.md).

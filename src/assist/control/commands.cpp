@@ -36,14 +36,19 @@ void CommandQueue::set_talk(double t, bool held) {
   if (talk_.size() > 64) talk_.pop_front();
 }
 
-bool CommandQueue::talk_held_at(double t) const {
+bool CommandQueue::talk_held_at(double t) const { return talk_held_since(t).has_value(); }
+
+std::optional<double> CommandQueue::talk_held_since(double t) const {
   std::lock_guard<std::mutex> lock(mu_);
   bool held = false;
-  for (const auto& [when, h] : talk_) {
+  double since = 0;
+  for (const auto& [when, h] : talk_) {  // two talk buttons: held from the first one's down
     if (when > t) break;
+    if (h && !held) since = when;
     held = h;
   }
-  return held;
+  if (!held) return std::nullopt;
+  return since;
 }
 
 namespace {

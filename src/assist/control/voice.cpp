@@ -368,8 +368,10 @@ struct VoiceRecognizer::Impl {
   std::function<bool(double)> talk_source;  // the talk button at an audio time (push-to-talk)
   bool ptt_active = false;   // a push-to-talk utterance is being recorded
   bool ptt_spoiled = false;  // ... and the system spoke over its speech: "say again" at the release
+  bool ptt_held = false;     // the talk button held at the last frame
+  bool ptt_too_long = false; // held past push_to_talk_max_s: not listened to until let go
   std::vector<int16_t> ptt_audio;
-  double ptt_start = 0;
+  double ptt_start = 0, ptt_held_since = 0;
   double speaking_until = -1e30;  // the system's speech, plus a margin for echo
   struct Pending {
     std::string command;
@@ -586,6 +588,16 @@ struct VoiceRecognizer::Impl {
     out.push_back(e);
   }
 
+  // The talk button held past push_to_talk_max_s at t (stuck, or held by the grip): said once.
+  void press_too_long(double t, std::vector<VoiceEvent>& out) const {
+    VoiceEvent e;
+    e.t = t;
+    e.start = ptt_held_since;
+    e.say = "talk button held too long";
+    e.decision = "too_long";
+    out.push_back(e);
+  }
+
   // `snr_db`: the segmenter's or the press's estimate, or < 0 to estimate it from the utterance alone.
   void utterance(const std::vector<int16_t>& audio, double start_t, double end_t, std::vector<VoiceEvent>& out,
                  double snr_db = -1, const std::vector<int16_t>& noise = {}) {
@@ -676,7 +688,17 @@ struct VoiceRecognizer::Impl {
       const int16_t* f = carry.data() + i;
       if (settings.push_to_talk) {
         const bool pressed = ptt.load() || (talk_source && talk_source(t));
-        if (pressed && ignored) {
+        if (pressed && !ptt_held) ptt_held_since = t;
+        ptt_held = pressed;
+        if (pressed && t - ptt_held_since >= settings.push_to_talk_max_s) {
+          // Not a command: a stuck button would keep the audio growing and the system's sentences
+          // waiting (Feedback::set_listening stops waiting at the same time). Said once; nothing is
+          // listened to until it is let go.
+          if (!ptt_too_long) press_too_long(t, out);
+          ptt_too_long = true;
+          ptt_active = ptt_spoiled = false;
+          ptt_audio.clear();
+        } else if (pressed && ignored) {
           // The system speaks over the press. Before any speech in it: the press starts again when
           // the system is done. After some: the rest of the press is not listened to and its
           // release gets "say again" (what follows alone could be another command: "un|mute").
@@ -687,14 +709,17 @@ struct VoiceRecognizer::Impl {
         } else if (pressed) {
           if (!ptt_active) ptt_active = true, ptt_spoiled = false, ptt_audio.clear(), ptt_start = t;
           if (!ptt_spoiled) ptt_audio.insert(ptt_audio.end(), f, f + kFrame);
-        } else if (ptt_active) {
-          if (ptt_spoiled) {
-            press_interrupted(t, out);
-          } else if (ptt_audio.size() >= 20 * kFrame) {
-            press_released(t, out);
+        } else {
+          ptt_too_long = false;
+          if (ptt_active) {
+            if (ptt_spoiled) {
+              press_interrupted(t, out);
+            } else if (ptt_audio.size() >= 20 * kFrame) {
+              press_released(t, out);
+            }
+            ptt_active = ptt_spoiled = false;
+            ptt_audio.clear();
           }
-          ptt_active = ptt_spoiled = false;
-          ptt_audio.clear();
         }
       } else if (seg.frame(f, t, ignored)) {
         utterance(seg.take(), seg.start_t(), seg.end_t(), out, seg.snr_db(), seg.noise());

@@ -140,7 +140,14 @@ void Feedback::enqueue(Request r) {
 
 void Feedback::advance(double now) {
   if (worker_.joinable()) return;  // the worker keeps its own time
+  follow_listening(now);
   handle(track_.advance(now));
+}
+
+void Feedback::follow_listening(double now) {
+  if (!listening_) return;
+  const bool listening = listening_(now);
+  if (listening != track_.held()) handle(track_.hold(listening, now));
 }
 
 void Feedback::finish(double now, double max_wait_s) {
@@ -170,7 +177,9 @@ void Feedback::worker_loop() {
       stopping = stop_;
       past_deadline = !draining_ || std::chrono::steady_clock::now() >= drain_deadline_;
     }
+    follow_listening(clock_());
     for (const Request& r : batch) run(r, clock_());
+    follow_listening(clock_());
     handle(track_.advance(clock_()));
     if (stopping && (track_.idle() || past_deadline)) {
       if (auto p = track_.playing()) {  // cut what still plays: the run is over
@@ -221,6 +230,7 @@ void Feedback::queue_sound(Sound sound, bool urgent, double deadline_t, double n
   item.deadline_t = deadline_t;
   item.duration_s = sound.pcm.duration_s();
   sounds_[item.id] = std::move(sound);
+  follow_listening(now);
   handle(track_.submit(item, now));
 }
 
@@ -387,6 +397,7 @@ void Feedback::handle(const std::vector<TrackEvent>& events) {
         busy_until_ = ev.t;
         d.what = "interrupted";
         d.output = {{"played_s", ev.t - s.started_t}};
+        if (ev.by_hold) d.output["by"] = "talk button";
         break;
       case TrackEvent::dropped:
         d.what = "dropped";

@@ -26,7 +26,9 @@ void AudioTrack::start_next(double at, double now, std::vector<TrackEvent>& out)
       out.push_back({TrackEvent::dropped, next.id, start});
       continue;
     }
-    if (start > now) {  // decided in the future of this clock: wait for it
+    // decided in the future of this clock, or a normal sound while held (the urgent ones are ahead
+    // of every normal one): wait for it
+    if (start > now || (held_ && !next.urgent)) {
       queue_.push_front(next);
       return;
     }
@@ -75,13 +77,13 @@ std::vector<TrackEvent> AudioTrack::submit(const TrackItem& item, double now) {
       ++it;
     }
   }
-  if (!playing_) {
+  if (!playing_ && (item.urgent || !held_)) {
     queue_.push_front(item);
     start_next(now, now, out);
     return out;
   }
   // An urgent sound cuts a normal one; a newer sound of the same kind (key) cuts the older one.
-  if ((item.urgent && !playing_->urgent) || (item.urgent && playing_->key == item.key)) {
+  if (playing_ && item.urgent && (!playing_->urgent || playing_->key == item.key)) {
     out.push_back({TrackEvent::interrupted, playing_->id, now});
     playing_.reset();
     queue_.push_front(item);
@@ -95,8 +97,21 @@ std::vector<TrackEvent> AudioTrack::submit(const TrackItem& item, double now) {
   return out;
 }
 
+std::vector<TrackEvent> AudioTrack::hold(bool held, double now) {
+  std::vector<TrackEvent> out = advance(now);
+  held_ = held;
+  if (held && playing_ && !playing_->urgent) {
+    out.push_back({TrackEvent::interrupted, playing_->id, now, true});
+    playing_.reset();
+  }
+  const std::vector<TrackEvent> next = advance(now);  // an urgent one waiting, or (let go) the normal ones
+  out.insert(out.end(), next.begin(), next.end());
+  return out;
+}
+
 std::vector<TrackEvent> AudioTrack::drain(double now, double* end) {
   std::vector<TrackEvent> out;
+  held_ = false;
   double t = now;
   for (int guard = 0; guard < 100000; ++guard) {
     auto ev = advance(t);
