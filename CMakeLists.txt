@@ -57,6 +57,8 @@ target_link_libraries(t4t_base PUBLIC ${OpenCV_LIBS} yaml-cpp nlohmann_json::nlo
 target_compile_definitions(t4t_base PUBLIC $<BUILD_INTERFACE:T4T_SOURCE_DIR="${CMAKE_SOURCE_DIR}">
                            $<BUILD_INTERFACE:T4T_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared">)
 target_compile_options(t4t_base PRIVATE -Wall -Wextra -Wno-unused-parameter)
+include(cmake/voice_pronunciations.cmake)
+target_include_directories(t4t_base PRIVATE ${T4T_GENERATED_DIR})
 
 # espeak-ng for speech (library); optional at build time, the command-line program is the fallback
 find_library(ESPEAK_NG_LIB espeak-ng)

@@ -36,6 +36,8 @@ foreach(d core data eval assist)
 endforeach()
 add_library(t4t_base_fuzz STATIC ${BASE_SOURCES})
 target_include_directories(t4t_base_fuzz PUBLIC ${ROOT}/include PRIVATE ${ROOT}/src)
+include(${ROOT}/cmake/voice_pronunciations.cmake)
+target_include_directories(t4t_base_fuzz PRIVATE ${T4T_GENERATED_DIR})
 target_compile_options(t4t_base_fuzz PRIVATE ${SAN} -fsanitize=fuzzer-no-link)
 target_compile_definitions(t4t_base_fuzz PUBLIC T4T_SOURCE_DIR="${ROOT}" T4T_SHARED_DIR="${ROOT}/../shared")
 set_source_files_properties(${ROOT}/src/assist/web/server.cpp PROPERTIES

@@ -14,6 +14,7 @@
 set -euo pipefail
 HERE=$(cd "$(dirname "$0")" && pwd)
 PROMPTS=${PROMPTS:-$HERE/../configs/voice_enroll.txt}
+OWN_DICT=$HERE/../configs/voice_pronunciations.dict  # the voice input's own pronunciations (compiled into t4t)
 MODEL_DIR=${MODEL_DIR:-/usr/share/pocketsphinx/model/en-us}
 RECORD_S=${RECORD_S:-4}
 ST=${SPHINXTRAIN_DIR:-/usr/lib/sphinxtrain}
@@ -32,6 +33,7 @@ for t in sox sphinx_fe pocketsphinx_mdef_convert python3 "$ST/bw" "$ST/mllr_solv
 done
 [ "$mode" = record ] && for t in espeak-ng arecord; do command -v $t >/dev/null || die "--record needs $t (espeak-ng, alsa-utils)"; done
 [ -f "$PROMPTS" ] || die "no prompt list '$PROMPTS'"
+[ -f "$OWN_DICT" ] || die "no pronunciation list '$OWN_DICT'"
 for f in mdef means variances sendump transition_matrices feat.params noisedict; do
   [ -f "$MODEL_DIR/en-us/$f" ] || die "no acoustic model in '$MODEL_DIR/en-us' (missing $f; install pocketsphinx-en-us)"
 done
@@ -114,11 +116,11 @@ EOF
 for f in means variances transition_matrices feat.params noisedict; do cp "$MODEL_DIR/en-us/$f" "$WORK/am/"; done
 pocketsphinx_mdef_convert -text "$MODEL_DIR/en-us/mdef" "$WORK/am/mdef.txt" >/dev/null 2>&1 ||
   die "pocketsphinx_mdef_convert could not read '$MODEL_DIR/en-us/mdef'"
-# the dictionary the voice input makes (src/assist/control/voice.cpp, make_dictionary): its own
-# pronunciations of the words the model's lacks or says one way only
-{ grep -v -E '^(unmute|walkable|navigator)(\([0-9]+\))? ' "$MODEL_DIR/cmudict-en-us.dict"
-  printf '%s\n' "unmute AH N M Y UW T" "walkable W AO K AH B AH L" "navigator N AE V AH G EY T ER" \
-    "navigator(2) N AE V IH G EY T ER" "navigator(3) N AE V IH G EY T AH"; } > "$WORK/dict"
+# the dictionary the voice input makes (src/assist/control/voice.cpp, make_dictionary): the model's,
+# with its entries of the words of configs/voice_pronunciations.dict replaced by that file's
+own_lines=$(grep -v -e '^;;;' -e '^[[:space:]]*$' "$OWN_DICT")
+own_words=$(printf '%s\n' "$own_lines" | awk '{ sub(/\(.*/, "", $1); print $1 }' | sort -u | paste -sd'|')
+{ grep -v -E "^(${own_words})(\([0-9]+\))? " "$MODEL_DIR/cmudict-en-us.dict"; printf '%s\n' "$own_lines"; } > "$WORK/dict"
 
 # every prompt word must have a pronunciation (bw would skip its recording, unexplained)
 unknown=$(printf '%s\n' "${prompts[@]}" | tr ' ' '\n' | grep -v '^$' | sort -u |

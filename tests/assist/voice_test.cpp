@@ -10,6 +10,8 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <set>
+#include <sstream>
 #include <thread>
 
 #include "t4t/assist/feedback.h"
@@ -93,6 +95,35 @@ TEST_F(VoiceTest, GrammarHasTheEngineClassesAndWords) {
   for (const char* w : {"navigator", "unmute", "walkable", "water bottle", "chair", "bookcase", "search off"})
     EXPECT_NE(g.find(w), std::string::npos) << w << "\n" << g;
   EXPECT_EQ(g.find("glass door"), std::string::npos) << "glass door is no object class (search would be refused)";
+}
+
+// The voice input's own pronunciations are one file, configs/voice_pronunciations.dict, compiled in
+// and read by scripts/voice_enroll.sh: the decoder's dictionary has each of its lines, in place of
+// the model dictionary's entries of those words; control.voice.pronunciations comes on top.
+TEST_F(VoiceTest, OwnPronunciationsComeFromTheirFile) {
+  std::ifstream in(std::filesystem::path(T4T_SOURCE_DIR) / "configs" / "voice_pronunciations.dict");
+  ASSERT_TRUE(in.good());
+  std::vector<std::string> lines;
+  std::set<std::string> words;
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind(";;;", 0) == 0 || line.empty()) continue;
+    lines.push_back(line);
+    words.insert(line.substr(0, std::min(line.find('('), line.find(' '))));
+  }
+  ASSERT_GE(lines.size(), 3u);
+  VoiceRecognizer rec{VoiceSettings{}};
+  const std::string dict = "\n" + rec.dictionary();
+  for (const auto& line : lines) EXPECT_NE(dict.find("\n" + line + "\n"), std::string::npos) << line;
+  std::istringstream got(rec.dictionary());
+  for (std::string line; std::getline(got, line);) {
+    const std::string w = line.substr(0, std::min(line.find('('), line.find(' ')));
+    if (words.count(w)) EXPECT_NE(std::find(lines.begin(), lines.end(), line), lines.end()) << "the model's own: " << line;
+  }
+  VoiceSettings mine;
+  mine.pronunciations["navigator"] = "N AE V IY G EY T ER";
+  VoiceRecognizer rec2{mine};
+  EXPECT_NE(rec2.dictionary().find("navigator N AE V IY G EY T ER\n"), std::string::npos);
+  EXPECT_EQ(rec2.dictionary().find("navigator(2)"), std::string::npos) << "the setting replaces the file's forms";
 }
 
 TEST_F(VoiceTest, RecognisesCommandsAfterTheWakeWord) {

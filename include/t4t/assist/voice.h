@@ -88,6 +88,7 @@ class VoiceRecognizer {
 
   // The JSGF grammar and the dictionary lines the recogniser uses (for docs and tests).
   std::string grammar() const;
+  std::string dictionary() const;
   static constexpr int kSampleRate = 16000;
 
  private:

@@ -153,13 +153,29 @@ std::string confirmation_question(const std::string& command) {
 
 // The dictionary: the grammar's words with their pronunciations from the model's dictionary
 // (all variants), plus the words it lacks.
+// configs/voice_pronunciations.dict, compiled in (cmake/voice_pronunciations.cmake): word -> its
+// phones, variants split by '|' in the file's order.
+std::map<std::string, std::string> own_pronunciations() {
+  static const char* const kFile =
+#include "t4t_voice_pronunciations.inc"
+      ;
+  std::map<std::string, std::string> own;
+  std::istringstream in(kFile);
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind(";;;", 0) == 0 || line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    const size_t sp = line.find(' ');
+    std::string word = line.substr(0, sp);
+    word = word.substr(0, word.find('('));
+    const std::string phones = sp == std::string::npos ? "" : line.substr(sp + 1);
+    std::string& all = own[word];
+    all += (all.empty() ? "" : "|") + phones;
+  }
+  return own;
+}
+
 std::string make_dictionary(const std::string& cmudict_path, const std::set<std::string>& words,
                             const std::map<std::string, std::string>& extra) {
-  std::map<std::string, std::string> own = {
-      {"unmute", "AH N M Y UW T"},
-      {"walkable", "W AO K AH B AH L"},
-      // American and British (non-rhotic, reduced second vowel) forms
-      {"navigator", "N AE V AH G EY T ER|N AE V IH G EY T ER|N AE V IH G EY T AH"}};
+  std::map<std::string, std::string> own = own_pronunciations();
   for (const auto& [w, p] : extra) own[w] = p;
   std::ifstream in(cmudict_path);
   check(in.good(), "voice: cannot read the pronunciation dictionary '" + cmudict_path +
@@ -360,6 +376,7 @@ struct VoiceRecognizer::Impl {
   VoiceSettings settings;
   Vocabulary vocab;
   std::string grammar, answer_grammar;
+  std::string dict;  // the dictionary's lines (the grammar's words)
   std::filesystem::path dict_path;
   Segmenter seg;
   std::vector<int16_t> carry;  // samples short of a whole frame
@@ -407,7 +424,7 @@ struct VoiceRecognizer::Impl {
     for (const auto& [spoken, _] : vocab.functions) words.insert(spoken);
     for (const auto& [spoken, _] : vocab.classes)
       for (const auto& w : words_of(spoken)) words.insert(w);
-    const std::string dict = make_dictionary((model / "cmudict-en-us.dict").string(), words, settings.pronunciations);
+    dict = make_dictionary((model / "cmudict-en-us.dict").string(), words, settings.pronunciations);
     char tmpl[] = "/tmp/t4t-voice-XXXXXX";
     const int fd = ::mkstemp(tmpl);
     check(fd >= 0, std::string("voice: cannot write the dictionary: ") + std::strerror(errno));
@@ -766,6 +783,7 @@ std::vector<VoiceEvent> VoiceRecognizer::feed(const int16_t* samples, size_t n, 
 std::vector<VoiceEvent> VoiceRecognizer::finish(double t) { return impl_->finish(t); }
 void VoiceRecognizer::set_push_to_talk(bool pressed) { impl_->ptt = pressed; }
 void VoiceRecognizer::set_talk_source(std::function<bool(double t)> held) { impl_->talk_source = std::move(held); }
+std::string VoiceRecognizer::dictionary() const { return impl_->dict; }
 std::string VoiceRecognizer::grammar() const { return impl_->grammar; }
 
 namespace {
