@@ -100,6 +100,11 @@ BENCHMARK(BM_Linear)
     ->ArgsProduct({{4096}, {128}, {512}, {0, 1, 2, 3}})
     ->ArgsProduct({{1024}, {320}, {1280}, {0, 1, 2, 3}})
     ->ArgsProduct({{256}, {512}, {2048}, {0, 1, 2, 3}})
+    // and at 256x256, where the products are short and what each call costs besides them shows
+    ->ArgsProduct({{4096}, {64}, {64, 512}, {0, 1}})
+    ->ArgsProduct({{1024}, {128}, {128, 1024}, {0, 1}})
+    ->ArgsProduct({{256}, {320}, {320, 1280}, {0, 1}})
+    ->ArgsProduct({{64}, {512}, {512, 2048}, {0, 1}})
     ->ArgNames({"M", "K", "N", "precision"})
     ->Unit(benchmark::kMillisecond);
 
