@@ -191,6 +191,9 @@ AssistPipeline::~AssistPipeline() {
   done_ = true;
   if (watchdog_.joinable()) watchdog_.join();
   for (auto& in : inputs_) in->stop();
+  // the feedback's worker asks queue_ (declared after it, so destroyed before it) whether the talk
+  // button is held: joined here, while everything it reads is alive
+  feedback_.reset();
 }
 
 void AssistPipeline::set_haptic(std::unique_ptr<HapticSink> haptic) {
