@@ -153,11 +153,13 @@ TEST(FaultMonitor, ThermalZonesAreRead) {
 }
 
 // ---------------------------------------------------------------------------------------------
+// An urgent one is a warning (obstacle, glass, fault) unless its key is "ack" (a command's answer).
 TrackItem item(int id, const std::string& key, bool urgent, double decided, double cycle, double duration) {
   TrackItem i;
   i.id = id;
   i.key = key;
   i.urgent = urgent;
+  i.warning = urgent && key != "ack";
   i.decided_t = decided;
   i.deadline_t = decided + cycle;
   i.duration_s = duration;
@@ -217,7 +219,8 @@ TEST(AudioTrack, DrainPlaysWhatIsInTimeAndDropsTheRest) {
 }
 
 // The wearer holds the push-to-talk button: a sentence in progress stops at once and the next ones
-// wait (still dropped when too old, never said late); warnings play as ever; let go, the rest plays.
+// wait (still dropped when too old, never said late), and so do the answers to commands; warnings
+// play as ever, also past an answer waiting before them; let go, the rest plays in its order.
 TEST(AudioTrack, HeldForTheTalkButtonSentencesWaitWarningsPlay) {
   AudioTrack tr;
   EXPECT_TRUE(has(tr.submit(item(0, "object", false, 0.0, 2.0, 1.5), 0.0), TrackEvent::started, 0, 0.0));
@@ -241,12 +244,22 @@ TEST(AudioTrack, HeldForTheTalkButtonSentencesWaitWarningsPlay) {
   EXPECT_TRUE(tr.submit(item(4, "walkable", false, 3.0, 2.0, 1.0), 3.0).empty());
   EXPECT_TRUE(has(tr.advance(5.5), TrackEvent::dropped, 4, 5.5));
   EXPECT_TRUE(tr.hold(false, 6.0).empty());
+  // an answer (a long status) is cut at the press too; a warning after a waiting answer goes past it
+  EXPECT_TRUE(has(tr.submit(item(6, "ack", true, 6.5, 2.0, 4.0), 6.5), TrackEvent::started, 6, 6.5));
+  ev = tr.hold(true, 6.6);
+  EXPECT_TRUE(has(ev, TrackEvent::interrupted, 6, 6.6) && ev.front().by_hold);
+  EXPECT_TRUE(tr.submit(item(7, "ack", true, 6.7, 2.0, 0.5), 6.7).empty()) << "the next answer waits";
+  EXPECT_TRUE(has(tr.submit(item(8, "transparency", true, 6.8, 2.0, 0.4), 6.8), TrackEvent::started, 8, 6.8));
+  ev = tr.hold(false, 6.9);
+  EXPECT_TRUE(ev.empty()) << "the warning plays on";
+  EXPECT_TRUE(has(tr.advance(7.3), TrackEvent::started, 7, 7.2));
+  tr.advance(8.0);
   // a hold at the end of a recording is over: what is queued plays out
-  tr.hold(true, 7.0);
-  tr.submit(item(5, "object", false, 7.0, 2.0, 1.0), 7.0);
+  tr.hold(true, 9.0);
+  tr.submit(item(5, "object", false, 9.0, 2.0, 1.0), 9.0);
   double end = 0;
-  EXPECT_TRUE(has(tr.drain(7.0, &end), TrackEvent::started, 5, 7.0));
-  EXPECT_NEAR(end, 8.0, 1e-9);
+  EXPECT_TRUE(has(tr.drain(9.0, &end), TrackEvent::started, 5, 9.0));
+  EXPECT_NEAR(end, 10.0, 1e-9);
   EXPECT_FALSE(tr.held());
 }
 

@@ -249,7 +249,7 @@ class Feedback {
   };
   void enqueue(Request r);
   void run(const Request& r, double now);  // prepares the sound (synthesis) and hands it to the track
-  void queue_sound(Sound sound, bool urgent, double deadline_t, double now);
+  void queue_sound(Sound sound, bool urgent, bool warning, double deadline_t, double now);
   void earcon_sound(Sound& s, Earcon earcon, const std::string& text);
   void vibrate(const VibrationPattern& p, const Message& m, const std::string& key, double decided_t,
                double captured_t, double now);

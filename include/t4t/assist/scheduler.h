@@ -8,9 +8,9 @@
 //     command's answer, a closer obstacle);
 //   - a sound that has not started by its deadline (its decision time plus its cycle) is dropped,
 //     never said late;
-//   - held (the wearer holds the push-to-talk button to speak), normal sounds wait and one in
-//     progress is cut, so that the wearer's words are heard; urgent ones play as ever (a warning
-//     is never held back for a command).
+//   - held (the wearer holds the push-to-talk button to speak), every sound but the warnings
+//     waits and one in progress is cut (a sentence, the answer to a command), so that the
+//     wearer's words are heard; warnings play as ever (one is never held back for a command).
 #include <deque>
 #include <optional>
 #include <string>
@@ -22,6 +22,7 @@ struct TrackItem {
   int id = 0;
   std::string key;         // what "the same function" means for replacement: "transparency", "fault:camera_lost"
   bool urgent = false;
+  bool warning = false;    // obstacle, glass, fault: never held back (hold)
   double decided_t = 0;    // when it was decided
   double deadline_t = 0;   // not started by then: dropped
   double duration_s = 0;   // how long it plays

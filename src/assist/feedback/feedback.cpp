@@ -221,11 +221,12 @@ void Feedback::vibrate(const VibrationPattern& p, const Message& m, const std::s
   record(std::move(d));
 }
 
-void Feedback::queue_sound(Sound sound, bool urgent, double deadline_t, double now) {
+void Feedback::queue_sound(Sound sound, bool urgent, bool warning, double deadline_t, double now) {
   TrackItem item;
   item.id = next_id_++;
   item.key = sound.key;
   item.urgent = urgent;
+  item.warning = warning;
   item.decided_t = sound.decided_t;
   item.deadline_t = deadline_t;
   item.duration_s = sound.pcm.duration_s();
@@ -284,7 +285,7 @@ void Feedback::run(const Request& r, double now) {
       return;
     }
     if (!s.out) return;
-    queue_sound(std::move(s), true, r.now + 2.0, now);
+    queue_sound(std::move(s), true, false, r.now + 2.0, now);
     return;
   }
   if (r.fault) {
@@ -314,7 +315,7 @@ void Feedback::run(const Request& r, double now) {
     }
     if (!s.out) return;  // no audio at all: the event log and stderr carry it
     const double deadline = e.t + (settings_.fault_repeat_s > 0 ? settings_.fault_repeat_s : 10.0);
-    queue_sound(std::move(s), true, deadline, now);
+    queue_sound(std::move(s), true, true, deadline, now);
     return;
   }
 
@@ -356,7 +357,7 @@ void Feedback::run(const Request& r, double now) {
     record({now, "failed", key, m.text, m.t, -1, {{"error", e.what()}}});
     return;
   }
-  queue_sound(std::move(s), urgent_message(m), deadline, now);
+  queue_sound(std::move(s), urgent_message(m), urgent_message(m), deadline, now);
 }
 
 void Feedback::handle(const std::vector<TrackEvent>& events) {

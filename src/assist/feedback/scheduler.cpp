@@ -16,22 +16,22 @@ const char* track_event_name(TrackEvent::Kind k) {
   return "started";
 }
 
-// Starts the first queued sound that is still in time at `at` (dropping those that are not).
+// Starts the first queued sound that is still in time at `at` (dropping those that are not); held,
+// the first warning (the rest wait for the release).
 void AudioTrack::start_next(double at, double now, std::vector<TrackEvent>& out) {
   while (!queue_.empty()) {
-    TrackItem next = queue_.front();
-    queue_.pop_front();
+    auto it = held_ ? std::find_if(queue_.begin(), queue_.end(), [](const TrackItem& q) { return q.warning; })
+                    : queue_.begin();
+    if (it == queue_.end()) return;
+    const TrackItem next = *it;
     const double start = std::max(at, next.decided_t);
     if (start > next.deadline_t + 1e-9) {
       out.push_back({TrackEvent::dropped, next.id, start});
+      queue_.erase(it);
       continue;
     }
-    // decided in the future of this clock, or a normal sound while held (the urgent ones are ahead
-    // of every normal one): wait for it
-    if (start > now || (held_ && !next.urgent)) {
-      queue_.push_front(next);
-      return;
-    }
+    if (start > now) return;  // decided in the future of this clock: wait for it
+    queue_.erase(it);
     playing_ = next;
     playing_start_ = start;
     out.push_back({TrackEvent::started, next.id, start});
@@ -77,7 +77,7 @@ std::vector<TrackEvent> AudioTrack::submit(const TrackItem& item, double now) {
       ++it;
     }
   }
-  if (!playing_ && (item.urgent || !held_)) {
+  if (!playing_ && (item.warning || !held_)) {
     queue_.push_front(item);
     start_next(now, now, out);
     return out;
@@ -100,7 +100,7 @@ std::vector<TrackEvent> AudioTrack::submit(const TrackItem& item, double now) {
 std::vector<TrackEvent> AudioTrack::hold(bool held, double now) {
   std::vector<TrackEvent> out = advance(now);
   held_ = held;
-  if (held && playing_ && !playing_->urgent) {
+  if (held && playing_ && !playing_->warning) {
     out.push_back({TrackEvent::interrupted, playing_->id, now, true});
     playing_.reset();
   }
