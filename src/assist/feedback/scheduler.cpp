@@ -104,7 +104,7 @@ std::vector<TrackEvent> AudioTrack::hold(bool held, double now) {
     out.push_back({TrackEvent::interrupted, playing_->id, now, true});
     playing_.reset();
   }
-  const std::vector<TrackEvent> next = advance(now);  // an urgent one waiting, or (let go) the normal ones
+  const std::vector<TrackEvent> next = advance(now);  // a warning waiting, or (let go) the rest
   out.insert(out.end(), next.begin(), next.end());
   return out;
 }
