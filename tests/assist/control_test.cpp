@@ -4,6 +4,7 @@
 #include <chrono>
 #include <fstream>
 #include <linux/input.h>
+#include <random>
 #include <thread>
 
 #include <gmock/gmock.h>
@@ -280,9 +281,12 @@ TEST(Control, HoldingTheTalkButtonHoldsBackSentencesNotWarnings) {
     if (t >= 4.4 && t < 5.0) sc.trans(cv::Rect(0, 0, 90, 36), kTransGlassDoor);
     return sc;
   }, 0.0, 9.0);
-  Pcm quiet;  // the microphone's stand-in: nobody speaks
+  Pcm quiet;  // the microphone's stand-in: a quiet room, nobody speaks
   quiet.sample_rate = 16000;
-  quiet.samples.assign(16000 * 9, 0);
+  quiet.samples.resize(16000 * 9);
+  std::mt19937 rng(3);
+  std::uniform_int_distribution<int> noise(-40, 40);
+  for (auto& v : quiet.samples) v = static_cast<int16_t>(noise(rng));
   write_wav(dir.path() / "mic.wav", quiet);
   auto run = [&](const std::vector<std::tuple<double, int, int>>& buttons, double max_s, const std::string& name) {
     const auto dev = dir.path() / (name + ".events");

@@ -351,6 +351,32 @@ TEST_F(VoiceTest, PushToTalkHeldTooLongIsSaidOnceAndNotDecoded) {
   }
 }
 
+// A press over digital silence (a muted or dead microphone) is said, not taken for nothing said; a
+// working microphone's own quiet noise, or a tap of the button, gives nothing.
+TEST_F(VoiceTest, PushToTalkOverADeadMicrophoneIsSaid) {
+  VoiceSettings s;
+  s.push_to_talk = true;
+  std::vector<int16_t> room(16000 * 3);
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> noise(-40, 40);
+  for (auto& v : room) v = static_cast<int16_t>(noise(rng));
+  struct Case {
+    std::vector<int16_t> audio;
+    double up;
+    std::vector<std::string> said;
+  };
+  for (const Case& c : {Case{silence(3.0), 1.5, {"microphone silent"}}, Case{room, 1.5, {}},
+                        Case{silence(3.0), 0.8, {}}}) {  // a tap: 0.3 s
+    VoiceRecognizer rec(s);
+    rec.set_talk_source([&c](double t) { return t >= 0.5 && t < c.up; });
+    const auto events = run(rec, c.audio);
+    EXPECT_TRUE(commands(events).empty());
+    EXPECT_EQ(prompts(events), c.said) << "held to " << c.up;
+    for (const auto& e : events)
+      if (e.decision == "no_sound") EXPECT_NEAR(e.t, 1.5, 0.02) << "at the release";
+  }
+}
+
 TEST_F(VoiceTest, ACommandNeedsItsMarginOverTheNextOne) {
   const auto audio = stream({"navigator search chair"});
   VoiceRecognizer rec{VoiceSettings{}};

@@ -591,8 +591,20 @@ struct VoiceRecognizer::Impl {
   // The talk button let go at t: what was said while it was held (cut to its speech), decoded.
   void press_released(double t, std::vector<VoiceEvent>& out) {
     PressAudio p = cut_to_speech(ptt_audio);
-    if (p.speech.size() < 20 * kFrame) return;  // nothing said
-    utterance(p.speech, ptt_start + p.offset_s, t, out, p.snr_db, p.before);
+    if (p.speech.size() >= 20 * kFrame) return utterance(p.speech, ptt_start + p.offset_s, t, out, p.snr_db, p.before);
+    // Nothing said. Half a second or more of digital silence (every sample within +-kDeadLevel; a
+    // working microphone's own noise is far above it): the microphone is muted or dead. Said, so
+    // that the wearer does not take it for words not understood, nor wait for an answer.
+    constexpr int kDeadLevel = 2;
+    const bool dead = std::all_of(ptt_audio.begin(), ptt_audio.end(), [](int16_t v) { return std::abs(v) <= kDeadLevel; });
+    if (ptt_audio.size() >= 50 * kFrame && dead) {
+      VoiceEvent e;
+      e.t = t;
+      e.start = ptt_start;
+      e.say = "microphone silent";
+      e.decision = "no_sound";
+      out.push_back(e);
+    }
   }
 
   // The talk button let go at t after the system spoke over what was said: asked again.
