@@ -278,12 +278,15 @@ TEST(JsonOutput, ListenPushToTalkTakesThePressesOfAFile) {
     std::ofstream(dir.path() / name) << text;
     return (dir.path() / name).string();
   };
-  // held before the words only: nothing said while it was held
+  // held before the words only: nothing said while it was held, and the recording's lead-in is
+  // digital silence, as from a muted microphone: said so, no command
   const Output early = t4t_run("listen --wav " + wav.string() + " --push-to-talk --json --presses " +
                                    write("early.txt", "# down up\n0 0.8\n"),
                                dir.path());
   ASSERT_EQ(early.rc, 0) << early.err;
-  EXPECT_EQ(early.out, "") << early.out;
+  EXPECT_EQ(early.out.find("\"command\""), std::string::npos) << early.out;
+  EXPECT_NE(early.out.find("\"decision\":\"no_sound\""), std::string::npos) << early.out;
+  EXPECT_NE(early.out.find("\"say\":\"microphone silent\""), std::string::npos) << early.out;
   struct Bad {
     std::string text, names;
   };
