@@ -597,34 +597,27 @@ struct VoiceRecognizer::Impl {
     // that the wearer does not take it for words not understood, nor wait for an answer.
     constexpr int kDeadLevel = 2;
     const bool dead = std::all_of(ptt_audio.begin(), ptt_audio.end(), [](int16_t v) { return std::abs(v) <= kDeadLevel; });
-    if (ptt_audio.size() >= 50 * kFrame && dead) {
-      VoiceEvent e;
-      e.t = t;
-      e.start = ptt_start;
-      e.say = "microphone silent";
-      e.decision = "no_sound";
-      out.push_back(e);
-    }
+    if (ptt_audio.size() >= 50 * kFrame && dead) out.push_back(press_prompt(t, ptt_start, "microphone silent", "no_sound"));
+  }
+
+  // A press answered with words alone (no command), at t.
+  static VoiceEvent press_prompt(double t, double start, const char* say, const char* decision) {
+    VoiceEvent e;
+    e.t = t;
+    e.start = start;
+    e.say = say;
+    e.decision = decision;
+    return e;
   }
 
   // The talk button let go at t after the system spoke over what was said: asked again.
   void press_interrupted(double t, std::vector<VoiceEvent>& out) const {
-    VoiceEvent e;
-    e.t = t;
-    e.start = ptt_start;
-    e.say = "say again";
-    e.decision = "interrupted";  // by the system's own speech
-    out.push_back(e);
+    out.push_back(press_prompt(t, ptt_start, "say again", "interrupted"));  // by the system's own speech
   }
 
   // The talk button held past push_to_talk_max_s at t (stuck, or held by the grip): said once.
   void press_too_long(double t, std::vector<VoiceEvent>& out) const {
-    VoiceEvent e;
-    e.t = t;
-    e.start = ptt_held_since;
-    e.say = "talk button held too long";
-    e.decision = "too_long";
-    out.push_back(e);
+    out.push_back(press_prompt(t, ptt_held_since, "talk button held too long", "too_long"));
   }
 
   // `snr_db`: the segmenter's or the press's estimate, or < 0 to estimate it from the utterance alone.
