@@ -177,8 +177,7 @@ void Feedback::worker_loop() {
       stopping = stop_;
       past_deadline = !draining_ || std::chrono::steady_clock::now() >= drain_deadline_;
     }
-    follow_listening(clock_());
-    for (const Request& r : batch) run(r, clock_());
+    for (const Request& r : batch) run(r, clock_());  // queue_sound follows the talk button first
     follow_listening(clock_());
     handle(track_.advance(clock_()));
     if (stopping && (track_.idle() || past_deadline)) {
