@@ -84,6 +84,45 @@ TEST(Control, ShortLongAndDoublePresses) {
   EXPECT_NEAR(all[3].t, 4.4, 1e-9);
 }
 
+// Events lost in between (SYN_DROPPED): only what was seen gives a press.
+TEST(Control, PressesAcrossLostEventsGiveNothingUnseen) {
+  PressDetector d(0.6, 0.35, [](int code) { return code == 2; });
+  std::vector<PressDetector::Press> all;
+  auto add = [&](std::vector<PressDetector::Press> v) { all.insert(all.end(), v.begin(), v.end()); };
+  add(d.key(0.0, 1, 1));
+  d.lost(std::nullopt);  // its release may have been lost: no long press from it
+  add(d.poll(2.0));
+  EXPECT_TRUE(all.empty());
+  add(d.key(2.5, 1, 0));  // a release of a press not seen: nothing
+  EXPECT_TRUE(all.empty());
+  add(d.key(3.0, 1, 1));  // the next press is heard as always
+  add(d.key(3.1, 1, 0));
+  ASSERT_EQ(all.size(), 1u);
+  EXPECT_EQ(all[0].kind, "short");
+  all.clear();
+
+  add(d.key(4.0, 1, 1));
+  d.lost(std::set<int>{1});  // the device says it is still held: the same press goes on
+  add(d.poll(4.7));
+  ASSERT_EQ(all.size(), 1u);
+  EXPECT_EQ(all[0].kind, "long");
+  EXPECT_NEAR(all[0].t, 4.6, 1e-9);
+  add(d.key(5.0, 1, 0));
+  all.clear();
+
+  add(d.key(6.0, 2, 1));
+  add(d.key(6.05, 2, 0));  // waiting for a second press, which may have been lost
+  d.lost(std::set<int>{3});  // and key 3 found held, its press unseen
+  add(d.poll(7.5));
+  add(d.key(7.6, 3, 0));
+  EXPECT_TRUE(all.empty());
+  add(d.key(8.0, 3, 1));
+  add(d.key(8.1, 3, 0));
+  ASSERT_EQ(all.size(), 1u);
+  EXPECT_EQ(all[0].code, 3);
+  EXPECT_EQ(all[0].kind, "short");
+}
+
 TEST(Control, KeyMapsInTheConfigAreCheckedByName) {
   const auto s = parse_assist_settings(
       "control:\n  keys: {m: toggle mute, x: status}\n  buttons:\n    BTN_SOUTH: {short: repeat, long: status}\n"
@@ -191,6 +230,43 @@ TEST(Control, RecordingReplayedOnItsOwnClock) {
   } catch (const Error& e) {
     EXPECT_THAT(e.what(), ::testing::HasSubstr(dir.path().string()));
   }
+}
+
+// A recording where the kernel's queue overflowed (SYN_DROPPED, then events lost up to a SYN_REPORT):
+// the press whose release was lost is no long press, the talk button is let go there, and what
+// follows is read as always.
+TEST(Control, LostEventsInARecordingLetGoOfHeldButtons) {
+  TempDir dir;
+  const auto dev = dir.path() / "event7";
+  std::ofstream out(dev, std::ios::binary);
+  auto raw = [&](double t, int type, int code, int value) {
+    input_event ev{};
+    ev.input_event_sec = 1000 + static_cast<long>(t);
+    ev.input_event_usec = static_cast<long>((t - static_cast<long>(t)) * 1e6 + 0.5);
+    ev.type = static_cast<uint16_t>(type);
+    ev.code = static_cast<uint16_t>(code);
+    ev.value = value;
+    out.write(reinterpret_cast<const char*>(&ev), sizeof ev);
+  };
+  auto key = [&](double t, int code, int value) { raw(t, EV_KEY, code, value), raw(t, EV_SYN, SYN_REPORT, 0); };
+  key(0.0, BTN_EAST, 1), key(0.1, BTN_EAST, 0);  // toggle mute
+  key(0.5, BTN_SOUTH, 1);                          // held ...
+  key(0.6, BTN_TR2, 1);                            // ... and the talk button too
+  raw(0.7, EV_SYN, SYN_DROPPED, 0);
+  raw(0.7, EV_KEY, BTN_SOUTH, 0);  // events after the drop, before its SYN_REPORT: not used
+  raw(0.8, EV_KEY, BTN_EAST, 1);
+  raw(0.9, EV_SYN, SYN_REPORT, 0);
+  key(3.0, BTN_SOUTH, 0);          // the release of the unseen press: nothing
+  key(3.5, BTN_EAST, 0);
+  key(4.0, BTN_NORTH, 1), key(4.05, BTN_NORTH, 0);  // count, as always
+  out.close();
+  CommandQueue q;
+  replay_input_events(dev.string(), AssistSettings{}, q);
+  std::vector<std::string> got;
+  for (const auto& c : q.drain()) got.push_back(c.command);
+  EXPECT_THAT(got, ::testing::ElementsAre("toggle mute", "count"));  // no "status" from BTN_SOUTH
+  EXPECT_TRUE(q.talk_held_at(0.65));
+  EXPECT_FALSE(q.talk_held_at(1.0));  // let go at the loss
 }
 
 // A button mapped to "talk" is held while speaking (push-to-talk): its down and up go to the queue's

@@ -18,6 +18,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
@@ -98,9 +99,17 @@ class PressDetector {
   // value: 1 down, 0 up, 2 autorepeat (ignored).
   std::vector<Press> key(double t, int code, int value);
   std::vector<Press> poll(double t);  // presses that are due by time t (long holds, single presses)
+  // Events were lost (the device's queue overflowed: SYN_DROPPED), so what happened meanwhile is
+  // unknown, and a press is given only on what was seen. A key still held (in `down_now`, the
+  // device's state read after the loss) goes on as it was; any other press in progress, or waiting
+  // for a second one, gives nothing, since its release or second press may be among the lost; a key
+  // found held that was not known to be down gives nothing until it is let go. `down_now` unknown (a
+  // recording has no state to read): every key as if let go.
+  void lost(const std::optional<std::set<int>>& down_now);
 
  private:
   struct Key {
+    bool ignored = false;  // found held after a loss: its press is not known, so it gives nothing
     bool down = false;
     double down_t = 0;
     bool long_given = false;

@@ -160,6 +160,10 @@ std::vector<PressDetector::Press> PressDetector::key(double t, int code, int val
     k.long_given = false;
   } else if (value == 0 && k.down) {
     k.down = false;
+    if (k.ignored) {
+      k.ignored = false;
+      return out;
+    }
     if (k.long_given) return out;
     if (k.second) {
       out.push_back({t, code, "double"});
@@ -174,10 +178,28 @@ std::vector<PressDetector::Press> PressDetector::key(double t, int code, int val
   return out;
 }
 
+void PressDetector::lost(const std::optional<std::set<int>>& down_now) {
+  for (auto& [code, k] : keys_) {
+    const bool held = down_now && down_now->count(code) > 0;
+    if (held && k.down) continue;  // the same press, still held
+    const bool ignored = held;      // held now, its press unknown
+    k = Key{};
+    k.ignored = ignored;
+    k.down = ignored;
+  }
+  if (down_now)
+    for (int code : *down_now)
+      if (!keys_.count(code)) {
+        Key& k = keys_[code];
+        k.ignored = true;
+        k.down = true;
+      }
+}
+
 std::vector<PressDetector::Press> PressDetector::poll(double t) {
   std::vector<Press> out;
   for (auto& [code, k] : keys_) {
-    if (k.down && !k.long_given && t - k.down_t >= long_s_) {
+    if (k.down && !k.ignored && !k.long_given && t - k.down_t >= long_s_) {
       k.long_given = true;
       k.second = false;
       out.push_back({k.down_t + long_s_, code, "long"});

@@ -2,6 +2,7 @@
 // with short/long/double presses; a recorded file of input_event records replays through the same
 // reading code). Each runs on its own thread and pushes into the pipeline's command queue.
 #include <algorithm>
+#include <array>
 #include <cerrno>
 #include <chrono>
 #include <cstring>
@@ -247,7 +248,7 @@ class EvdevInput : public ControlInput {
       clock_gettime(CLOCK_MONOTONIC, &ts);
       return ts.tv_sec + ts.tv_nsec * 1e-9;
     };
-    std::string buffer;
+    bool dropping = false;  // after SYN_DROPPED, until its SYN_REPORT
     while (!stop_) {
       for (const auto& p : detector.poll(now())) pressed(p);
       input_event ev{};
@@ -265,6 +266,14 @@ class EvdevInput : public ControlInput {
             for (const auto& p : detector.poll(now())) pressed(p);
             sleep_for(std::min(0.01, t - now()));
           }
+        }
+        if (ev.type == EV_SYN && ev.code == SYN_DROPPED) {  // the kernel's queue overflowed: events lost
+          dropping = true;
+          continue;
+        }
+        if (dropping) {  // up to and including the next SYN_REPORT, then the device's state as it is now
+          if (ev.type == EV_SYN && ev.code == SYN_REPORT) dropping = false, resync(fd, recorded, t, detector);
+          continue;
         }
         if (ev.type == EV_KEY && talk_codes_.count(ev.code) > 0) {
           if (ev.value != 2) talk(ev.value == 1, t);  // 2: autorepeat while held
@@ -290,6 +299,23 @@ class EvdevInput : public ControlInput {
       ::poll(&p, 1, 50);
       if (p.revents & (POLLERR | POLLHUP | POLLNVAL)) return;
     }
+  }
+  // After lost events: the keys held now (EVIOCGKEY; a recording has no state: none), so that a
+  // press whose release was lost is not taken for a long one, nor the talk button held on and on.
+  void resync(int fd, bool recorded, double t, PressDetector& detector) {
+    std::optional<std::set<int>> down;
+    std::array<unsigned char, KEY_MAX / 8 + 1> bits{};
+    if (!recorded && ::ioctl(fd, EVIOCGKEY(bits.size()), bits.data()) >= 0) {
+      down.emplace();
+      for (int c = 0; c <= KEY_MAX; ++c)
+        if (bits[static_cast<size_t>(c / 8)] & (1u << (c % 8))) down->insert(c);
+    }
+    spdlog::warn("control: '{}' lost input events (its queue overflowed); presses in progress give nothing", path_);
+    detector.lost(down);
+    bool talk_down = false;
+    if (down)
+      for (int c : talk_codes_) talk_down = talk_down || down->count(c) > 0;
+    if (talking_ != talk_down) talk(talk_down, t);
   }
   static void sleep_for(double s) {
     if (s > 0) std::this_thread::sleep_for(std::chrono::duration<double>(s));
