@@ -14,7 +14,10 @@
 # them, for tuning on a development set apart from the one reported. ENROLL=1: each voice first
 # reads configs/voice_enroll.txt (at ENROLL_RATE words a minute, default 160, a rate the commands
 # are not said at), scripts/voice_enroll.sh adapts the model to it, and that voice's recordings are
-# decoded with its enrolled model (the non-command talk once with each voice's). PTT=1: push-to-talk,
+# decoded with its enrolled model (the non-command talk once with each voice's). NOT_COMMANDS=0: without
+# the row of things said to the system that are no command ("navigator what time is it": the wake
+# word, then words outside the grammar; each phrase by each voice at each rate), where every command
+# or question is a false one. PTT=1: push-to-talk,
 # the commands said without the wake word and decoded with `t4t listen --push-to-talk --presses`
 # (the button held from 0.3 s before each command to 0.4 s after it); no false-command rows, since
 # nothing is listened to while the button is up.
@@ -74,6 +77,13 @@ SENTENCES=(
   "Yes, I think so, but no one told me about it."
   "Please be quiet, the baby is sleeping upstairs."
   "The status of the project is not clear yet."
+)
+
+# Said to the system, but no command: the wake word, then what a wearer who forgot the words might
+# say. None has a command that means it ("navigator find the door" would be "search door"; not here).
+NOT_COMMAND_PHRASES=(
+  "help" "what time is it" "stop" "where am i" "hello" "turn left" "pause" "volume up" "read the sign" "go"
+  "speak" "next" "cancel" "start" "lights" "thank you" "good morning" "call my friend" "battery" "take a picture"
 )
 
 # FALSE_SET=2: other sentences for the false-command material (a fresh draw beside ORDER_SEED)
@@ -279,3 +289,15 @@ false_rows() {  # [label suffix] [listen options]
 }
 if [ ${#ENROLLED[@]} -eq 0 ]; then false_rows ""
 else for voice in $VOICES; do false_rows ", $voice's enrolled model" --enrolled-model "${ENROLLED[$voice]}"; done; fi
+if [ "${NOT_COMMANDS:-1}" = 1 ]; then
+  files=(); n=0
+  for voice in $VOICES; do
+    for rate in $RATES; do
+      for phrase in "${NOT_COMMAND_PHRASES[@]}"; do
+        f="$WORK/n_$n.wav"; render "navigator $phrase" "$voice" "$rate" "$f"; files+=("$WORK/gap.wav" "$f"); n=$((n + 1))
+      done
+    done
+  done
+  sox "${files[@]}" "$WORK/gap.wav" "$WORK/not_commands.wav"
+  false_row "$WORK/not_commands.wav" "'navigator' and no command: $n phrases (${#NOT_COMMAND_PHRASES[@]} by each voice and rate, the stock model)"
+fi
