@@ -182,6 +182,12 @@ int main(int argc, char** argv) {
     ev(1.5, EV_KEY, KEY_PAGEDOWN, 1), ev(1.55, EV_KEY, KEY_PAGEDOWN, 0);
     ev(1.7, EV_ABS, ABS_X, 120), ev(2.0, EV_KEY, BTN_START, 1);
     put(out / "control_fuzz" / "evdev", rec);
+    // events lost to a full queue: a press held across a SYN_DROPPED (and its SYN_REPORT), the talk
+    // button too, released after it
+    rec.assign(1, 4);
+    ev(0.0, EV_KEY, BTN_SOUTH, 1), ev(0.1, EV_KEY, BTN_TR2, 1), ev(0.2, EV_SYN, SYN_DROPPED, 0);
+    ev(0.3, EV_ABS, ABS_Y, 7), ev(1.0, EV_KEY, BTN_SOUTH, 0), ev(1.2, EV_KEY, BTN_TR2, 0), ev(1.5, EV_KEY, BTN_EAST, 1);
+    put(out / "control_fuzz" / "evdev_dropped", rec);
   }
 
   // ---- stanford_fuzz: the shipped maps, and small ones with a semantic image
