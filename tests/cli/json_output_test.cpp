@@ -302,3 +302,39 @@ TEST(JsonOutput, ListenPushToTalkTakesThePressesOfAFile) {
   EXPECT_NE(no_ptt.rc, 0);
   EXPECT_NE(no_ptt.err.find("--push-to-talk"), std::string::npos) << no_ptt.err;
 }
+
+// scripts/omp_regions.sh (speed work): every parallel region of a run timed with each thread's share,
+// named by its function, and the frame's serial, waiting and fork-and-join time.
+TEST(BenchTools, OmpRegionsTimesTheParallelRegionsOfARun) {
+  std::string out;
+  const std::string cmd = "DELAY_S=0 '" + (source_dir() / "scripts" / "omp_regions.sh").string() + "' '" +
+                          build_dir().string() +
+                          "' -- --model pvt_tiny --classes 12,13 --random-weights --size 64x64 --runs 20 --warmup 1 "
+                          "--threads 2";
+  ASSERT_EQ(run_command(cmd, &out), 0) << out;
+  EXPECT_NE(out.find("per frame:"), std::string::npos) << out;
+  ASSERT_NE(out.find("| region (its function)"), std::string::npos) << out;
+  EXPECT_NE(out.find("| oneDNN's primitives (the products) |"), std::string::npos) << out;
+  EXPECT_NE(out.find("Trans4TransImpl::decode_all"), std::string::npos) << out;  // the heads side by side
+  // each row: busiest thread >= idlest, and wall >= busiest
+  std::istringstream rows(out.substr(out.find("| region (its function)")));
+  int checked = 0;
+  for (std::string line; std::getline(rows, line);) {
+    if (line.rfind("| ", 0) != 0 || line.find("region (its function)") != std::string::npos) continue;
+    std::vector<double> v;
+    std::istringstream cells(line.substr(line.find(" | ") + 3));
+    for (std::string cell; std::getline(cells, cell, '|');)
+      if (cell.find_first_not_of(" ") != std::string::npos) {
+        char* end = nullptr;
+        v.push_back(std::strtod(cell.c_str(), &end));
+        EXPECT_EQ(std::string(end).find_first_not_of(" "), std::string::npos) << "not a number: " << line;
+      }
+    ASSERT_EQ(v.size(), 4u) << line;
+    EXPECT_GE(v[1] + 1, v[2]) << line;  // (rounded to whole microseconds)
+    EXPECT_GE(v[2] + 1, v[3]) << line;
+    if (line.find("oneDNN") != std::string::npos || line.find("decode_all") != std::string::npos)
+      EXPECT_GT(v[2], 0) << "no thread's time was taken: " << line;
+    ++checked;
+  }
+  EXPECT_GE(checked, 3) << out;
+}
