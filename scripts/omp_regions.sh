@@ -38,8 +38,7 @@ for l in lines[1:]:
     if name in ("??", ""): name = lib.rsplit("/", 1)[-1] + " " + off
     rows.append((name, int(p[3]), float(p[5]), float(p[7]), float(p[9])))
 # the least-called region runs once a frame (the heads side by side): its count is the frames'
-counts = sorted(r[1] for r in rows)
-frames = counts[0] if counts else 1
+frames = min((r[1] for r in rows), default=1)
 wall = sum(r[2] for r in rows); wait = sum(r[3] - r[4] for r in rows); fork = sum(r[2] - r[3] for r in rows)
 print(f"{calls} regions over {span / 1e3:.0f} ms, about {frames} frames (the least-called region's count):")
 print(f"per frame: {span / frames:.0f} us; serial between regions {serial / frames:.0f} us; in regions {wall / frames:.0f} us, "

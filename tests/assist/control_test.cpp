@@ -147,22 +147,23 @@ TEST(Control, KeyMapsInTheConfigAreCheckedByName) {
   EXPECT_EQ(shipped.control_keys, AssistSettings{}.control_keys);
 }
 
-// A recording of input_event records: (seconds, code, value 1 down / 0 up).
+// One input_event record at t seconds of a recording.
+void write_event(std::ostream& out, double t, int type, int code, int value) {
+  input_event ev{};
+  ev.input_event_sec = 1000 + static_cast<long>(t);
+  ev.input_event_usec = static_cast<long>((t - static_cast<long>(t)) * 1e6 + 0.5);
+  ev.type = static_cast<uint16_t>(type);
+  ev.code = static_cast<uint16_t>(code);
+  ev.value = value;
+  out.write(reinterpret_cast<const char*>(&ev), sizeof ev);
+}
+
+// A recording of key events, each followed by its SYN_REPORT: (seconds, code, value 1 down / 0 up).
 void write_events(const std::filesystem::path& p, const std::vector<std::tuple<double, int, int>>& events) {
   std::ofstream out(p, std::ios::binary);
   for (const auto& [t, code, value] : events) {
-    input_event ev{};
-    ev.input_event_sec = 1000 + static_cast<long>(t);
-    ev.input_event_usec = static_cast<long>((t - static_cast<long>(t)) * 1e6 + 0.5);
-    ev.type = EV_KEY;
-    ev.code = static_cast<uint16_t>(code);
-    ev.value = value;
-    out.write(reinterpret_cast<const char*>(&ev), sizeof ev);
-    input_event syn{};
-    syn.input_event_sec = ev.input_event_sec;
-    syn.input_event_usec = ev.input_event_usec;
-    syn.type = EV_SYN;
-    out.write(reinterpret_cast<const char*>(&syn), sizeof syn);
+    write_event(out, t, EV_KEY, code, value);
+    write_event(out, t, EV_SYN, SYN_REPORT, 0);
   }
 }
 
@@ -239,15 +240,7 @@ TEST(Control, LostEventsInARecordingLetGoOfHeldButtons) {
   TempDir dir;
   const auto dev = dir.path() / "event7";
   std::ofstream out(dev, std::ios::binary);
-  auto raw = [&](double t, int type, int code, int value) {
-    input_event ev{};
-    ev.input_event_sec = 1000 + static_cast<long>(t);
-    ev.input_event_usec = static_cast<long>((t - static_cast<long>(t)) * 1e6 + 0.5);
-    ev.type = static_cast<uint16_t>(type);
-    ev.code = static_cast<uint16_t>(code);
-    ev.value = value;
-    out.write(reinterpret_cast<const char*>(&ev), sizeof ev);
-  };
+  auto raw = [&](double t, int type, int code, int value) { write_event(out, t, type, code, value); };
   auto key = [&](double t, int code, int value) { raw(t, EV_KEY, code, value), raw(t, EV_SYN, SYN_REPORT, 0); };
   key(0.0, BTN_EAST, 1), key(0.1, BTN_EAST, 0);  // toggle mute
   key(0.5, BTN_SOUTH, 1);                          // held ...

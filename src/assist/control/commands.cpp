@@ -179,21 +179,14 @@ std::vector<PressDetector::Press> PressDetector::key(double t, int code, int val
 }
 
 void PressDetector::lost(const std::optional<std::set<int>>& down_now) {
+  if (down_now)
+    for (int code : *down_now) keys_[code];  // keys held that were never seen: up until now
   for (auto& [code, k] : keys_) {
     const bool held = down_now && down_now->count(code) > 0;
     if (held && k.down) continue;  // the same press, still held
-    const bool ignored = held;      // held now, its press unknown
     k = Key{};
-    k.ignored = ignored;
-    k.down = ignored;
+    k.ignored = k.down = held;  // held now, its press unknown
   }
-  if (down_now)
-    for (int code : *down_now)
-      if (!keys_.count(code)) {
-        Key& k = keys_[code];
-        k.ignored = true;
-        k.down = true;
-      }
 }
 
 std::vector<PressDetector::Press> PressDetector::poll(double t) {
