@@ -171,6 +171,107 @@ TEST(AssistHaptics, EvdevErrorsAreClear) {
   EXPECT_THROW(make_audio_out("speakers"), Error);
 }
 
+// A sine of `hz` at `rate`, amplitude `amp`, `seconds` long, in every one of `channels`.
+Pcm sine(int rate, int channels, double hz, double amp, double seconds) {
+  Pcm p;
+  p.sample_rate = rate;
+  p.channels = channels;
+  const size_t n = static_cast<size_t>(rate * seconds);
+  for (size_t i = 0; i < n; ++i)
+    for (int c = 0; c < channels; ++c)
+      p.samples.push_back(static_cast<int16_t>(std::lround(amp * std::sin(2 * M_PI * hz * i / rate))));
+  return p;
+}
+double rms(const Pcm& p, size_t skip = 0) {
+  double sum = 0;
+  size_t n = 0;
+  for (size_t i = skip; i + skip < p.samples.size(); ++i, ++n) sum += static_cast<double>(p.samples[i]) * p.samples[i];
+  return n ? std::sqrt(sum / n) : 0;
+}
+
+// The WAVs sox writes in each sample format it has (8-bit unsigned, 24 and 32-bit as
+// WAVE_FORMAT_EXTENSIBLE, float of 32 and 64 bits, 3 channels) read as the 16-bit file they came
+// from, to within the format's own rounding.
+TEST(AssistAudio, WavReaderReadsEverySampleFormatAsSixteenBits) {
+  ASSERT_EQ(run_command("command -v sox"), 0) << "the test needs sox";
+  TempDir dir;
+  const Pcm base = sine(16000, 1, 440, 20000, 0.25);
+  write_wav(dir.path() / "base.wav", base);
+  for (const auto& [options, tolerance] : std::vector<std::pair<std::string, int>>{
+           {"-b 8 -e unsigned", 256}, {"-b 24", 0}, {"-b 32", 0}, {"-e floating-point -b 32", 1},
+           {"-e floating-point -b 64", 1}, {"-c 3 -b 16", 0}}) {
+    const auto out = dir.path() / "x.wav";
+    std::string log;
+    ASSERT_EQ(run_command("sox -R -D '" + (dir.path() / "base.wav").string() + "' " + options + " '" + out.string() + "'", &log), 0)
+        << log;
+    const Pcm p = read_wav(out);
+    const int channels = options.find("-c 3") != std::string::npos ? 3 : 1;
+    ASSERT_EQ(p.channels, channels) << options;
+    ASSERT_EQ(p.sample_rate, 16000) << options;
+    ASSERT_EQ(p.samples.size(), base.samples.size() * channels) << options;
+    int worst = 0;
+    for (size_t i = 0; i < p.samples.size(); ++i) worst = std::max(worst, std::abs(p.samples[i] - base.samples[i / channels]));
+    EXPECT_LE(worst, tolerance) << options;
+  }
+  // A format it has no reader for is named.
+  std::string log;
+  ASSERT_EQ(run_command("sox -R '" + (dir.path() / "base.wav").string() + "' -e a-law '" + (dir.path() / "alaw.wav").string() + "'", &log), 0) << log;
+  try {
+    (void)read_wav(dir.path() / "alaw.wav");
+    FAIL() << "an A-law WAV was read";
+  } catch (const Error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("sample format 6"));
+    EXPECT_THAT(e.what(), HasSubstr("alaw.wav"));
+  }
+}
+
+// Resampling keeps a tone's level and pitch, removes what the new rate cannot hold (no aliasing),
+// averages the channels, and agrees with sox's own converter on speech.
+TEST(AssistAudio, ResamplingKeepsTheBandAndRemovesWhatWouldAlias) {
+  for (const int rate : {8000, 11025, 22050, 44100, 48000}) {
+    const Pcm tone = sine(rate, 2, 1000, 10000, 1.0);
+    const Pcm out = resample_mono(tone, 16000);
+    ASSERT_EQ(out.channels, 1);
+    ASSERT_EQ(out.sample_rate, 16000);
+    ASSERT_NEAR(static_cast<double>(out.samples.size()), 16000.0, 1.0) << rate;
+    EXPECT_NEAR(rms(out, 400), 10000 / std::sqrt(2.0), 10000 / std::sqrt(2.0) * 0.01) << rate;
+    size_t crossings = 0;  // 1 kHz: 2 a millisecond
+    for (size_t i = 401; i + 400 < out.samples.size(); ++i) crossings += (out.samples[i - 1] < 0) != (out.samples[i] < 0);
+    EXPECT_NEAR(static_cast<double>(crossings), 2000.0 * (out.samples.size() - 801) / 16000, 2.0) << rate;
+  }
+  // 11 kHz and 14 kHz cannot be held at 16 kHz: without the filter they would fold to 5 and 2 kHz.
+  for (const double hz : {11000.0, 14000.0}) {
+    const Pcm out = resample_mono(sine(44100, 1, hz, 20000, 1.0), 16000);
+    EXPECT_LT(rms(out, 400), 20000 / std::sqrt(2.0) * 1e-3) << hz;  // 60 dB down
+  }
+  // Channels averaged: left and right in opposite phase cancel.
+  Pcm stereo = sine(16000, 2, 500, 8000, 0.1);
+  for (size_t i = 1; i < stereo.samples.size(); i += 2) stereo.samples[i] = static_cast<int16_t>(-stereo.samples[i]);
+  const Pcm mono = resample_mono(stereo, 16000);
+  ASSERT_EQ(mono.samples.size(), stereo.samples.size() / 2);
+  for (int16_t v : mono.samples) EXPECT_LE(std::abs(v), 1);
+  // Speech by espeak-ng at its own 22050 Hz, converted by us and by sox: the same signal to 40 dB.
+  if (run_command("command -v espeak-ng && command -v sox") != 0) GTEST_SKIP() << "no espeak-ng or sox";
+  TempDir dir;
+  const auto raw = dir.path() / "raw.wav", ref = dir.path() / "ref.wav";
+  std::string log;
+  ASSERT_EQ(run_command("espeak-ng -v en-us+klatt -w '" + raw.string() + "' 'navigator search water bottle' && sox -R '" +
+                            raw.string() + "' -r 16000 '" + ref.string() + "' rate -v",
+                        &log),
+            0)
+      << log;
+  const Pcm speech = read_wav(raw);
+  ASSERT_EQ(speech.sample_rate, 22050);
+  const Pcm ours = resample_mono(speech, 16000), theirs = read_wav(ref);
+  ASSERT_NEAR(static_cast<double>(ours.samples.size()), static_cast<double>(theirs.samples.size()), 1.0);
+  double signal = 0, diff = 0;
+  for (size_t i = 0; i < std::min(ours.samples.size(), theirs.samples.size()); ++i) {
+    signal += static_cast<double>(theirs.samples[i]) * theirs.samples[i];
+    diff += std::pow(static_cast<double>(ours.samples[i]) - theirs.samples[i], 2);
+  }
+  EXPECT_GT(10 * std::log10(signal / std::max(diff, 1.0)), 40.0);
+}
+
 TEST(AssistAudio, WavReaderRejectsOtherFiles) {
   TempDir dir;
   std::ofstream(dir.path() / "x.wav") << "not a wav";

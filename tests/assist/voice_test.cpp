@@ -625,17 +625,43 @@ TEST_F(VoiceTest, EnrolledModelDecodesQuietSpeechAndNoisyKeepsTheStockOne) {
 
 TEST_F(VoiceTest, BadSpecsSayWhatIsExpected) {
   EXPECT_THROW(make_voice_input("commands.txt", VoiceSettings{}), Error);
-  Pcm pcm;
-  pcm.sample_rate = 22050;
-  pcm.samples.assign(22050, 0);
-  const auto wav = dir_.path() / "cd.wav";
-  write_wav(wav, pcm);
+  const auto text = dir_.path() / "notes.wav";
+  std::ofstream(text) << "not a recording";
   try {
-    make_voice_input(wav.string(), VoiceSettings{});
-    FAIL() << "a 22050 Hz WAV was accepted";
+    make_voice_input(text.string(), VoiceSettings{});
+    FAIL() << "a text file was taken for a recording";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("16 kHz mono"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(text.string()), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("not a WAV file"), std::string::npos) << e.what();
   }
+}
+
+// A recording as it comes (espeak-ng's own 22050 Hz; stereo 48 kHz float from a phone or an editor):
+// converted to 16 kHz mono on reading, it is heard as the same command as sox's 16 kHz conversion.
+TEST_F(VoiceTest, RecordingsAtOtherRatesAndFormatsAreConverted) {
+  const auto raw = dir_.path() / "raw.wav", padded = dir_.path() / "padded.wav", phone = dir_.path() / "phone.wav",
+             ref = dir_.path() / "ref.wav";
+  std::string output;
+  ASSERT_EQ(run_command("espeak-ng -v en-us+klatt -s 150 -w '" + raw.string() +
+                            "' 'navigator search water bottle' && sox -R '" + raw.string() + "' '" + padded.string() +
+                            "' norm -3 pad 1.5 1.5 && sox -R '" + padded.string() + "' -r 48000 -c 2 -e floating-point -b 32 '" +
+                            phone.string() + "' && sox -R '" + padded.string() + "' -r 16000 -c 1 -b 16 '" + ref.string() + "'",
+                        &output),
+            0)
+      << output;
+  ASSERT_EQ(read_wav(padded).sample_rate, 22050);
+  auto commands = [](const std::filesystem::path& wav) {
+    std::vector<std::string> heard;
+    for (const auto& e : listen_wav(wav.string(), VoiceSettings{}))
+      if (!e.command.empty()) heard.push_back(e.command);
+    return heard;
+  };
+  const std::vector<std::string> expected{"search water bottle"};
+  EXPECT_EQ(commands(ref), expected);
+  EXPECT_EQ(commands(padded), expected);
+  EXPECT_EQ(commands(phone), expected);
+  // the live input reads it the same way
+  EXPECT_NE(make_voice_input(phone.string(), VoiceSettings{})->describe().find("phone.wav"), std::string::npos);
 }
 
 }  // namespace

@@ -105,7 +105,7 @@ int run_listen(ListenArgs& a) {
 
 T4T_COMMAND(listen) {
   static ListenArgs args;
-  CLI::App* cmd = app.add_subcommand("listen", "voice commands in a WAV file (16 kHz mono), as fast as it decodes");
+  CLI::App* cmd = app.add_subcommand("listen", "voice commands in a WAV file (any rate and channels: converted to 16 kHz mono), as fast as it decodes");
   cmd->add_option("--wav", args.wav, "the recording")->required();
   cmd->add_flag("--json", args.json, "one JSON object a line: t, decision, heard, confidences, command / say / asked");
   cmd->add_flag("--all", args.all, "also the utterances that were ignored (not addressed to the system)");

@@ -39,7 +39,12 @@ struct Pcm {
   double duration_s() const;
 };
 void write_wav(const std::filesystem::path& path, const Pcm& pcm);  // atomic
-Pcm read_wav(const std::filesystem::path& path);                    // 16-bit PCM WAV only
+// PCM of 8, 16, 24 or 32 bits or float of 32 or 64 bits, read as 16 bits.
+Pcm read_wav(const std::filesystem::path& path);
+// `pcm` as one channel at `sample_rate`: the channels averaged, then resampled by a Kaiser-windowed
+// sinc filter (pass band to 0.95 of the lower Nyquist frequency, about 80 dB stop band). The same
+// Pcm back when it is already so.
+Pcm resample_mono(const Pcm& pcm, int sample_rate);
 
 // Text to speech with espeak-ng. Throws t4t::Error when neither the library nor the program works.
 class SpeechSynth {

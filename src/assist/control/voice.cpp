@@ -793,13 +793,19 @@ std::string VoiceRecognizer::grammar() const { return impl_->grammar; }
 
 namespace {
 
+// A recording at another rate or with more channels is converted (16 kHz mono is the model's), with a
+// word on stderr; below 16 kHz the model misses the sound above half the rate.
 Pcm read_voice_wav(const std::string& path) {
   Pcm pcm = read_wav(path);
-  check(pcm.sample_rate == kRate && pcm.channels == 1,
-        fmt::format("voice: '{}' is {} Hz with {} channel(s); expected 16 kHz mono 16-bit PCM "
-                    "(convert: sox IN -r 16000 -c 1 -b 16 OUT.wav)",
-                    path, pcm.sample_rate, pcm.channels));
-  return pcm;
+  if (pcm.sample_rate == kRate && pcm.channels == 1) return pcm;
+  spdlog::warn("voice: '{}' is {} Hz with {} channel(s): converted to 16 kHz mono{}", path, pcm.sample_rate,
+               pcm.channels,
+               pcm.sample_rate < kRate
+                   ? fmt::format(" (it has no sound above {} Hz, which the 16 kHz model listens to: expect "
+                                 "poorer recognition)",
+                                 pcm.sample_rate / 2)
+                   : "");
+  return resample_mono(pcm, kRate);
 }
 
 // The thread, the queue and the prompts around a recogniser; subclasses give the samples.
@@ -1037,7 +1043,7 @@ std::unique_ptr<VoiceInput> make_voice_input(const std::string& spec, const Voic
   if (spec.rfind("alsa:", 0) == 0) return std::make_unique<AlsaVoiceInput>(spec.substr(5), settings);
   const std::string ext = std::filesystem::path(spec).extension().string();
   if (ext == ".wav" || ext == ".WAV") return std::make_unique<WavVoiceInput>(spec, settings);
-  throw Error("voice input '" + spec + "': expected FILE.wav (16 kHz mono), alsa or alsa:DEVICE");
+  throw Error("voice input '" + spec + "': expected FILE.wav (a recording; converted to 16 kHz mono), alsa or alsa:DEVICE");
 }
 
 std::vector<VoiceEvent> listen_wav(const std::string& path, const VoiceSettings& settings,

@@ -1,5 +1,7 @@
 // PCM and WAV files, espeak-ng speech synthesis, and where the sound goes (device or WAV files).
+#include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <condition_variable>
 #include <csignal>
 #include <optional>
@@ -65,12 +67,49 @@ std::string wav_bytes(const Pcm& pcm) {
   return s;
 }
 
-// Lenient about the data size: espeak-ng --stdout streams with a placeholder size.
+// One sample of the data chunk as 16 bits: PCM of 8 (unsigned), 16, 24 or 32 bits, or IEEE float of
+// 32 or 64 bits (clamped to [-1, 1]; NaN is silence).
+int16_t sample_to_16(const char* p, int bits, bool is_float) {
+  auto clamp16 = [](double v) {
+    return static_cast<int16_t>(std::lround(std::clamp(v, -32768.0, 32767.0)));
+  };
+  if (is_float) {
+    double v = 0;
+    if (bits == 32) {
+      float f;
+      std::memcpy(&f, p, 4);
+      v = f;
+    } else {
+      std::memcpy(&v, p, 8);
+    }
+    if (!std::isfinite(v)) return std::isnan(v) ? 0 : (v > 0 ? 32767 : -32768);
+    return clamp16(std::clamp(v, -1.0, 1.0) * 32767.0);
+  }
+  const auto* u = reinterpret_cast<const uint8_t*>(p);
+  switch (bits) {
+    case 8: return static_cast<int16_t>((static_cast<int>(u[0]) - 128) * 256);
+    case 16: return static_cast<int16_t>(u[0] | (u[1] << 8));
+    case 24: {
+      const int32_t v = static_cast<int32_t>((static_cast<uint32_t>(u[0]) << 8) | (static_cast<uint32_t>(u[1]) << 16) |
+                                             (static_cast<uint32_t>(u[2]) << 24)) >> 8;
+      return clamp16(v / 256.0);
+    }
+    default: {
+      int32_t v;
+      std::memcpy(&v, p, 4);
+      return clamp16(v / 65536.0);
+    }
+  }
+}
+
+// Lenient about the data size: espeak-ng --stdout streams with a placeholder size. PCM of 8, 16, 24
+// or 32 bits and float of 32 or 64 (also as WAVE_FORMAT_EXTENSIBLE) are read as 16 bits.
 Pcm parse_wav(const std::string& s, const std::string& origin) {
   if (s.size() < 12 || s.compare(0, 4, "RIFF") != 0 || s.compare(8, 4, "WAVE") != 0)
     throw Error(origin + ": not a WAV file");
   Pcm pcm;
-  bool have_fmt = false;
+  bool have_fmt = false, is_float = false;
+  int bits = 16;
   size_t at = 12;
   while (at + 8 <= s.size()) {
     const std::string id = s.substr(at, 4);
@@ -78,8 +117,19 @@ Pcm parse_wav(const std::string& s, const std::string& origin) {
     const size_t body = at + 8;
     if (id == "fmt ") {
       if (body + 16 > s.size()) break;
-      const uint16_t format = get_u16(s, body), bits = get_u16(s, body + 14);
-      if (format != 1 || bits != 16) throw Error(origin + ": only 16-bit PCM WAV is supported");
+      uint16_t format = get_u16(s, body);
+      bits = get_u16(s, body + 14);
+      if (format == 0xFFFE) {  // WAVE_FORMAT_EXTENSIBLE: the format is the sub-format GUID's first two bytes
+        if (size < 40 || body + 40 > s.size())
+          throw Error(origin + ": an extensible 'fmt ' chunk of " + std::to_string(size) + " bytes; expected 40");
+        format = get_u16(s, body + 24);
+      }
+      is_float = format == 3;
+      const bool pcm_ok = format == 1 && (bits == 8 || bits == 16 || bits == 24 || bits == 32);
+      const bool float_ok = is_float && (bits == 32 || bits == 64);
+      if (!pcm_ok && !float_ok)
+        throw Error(origin + ": WAV sample format " + std::to_string(format) + " with " + std::to_string(bits) +
+                    " bits; expected PCM of 8, 16, 24 or 32 bits, or float of 32 or 64 bits");
       const uint16_t channels = get_u16(s, body + 2);
       const uint32_t rate = get_u32(s, body + 4);
       if (channels < 1 || channels > 32)
@@ -91,15 +141,20 @@ Pcm parse_wav(const std::string& s, const std::string& origin) {
       have_fmt = true;
     } else if (id == "data") {
       if (!have_fmt) break;
-      const size_t frame = 2 * static_cast<size_t>(pcm.channels);  // a torn last frame is dropped
+      const size_t width = static_cast<size_t>(bits / 8);
+      const size_t frame = width * static_cast<size_t>(pcm.channels);  // a torn last frame is dropped
       const size_t n = std::min<size_t>(size, s.size() - body) / frame * pcm.channels;
       pcm.samples.resize(n);
-      std::memcpy(pcm.samples.data(), s.data() + body, n * 2);  // little-endian host (x86, arm)
+      if (bits == 16 && !is_float) {
+        std::memcpy(pcm.samples.data(), s.data() + body, n * 2);  // little-endian host (x86, arm)
+      } else {
+        for (size_t i = 0; i < n; ++i) pcm.samples[i] = sample_to_16(s.data() + body + i * width, bits, is_float);
+      }
       return pcm;
     }
     at = body + size + (size & 1);
   }
-  throw Error(origin + ": WAV file without a 16-bit PCM 'fmt ' and 'data' chunk");
+  throw Error(origin + ": WAV file without a 'fmt ' and a 'data' chunk");
 }
 
 // ---------------------------------------------------------------------------------------------
