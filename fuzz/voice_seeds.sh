@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The starting corpus of voice_fuzz: spoken commands rendered by espeak-ng at 16 kHz mono (as WAV
-# files, first byte 0, and as raw samples, first byte 1, with push-to-talk off and on), and a
-# stretch of silence and of noise. Without espeak-ng or sox: the silence and noise only.
+# files, first byte 0, and as raw samples, first byte 1, with push-to-talk off and on), a command in
+# other WAV formats (rates, channels, 8/24/32-bit, float), and a stretch of silence and of noise. Without espeak-ng or sox: the silence and noise only.
 #   fuzz/voice_seeds.sh OUT_DIR
 set -euo pipefail
 out=${1:?usage: fuzz/voice_seeds.sh OUT_DIR}
@@ -23,5 +23,15 @@ if command -v espeak-ng >/dev/null && command -v sox >/dev/null; then
     sox "$tmp/s.wav" -r 16000 -c 1 -b 16 "$tmp/c.wav"
     seed "spoken$i" "$tmp/c.wav"
     i=$((i + 1))
+  done
+  # the other sample formats the reader converts (rate, channels, 8/24/32-bit, float, extensible)
+  espeak-ng -v en-us -s 160 -w "$tmp/s.wav" "navigator status"
+  j=0
+  for fmt in "" "-r 8000 -b 8 -e unsigned" "-r 44100 -c 2 -b 24" "-r 48000 -c 3 -b 32" "-e floating-point -b 32" \
+             "-r 16000 -e floating-point -b 64"; do
+    # shellcheck disable=SC2086
+    sox -R "$tmp/s.wav" $fmt "$tmp/f.wav"
+    { printf '\x00'; cat "$tmp/f.wav"; } > "$out/format$j.wav"
+    j=$((j + 1))
   done
 fi

@@ -483,6 +483,9 @@ void AssistPipeline::apply_control(const ControlCommand& c, double t, AssistSumm
     r.obstacle = st.obstacle_on, r.transparency = st.transparency_on, r.walkable = st.walkable_on;
     r.object = st.object_on, r.muted = st.mute, r.search = st.search_target, r.has_depth = source_->has_depth();
     for (FaultKind k : monitor_->active_faults()) r.faults.push_back(fault_name(k));
+    for (InputFault f : queue_.input_faults()) r.input_faults.push_back(input_fault_name(f));
+    if (const auto since = queue_.talk_held_since(t); since && st.voice.push_to_talk && t - *since >= st.voice.push_to_talk_max_s)
+      r.input_faults.push_back(input_fault_name(InputFault::talk_button_stuck));
     words = status_text(r);
   } else if (verb == "louder" || verb == "quieter" || verb == "faster" || verb == "slower") {
     if (verb == "louder") speech_gain_ = std::min(4.0, speech_gain_ * 1.25), tone_volume_ = std::min(1.0, tone_volume_ + 0.1);

@@ -167,6 +167,21 @@ void write_events(const std::filesystem::path& p, const std::vector<std::tuple<d
   }
 }
 
+// Input faults by input: two controllers, one lost, the fault lasts until that one is back.
+TEST(Control, InputFaultsLastUntilTheirOwnInputIsBack) {
+  CommandQueue q;
+  q.set_input_fault("evdev:/dev/input/event3", InputFault::controller_lost, true);
+  q.set_input_fault("evdev:/dev/input/event5", InputFault::controller_lost, true);
+  q.set_input_fault("voice", InputFault::microphone_silent, true);
+  EXPECT_THAT(q.input_faults(), ::testing::ElementsAre(InputFault::controller_lost, InputFault::microphone_silent));
+  q.set_input_fault("evdev:/dev/input/event3", InputFault::controller_lost, false);
+  EXPECT_THAT(q.input_faults(), ::testing::ElementsAre(InputFault::controller_lost, InputFault::microphone_silent));
+  q.set_input_fault("evdev:/dev/input/event5", InputFault::controller_lost, false);
+  q.set_input_fault("voice", InputFault::microphone_silent, false);
+  q.set_input_fault("voice", InputFault::voice_lost, false);  // never set: nothing
+  EXPECT_TRUE(q.input_faults().empty());
+}
+
 // A gamepad and a clicker: a short, a long and a double press, and a key with no command.
 const std::vector<std::tuple<double, int, int>> kPresses = {
     {0.0, BTN_EAST, 1},     {0.1, BTN_EAST, 0},       // short: toggle mute
@@ -185,10 +200,14 @@ TEST(Control, InputDeviceFromARecordingWithUnplugAndReplug) {
   auto in = make_control_input("evdev:" + dev.string(), AssistSettings{});
   in->start(q, clock);
   std::this_thread::sleep_for(std::chrono::milliseconds(2300));
+  EXPECT_TRUE(q.input_faults().empty());
   std::filesystem::remove(dev);  // unplugged
   std::this_thread::sleep_for(std::chrono::milliseconds(400));
+  // what `status` says for as long as it lasts
+  EXPECT_THAT(q.input_faults(), ::testing::ElementsAre(InputFault::controller_lost));
   write_events(dev, {{0.0, BTN_NORTH, 1}, {0.05, BTN_NORTH, 0}});  // plugged in again: count
   std::this_thread::sleep_for(std::chrono::milliseconds(1200));
+  EXPECT_TRUE(q.input_faults().empty()) << "back";
   in->stop();
   std::vector<std::string> got;
   for (const auto& c : q.drain()) {
@@ -394,9 +413,10 @@ TEST(Control, HoldingTheTalkButtonHoldsBackSentencesNotWarnings) {
     EXPECT_EQ(after, 1) << "let go, the sentence of 6.0 s comes at once";
     EXPECT_GT(glass_held, 0) << "the glass warning is not held back";
   }
-  {  // stuck from 4.1 s (the device goes on: a press at 8.9 s): held back for 2 s only, said once
-    const auto s = run({{0.0, BTN_SOUTH, 0}, {4.1, BTN_TR2, 1}, {8.9, BTN_SOUTH, 1}, {8.95, BTN_SOUTH, 0}}, 2, "stuck");
-    int after = 0, said = 0;
+  {  // stuck from 4.1 s (the device goes on: A held at 8.0 s asks for the status): held back for 2 s
+     // only, said once, and in the status for as long as it lasts
+    const auto s = run({{0.0, BTN_SOUTH, 0}, {4.1, BTN_TR2, 1}, {8.0, BTN_SOUTH, 1}, {8.7, BTN_SOUTH, 0}}, 2, "stuck");
+    int after = 0, said = 0, status = 0;
     for (const Delivery& d : s.deliveries) {
       if (d.what != "started") continue;
       if (sentence(d)) {
@@ -408,8 +428,13 @@ TEST(Control, HoldingTheTalkButtonHoldsBackSentencesNotWarnings) {
         EXPECT_GE(d.t, 6.1);
         EXPECT_LT(d.t, 7.0);
       }
+      if (d.key == "ack" && d.text.rfind("obstacle", 0) == 0) {
+        ++status;
+        EXPECT_THAT(d.text, ::testing::EndsWith(", talk button held too long"));
+      }
     }
     EXPECT_EQ(said, 1);
+    EXPECT_EQ(status, 1);
     EXPECT_EQ(after, 2) << "a stuck button does not silence the sentences: 6.0 s (at 6.1 s) and 8.0 s";
     EXPECT_EQ(s.held_back, 1) << "the sentence of 4.0 s, cut at the press";
   }

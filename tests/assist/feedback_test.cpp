@@ -5,6 +5,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "t4t/assist/control.h"
 #include "t4t/assist/feedback.h"
 #include "t4t/core/error.h"
 #include "test_util.h"
@@ -270,6 +271,22 @@ TEST(AssistAudio, ResamplingKeepsTheBandAndRemovesWhatWouldAlias) {
     diff += std::pow(static_cast<double>(ours.samples[i]) - theirs.samples[i], 2);
   }
   EXPECT_GT(10 * std::log10(signal / std::max(diff, 1.0)), 40.0);
+}
+
+// `status` says every input fault, in the words the inputs said it with.
+TEST(AssistWording, StatusSaysWhatKeepsAnInputFromTakingCommands) {
+  StatusReport r;
+  EXPECT_EQ(status_text(r), "obstacle on, glass on, path on, objects on, not muted, search off, camera ok, depth ok");
+  for (const auto& [fault, words] : std::vector<std::pair<InputFault, std::string>>{
+           {InputFault::controller_lost, "controller lost"},
+           {InputFault::voice_lost, "voice control lost"},
+           {InputFault::microphone_silent, "microphone silent"},
+           {InputFault::talk_button_stuck, "talk button held too long"}}) {
+    r.input_faults = {input_fault_name(fault)};
+    EXPECT_THAT(status_text(r), ::testing::EndsWith("depth ok, " + words));
+  }
+  r.input_faults = {"controller_lost", "microphone_silent"};
+  EXPECT_THAT(status_text(r), ::testing::EndsWith(", controller lost, microphone silent"));
 }
 
 TEST(AssistAudio, WavReaderRejectsOtherFiles) {

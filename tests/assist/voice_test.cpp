@@ -636,6 +636,57 @@ TEST_F(VoiceTest, BadSpecsSayWhatIsExpected) {
   }
 }
 
+// A microphone that gives digital silence (muted by its switch, dead) is said, in either mode, and
+// is in the queue's input faults for `status` until sound comes back; a quiet room is not silence.
+TEST_F(VoiceTest, ASilentMicrophoneIsSaidAndReportedUntilSoundComesBack) {
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<int> hiss(-30, 30);  // a quiet room through a working microphone
+  auto room = [&](double seconds) {
+    std::vector<int16_t> v(static_cast<size_t>(seconds * 16000));
+    for (auto& x : v) x = static_cast<int16_t>(hiss(rng));
+    return v;
+  };
+  auto join = [](std::initializer_list<std::vector<int16_t>> parts) {
+    std::vector<int16_t> out;
+    for (const auto& p : parts) out.insert(out.end(), p.begin(), p.end());
+    return out;
+  };
+  const auto quiet = write_recording(room(16.0), "quiet.wav");
+  const auto muted = write_recording(join({room(3.0), silence(12.0), room(2.0), silence(9.5), room(0.4)}), "muted.wav");
+  for (const bool ptt : {false, true}) {  // push-to-talk: the button never pressed
+    VoiceSettings s;
+    s.push_to_talk = ptt;
+    EXPECT_TRUE(listen_wav(quiet.string(), s, {{100.0, 101.0}}).empty()) << "a quiet room is no fault";
+    std::vector<std::pair<std::string, double>> said;
+    for (const auto& e : listen_wav(muted.string(), s, {{100.0, 101.0}})) said.emplace_back(e.say, e.t);
+    // silent from 3 s: said at 13 s; sound from 15 s: back at 15.5 s; 9.5 s of silence again is
+    // not yet 10 s, and 0.4 s of sound is not yet back
+    ASSERT_EQ(said.size(), 2u) << ptt;
+    EXPECT_EQ(said[0].first, "microphone silent");
+    EXPECT_NEAR(said[0].second, 13.0, 0.02);
+    EXPECT_EQ(said[1].first, "microphone back");
+    EXPECT_NEAR(said[1].second, 15.5, 0.02);
+  }
+  // through the input: the fault is the queue's while it lasts
+  const auto dead = write_recording(join({room(1.0), silence(11.0)}), "dead.wav");
+  for (const auto& [wav, faulty] : {std::pair{dead, true}, std::pair{muted, false}}) {
+    VoiceSettings s;
+    s.real_time = false;
+    auto input = make_voice_input(wav.string(), s);
+    CommandQueue queue;
+    input->start(queue, [] { return 0.0; });
+    std::vector<std::string> prompts;
+    for (int i = 0; i < 100 && prompts.size() < (faulty ? 1u : 2u); ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      for (const auto& c : queue.drain()) prompts.push_back(c.say);
+    }
+    input->stop();
+    EXPECT_EQ(prompts.front(), "microphone silent");
+    if (faulty) EXPECT_THAT(queue.input_faults(), ::testing::ElementsAre(InputFault::microphone_silent));
+    else EXPECT_TRUE(queue.input_faults().empty());
+  }
+}
+
 // A recording as it comes (espeak-ng's own 22050 Hz; stereo 48 kHz float from a phone or an editor):
 // converted to 16 kHz mono on reading, it is heard as the same command as sox's 16 kHz conversion.
 TEST_F(VoiceTest, RecordingsAtOtherRatesAndFormatsAreConverted) {

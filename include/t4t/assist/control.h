@@ -36,6 +36,16 @@ struct ControlCommand {
   std::string say;
 };
 
+// What keeps an input from taking commands now: said once by the input when it happens, and by
+// `status` for as long as it lasts.
+enum class InputFault {
+  controller_lost,    // an input device unplugged, or not there at the start
+  voice_lost,         // the microphone's stream ended or failed
+  microphone_silent,  // the microphone gives digital silence (muted, dead)
+  talk_button_stuck,  // the talk button held past control.voice.push_to_talk_max_s
+};
+std::string input_fault_name(InputFault f);  // "controller_lost", ...
+
 // Thread-safe: inputs push from their own threads, the pipeline drains. It also carries the
 // push-to-talk button between the inputs: a button mapped to "talk" (held while speaking) sets it,
 // the voice input (control.voice.push_to_talk) listens while it is held.
@@ -52,8 +62,14 @@ class CommandQueue {
   // Since when the talk button held at time t has been held; none when it was up at t.
   std::optional<double> talk_held_since(double t) const;
 
+  // An input's fault began (active) or ended; `input` names the input ("evdev:PATH", "voice").
+  void set_input_fault(const std::string& input, InputFault fault, bool active);
+  // The faults of every input now, each once, in the enum's order.
+  std::vector<InputFault> input_faults() const;
+
  private:
   mutable std::mutex mu_;
+  std::map<std::string, std::set<InputFault>> input_faults_;
   std::deque<ControlCommand> queue_;
   std::deque<std::pair<double, bool>> talk_;  // the button's last changes, in time order
 };

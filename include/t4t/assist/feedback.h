@@ -161,8 +161,11 @@ struct StatusReport {
   std::string search;                 // "" = off
   std::vector<std::string> faults;    // active fault names
   bool has_depth = true;
+  std::vector<std::string> input_faults;  // input_fault_name()s: what keeps an input from taking commands
 };
 std::string status_text(const StatusReport& s);
+// An input's fault in words ("controller lost", "microphone silent", ...), by input_fault_name().
+std::string input_fault_text(const std::string& name);
 
 // The JSON-lines event log. Message lines:
 //   {"t": SECONDS, "function": "...", "channel": "...", "text": "...", "detail": {...}}

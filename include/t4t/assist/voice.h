@@ -57,6 +57,7 @@ struct VoiceEvent {
   std::string say;        // the prompt emitted ("say again", "glass warnings off? say yes", ...), or ""
   std::string asked;      // with a confirmation question: the command that waits for "yes"
   std::string decision;   // command | confirm | cancelled | say_again | ignored | interrupted, too_long, no_sound (push-to-talk)
+                          // | microphone_silent (10 s of digital silence), microphone_back
   std::vector<VoiceWord> words;  // the best path, word by word (fillers and silence too)
   // A noisy utterance decoded twice after noise suppression: the second decode's words (a command
   // counts only when both give it); "" for a quiet one.

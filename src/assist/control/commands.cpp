@@ -51,6 +51,29 @@ std::optional<double> CommandQueue::talk_held_since(double t) const {
   return since;
 }
 
+void CommandQueue::set_input_fault(const std::string& input, InputFault fault, bool active) {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (active) input_faults_[input].insert(fault);
+  else if (auto it = input_faults_.find(input); it != input_faults_.end()) it->second.erase(fault);
+}
+
+std::vector<InputFault> CommandQueue::input_faults() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  std::set<InputFault> all;
+  for (const auto& [input, faults] : input_faults_) all.insert(faults.begin(), faults.end());
+  return {all.begin(), all.end()};
+}
+
+std::string input_fault_name(InputFault f) {
+  switch (f) {
+    case InputFault::controller_lost: return "controller_lost";
+    case InputFault::voice_lost: return "voice_lost";
+    case InputFault::microphone_silent: return "microphone_silent";
+    case InputFault::talk_button_stuck: return "talk_button_stuck";
+  }
+  return "unknown";
+}
+
 namespace {
 std::string trim(const std::string& s) {
   const auto a = s.find_first_not_of(" \t\r\n");

@@ -213,10 +213,12 @@ class EvdevInput : public ControlInput {
         if (!ever_open) spdlog::warn("control: input device '{}' does not open: {}", path_, std::strerror(errno));
         if (ever_open && !lost_said) say("controller lost"), lost_said = true;
         if (!ever_open && !lost_said) say("controller not found"), lost_said = true;
+        queue_->set_input_fault("evdev:" + path_, InputFault::controller_lost, true);
         sleep_for(0.5);
         continue;
       }
       if (lost_said) say(ever_open ? "controller back" : "controller found");
+      queue_->set_input_fault("evdev:" + path_, InputFault::controller_lost, false);
       lost_said = false;
       ever_open = true;
       struct stat st {};
@@ -230,6 +232,7 @@ class EvdevInput : public ControlInput {
       ::close(fd);
       if (talking_) talk(false, 0);  // unplugged with the talk button held: not listening on and on
       if (!stop_ && !lost_said) say("controller lost"), lost_said = true;
+      if (!stop_) queue_->set_input_fault("evdev:" + path_, InputFault::controller_lost, true);
     }
   }
 

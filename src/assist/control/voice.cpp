@@ -387,6 +387,8 @@ struct VoiceRecognizer::Impl {
   bool ptt_spoiled = false;  // ... and the system spoke over its speech: "say again" at the release
   bool ptt_held = false;     // the talk button held at the last frame
   bool ptt_too_long = false; // held past push_to_talk_max_s: not listened to until let go
+  double dead_since = -1, sound_since = -1;  // the current run of digital silence or of sound (-1: none)
+  bool microphone_silent = false;            // said, and not yet back
   std::vector<int16_t> ptt_audio;
   double ptt_start = 0, ptt_held_since = 0;
   double speaking_until = -1e30;  // the system's speech, plus a margin for echo
@@ -595,9 +597,28 @@ struct VoiceRecognizer::Impl {
     // Nothing said. Half a second or more of digital silence (every sample within +-kDeadLevel; a
     // working microphone's own noise is far above it): the microphone is muted or dead. Said, so
     // that the wearer does not take it for words not understood, nor wait for an answer.
-    constexpr int kDeadLevel = 2;
     const bool dead = std::all_of(ptt_audio.begin(), ptt_audio.end(), [](int16_t v) { return std::abs(v) <= kDeadLevel; });
     if (ptt_audio.size() >= 50 * kFrame && dead) out.push_back(press_prompt(t, ptt_start, "microphone silent", "no_sound"));
+  }
+
+  // The stream's own health, frame by frame: a run of digital silence, or sound again after it.
+  void microphone_check(const int16_t* f, double t, std::vector<VoiceEvent>& out) {
+    const bool dead = std::all_of(f, f + kFrame, [](int16_t v) { return std::abs(v) <= kDeadLevel; });
+    if (dead) {
+      if (dead_since < 0) dead_since = t;
+      sound_since = -1;
+    } else {
+      if (sound_since < 0) sound_since = t;
+      dead_since = -1;
+    }
+    const double frame_end = t + 1.0 / 100;
+    if (!microphone_silent && dead_since >= 0 && frame_end - dead_since >= kSilentMicrophoneS - 1e-9) {
+      microphone_silent = true;
+      out.push_back(press_prompt(t, dead_since, "microphone silent", "microphone_silent"));
+    } else if (microphone_silent && sound_since >= 0 && frame_end - sound_since >= kMicrophoneBackS - 1e-9) {
+      microphone_silent = false;
+      out.push_back(press_prompt(t, sound_since, "microphone back", "microphone_back"));
+    }
   }
 
   // A press answered with words alone (no command), at t.
@@ -708,6 +729,7 @@ struct VoiceRecognizer::Impl {
       if (ignore && ignore(t)) speaking_until = t + kEchoMargin;
       const bool ignored = t < speaking_until;
       const int16_t* f = carry.data() + i;
+      microphone_check(f, t, out);
       if (settings.push_to_talk) {
         const bool pressed = ptt.load() || (talk_source && talk_source(t));
         if (pressed && !ptt_held) ptt_held_since = t;
@@ -777,6 +799,11 @@ struct VoiceRecognizer::Impl {
   }
 
   static constexpr double kEchoMargin = 0.3;  // room echo after the system's speech
+  // Digital silence: every sample within +-kDeadLevel (a working microphone's own noise is far above
+  // it). kSilentMicrophoneS of it on end, in either mode, and the microphone is muted or dead: said
+  // once ("microphone silent"), and "microphone back" after kMicrophoneBackS of sound.
+  static constexpr int kDeadLevel = 2;
+  static constexpr double kSilentMicrophoneS = 10.0, kMicrophoneBackS = 0.5;
 };
 
 VoiceRecognizer::VoiceRecognizer(const VoiceSettings& settings) : impl_(std::make_unique<Impl>(settings)) {}
@@ -865,6 +892,8 @@ class StreamVoiceInput : public VoiceInput {
     }
     for (const auto& e : events) {
       if (cb) cb(e);
+      if (e.decision == "microphone_silent" || e.decision == "microphone_back")
+        queue_->set_input_fault("voice", InputFault::microphone_silent, e.decision == "microphone_silent");
       const double t = stamp_with_clock() ? clock_() : e.t;
       if (!e.command.empty()) queue_->push(ControlCommand{t, e.command, "voice", ""});
       if (!e.say.empty()) queue_->push(ControlCommand{t, "", "voice", e.say});
@@ -907,11 +936,13 @@ class StreamVoiceInput : public VoiceInput {
         const std::string why = end_reason();
         if (!why.empty()) {
           spdlog::error("voice: {} ended: {}", what_, why);
+          queue_->set_input_fault("voice", InputFault::voice_lost, true);
           queue_->push(ControlCommand{clock_(), "", "voice", "voice control lost"});
         }
       }
     } catch (const std::exception& ex) {
       spdlog::error("voice: {}: {}", what_, ex.what());
+      queue_->set_input_fault("voice", InputFault::voice_lost, true);
       queue_->push(ControlCommand{clock_(), "", "voice", "voice control lost"});
     }
   }

@@ -115,7 +115,16 @@ std::string status_text(const StatusReport& s) {
     if (f == "system_slow" || f == "output_lost" || f == "overheating") t += ", " + fault_text(
         f == "system_slow" ? FaultKind::system_slow : f == "output_lost" ? FaultKind::output_lost : FaultKind::overheating,
         FaultState::start);
+  for (const auto& f : s.input_faults) t += ", " + input_fault_text(f);
   return t;
+}
+
+std::string input_fault_text(const std::string& name) {
+  if (name == "controller_lost") return "controller lost";
+  if (name == "voice_lost") return "voice control lost";
+  if (name == "microphone_silent") return "microphone silent";
+  if (name == "talk_button_stuck") return "talk button held too long";
+  return name;
 }
 
 }  // namespace t4t
