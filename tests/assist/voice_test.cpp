@@ -687,6 +687,61 @@ TEST_F(VoiceTest, ASilentMicrophoneIsSaidAndReportedUntilSoundComesBack) {
   }
 }
 
+// The microphone unplugged and plugged in again: its stream (arecord, here a stand-in of the same
+// name on PATH that gives 1 s of room noise and fails, then fails to open once, then gives a
+// spoken command) is said lost once, is opened again, and is back with its commands.
+TEST_F(VoiceTest, AMicrophoneLostAndBackIsSaidAndListenedToAgain) {
+  const auto bin = dir_.path() / "bin";
+  std::filesystem::create_directories(bin);
+  auto write_raw = [&](const std::string& name, const std::vector<int16_t>& v) {
+    std::ofstream(dir_.path() / name, std::ios::binary)
+        .write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(v.size() * 2));
+  };
+  std::vector<int16_t> noise(16000);
+  std::mt19937 rng(2);
+  std::uniform_int_distribution<int> hiss(-30, 30);
+  for (auto& x : noise) x = static_cast<int16_t>(hiss(rng));
+  write_raw("first.raw", noise);
+  write_raw("second.raw", stream({"navigator count"}));
+  const std::string d = dir_.path().string();
+  {
+    std::ofstream script(bin / "arecord");
+    script << "#!/bin/sh\n"
+           << "n=$(cat '" << d << "/count' 2>/dev/null || echo 0); n=$((n + 1)); echo $n > '" << d << "/count'\n"
+           << "echo \"$@\" > '" << d << "/args'\n"
+           << "case $n in\n"
+           << "  1) cat '" << d << "/first.raw'; echo 'arecord: audio open error: No such device' >&2; exit 1 ;;\n"
+           << "  2) echo 'arecord: audio open error: No such device' >&2; exit 1 ;;\n"
+           << "  *) cat '" << d << "/second.raw'; exec sleep 20 ;;\n"
+           << "esac\n";
+  }
+  std::filesystem::permissions(bin / "arecord", std::filesystem::perms::owner_all);
+  const std::string old_path = std::getenv("PATH") ? std::getenv("PATH") : "";
+  ::setenv("PATH", (bin.string() + ":" + old_path).c_str(), 1);
+  auto input = make_voice_input("alsa:hw:1", VoiceSettings{});
+  CommandQueue queue;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto clock = [t0] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  input->start(queue, clock);
+  std::vector<std::string> got;
+  bool lost_fault = false;
+  while (clock() < 20 && std::find(got.begin(), got.end(), "count") == got.end()) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    const auto faults = queue.input_faults();
+    lost_fault |= std::find(faults.begin(), faults.end(), InputFault::voice_lost) != faults.end();
+    for (const auto& c : queue.drain()) got.push_back(c.say.empty() ? c.command : "say: " + c.say);
+  }
+  input->stop();
+  ::setenv("PATH", old_path.c_str(), 1);
+  EXPECT_THAT(got, ::testing::ElementsAre("say: voice control lost", "say: voice control back", "count"));
+  EXPECT_TRUE(lost_fault) << "status says it while it lasts";
+  EXPECT_TRUE(queue.input_faults().empty());
+  std::ifstream args(dir_.path() / "args");
+  std::string line;
+  std::getline(args, line);
+  EXPECT_EQ(line, "-D hw:1 -q -f S16_LE -r 16000 -c 1 -t raw") << "the device asked for, 16 kHz mono";
+}
+
 // A recording as it comes (espeak-ng's own 22050 Hz; stereo 48 kHz float from a phone or an editor):
 // converted to 16 kHz mono on reading, it is heard as the same command as sox's 16 kHz conversion.
 TEST_F(VoiceTest, RecordingsAtOtherRatesAndFormatsAreConverted) {

@@ -795,6 +795,7 @@ struct VoiceRecognizer::Impl {
       pending.reset();
       out.push_back(e);
     }
+    carry.clear();  // less than a frame: a stream opened again starts afresh
     return out;
   }
 
@@ -879,6 +880,8 @@ class StreamVoiceInput : public VoiceInput {
   virtual bool paced() const { return false; }
   // Samples are stamped with this clock (a live stream) or with the audio time (a file as fast as it decodes).
   virtual bool stamp_with_clock() const { return true; }
+  // Whether the stream is opened again after it ends or fails (a microphone unplugged and back).
+  virtual bool reopens() const { return false; }
 
   std::atomic<bool> stopping_{false};
   VoiceSettings settings_;
@@ -903,49 +906,67 @@ class StreamVoiceInput : public VoiceInput {
     }
   }
 
+  // Reads the stream into the recogniser until it ends. A live stream (reopens()) that ends or fails
+  // is said once ("voice control lost", an input fault) and opened again every kReopenS; when
+  // samples come again, "voice control back". A file ends once.
   void run() {
-    const double t_start = clock_();
-    uint64_t n_total = 0;
-    try {
-      open();
-      // push-to-talk: the talk button (an input device's button mapped to "talk") through the queue,
-      // at each 10 ms frame's time
-      if (settings_.push_to_talk) rec_.set_talk_source([this](double t) { return queue_->talk_held_at(t); });
-      std::vector<int16_t> buf(kRate / 10);
-      auto speaking = [this](double t) {
-        std::lock_guard<std::mutex> lock(mu_);
-        return speaking_ && speaking_(t);
-      };
-      while (!stopping_) {
-        const size_t k = read(buf.data(), buf.size());
-        if (k == 0) break;
-        if (paced()) {  // sample n no earlier than start + n / 16000
-          const double due = t_start + static_cast<double>(n_total + k) / kRate;
-          while (!stopping_) {
-            const double wait = due - clock_();
-            if (wait <= 0) break;
-            std::this_thread::sleep_for(std::chrono::duration<double>(std::min(wait, 0.05)));
-          }
-          if (stopping_) break;
-        }
-        emit(rec_.feed(buf.data(), k, t_start + static_cast<double>(n_total) / kRate, speaking));
-        n_total += k;
-      }
-      if (!stopping_) {
-        emit(rec_.finish(t_start + static_cast<double>(n_total) / kRate));
-        const std::string why = end_reason();
-        if (!why.empty()) {
-          spdlog::error("voice: {} ended: {}", what_, why);
-          queue_->set_input_fault("voice", InputFault::voice_lost, true);
-          queue_->push(ControlCommand{clock_(), "", "voice", "voice control lost"});
-        }
-      }
-    } catch (const std::exception& ex) {
-      spdlog::error("voice: {}: {}", what_, ex.what());
+    // push-to-talk: the talk button (an input device's button mapped to "talk") through the queue,
+    // at each 10 ms frame's time
+    if (settings_.push_to_talk) rec_.set_talk_source([this](double t) { return queue_->talk_held_at(t); });
+    auto speaking = [this](double t) {
+      std::lock_guard<std::mutex> lock(mu_);
+      return speaking_ && speaking_(t);
+    };
+    std::vector<int16_t> buf(kRate / 10);
+    bool lost = false;
+    double audio_end = clock_();  // the stream's audio time so far: a reopened stream starts after it
+    auto report_lost = [&](const std::string& why) {
+      spdlog::error("voice: {}: {}", what_, why);
+      if (lost) return;
+      lost = true;
       queue_->set_input_fault("voice", InputFault::voice_lost, true);
       queue_->push(ControlCommand{clock_(), "", "voice", "voice control lost"});
+    };
+    while (!stopping_) {
+      const double t_start = std::max(clock_(), audio_end);
+      uint64_t n_total = 0;
+      try {
+        open();
+        while (!stopping_) {
+          const size_t k = read(buf.data(), buf.size());
+          if (k == 0) break;
+          if (lost) {
+            lost = false;
+            spdlog::info("voice: {} is back", what_);
+            queue_->set_input_fault("voice", InputFault::voice_lost, false);
+            queue_->push(ControlCommand{clock_(), "", "voice", "voice control back"});
+          }
+          if (paced()) {  // sample n no earlier than start + n / 16000
+            const double due = t_start + static_cast<double>(n_total + k) / kRate;
+            while (!stopping_) {
+              const double wait = due - clock_();
+              if (wait <= 0) break;
+              std::this_thread::sleep_for(std::chrono::duration<double>(std::min(wait, 0.05)));
+            }
+            if (stopping_) break;
+          }
+          emit(rec_.feed(buf.data(), k, t_start + static_cast<double>(n_total) / kRate, speaking));
+          n_total += k;
+        }
+        audio_end = t_start + static_cast<double>(n_total) / kRate;
+        if (stopping_) break;
+        emit(rec_.finish(audio_end));
+        const std::string why = end_reason();
+        if (!why.empty()) report_lost("ended: " + why);
+      } catch (const std::exception& ex) {
+        report_lost(ex.what());
+      }
+      if (!reopens()) break;
+      for (double waited = 0; waited < kReopenS && !stopping_; waited += 0.05)
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
   }
+  static constexpr double kReopenS = 2.0;
 
   std::string what_;
   VoiceRecognizer rec_;
@@ -1041,9 +1062,11 @@ class AlsaVoiceInput : public StreamVoiceInput {
       char b[512];
       for (ssize_t r; (r = ::read(err_fd_, b, sizeof b)) > 0;) err.append(b, static_cast<size_t>(r));
     }
+    close_pipes();  // opened again by the next open()
     while (!err.empty() && (err.back() == '\n' || err.back() == ' ')) err.pop_back();
     return fmt::format("arecord stopped (status {}){}{}", status, err.empty() ? "" : ": ", err);
   }
+  bool reopens() const override { return true; }
   void interrupt() override {
     if (pid_ > 0) ::kill(pid_, SIGTERM);
   }
@@ -1055,9 +1078,12 @@ class AlsaVoiceInput : public StreamVoiceInput {
       ::waitpid(pid_, &status, 0);
       pid_ = 0;
     }
-    for (int* fd : {&fd_, &err_fd_})
-      if (*fd >= 0 && stopping_) ::close(*fd), *fd = -1;
+    if (stopping_) close_pipes();
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+  void close_pipes() {
+    for (int* fd : {&fd_, &err_fd_})
+      if (*fd >= 0) ::close(*fd), *fd = -1;
   }
   std::string device_;
   pid_t pid_ = 0;
