@@ -11,7 +11,7 @@ namespace t4t {
 namespace {
 constexpr const char* kFaultNames[kNumFaultKinds] = {"camera_lost",   "camera_blocked", "depth_lost",
                                                      "no_depth",      "system_slow",    "frames_dropped",
-                                                     "output_lost",   "overheating"};
+                                                     "output_lost",   "overheating",    "vibration_lost"};
 constexpr double kWindowS = 1.0;  // "over the last second"
 }  // namespace
 
@@ -51,7 +51,8 @@ void FaultMonitor::update(FaultKind k, double t, bool holds, const std::string& 
   if (!reason.empty()) s.reason = reason;
   // 1 us of slack, as for the cycles: timestamps come from text files.
   const double hold = k == FaultKind::no_depth || k == FaultKind::output_lost || k == FaultKind::system_slow ||
-                              k == FaultKind::frames_dropped || k == FaultKind::overheating
+                              k == FaultKind::frames_dropped || k == FaultKind::overheating ||
+                              k == FaultKind::vibration_lost
                           ? 0.0
                           : settings_.fault_after_s;
   if (!s.active && t + 1e-6 >= *s.condition_since + hold) {
@@ -124,6 +125,12 @@ void FaultMonitor::mark_said(FaultKind k, double since, double t, const std::str
 std::vector<FaultEvent> FaultMonitor::output(double t, bool failed, const std::string& reason) {
   std::vector<FaultEvent> out;
   update(FaultKind::output_lost, t, failed, reason, t, out);
+  return out;
+}
+
+std::vector<FaultEvent> FaultMonitor::vibration(double t, bool failed, const std::string& reason) {
+  std::vector<FaultEvent> out;
+  update(FaultKind::vibration_lost, t, failed, reason, t, out);
   return out;
 }
 

@@ -265,11 +265,14 @@ void AssistPipeline::deliveries(AssistSummary& summary) {
     if (d.what == "dropped") ++summary.dropped;
     if (d.what == "replaced") ++summary.replaced;
     if (d.what == "failed") ++summary.failed;
-    // An output that fails is a fault too; one that plays again ends it.
+    // An output that fails is a fault too; one that plays again ends it. The rumble device has its
+    // own (its patterns are played as tones meanwhile): a sound that plays does not end it.
     if (d.what == "failed" || d.what == "started" || d.what == "vibrated") {
       std::string why;
       if (d.what == "failed" && d.output.contains("error") && d.output["error"].is_string()) why = d.output["error"];
-      faults(monitor_->output(std::max(d.t, now(nullptr)), d.what == "failed", why), summary);
+      const double at = std::max(d.t, now(nullptr));
+      const bool failed = d.what == "failed";
+      faults(d.output.contains("haptic") ? monitor_->vibration(at, failed, why) : monitor_->output(at, failed, why), summary);
     }
     summary.deliveries.push_back(std::move(d));
   }

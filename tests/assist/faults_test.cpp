@@ -130,9 +130,15 @@ TEST(FaultMonitor, DepthBlackSlowDroppedOutputAndHeat) {
   EXPECT_TRUE(m.active(FaultKind::overheating));
   add(m.temperature(t + 5, 60));
   EXPECT_FALSE(m.active(FaultKind::overheating));
+  add(m.vibration(t, true, "rumble device gone"));
+  EXPECT_TRUE(m.active(FaultKind::vibration_lost));
+  add(m.output(t + 0.1, false));  // a sound that plays is not the rumble device back
+  EXPECT_TRUE(m.active(FaultKind::vibration_lost));
+  add(m.vibration(t + 0.2, false));
+  EXPECT_FALSE(m.active(FaultKind::vibration_lost));
   // each one started and ended
   for (FaultKind k : {FaultKind::camera_blocked, FaultKind::system_slow, FaultKind::frames_dropped,
-                      FaultKind::output_lost, FaultKind::overheating}) {
+                      FaultKind::output_lost, FaultKind::overheating, FaultKind::vibration_lost}) {
     const auto ev = of_kind(all, k);
     ASSERT_GE(ev.size(), 2u) << fault_name(k);
     EXPECT_EQ(ev.front().state, FaultState::start) << fault_name(k);
@@ -451,6 +457,69 @@ TEST(AssistFaults, HapticAutoPlaysObstacleWarningsAsTonesWithoutARumbleDevice) {
       EXPECT_TRUE(std::equal(pcm.samples.begin(), pcm.samples.end(), full.samples.begin()));
     }
   EXPECT_GT(tones, 0) << "an obstacle warning must reach the walker, not only the log";
+}
+
+// A rumble device that fails over [from, to) of the messages' time (unplugged, then back).
+class FlakyRumble : public HapticSink {
+ public:
+  FlakyRumble(double from, double to) : from_(from), to_(to) {}
+  void vibrate(const VibrationPattern&, const Message& m) override {
+    if (m.t >= from_ && m.t < to_) throw Error("rumble device gone (test)");
+  }
+  std::string describe() const override { return "flaky rumble"; }
+
+ private:
+  double from_, to_;
+};
+
+// The gamepad that rumbles the obstacle warnings unplugged mid-walk: each warning it cannot play is
+// played as a tone instead, "vibration lost, warnings as tones" is said at the first, and "vibration
+// back" when it rumbles again. A sound that plays meanwhile does not end the fault.
+TEST(AssistFaults, ARumbleDeviceThatFailsGivesItsWarningsAsTonesAndIsSaid) {
+  TempDir dir;
+  ReplayWriter w(dir.path() / "seq");
+  w.add_span([](double) { return Scene().depth_all(600); }, 0.0, 5.0);
+  AssistOptions o;
+  o.source = "replay:" + (dir.path() / "seq").string();
+  o.speech = "wav:" + (dir.path() / "speech").string();
+  AssistPipeline p(o, nullptr);
+  p.set_haptic(std::make_unique<FlakyRumble>(1.5, 3.0));
+  const auto s = p.run();
+  int vibrated_before = 0, vibrated_after = 0, failed = 0, as_tone = 0;
+  for (const auto& d : s.deliveries) {
+    if (d.key != "obstacle") continue;
+    if (d.what == "vibrated") (d.t < 1.5 ? vibrated_before : vibrated_after) += 1;
+    if (d.what == "vibrated") EXPECT_FALSE(d.t >= 1.5 && d.t < 3.0) << d.t;
+    if (d.what == "failed") {
+      ++failed;
+      EXPECT_EQ(d.output.value("haptic", ""), "flaky rumble");
+    }
+    if (d.what == "started") {
+      ++as_tone;
+      EXPECT_GE(d.t, 1.5);
+      EXPECT_LT(d.t, 3.0 + 1.0);
+      const Pcm pcm = read_wav(d.output["audio"].get<std::string>());
+      EXPECT_GT(pcm.duration_s(), 0.2) << "the pattern as sound";
+    }
+  }
+  EXPECT_GT(vibrated_before, 0);
+  EXPECT_GT(vibrated_after, 0);
+  EXPECT_GT(failed, 0);
+  EXPECT_EQ(as_tone, failed) << "every warning the device could not play is heard";
+  const auto lost = started(s, FaultKind::vibration_lost);
+  ASSERT_EQ(lost.size(), 1u);
+  EXPECT_GE(lost[0].t, 1.5);
+  EXPECT_LT(lost[0].t, 2.5);
+  bool ended = false, said = false, said_back = false;
+  for (const auto& e : s.faults) ended |= e.kind == FaultKind::vibration_lost && e.state == FaultState::end && e.t >= 3.0;
+  for (const auto& d : s.deliveries) {
+    said |= d.what == "started" && d.text == "vibration lost, warnings as tones";
+    said_back |= d.what == "started" && d.text == "vibration back";
+  }
+  EXPECT_TRUE(ended);
+  EXPECT_TRUE(said);
+  EXPECT_TRUE(said_back);
+  EXPECT_TRUE(started(s, FaultKind::output_lost).empty()) << "the sound output never failed";
 }
 
 TEST(AssistFaults, LatencyIsMeasuredPerMessage) {

@@ -12,6 +12,8 @@
 //   frames_dropped  more than fault_dropped_ratio of the last second's frames unreadable (some good)
 //   output_lost     a feedback device failed to play a message
 //   overheating     a thermal zone above fault_thermal_c
+//   vibration_lost  the rumble device failed to play a pattern (unplugged): the patterns are played
+//                   as tones until it works again
 //
 // The monitor is plain logic over the pipeline's clock (the source's time), so tests drive it with
 // any clock they like. It is not thread-safe: the pipeline calls it from its own thread.
@@ -34,9 +36,10 @@ enum class FaultKind {
   system_slow,
   frames_dropped,
   output_lost,
-  overheating
+  overheating,
+  vibration_lost
 };
-constexpr int kNumFaultKinds = 8;
+constexpr int kNumFaultKinds = 9;
 const char* fault_name(FaultKind k);  // "camera_lost", ...
 
 enum class FaultState { start, repeat, end };
@@ -67,6 +70,8 @@ class FaultMonitor {
   std::vector<FaultEvent> observe(double t, const FaultObservation& o);
   // An output device failed (true) or worked (false) at time t.
   std::vector<FaultEvent> output(double t, bool failed, const std::string& reason = "");
+  // The rumble device failed (true) or worked (false) at time t.
+  std::vector<FaultEvent> vibration(double t, bool failed, const std::string& reason = "");
   // A temperature reading (degrees Celsius) at time t.
   std::vector<FaultEvent> temperature(double t, double celsius);
   // A fault already said by someone else (the pipeline's watchdog): active from now on, not said again.

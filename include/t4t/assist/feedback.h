@@ -95,13 +95,16 @@ VibrationPattern vibration_pattern(const Message& message, const AssistSettings&
 class HapticSink {
  public:
   virtual ~HapticSink() = default;
+  // Throws t4t::Error when the pattern could not be played (the device gone): the feedback then
+  // plays it as a tone and the pipeline reports the vibration_lost fault.
   virtual void vibrate(const VibrationPattern& pattern, const Message& message) = 0;
   virtual std::string describe() const = 0;
   virtual bool is_device() const { return true; }  // false: only a record (the log)
 };
 
 // Linux force feedback (FF_RUMBLE) of an input device, e.g. a gamepad: /dev/input/eventN.
-// Throws t4t::Error when the device cannot be opened or has no rumble.
+// Throws t4t::Error when the device cannot be opened or has no rumble. Unplugged, vibrate() opens
+// the path again (the same gamepad plugged back in) and throws while it cannot.
 class EvdevRumbleSink : public HapticSink {
  public:
   explicit EvdevRumbleSink(const std::string& device_path);
@@ -110,6 +113,7 @@ class EvdevRumbleSink : public HapticSink {
   std::string describe() const override { return "evdev rumble " + path_; }
 
  private:
+  bool play(const VibrationPattern& pattern, std::string& error);  // false with the error
   std::string path_;
   int fd_ = -1;
   int max_effects_ = 1;
@@ -259,7 +263,8 @@ class Feedback {
   void run(const Request& r, double now);  // prepares the sound (synthesis) and hands it to the track
   void queue_sound(Sound sound, bool urgent, bool warning, double deadline_t, double now);
   void earcon_sound(Sound& s, Earcon earcon, const std::string& text);
-  void vibrate(const VibrationPattern& p, const Message& m, const std::string& key, double decided_t,
+  // false: the haptic device failed (recorded as such); the caller plays the pattern as a tone
+  bool vibrate(const VibrationPattern& p, const Message& m, const std::string& key, double decided_t,
                double captured_t, double now);
   void handle(const std::vector<TrackEvent>& events);
   void follow_listening(double now);  // the track held while listening_ says so

@@ -198,7 +198,7 @@ bool urgent_message(const Message& m) {
 }
 }  // namespace
 
-void Feedback::vibrate(const VibrationPattern& p, const Message& m, const std::string& key, double decided_t,
+bool Feedback::vibrate(const VibrationPattern& p, const Message& m, const std::string& key, double decided_t,
                        double captured_t, double now) {
   Delivery d;
   d.t = now;
@@ -215,9 +215,11 @@ void Feedback::vibrate(const VibrationPattern& p, const Message& m, const std::s
   } catch (const std::exception& e) {
     spdlog::warn("feedback: vibration '{}' not delivered: {}", m.text, e.what());
     d.what = "failed";
-    d.output = {{"error", e.what()}};
+    d.output = {{"haptic", haptic_->describe()}, {"error", e.what()}};
   }
+  const bool ok = d.what == "vibrated";
   record(std::move(d));
+  return ok;
 }
 
 void Feedback::queue_sound(Sound sound, bool urgent, bool warning, double deadline_t, double now) {
@@ -294,7 +296,7 @@ void Feedback::run(const Request& r, double now) {
     std::snprintf(name, sizeof name, "%06d_fault_%s", count_++, fault_name(e.kind));
     const Earcon earcon = e.state == FaultState::end ? Earcon::fault_end : Earcon::fault_start;
     // On a rumble device, a fault's start also vibrates: three long pulses, unlike every message.
-    if (haptic_ && haptic_->is_device() && e.state == FaultState::start) {
+    if (haptic_ && haptic_->is_device() && e.state == FaultState::start && e.kind != FaultKind::vibration_lost) {
       Message m;
       m.t = e.t;
       m.text = text;
@@ -343,8 +345,9 @@ void Feedback::run(const Request& r, double now) {
         break;
       case FeedbackChannel::vibration: {
         const VibrationPattern p = vibration_pattern(m, settings_);
-        if (haptic_) return vibrate(p, m, key, m.t, r.captured_t, now);
-        if (!vibration_as_tone_) return;
+        if (haptic_ && vibrate(p, m, key, m.t, r.captured_t, now)) return;
+        // no rumble device (auto), or it failed now: the pattern as a tone, so a warning is heard
+        if (!haptic_ && !vibration_as_tone_) return;
         s.out = tone_out_ ? tone_out_.get() : speech_out_.get();
         if (!s.out) return;
         s.pcm = render_vibration_tone(p, settings_);

@@ -56,7 +56,7 @@ EvdevRumbleSink::~EvdevRumbleSink() {
   ::close(fd_);
 }
 
-void EvdevRumbleSink::vibrate(const VibrationPattern& pattern, const Message&) {
+bool EvdevRumbleSink::play(const VibrationPattern& pattern, std::string& error) {
   // The previous pattern's effects are removed; each pulse is one effect whose start delay places it
   // in the rhythm (the kernel plays them; we never sleep here).
   for (int id : effect_ids_) ::ioctl(fd_, EVIOCRMFF, id);
@@ -74,19 +74,34 @@ void EvdevRumbleSink::vibrate(const VibrationPattern& pattern, const Message&) {
     e.replay.length = static_cast<uint16_t>(std::max(0, p.on_ms));
     e.replay.delay = static_cast<uint16_t>(std::max(0, delay));
     if (::ioctl(fd_, EVIOCSFF, &e) < 0) {
-      spdlog::warn("haptic: '{}' refused a rumble effect: {}", path_, std::strerror(errno));
-      break;
+      error = std::string("refused a rumble effect: ") + std::strerror(errno);
+      return false;
     }
     effect_ids_.push_back(e.id);
-    input_event play;
-    std::memset(&play, 0, sizeof play);
-    play.type = EV_FF;
-    play.code = static_cast<uint16_t>(e.id);
-    play.value = 1;
-    if (::write(fd_, &play, sizeof play) != static_cast<ssize_t>(sizeof play))
-      spdlog::warn("haptic: cannot start a rumble on '{}': {}", path_, std::strerror(errno));
+    input_event start;
+    std::memset(&start, 0, sizeof start);
+    start.type = EV_FF;
+    start.code = static_cast<uint16_t>(e.id);
+    start.value = 1;
+    if (::write(fd_, &start, sizeof start) != static_cast<ssize_t>(sizeof start)) {
+      error = std::string("cannot start a rumble: ") + std::strerror(errno);
+      return false;
+    }
     delay += p.on_ms + p.off_ms;
   }
+  return true;
+}
+
+void EvdevRumbleSink::vibrate(const VibrationPattern& pattern, const Message&) {
+  std::string error = "not open";
+  if (fd_ >= 0 && play(pattern, error)) return;
+  // Unplugged (ENODEV), or never reopened: the device again under its path, once per pattern.
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = ::open(path_.c_str(), O_RDWR | O_CLOEXEC);
+  effect_ids_.clear();  // the old descriptor's effects went with it
+  if (fd_ < 0) throw Error("haptic device '" + path_ + "': " + error + "; it does not open again: " + std::strerror(errno));
+  if (!play(pattern, error)) throw Error("haptic device '" + path_ + "': " + error);
+  spdlog::info("haptic: '{}' opened again", path_);
 }
 
 void LogHapticSink::vibrate(const VibrationPattern& pattern, const Message& message) {

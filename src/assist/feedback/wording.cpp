@@ -1,5 +1,6 @@
 // Every word the walker hears is made here: the messages (from the decision engine's typed
 // decisions), the fault announcements, the answers to commands and the status report.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -72,6 +73,7 @@ std::string fault_text(FaultKind kind, FaultState state) {
     case FaultKind::frames_dropped: return end ? "frames normal" : "frames dropped";
     case FaultKind::output_lost: return end ? "sound back" : "sound output lost";
     case FaultKind::overheating: return end ? "temperature normal" : "overheating";
+    case FaultKind::vibration_lost: return end ? "vibration back" : "vibration lost, warnings as tones";
   }
   return "system fault";
 }
@@ -111,10 +113,10 @@ std::string status_text(const StatusReport& s) {
   }
   t += camera_ok ? ", camera ok" : ", camera fault";
   t += depth_ok ? ", depth ok" : ", no depth";
-  for (const auto& f : s.faults)
-    if (f == "system_slow" || f == "output_lost" || f == "overheating") t += ", " + fault_text(
-        f == "system_slow" ? FaultKind::system_slow : f == "output_lost" ? FaultKind::output_lost : FaultKind::overheating,
-        FaultState::start);
+  for (const FaultKind k : {FaultKind::system_slow, FaultKind::output_lost, FaultKind::overheating,
+                           FaultKind::vibration_lost})
+    if (std::find(s.faults.begin(), s.faults.end(), fault_name(k)) != s.faults.end())
+      t += ", " + fault_text(k, FaultState::start);
   for (const auto& f : s.input_faults) t += ", " + input_fault_text(f);
   return t;
 }
