@@ -29,6 +29,28 @@ constexpr const char* kStageNames[kNumStages] = {"acquisition", "segmentation", 
 constexpr double kPaperMs[kNumStages] = {0.14, 101.5, -1, -1, -1};
 constexpr double kPaperAssistanceLogicMs = 74.47;
 
+// --faults nohaptic:FROM-TO: the rumble device fails over those seconds of the run (from its first
+// frame), as an unplugged gamepad does.
+class FailingHapticSink : public HapticSink {
+ public:
+  FailingHapticSink(std::unique_ptr<HapticSink> inner, std::vector<InjectedFault> windows,
+                    const std::atomic<double>* first_t)
+      : inner_(std::move(inner)), windows_(std::move(windows)), first_t_(first_t) {}
+  void vibrate(const VibrationPattern& pattern, const Message& message) override {
+    const double rel = message.t - first_t_->load();
+    for (const auto& w : windows_)
+      if (rel + 1e-9 >= w.from_s && rel < w.to_s) throw Error(describe() + ": no device (injected nohaptic)");
+    inner_->vibrate(pattern, message);
+  }
+  std::string describe() const override { return inner_->describe(); }
+  bool is_device() const override { return inner_->is_device(); }
+
+ private:
+  std::unique_ptr<HapticSink> inner_;
+  std::vector<InjectedFault> windows_;
+  const std::atomic<double>* first_t_;
+};
+
 std::string trim(const std::string& s) {
   const auto a = s.find_first_not_of(" \t");
   if (a == std::string::npos) return "";
@@ -285,6 +307,12 @@ AssistSummary AssistPipeline::run() {
   const bool want_vibration = uses_channel(s, FeedbackChannel::vibration);
   auto haptic = haptic_overridden_ ? std::move(haptic_override_)
                                    : (want_vibration ? make_haptic_sink(options_.haptic) : nullptr);
+  if (haptic && !options_.faults.empty()) {
+    std::vector<InjectedFault> windows;
+    for (const auto& f : parse_fault_plan(options_.faults))
+      if (f.kind == "nohaptic") windows.push_back(f);
+    if (!windows.empty()) haptic = std::make_unique<FailingHapticSink>(std::move(haptic), std::move(windows), &first_frame_t_);
+  }
   // auto without a rumble device: the vibration patterns become tones on the audio output.
   const bool as_tone = !haptic_overridden_ && want_vibration && options_.haptic == "auto" && !haptic;
   auto tone_out = uses_channel(s, FeedbackChannel::tone) || as_tone ? make_audio_out(tones) : nullptr;
@@ -354,7 +382,7 @@ AssistSummary AssistPipeline::run() {
     std::optional<Frame> frame = source_->next();
     const double acquisition_ms = ms_since(t0);
     if (!frame) break;
-    if (!summary.first_t) summary.first_t = frame->t;
+    if (!summary.first_t) summary.first_t = frame->t, first_frame_t_ = frame->t;
     if (frame->heartbeat) {
       // Nothing came: the silence itself is what the monitor must see.
       ++summary.heartbeats;

@@ -549,6 +549,7 @@ FaultKind expected_fault(const std::string& injected) {
   if (injected == "nodepth") return FaultKind::depth_lost;
   if (injected == "slow") return FaultKind::system_slow;
   if (injected == "drop") return FaultKind::frames_dropped;
+  if (injected == "nohaptic") return FaultKind::vibration_lost;
   return FaultKind::camera_lost;  // stall, gone
 }
 }  // namespace
@@ -558,9 +559,20 @@ FaultScore score_faults(const AssistSummary& s, const std::vector<InjectedFault>
   const double t0 = s.first_t.value_or(0);
   for (const InjectedFault& p : plan) {
     if (p.from_s + 1.0 > walk_s) continue;  // starts too close to the walk's end to be judged
-    ++f.injected;
     const FaultKind k = expected_fault(p.kind);
-    const double from = t0 + p.from_s, to = t0 + p.to_s;
+    double from = t0 + p.from_s;
+    const double to = t0 + p.to_s;
+    if (p.kind == "nohaptic") {
+      // A rumble device's failure shows when a pattern is to be played: judged from the first
+      // vibration it failed in the interval; none (no warning then): nothing to say.
+      std::optional<double> first;
+      for (const Delivery& d : s.deliveries)
+        if (d.what == "failed" && d.output.contains("haptic") && d.t >= from - 1e-6 && d.t < to && (!first || d.t < *first))
+          first = d.t;
+      if (!first) continue;
+      from = *first;
+    }
+    ++f.injected;
     std::optional<double> said, ended;
     for (const FaultEvent& e : s.faults) {
       if (e.kind != k) continue;

@@ -475,16 +475,8 @@ class FlakyRumble : public HapticSink {
 // The gamepad that rumbles the obstacle warnings unplugged mid-walk: each warning it cannot play is
 // played as a tone instead, "vibration lost, warnings as tones" is said at the first, and "vibration
 // back" when it rumbles again. A sound that plays meanwhile does not end the fault.
-TEST(AssistFaults, ARumbleDeviceThatFailsGivesItsWarningsAsTonesAndIsSaid) {
-  TempDir dir;
-  ReplayWriter w(dir.path() / "seq");
-  w.add_span([](double) { return Scene().depth_all(600); }, 0.0, 5.0);
-  AssistOptions o;
-  o.source = "replay:" + (dir.path() / "seq").string();
-  o.speech = "wav:" + (dir.path() / "speech").string();
-  AssistPipeline p(o, nullptr);
-  p.set_haptic(std::make_unique<FlakyRumble>(1.5, 3.0));
-  const auto s = p.run();
+// Checks a run whose rumble device failed over [1.5, 3) s: see the test below.
+void expect_rumble_lost_and_back(const AssistSummary& s, const std::string& sink) {
   int vibrated_before = 0, vibrated_after = 0, failed = 0, as_tone = 0;
   for (const auto& d : s.deliveries) {
     if (d.key != "obstacle") continue;
@@ -492,7 +484,7 @@ TEST(AssistFaults, ARumbleDeviceThatFailsGivesItsWarningsAsTonesAndIsSaid) {
     if (d.what == "vibrated") EXPECT_FALSE(d.t >= 1.5 && d.t < 3.0) << d.t;
     if (d.what == "failed") {
       ++failed;
-      EXPECT_EQ(d.output.value("haptic", ""), "flaky rumble");
+      EXPECT_EQ(d.output.value("haptic", ""), sink);
     }
     if (d.what == "started") {
       ++as_tone;
@@ -520,6 +512,28 @@ TEST(AssistFaults, ARumbleDeviceThatFailsGivesItsWarningsAsTonesAndIsSaid) {
   EXPECT_TRUE(said);
   EXPECT_TRUE(said_back);
   EXPECT_TRUE(started(s, FaultKind::output_lost).empty()) << "the sound output never failed";
+}
+
+// The gamepad that rumbles the obstacle warnings unplugged mid-walk: each warning it cannot play is
+// played as a tone instead, "vibration lost, warnings as tones" is said at the first, and "vibration
+// back" when it rumbles again. A sound that plays meanwhile does not end the fault. Once with a
+// device that fails, once with the failure injected (--faults nohaptic:1.5-3).
+TEST(AssistFaults, ARumbleDeviceThatFailsGivesItsWarningsAsTonesAndIsSaid) {
+  TempDir dir;
+  ReplayWriter w(dir.path() / "seq");
+  w.add_span([](double) { return Scene().depth_all(600); }, 0.0, 5.0);
+  AssistOptions o;
+  o.source = "replay:" + (dir.path() / "seq").string();
+  o.speech = "wav:" + (dir.path() / "speech").string();
+  {
+    AssistPipeline p(o, nullptr);
+    p.set_haptic(std::make_unique<FlakyRumble>(1.5, 3.0));
+    expect_rumble_lost_and_back(p.run(), "flaky rumble");
+  }
+  o.speech = "wav:" + (dir.path() / "speech2").string();
+  o.haptic = "log";
+  o.faults = "nohaptic:1.5-3";
+  expect_rumble_lost_and_back(run_assist(o, nullptr), "haptic log");
 }
 
 TEST(AssistFaults, LatencyIsMeasuredPerMessage) {

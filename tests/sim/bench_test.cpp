@@ -295,6 +295,32 @@ TEST(SimBenchScore, BadWalkJsonNamesTheWalk) {
   }
 }
 
+// An injected rumble failure (nohaptic) is judged from the first pattern the device failed to play
+// in its interval (the failure shows only then), and not at all when no pattern was to be played.
+TEST(SimBenchScore, InjectedRumbleFailureIsJudgedFromItsFirstFailedPattern) {
+  AssistSummary s;
+  s.first_t = 10.0;
+  Delivery failed;
+  failed.t = 12.2, failed.what = "failed", failed.key = "obstacle";
+  failed.output = {{"haptic", "haptic log"}, {"error", "no device (injected nohaptic)"}};
+  Delivery spoken;  // a failed sound is not the rumble device
+  spoken.t = 11.1, spoken.what = "failed", spoken.key = "walkable", spoken.output = {{"error", "x"}};
+  s.deliveries = {spoken, failed};
+  s.faults = {{12.2, FaultKind::vibration_lost, FaultState::start, 12.2, ""},
+              {13.6, FaultKind::vibration_lost, FaultState::end, 12.2, ""}};
+  const auto f = score_faults(s, parse_fault_plan("nohaptic:1-3"), 10.0);
+  EXPECT_EQ(f.injected, 1);
+  EXPECT_EQ(f.said_within_1s, 1);
+  EXPECT_EQ(f.ends_said, 1);
+  EXPECT_NEAR(f.max_delay_s, 0.0, 1e-9) << "said at the failure itself";
+  s.faults.clear();  // never said: a miss
+  const auto g = score_faults(s, parse_fault_plan("nohaptic:1-3"), 10.0);
+  EXPECT_EQ(g.injected, 1);
+  EXPECT_EQ(g.said_within_1s, 0);
+  s.deliveries = {spoken};  // nothing to vibrate in the interval: nothing to judge
+  EXPECT_EQ(score_faults(s, parse_fault_plan("nohaptic:1-3"), 10.0).injected, 0);
+}
+
 TEST(SimBenchMessages, JsonlRoundTripAndBadLine) {
   TempDir tmp;
   const auto truth = hand_made_truth();

@@ -169,7 +169,7 @@ T4T_COMMAND(assist) {
                   "auto (a rumble device, else the vibrations as tones) | evdev:/dev/input/eventN | log | off")
       ->capture_default_str();
   cmd->add_option("--faults", args.faults,
-                  "inject faults for a test: KIND:FROM-TO[,...] (drop, stall, gone, black, nodepth, slow; seconds)");
+                  "inject faults for a test: KIND:FROM-TO[,...] (drop, stall, gone, black, nodepth, slow, nohaptic; seconds)");
   cmd->add_option("--control", args.controls,
                   "live commands from: stdin (lines; single keys on a terminal), evdev:/dev/input/eventN (buttons), "
                   "voice[:FILE.wav|alsa[:DEVICE]] (repeatable; key maps in configs/assist.yaml)");

@@ -103,7 +103,7 @@ T4T_COMMAND(sim_bench) {
                 "no model: the exact masks with the sensor depth of the TUM sequence (what depth alone changes)");
   cmd->add_option("--config", args.config, "assistance settings (YAML, see configs/assist.yaml); default: its defaults");
   cmd->add_option("--faults", args.faults,
-                  "inject faults into every walk, KIND:FROM-TO[,...] (drop, stall, gone, black, nodepth, slow; seconds), "
+                  "inject faults into every walk, KIND:FROM-TO[,...] (drop, stall, gone, black, nodepth, slow, nohaptic; seconds), "
                   "and report whether each was said within 1 s (with --ground-truth or no model: the exact masks)");
   cmd->add_option("--distance-tolerance", args.distance_tolerance,
                   "metres a spoken distance may differ and still agree")

@@ -158,6 +158,7 @@ class AssistPipeline {
   std::unique_ptr<FaultMonitor> monitor_;
   bool live_ = false;
   std::atomic<double> virtual_now_{0};
+  std::atomic<double> first_frame_t_{0};  // the run's first frame (fault injection's time base)
   CommandQueue queue_;
   std::vector<std::unique_ptr<ControlInput>> inputs_;
   double speech_gain_ = 1;

@@ -1,5 +1,6 @@
 // Fault injection: a source wrapper that drops, stalls, blackens, strips depth from, loses and
 // slows the frames of any source over given intervals of its time (tests, sim-bench --faults).
+// (nohaptic, the rumble device failing, is the pipeline's: it wraps the haptic sink.)
 #include <cmath>
 
 #include <opencv2/core.hpp>
@@ -12,7 +13,8 @@ namespace t4t {
 namespace {
 
 constexpr const char* kFaultForm =
-    "KIND:FROM-TO[:ARG] with KIND drop, stall, gone, black, nodepth or slow and seconds FROM < TO (e.g. stall:2-3.5)";
+    "KIND:FROM-TO[:ARG] with KIND drop, stall, gone, black, nodepth, slow or nohaptic and seconds FROM < TO (e.g. "
+    "stall:2-3.5)";
 
 double number(const std::string& s, const std::string& part) {
   size_t used = 0;
@@ -99,7 +101,7 @@ std::vector<InjectedFault> parse_fault_plan(const std::string& text) {
     InjectedFault f;
     f.kind = part.substr(0, c1);
     bool known = false;
-    for (const char* k : {"drop", "stall", "gone", "black", "nodepth", "slow"}) known |= f.kind == k;
+    for (const char* k : {"drop", "stall", "gone", "black", "nodepth", "slow", "nohaptic"}) known |= f.kind == k;
     if (!known) throw Error("--faults: unknown fault kind '" + f.kind + "' in '" + part + "'; expected " + kFaultForm);
     std::string rest = part.substr(c1 + 1);
     const size_t c2 = rest.find(':');
