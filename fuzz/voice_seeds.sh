@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The starting corpus of voice_fuzz: spoken commands rendered by espeak-ng at 16 kHz mono (as WAV
 # files, first byte 0, and as raw samples, first byte 1, with push-to-talk off and on), a command in
-# other WAV formats (rates, channels, 8/24/32-bit, float), and a stretch of silence and of noise. Without espeak-ng or sox: the silence and noise only.
+# other WAV formats (rates, channels, 8/24/32-bit, float), and a stretch of silence and of noise.
+# Without espeak-ng or sox: the silence and noise only.
 #   fuzz/voice_seeds.sh OUT_DIR
 set -euo pipefail
 out=${1:?usage: fuzz/voice_seeds.sh OUT_DIR}

@@ -198,7 +198,8 @@ AssistPipeline::AssistPipeline(const AssistOptions& options, FrameSegmenter* seg
     throw Error("source '" + options_.source +
                 "' needs a segmentation model (--model/--checkpoint); only replay:DIR brings its own masks");
   if (!options_.faults.empty())
-    source_ = make_fault_injecting_source(std::move(source_), parse_fault_plan(options_.faults));
+    fault_plan_ = parse_fault_plan(options_.faults);
+  if (!fault_plan_.empty()) source_ = make_fault_injecting_source(std::move(source_), fault_plan_);
   // Live sources (and recordings played in real time) run on a capture thread, newest frame winning.
   live_ = options_.realtime || source_->clock().has_value();
   if (live_) source_ = make_latest_frame_source(std::move(source_), !source_->clock().has_value(), options_.heartbeat_s);
@@ -307,9 +308,9 @@ AssistSummary AssistPipeline::run() {
   const bool want_vibration = uses_channel(s, FeedbackChannel::vibration);
   auto haptic = haptic_overridden_ ? std::move(haptic_override_)
                                    : (want_vibration ? make_haptic_sink(options_.haptic) : nullptr);
-  if (haptic && !options_.faults.empty()) {
+  if (haptic) {
     std::vector<InjectedFault> windows;
-    for (const auto& f : parse_fault_plan(options_.faults))
+    for (const auto& f : fault_plan_)
       if (f.kind == "nohaptic") windows.push_back(f);
     if (!windows.empty()) haptic = std::make_unique<FailingHapticSink>(std::move(haptic), std::move(windows), &first_frame_t_);
   }

@@ -142,6 +142,7 @@ class AssistPipeline {
   AssistOptions options_;
   FrameSegmenter* segmenter_;
   std::unique_ptr<FrameSource> source_;
+  std::vector<InjectedFault> fault_plan_;  // --faults, parsed
   std::unique_ptr<DecisionEngine> engine_;
   std::unique_ptr<Feedback> feedback_;
   std::unique_ptr<EventLog> log_;

@@ -183,6 +183,8 @@ class EvdevInput : public ControlInput {
 
  private:
   void say(const std::string& text) { queue_->push({clock_(), "", "evdev", text}); }
+  // the input fault `status` says while the device is away
+  void controller_lost(bool lost) { queue_->set_input_fault("evdev:" + path_, InputFault::controller_lost, lost); }
   void pressed(const PressDetector::Press& p) {
     if (virtual_clock_) virtual_now_ = std::max(virtual_now_, p.t);  // a replay: the press's own time
     const auto it = map_.find(p.code);
@@ -213,12 +215,12 @@ class EvdevInput : public ControlInput {
         if (!ever_open) spdlog::warn("control: input device '{}' does not open: {}", path_, std::strerror(errno));
         if (ever_open && !lost_said) say("controller lost"), lost_said = true;
         if (!ever_open && !lost_said) say("controller not found"), lost_said = true;
-        queue_->set_input_fault("evdev:" + path_, InputFault::controller_lost, true);
+        controller_lost(true);
         sleep_for(0.5);
         continue;
       }
       if (lost_said) say(ever_open ? "controller back" : "controller found");
-      queue_->set_input_fault("evdev:" + path_, InputFault::controller_lost, false);
+      controller_lost(false);
       lost_said = false;
       ever_open = true;
       struct stat st {};
@@ -232,7 +234,7 @@ class EvdevInput : public ControlInput {
       ::close(fd);
       if (talking_) talk(false, 0);  // unplugged with the talk button held: not listening on and on
       if (!stop_ && !lost_said) say("controller lost"), lost_said = true;
-      if (!stop_) queue_->set_input_fault("evdev:" + path_, InputFault::controller_lost, true);
+      if (!stop_) controller_lost(true);
     }
   }
 

@@ -597,14 +597,13 @@ struct VoiceRecognizer::Impl {
     // Nothing said. Half a second or more of digital silence (every sample within +-kDeadLevel; a
     // working microphone's own noise is far above it): the microphone is muted or dead. Said, so
     // that the wearer does not take it for words not understood, nor wait for an answer.
-    const bool dead = std::all_of(ptt_audio.begin(), ptt_audio.end(), [](int16_t v) { return std::abs(v) <= kDeadLevel; });
-    if (ptt_audio.size() >= 50 * kFrame && dead) out.push_back(press_prompt(t, ptt_start, "microphone silent", "no_sound"));
+    if (ptt_audio.size() >= 50 * kFrame && digital_silence(ptt_audio.data(), ptt_audio.size()))
+      out.push_back(prompt(t, ptt_start, "microphone silent", "no_sound"));
   }
 
   // The stream's own health, frame by frame: a run of digital silence, or sound again after it.
   void microphone_check(const int16_t* f, double t, std::vector<VoiceEvent>& out) {
-    const bool dead = std::all_of(f, f + kFrame, [](int16_t v) { return std::abs(v) <= kDeadLevel; });
-    if (dead) {
+    if (digital_silence(f, kFrame)) {
       if (dead_since < 0) dead_since = t;
       sound_since = -1;
     } else {
@@ -614,15 +613,19 @@ struct VoiceRecognizer::Impl {
     const double frame_end = t + 1.0 / 100;
     if (!microphone_silent && dead_since >= 0 && frame_end - dead_since >= kSilentMicrophoneS - 1e-9) {
       microphone_silent = true;
-      out.push_back(press_prompt(t, dead_since, "microphone silent", "microphone_silent"));
+      out.push_back(prompt(t, dead_since, "microphone silent", "microphone_silent"));
     } else if (microphone_silent && sound_since >= 0 && frame_end - sound_since >= kMicrophoneBackS - 1e-9) {
       microphone_silent = false;
-      out.push_back(press_prompt(t, sound_since, "microphone back", "microphone_back"));
+      out.push_back(prompt(t, sound_since, "microphone back", "microphone_back"));
     }
   }
 
-  // A press answered with words alone (no command), at t.
-  static VoiceEvent press_prompt(double t, double start, const char* say, const char* decision) {
+  static bool digital_silence(const int16_t* x, size_t n) {
+    return std::all_of(x, x + n, [](int16_t v) { return std::abs(v) <= kDeadLevel; });
+  }
+
+  // Words alone (no command) at t: a press answered, or the microphone's state.
+  static VoiceEvent prompt(double t, double start, const char* say, const char* decision) {
     VoiceEvent e;
     e.t = t;
     e.start = start;
@@ -633,12 +636,12 @@ struct VoiceRecognizer::Impl {
 
   // The talk button let go at t after the system spoke over what was said: asked again.
   void press_interrupted(double t, std::vector<VoiceEvent>& out) const {
-    out.push_back(press_prompt(t, ptt_start, "say again", "interrupted"));  // by the system's own speech
+    out.push_back(prompt(t, ptt_start, "say again", "interrupted"));  // by the system's own speech
   }
 
   // The talk button held past push_to_talk_max_s at t (stuck, or held by the grip): said once.
   void press_too_long(double t, std::vector<VoiceEvent>& out) const {
-    out.push_back(press_prompt(t, ptt_held_since, "talk button held too long", "too_long"));
+    out.push_back(prompt(t, ptt_held_since, "talk button held too long", "too_long"));
   }
 
   // `snr_db`: the segmenter's or the press's estimate, or < 0 to estimate it from the utterance alone.

@@ -67,8 +67,8 @@ std::string wav_bytes(const Pcm& pcm) {
   return s;
 }
 
-// One sample of the data chunk as 16 bits: PCM of 8 (unsigned), 16, 24 or 32 bits, or IEEE float of
-// 32 or 64 bits (clamped to [-1, 1]; NaN is silence).
+// One sample of the data chunk as 16 bits: PCM of 8 (unsigned), 24 or 32 bits, or IEEE float of 32
+// or 64 bits (clamped to [-1, 1]; NaN is silence). (16-bit PCM is copied as it is.)
 int16_t sample_to_16(const char* p, int bits, bool is_float) {
   auto clamp16 = [](double v) {
     return static_cast<int16_t>(std::lround(std::clamp(v, -32768.0, 32767.0)));
@@ -88,7 +88,6 @@ int16_t sample_to_16(const char* p, int bits, bool is_float) {
   const auto* u = reinterpret_cast<const uint8_t*>(p);
   switch (bits) {
     case 8: return static_cast<int16_t>((static_cast<int>(u[0]) - 128) * 256);
-    case 16: return static_cast<int16_t>(u[0] | (u[1] << 8));
     case 24: {
       const int32_t v = static_cast<int32_t>((static_cast<uint32_t>(u[0]) << 8) | (static_cast<uint32_t>(u[1]) << 16) |
                                              (static_cast<uint32_t>(u[2]) << 24)) >> 8;

@@ -42,7 +42,7 @@ Pcm resample_mono(const Pcm& pcm, int sample_rate) {
       out.samples[i] = static_cast<int16_t>(std::lround(std::clamp(mono[i], -32768.f, 32767.f)));
     return out;
   }
-  // Cut-off in cycles per input sample: 0.475 of the lower of the two rates' sample frequencies.
+  // Cut-off in cycles per input sample: 0.95 of the lower of the two Nyquist frequencies.
   const double ratio = static_cast<double>(sample_rate) / pcm.sample_rate;
   const double fc = 0.475 * std::min(1.0, ratio);
   constexpr int kZeroCrossings = 32;     // of the sinc on each side
