@@ -334,13 +334,26 @@ AssistSummary AssistPipeline::run() {
   check(!voice || !s.voice.push_to_talk || device,
         "--control voice with control.voice.push_to_talk: true also needs the device of its talk button "
         "(--control evdev:/dev/input/eventN, a button mapped to 'talk' in control.buttons): the voice would never listen");
-  // Push-to-talk: while the wearer holds the button (not past push_to_talk_max_s: a stuck one),
-  // sentences wait so that the words are heard; warnings still play.
-  if (voice && s.voice.push_to_talk)
+  for (const auto& spec : options_.controls) {
+    inputs_.push_back(make_control_input(spec, s));
+    spdlog::info("assist: control: {}", inputs_.back()->describe());
+  }
+  // While the wearer gives a command, sentences wait so that the words are heard; warnings still
+  // play. Push-to-talk: the button held (not past push_to_talk_max_s: a stuck one). Wake word: an
+  // utterance that began with it, until it is decoded (at most an utterance's 6 s).
+  if (voice && s.voice.push_to_talk) {
     feedback_->set_listening([this, max_s = s.voice.push_to_talk_max_s](double t) {
       const std::optional<double> since = queue_.talk_held_since(t);
       return since && t - *since < max_s;
     });
+  } else if (voice) {
+    std::vector<const VoiceInput*> voices;
+    for (const auto& in : inputs_)
+      if (const auto* v = dynamic_cast<const VoiceInput*>(in.get())) voices.push_back(v);
+    feedback_->set_listening([voices](double) {
+      return std::any_of(voices.begin(), voices.end(), [](const VoiceInput* v) { return v->addressed(); });
+    }, "wake word");
+  }
   if (live_) {
     feedback_->start_worker([this] { return now(nullptr); });
     watchdog_ = std::thread([this] { watchdog_loop(); });
@@ -349,10 +362,6 @@ AssistSummary AssistPipeline::run() {
   view_ = make_view_sink(options_.view, s.source_fps);
   speech_rate_wpm_ = s.speech_rate_wpm;
   tone_volume_ = s.tone_volume;
-  for (const auto& spec : options_.controls) {
-    inputs_.push_back(make_control_input(spec, s));
-    spdlog::info("assist: control: {}", inputs_.back()->describe());
-  }
   for (auto& in : inputs_) {
     // the voice must not take the system's own speech for a command
     if (auto* voice = dynamic_cast<VoiceInput*>(in.get()))

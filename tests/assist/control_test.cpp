@@ -1,6 +1,7 @@
 // The wearer in control: the command grammar, press detection, the key maps of configs/assist.yaml,
 // an input device replayed from recorded input_event records (short, long and double presses,
 // unplug and replug), and commands driving the real pipeline, acknowledged at once.
+#include <algorithm>
 #include <chrono>
 #include <fstream>
 #include <linux/input.h>
@@ -11,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include "replay_util.h"
+#include "test_util.h"
 #include "t4t/assist/control.h"
 #include "t4t/assist/feedback.h"
 #include "t4t/assist/pipeline.h"
@@ -438,6 +440,68 @@ TEST(Control, HoldingTheTalkButtonHoldsBackSentencesNotWarnings) {
     EXPECT_EQ(after, 2) << "a stuck button does not silence the sentences: 6.0 s (at 6.1 s) and 8.0 s";
     EXPECT_EQ(s.held_back, 1) << "the sentence of 4.0 s, cut at the press";
   }
+}
+
+// Wake-word mode in the real pipeline: once the wake word is heard in an utterance under way, the
+// sentences wait until it is decoded (a sentence would cut the command short: its audio is not
+// listened to); then the command runs and the held sentence comes. The microphone's stand-in is a
+// quiet room with "navigator search chair" from kSaidAt s.
+TEST(Control, TheWakeWordHoldsBackSentencesUntilTheCommandIsHeard) {
+  if (!voice_available()) GTEST_SKIP() << "built without pocketsphinx";
+  ASSERT_EQ(run_command("command -v espeak-ng && command -v sox"), 0) << "the test needs espeak-ng and sox";
+  TempDir dir;
+  testing::ReplayWriter w(dir.path() / "seq");
+  w.add_span([](double) {  // a path on the left: a sentence every 2 s
+    testing::Scene sc;
+    sc.floor_in_third(kLeft, 60);
+    return sc;
+  }, 0.0, 9.0);
+  const auto said = dir.path() / "said.wav";
+  std::string output;
+  ASSERT_EQ(run_command("espeak-ng -v en-us+klatt -s 150 -w '" + (dir.path() / "raw.wav").string() +
+                            "' 'navigator search chair' && sox -R '" + (dir.path() / "raw.wav").string() +
+                            "' -r 16000 -c 1 -b 16 '" + said.string() + "' norm -3",
+                        &output),
+            0)
+      << output;
+  const std::vector<int16_t> speech = read_wav(said).samples;
+  constexpr double kSaidAt = 2.9;
+  Pcm mic;
+  mic.sample_rate = 16000;
+  mic.samples.resize(16000 * 9);
+  std::mt19937 rng(3);
+  std::uniform_int_distribution<int> noise(-40, 40);
+  for (auto& v : mic.samples) v = static_cast<int16_t>(noise(rng));
+  const size_t at = static_cast<size_t>(kSaidAt * 16000);
+  for (size_t i = 0; i < speech.size() && at + i < mic.samples.size(); ++i)
+    mic.samples[at + i] = static_cast<int16_t>(std::clamp(mic.samples[at + i] + speech[i], -32768, 32767));
+  write_wav(dir.path() / "mic.wav", mic);
+  AssistOptions o;
+  o.source = "replay:" + (dir.path() / "seq").string();
+  o.speech = "wav:" + (dir.path() / "out").string();
+  o.realtime = true;
+  o.controls = {"voice:" + (dir.path() / "mic.wav").string()};
+  const AssistSummary s = run_assist(o, nullptr);
+  const double said_end = kSaidAt + speech.size() / 16000.0;
+  double heard_at = -1;  // the command's acknowledgement
+  int during = 0, after = 0, again = 0;
+  for (const Delivery& d : s.deliveries) {
+    if (d.what != "started") continue;
+    if (d.key == "ack" && d.text == "searching chair") heard_at = d.t;
+    again += d.key == "ack" && d.text == "say again";
+    if (d.key != "walkable") continue;
+    // the wake word is heard 0.9 s into the utterance (its lead-in, then "navigator"): from 3.6 s
+    if (d.t > kSaidAt + 0.9 && d.t < said_end + 0.4) {
+      ++during;
+      ADD_FAILURE() << "'" << d.text << "' started at " << d.t << " s, in the command (" << kSaidAt << "-" << said_end << " s)";
+    }
+    after += d.t >= said_end + 0.4 && d.t < said_end + 1.5;
+  }
+  EXPECT_EQ(during, 0);
+  EXPECT_EQ(again, 0) << "the command was not cut short";
+  EXPECT_GT(heard_at, said_end) << "the command ran";
+  EXPECT_LT(heard_at, said_end + 1.5);
+  EXPECT_GE(after, 1) << "the sentence of 4.0 s comes once the command is heard";
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -63,15 +63,18 @@ class VoiceTest : public ::testing::Test {
     }
     return out;
   }
+  // The recogniser's decisions over `audio`, but for "addressed" (the wake word heard in an
+  // utterance under way: TheWakeWordMarksTheUtteranceAsAddressedUntilItIsDecoded).
   static std::vector<VoiceEvent> run(VoiceRecognizer& rec, const std::vector<int16_t>& audio,
                                      const std::function<bool(double)>& ignore = nullptr) {
     std::vector<VoiceEvent> out;
-    for (size_t i = 0; i < audio.size(); i += 1600) {
-      auto e = rec.feed(audio.data() + i, std::min<size_t>(1600, audio.size() - i), i / 16000.0, ignore);
-      out.insert(out.end(), e.begin(), e.end());
-    }
-    auto e = rec.finish(audio.size() / 16000.0);
-    out.insert(out.end(), e.begin(), e.end());
+    auto keep = [&out](const std::vector<VoiceEvent>& events) {
+      for (const auto& e : events)
+        if (e.decision != "addressed") out.push_back(e);
+    };
+    for (size_t i = 0; i < audio.size(); i += 1600)
+      keep(rec.feed(audio.data() + i, std::min<size_t>(1600, audio.size() - i), i / 16000.0, ignore));
+    keep(rec.finish(audio.size() / 16000.0));
     return out;
   }
   static std::vector<std::string> commands(const std::vector<VoiceEvent>& events) {
@@ -206,6 +209,117 @@ TEST_F(VoiceTest, AudioWhileTheSystemSpeaksIsIgnored) {
   const auto events = run(rec, audio, [](double t) { return t > 0.5 && t < 3.5; });
   EXPECT_TRUE(commands(events).empty()) << commands(events).front();
   EXPECT_TRUE(prompts(events).empty()) << prompts(events).front();
+}
+
+// Wake-word mode, the system starting to speak in the middle of an utterance (its frames are not
+// listened to): one that began with the wake word is asked again, never executed (what came
+// before the cut may be half of a command); talk cut the same way gives nothing, also talk with the
+// wake word in it.
+TEST_F(VoiceTest, AnUtteranceTheSystemSpeaksOverIsAskedAgainWhenItWasAddressed) {
+  VoiceSettings settings;
+  // the system speaks for a second from `fraction` of the speech's length, or (fraction > 1) that
+  // many seconds after its last sound less one
+  auto cut_at = [&](const std::string& text, double fraction) {
+    VoiceRecognizer rec{settings};
+    const auto said = speak(text);
+    const auto last = std::find_if(said.rbegin(), said.rend(), [](int16_t v) { return std::abs(v) > 300; });
+    const double spoken = (said.rend() - last) / 16000.0;
+    const double from = 1.0 + (fraction <= 1 ? fraction * spoken : spoken + fraction - 1);  // speech from 1.0 s
+    return run(rec, stream({text}), [from](double t) { return t >= from && t < from + 1.0; });
+  };
+  for (const char* command : {"navigator search chair", "navigator count water bottle", "navigator mute"}) {
+    // in the command, and in the pause after it, before its end is heard (0.4 s of pause)
+    for (double fraction : {0.7, 1.15}) {
+      const auto events = cut_at(command, fraction);
+      EXPECT_TRUE(commands(events).empty()) << command << " at " << fraction << ": " << commands(events).front();
+      EXPECT_EQ(prompts(events), std::vector<std::string>{"say again"}) << command << " at " << fraction;
+      const auto it = std::find_if(events.begin(), events.end(), [](const VoiceEvent& e) { return !e.say.empty(); });
+      if (it == events.end()) continue;
+      EXPECT_EQ(it->decision, "interrupted");
+      EXPECT_GE(it->wake_confidence, settings.wake_threshold);
+      EXPECT_THAT(it->heard, ::testing::StartsWith("navigator"));
+    }
+  }
+  for (const char* talk : {"please pass me the salt and the pepper", "the navigator on the ship checked the map"}) {
+    const auto events = cut_at(talk, 0.6);
+    EXPECT_TRUE(prompts(events).empty()) << talk << ": " << prompts(events).front();
+    EXPECT_TRUE(commands(events).empty()) << talk;
+  }
+}
+
+// Wake-word mode: while an utterance goes on, once the wake word is heard in it, addressed() says
+// so until the utterance is decoded (the feedback's sentences wait meanwhile). Talk never is, nor
+// talk with the wake word after other words.
+TEST_F(VoiceTest, TheWakeWordMarksTheUtteranceAsAddressedUntilItIsDecoded) {
+  auto addressed_spans = [&](const std::vector<int16_t>& audio, std::vector<VoiceEvent>* events) {
+    VoiceRecognizer rec{VoiceSettings{}};
+    std::vector<std::pair<double, double>> spans;  // [first, last] times addressed() was true after a feed
+    for (size_t i = 0; i < audio.size(); i += 1600) {
+      auto e = rec.feed(audio.data() + i, std::min<size_t>(1600, audio.size() - i), i / 16000.0);
+      events->insert(events->end(), e.begin(), e.end());
+      const double t = (i + 1600) / 16000.0;
+      if (rec.addressed()) {
+        if (spans.empty() || spans.back().second < t - 0.15) spans.emplace_back(t, t);
+        spans.back().second = t;
+      }
+    }
+    auto e = rec.finish(audio.size() / 16000.0);
+    events->insert(events->end(), e.begin(), e.end());
+    EXPECT_FALSE(rec.addressed());
+    return spans;
+  };
+  const double spoken = speak("navigator search chair").size() / 16000.0;
+  std::vector<VoiceEvent> events;
+  const auto spans = addressed_spans(stream({"navigator search chair", "please pass me the salt and the pepper",
+                                             "the navigator on the ship checked the map"}),
+                                     &events);
+  ASSERT_EQ(spans.size(), 1u) << "only the command is addressed to us";
+  EXPECT_GE(spans[0].first, 1.0 + 0.6) << "not before the wake word is said";
+  EXPECT_LE(spans[0].first, 1.0 + 1.5) << "from the wake word on (the speech starts at 1.0 s)";
+  EXPECT_GE(spans[0].second, 1.0 + spoken) << "to the end of the command";
+  EXPECT_EQ(commands(events), std::vector<std::string>{"search chair"});
+  const auto addressed = std::find_if(events.begin(), events.end(), [](const VoiceEvent& e) { return e.decision == "addressed"; });
+  const auto command = std::find_if(events.begin(), events.end(), [](const VoiceEvent& e) { return !e.command.empty(); });
+  ASSERT_NE(addressed, events.end());
+  EXPECT_LT(addressed, command);
+  EXPECT_TRUE(addressed->say.empty() && addressed->command.empty()) << "nothing said, nothing done";
+  EXPECT_NEAR(addressed->t, spans[0].first, 0.11);
+  EXPECT_LE(spans[0].second, command->t + 0.11) << "let go once the command is decoded";
+  EXPECT_EQ(std::count_if(events.begin(), events.end(), [](const VoiceEvent& e) { return e.decision == "addressed"; }), 1);
+}
+
+// A decision is the utterance's alone: the same command, cut the same way, gives the very same
+// confidences and margin after other utterances (talk and commands, with the wake-word searches
+// they bring) as first thing. pocketsphinx's dither and noise statistics otherwise carry over from
+// one decode to the next (a search more changed 1-3% of the decisions in voice_accuracy.sh).
+TEST_F(VoiceTest, ADecisionDoesNotHangOnWhatWasDecodedBefore) {
+  // each piece padded to whole 10 ms frames, so that the command's frames are the same in both
+  auto frames = [](std::vector<int16_t> v) {
+    v.resize((v.size() + 159) / 160 * 160, 0);
+    return v;
+  };
+  const auto command = frames(speak("navigator search chair"));
+  auto append = [](std::vector<int16_t>& to, const std::vector<int16_t>& v) { to.insert(to.end(), v.begin(), v.end()); };
+  std::vector<int16_t> alone = silence(1.0), after = silence(1.0);
+  append(alone, command);
+  append(alone, silence(1.5));
+  for (const char* before : {"navigator status", "please pass me the salt and the pepper", "navigator louder"}) {
+    append(after, frames(speak(before)));
+    append(after, silence(1.5));
+  }
+  append(after, command);
+  append(after, silence(1.5));
+  VoiceRecognizer first{VoiceSettings{}}, later{VoiceSettings{}};
+  const auto a = run(first, alone), b = run(later, after);
+  ASSERT_EQ(commands(a), std::vector<std::string>{"search chair"});
+  ASSERT_EQ(commands(b), (std::vector<std::string>{"status", "louder", "search chair"}));
+  const VoiceEvent& x = a.back();
+  const VoiceEvent& y = b.back();
+  EXPECT_EQ(x.heard, y.heard);
+  EXPECT_NEAR(y.t - y.start, x.t - x.start, 1e-9) << "cut the same way";
+  EXPECT_EQ(x.wake_confidence, y.wake_confidence);
+  EXPECT_EQ(x.command_confidence, y.command_confidence);
+  EXPECT_EQ(x.margin, y.margin);
 }
 
 TEST_F(VoiceTest, WavInputRunsInRealTimeOnTheQueue) {

@@ -237,10 +237,14 @@ class Feedback {
   bool has_audio() const { return speech_out_ || tone_out_; }
   // Whether a sound of ours is playing at clock time t (the voice input must not hear it).
   bool speaking_at(double t) const { return t < busy_until_.load(); }
-  // Push-to-talk: whether the wearer holds the talk button to speak at clock time t. While it says
-  // so, normal sentences wait and one in progress stops (AudioTrack::hold); warnings still play.
-  // Set before start_worker.
-  void set_listening(std::function<bool(double)> listening) { listening_ = std::move(listening); }
+  // Whether the wearer is giving a command at clock time t: holds the talk button (push-to-talk) or
+  // has said the wake word (VoiceInput::addressed). While it says so, normal sentences wait and one
+  // in progress stops (AudioTrack::hold); warnings still play. `by` names it in the deliveries
+  // ("interrupted", by: "talk button" / "wake word"). Set before start_worker.
+  void set_listening(std::function<bool(double)> listening, std::string by = "talk button") {
+    listening_ = std::move(listening);
+    listening_by_ = std::move(by);
+  }
 
  private:
   struct Request {
@@ -291,6 +295,7 @@ class Feedback {
   std::chrono::steady_clock::time_point drain_deadline_;
   std::function<double()> clock_;
   std::function<bool(double)> listening_;
+  std::string listening_by_;
   std::thread worker_;
 };
 

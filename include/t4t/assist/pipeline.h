@@ -106,7 +106,7 @@ struct AssistSummary {
   std::vector<Delivery> deliveries;
   int started = 0, vibrated = 0, interrupted = 0, dropped = 0, replaced = 0, failed = 0;
   int late = 0;                             // started later than its cycle after its decision (0 by design)
-  int held_back = 0;                        // interrupted by the talk button held (push-to-talk)
+  int held_back = 0;                        // interrupted for the wearer's command (talk button held, wake word heard)
   double latency_median_ms = 0, latency_p95_ms = 0;  // capture to feedback start, per message
   int latency_n = 0;
   bool stopped = false;                     // ended by a stop request (signal)

@@ -13,7 +13,10 @@
 // worse than none); speech without a confident wake word is ignored silently. Switching obstacle or
 // glass warnings off, and mute, are asked back ("glass warnings off? say yes") and run only after
 // "yes" within the confirmation timeout; "no" or the timeout says "cancelled". Audio while the
-// system itself speaks (set_system_speaking) is never taken as speech.
+// system itself speaks (set_system_speaking) is never taken as speech. With the wake word, an
+// utterance is searched for it while it goes on (addressed(): the system's sentences wait for the
+// command); one the system's speech cuts short is asked again ("say again") when it began with
+// the wake word, and never taken as a command.
 //
 // Commands emitted are the engine's words: "mute", "on obstacle", "off transparency",
 // "search chair", "search off", "count", "count water bottle", "repeat", "status", "louder", ...
@@ -56,8 +59,10 @@ struct VoiceEvent {
   std::string command;    // the command emitted, or ""
   std::string say;        // the prompt emitted ("say again", "glass warnings off? say yes", ...), or ""
   std::string asked;      // with a confirmation question: the command that waits for "yes"
-  std::string decision;   // command | confirm | cancelled | say_again | ignored | interrupted, too_long, no_sound (push-to-talk)
-                          // | microphone_silent (10 s of digital silence), microphone_back
+  std::string decision;   // command | confirm | cancelled | say_again | ignored | interrupted (spoken over: "say
+                          // again") | too_long, no_sound (push-to-talk) | addressed (the wake word heard in an
+                          // utterance under way; nothing said) | microphone_silent (10 s of digital silence),
+                          // microphone_back
   std::vector<VoiceWord> words;  // the best path, word by word (fillers and silence too)
   // A noisy utterance decoded twice after noise suppression: the second decode's words (a command
   // counts only when both give it); "" for a quiet one.
@@ -76,7 +81,8 @@ class VoiceRecognizer {
   VoiceRecognizer& operator=(const VoiceRecognizer&) = delete;
 
   // Samples from time `t0` (the first sample's time, seconds). `ignore(t)`: true while the system
-  // speaks (those 10 ms frames are no speech; an utterance they cut is dropped).
+  // speaks (those 10 ms frames are no speech; an utterance they cut is asked again when it began
+  // with the wake word, and dropped otherwise).
   std::vector<VoiceEvent> feed(const int16_t* samples, size_t n, double t0,
                                const std::function<bool(double)>& ignore = nullptr);
   // The end of the audio at time t: the utterance in progress is decoded, a pending confirmation
@@ -86,6 +92,9 @@ class VoiceRecognizer {
   // Push-to-talk from a button's recorded state: held(t) at each 10 ms frame's time t (the times
   // given to feed); the audio counts while it or set_push_to_talk(true) says the button is held.
   void set_talk_source(std::function<bool(double t)> held);
+  // Wake-word mode: whether the utterance under way began with a confident wake word, until it is
+  // decoded (or cut). Any thread may ask: the feedback holds its sentences meanwhile.
+  bool addressed() const;
 
   // The JSGF grammar and the dictionary lines the recogniser uses (for docs and tests).
   std::string grammar() const;
@@ -105,6 +114,8 @@ class VoiceInput : public ControlInput {
   virtual void set_system_speaking(std::function<bool(double t)> speaking) = 0;
   // Called with each recogniser decision, on the input's thread (logs).
   virtual void set_event_callback(std::function<void(const VoiceEvent&)> callback) = 0;
+  // VoiceRecognizer::addressed: the wearer is giving a command (wake word heard, not yet decoded).
+  virtual bool addressed() const = 0;
 };
 
 // spec: "FILE.wav" (16 kHz mono 16-bit PCM) | "alsa" | "alsa:DEVICE" (`arecord`, e.g. "alsa:hw:1,0").

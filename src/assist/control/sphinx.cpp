@@ -9,10 +9,14 @@
 #ifdef T4T_HAVE_POCKETSPHINX
 #include <pocketsphinx.h>
 #include <sphinxbase/fsg_model.h>
+#include <sphinxbase/genrand.h>
 #include <sphinxbase/jsgf.h>
 #endif
 
 namespace t4t::detail {
+namespace {
+constexpr int kDitherSeed = 1;
+}  // namespace
 
 struct SphinxDecoder::Impl {
   std::set<std::string> searches;  // added with add_grammar
@@ -26,7 +30,8 @@ struct SphinxDecoder::Impl {
     // Whole utterances (the voice input segments them): no silence removal, CMN per utterance,
     // dither (digital silence would give log(0) features).
     std::vector<std::string> argv = {"t4t",     "-hmm", hmm,       "-dict",  dict,     "-logfn", "/dev/null",
-                                     "-remove_silence", "no", "-cmn", "batch", "-dither", "yes", "-seed", "1"};
+                                     "-remove_silence", "no", "-cmn", "batch", "-dither", "yes", "-seed",
+                                     std::to_string(kDitherSeed)};
     argv.insert(argv.end(), args.begin(), args.end());
     std::vector<char*> c;
     for (auto& a : argv) c.push_back(a.data());
@@ -104,6 +109,11 @@ std::vector<SphinxDecoder::Seg> SphinxDecoder::decode(const std::string& search,
   const bool phones = search == "phones";
   ps_decoder_t* ps = phones ? impl_->phones : impl_->grammar;
   if (!phones) check(ps_set_search(ps, search.c_str()) == 0, "voice: no search '" + search + "'");
+  // Each decode stands alone: the dither's random numbers (sphinxbase's one generator, which every
+  // decoder shares) start afresh, and so do the front end's noise statistics (a new stream). Else
+  // a decision hangs on everything decoded before it: a search more changed 1-3% of them.
+  genrand_seed(kDitherSeed);
+  ps_start_stream(ps);
   ps_start_utt(ps);
   ps_process_raw(ps, audio.data(), audio.size(), FALSE, TRUE);
   ps_end_utt(ps);

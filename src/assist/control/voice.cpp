@@ -130,6 +130,18 @@ std::string make_rival_grammar(const VoiceSettings& s, const Vocabulary& v, bool
   return g;
 }
 
+// The wake word and then any of the grammar's words, as many as come: the search of an utterance
+// still under way, or cut short (is it addressed to us?).
+std::string make_wake_grammar(const VoiceSettings& s, const std::set<std::string>& words) {
+  std::vector<std::string> rest;
+  for (const auto& w : words)
+    if (w != s.wake_word) rest.push_back(w);
+  std::string g = "#JSGF V1.0;\ngrammar t4t;\n";
+  g += "<word> = " + jsgf_alternatives(rest) + ";\n";
+  g += "public <utterance> = " + s.wake_word + " <word>*;\n";
+  return g;
+}
+
 // "navigator off glass" -> "off transparency"; "" when the words are no command.
 std::string command_of(const std::vector<std::string>& w, const Vocabulary& v) {
   if (w.empty()) return "";
@@ -272,13 +284,22 @@ PressAudio cut_to_speech(const std::vector<int16_t>& audio) {
 // kDropDb below the utterance's own speech level (speech at 10 dB over babble ends there too).
 class Segmenter {
  public:
-  // Returns true when an utterance ended with this frame (take it with take()).
+  // Returns true when an utterance ended with this frame (take it with take()): by a pause, or cut()
+  // by the system's own speech (`ignored`: its frames are no speech), with what came before it.
   bool frame(const int16_t* x, double t, bool ignored) {
     if (ignored) {
-      if (in_speech_) drop();
+      const bool cut = in_speech_ && audio_.size() >= kMinCutFrames * kFrame;
+      if (cut) {
+        in_speech_ = false;
+        cut_ = true;
+        end_t_ = t;
+        loud_run_ = quiet_run_ = 0;
+      } else if (in_speech_) {
+        drop();
+      }
       pre_.clear();
       noise_.clear();
-      return false;
+      return cut;
     }
     double e = 0;
     for (int i = 0; i < kFrame; ++i) e += static_cast<double>(x[i]) * x[i];
@@ -308,6 +329,8 @@ class Segmenter {
       loud_run_ = loud ? loud_run_ + 1 : 0;
       if (loud_run_ >= kStartFrames && hist_pos_ >= kCalibrationFrames) {  // the first second: the floor
         in_speech_ = true;
+        cut_ = false;
+        onset_frame_ = pre_.size() / kFrame - kStartFrames;
         audio_ = pre_;
         pre_.clear();
         utterance_noise_ = noise_;
@@ -338,6 +361,12 @@ class Segmenter {
     return true;
   }
   std::vector<int16_t> take() { return std::move(audio_); }
+  // The utterance so far (while in_speech()).
+  const std::vector<int16_t>& audio() const { return audio_; }
+  // Whether the utterance last ended was cut by the system's speech rather than ended by a pause.
+  bool cut() const { return cut_; }
+  // The 10 ms frame of the utterance's audio where its loud run began (after the lead-in).
+  int onset_frame() const { return static_cast<int>(onset_frame_); }
   // Up to 1 s of the audio before the utterance's lead-in, without speech (for the noise spectrum).
   const std::vector<int16_t>& noise() const { return utterance_noise_; }
   bool in_speech() const { return in_speech_; }
@@ -349,6 +378,7 @@ class Segmenter {
  private:
   void drop() {
     in_speech_ = false;
+    cut_ = false;
     audio_.clear();
     loud_run_ = quiet_run_ = 0;
   }
@@ -357,6 +387,9 @@ class Segmenter {
   static constexpr size_t kCalibrationFrames = 100;
   static constexpr size_t kStartFrames = 4, kHangFrames = 40, kPreFrames = 25, kMaxFrames = 600;
   static constexpr size_t kNoiseFrames = 100;
+  static constexpr size_t kMinCutFrames = 40;  // a cut utterance shorter than its lead-in and 0.15 s: dropped
+  bool cut_ = false;
+  size_t onset_frame_ = 0;
   std::array<double, 10> smooth_{};
   size_t smooth_pos_ = 0;
   double level_ = 0, start_floor_ = 0;
@@ -392,6 +425,16 @@ struct VoiceRecognizer::Impl {
   std::vector<int16_t> ptt_audio;
   double ptt_start = 0, ptt_held_since = 0;
   double speaking_until = -1e30;  // the system's speech, plus a margin for echo
+  // Wake-word mode: the utterance under way began with a confident wake word (checked at
+  // kWakeCheckS of it): the system's sentences wait until it is decoded (addressed()).
+  std::atomic<bool> addressed{false};
+  size_t wake_checks = 0;  // of the utterance under way
+  struct WakeHeard {
+    bool heard = false;
+    double confidence = 0;
+    std::string words;
+  };
+  WakeHeard addressed_by;
   struct Pending {
     std::string command;
     double deadline = 0;
@@ -441,12 +484,15 @@ struct VoiceRecognizer::Impl {
                                                      settings.decoder_args);
     };
     decoder = make_decoder(model);
+    const std::string wake_grammar = settings.push_to_talk ? "" : make_wake_grammar(settings, words);
+    if (!wake_grammar.empty()) decoder->add_grammar("wake", wake_grammar);
     if (!settings.enrolled_model_dir.empty()) {
       const std::filesystem::path own = settings.enrolled_model_dir;
       check(std::filesystem::exists(own / "en-us" / "means") && std::filesystem::exists(own / "en-us" / "mdef"),
             "voice: control.voice.enrolled_model_dir '" + own.string() +
                 "' holds no enrolled model (expected en-us/means and en-us/mdef, as scripts/voice_enroll.sh writes)");
       enrolled = make_decoder(own);
+      if (!wake_grammar.empty()) enrolled->add_grammar("wake", wake_grammar);
     }
   }
 
@@ -483,16 +529,7 @@ struct VoiceRecognizer::Impl {
     const auto t1 = std::chrono::steady_clock::now();
     const auto phones = ps.decode("phones", audio, nullptr);
     const auto t2 = std::chrono::steady_clock::now();
-    // The free phone loop's acoustic score over frames [sf, ef], shared out by overlap.
-    auto phone_score = [&](int sf, int ef) {
-      double s = 0;
-      for (const auto& p : phones) {
-        const int a = std::max(sf, p.sf), b = std::min(ef, p.ef);
-        if (b < a) continue;
-        s += p.ascr * (b - a + 1) / (p.ef - p.sf + 1);
-      }
-      return s;
-    };
+    auto phone_score = [&](int sf, int ef) { return phone_fit(phones, sf, ef); };
     double wake_g = 0, wake_p = 0, cmd_g = 0, cmd_p = 0;
     int wake_n = 0, cmd_n = 0;
     bool first = true;
@@ -527,6 +564,94 @@ struct VoiceRecognizer::Impl {
     // short one's for it (1000 stays 1000: no other command within the beam)
     if (d.margin < 1e3) d.margin /= std::max(cmd_n, 1);
     return d;
+  }
+
+  // The free phone loop's acoustic score over frames [sf, ef], shared out by overlap.
+  static double phone_fit(const std::vector<detail::SphinxDecoder::Seg>& phones, int sf, int ef) {
+    double s = 0;
+    for (const auto& p : phones) {
+      const int a = std::max(sf, p.sf), b = std::min(ef, p.ef);
+      if (b < a) continue;
+      s += p.ascr * (b - a + 1) / (p.ef - p.sf + 1);
+    }
+    return s;
+  }
+
+  // Whether `raw` (an utterance under way, or cut short) begins with a confident wake word: the
+  // search "wake" (the wake word, then any of the grammar's words), its confidence measured as
+  // decode_audio does and held to the same threshold; a noisy one through the noise filter of the
+  // pause's spectrum held fixed. The wake word must start where the speech did (`onset`, a frame):
+  // one after other words ("the navigator on the ship") is talk, not addressed to us.
+  WakeHeard wake_in(const std::vector<int16_t>& raw, const std::vector<int16_t>& noise, double snr_db, int onset) {
+    WakeHeard w;
+    const bool noisy = snr_db < settings.noisy_below_snr_db;
+    const bool filter = settings.denoise && noisy;
+    detail::SphinxDecoder& ps = !filter && enrolled ? *enrolled : *decoder;
+    std::vector<int16_t> filtered;
+    if (filter) {
+      detail::DenoiseSettings fixed;
+      fixed.track_noise = false;
+      fixed.min_gain_db = -20;
+      filtered = detail::denoise(raw, noise, fixed);
+    }
+    const std::vector<int16_t>& audio = filter ? filtered : raw;
+    std::string hyp;
+    const auto segs = ps.decode("wake", audio, &hyp);
+    if (hyp.empty()) return w;
+    const auto phones = ps.decode("phones", audio, nullptr);
+    for (const auto& s : segs) {
+      const int n = s.ef - s.sf + 1;
+      const double confidence = (s.ascr - phone_fit(phones, s.sf, s.ef)) / n;
+      if (s.word.empty() || s.word[0] == '<' || s.word[0] == '[' || s.word[0] == '(') continue;
+      w.confidence = confidence;  // the first word: the wake word
+      w.words = hyp;
+      w.heard = confidence >= (noisy ? settings.noisy_wake_threshold : settings.wake_threshold) &&
+                s.sf <= onset + kWakeLateFrames;
+      break;
+    }
+    if (debug) {
+      std::string a;
+      for (const auto& s : segs)
+        a += fmt::format(" {}[{}-{}:{:.1f}]", s.word, s.sf, s.ef, (s.ascr - phone_fit(phones, s.sf, s.ef)) / (s.ef - s.sf + 1));
+      fmt::print(stderr, "voice debug: wake search over {} frames: '{}' {:.2f}{};{}\n", audio.size() / kFrame, hyp,
+                 w.confidence, w.heard ? " (addressed)" : "", a);
+    }
+    return w;
+  }
+
+  // Wake-word mode, an utterance under way: once it is kWakeCheckS[i] long, is it addressed to us?
+  void listen_for_wake(double t, std::vector<VoiceEvent>& out) {
+    if (addressed || wake_checks >= kWakeCheckS.size()) return;
+    if (seg.audio().size() < static_cast<size_t>(kWakeCheckS[wake_checks] * kRate)) return;
+    ++wake_checks;
+    const WakeHeard w = wake_in(seg.audio(), seg.noise(), seg.snr_db(), seg.onset_frame());
+    if (!w.heard) return;
+    addressed_by = w;
+    addressed = true;
+    VoiceEvent e = prompt(t + 0.01, seg.start_t(), "", "addressed");
+    e.heard = w.words;
+    e.wake_confidence = w.confidence;
+    out.push_back(e);
+  }
+  void utterance_over() {
+    addressed = false;
+    wake_checks = 0;
+  }
+
+  // Wake-word mode: an utterance cut short at end_t by the system's own speech (its frames are not
+  // listened to). Addressed to us (the wake word heard while it went on, or in what came before the
+  // cut): "say again", as a spoken-over press is; never a command, since what came before the cut
+  // may be half of one ("un|mute"). Talk: nothing.
+  void utterance_cut(const std::vector<int16_t>& audio, double start_t, double end_t, std::vector<VoiceEvent>& out,
+                     double snr_db, const std::vector<int16_t>& noise) {
+    timeout_check(end_t, start_t, out);
+    const WakeHeard w = addressed ? addressed_by : wake_in(audio, noise, snr_db, seg.onset_frame());
+    utterance_over();
+    if (!w.heard) return;
+    VoiceEvent e = prompt(end_t, start_t, "say again", "interrupted");
+    e.heard = w.words;
+    e.wake_confidence = w.confidence;
+    out.push_back(e);
   }
 
   // The command the words give (after the wake word), and whether they hold a wake word.
@@ -769,7 +894,13 @@ struct VoiceRecognizer::Impl {
           }
         }
       } else if (seg.frame(f, t, ignored)) {
-        utterance(seg.take(), seg.start_t(), seg.end_t(), out, seg.snr_db(), seg.noise());
+        if (seg.cut()) utterance_cut(seg.take(), seg.start_t(), seg.end_t(), out, seg.snr_db(), seg.noise());
+        else utterance(seg.take(), seg.start_t(), seg.end_t(), out, seg.snr_db(), seg.noise());
+        utterance_over();
+      } else if (seg.in_speech()) {
+        listen_for_wake(t, out);
+      } else {
+        utterance_over();
       }
       if (!seg.in_speech() && !ptt_active) timeout_check(t, t, out);
     }
@@ -790,6 +921,7 @@ struct VoiceRecognizer::Impl {
     } else if (seg.flush(t)) {
       utterance(seg.take(), seg.start_t(), seg.end_t(), out, seg.snr_db(), seg.noise());
     }
+    utterance_over();
     if (pending) {
       VoiceEvent e;
       e.t = std::max(t, pending->deadline);
@@ -803,6 +935,12 @@ struct VoiceRecognizer::Impl {
   }
 
   static constexpr double kEchoMargin = 0.3;  // room echo after the system's speech
+  // An utterance's length (with its 0.25 s lead-in) at which the wake word is looked for while it
+  // goes on: "navigator" takes 0.5-0.7 s at 130-170 words a minute.
+  static constexpr std::array<double, 3> kWakeCheckS = {0.9, 1.2, 1.5};
+  // The wake word starts at most this many frames after the speech's onset: a word before it
+  // ("the", 0.1 s and more) is not let through.
+  static constexpr int kWakeLateFrames = 8;
   // Digital silence: every sample within +-kDeadLevel (a working microphone's own noise is far above
   // it). kSilentMicrophoneS of it on end, in either mode, and the microphone is muted or dead: said
   // once ("microphone silent"), and "microphone back" after kMicrophoneBackS of sound.
@@ -821,6 +959,7 @@ void VoiceRecognizer::set_push_to_talk(bool pressed) { impl_->ptt = pressed; }
 void VoiceRecognizer::set_talk_source(std::function<bool(double t)> held) { impl_->talk_source = std::move(held); }
 std::string VoiceRecognizer::dictionary() const { return impl_->dict; }
 std::string VoiceRecognizer::grammar() const { return impl_->grammar; }
+bool VoiceRecognizer::addressed() const { return impl_->addressed.load(); }
 
 namespace {
 
@@ -862,6 +1001,7 @@ class StreamVoiceInput : public VoiceInput {
                        settings_.push_to_talk ? "push-to-talk" : "wake word '" + settings_.wake_word + "'");
   }
   void set_push_to_talk(bool pressed) override { rec_.set_push_to_talk(pressed); }
+  bool addressed() const override { return rec_.addressed(); }
   void set_system_speaking(std::function<bool(double)> speaking) override {
     std::lock_guard<std::mutex> lock(mu_);
     speaking_ = std::move(speaking);

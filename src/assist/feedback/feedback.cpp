@@ -400,7 +400,7 @@ void Feedback::handle(const std::vector<TrackEvent>& events) {
         busy_until_ = ev.t;
         d.what = "interrupted";
         d.output = {{"played_s", ev.t - s.started_t}};
-        if (ev.by_hold) d.output["by"] = "talk button";
+        if (ev.by_hold) d.output["by"] = listening_by_;
         break;
       case TrackEvent::dropped:
         d.what = "dropped";
