@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The starting corpus of voice_fuzz: spoken commands rendered by espeak-ng at 16 kHz mono (as WAV
-# files, first byte 0, and as raw samples, first byte 1, with push-to-talk off and on), a command in
+# files, first byte 0, and as raw samples, first byte 1, with push-to-talk off and on, and with the
+# system speaking over them from 0.7 s), a command in
 # other WAV formats (rates, channels, 8/24/32-bit, float), and a stretch of silence and of noise.
 # Without espeak-ng or sox: the silence and noise only.
 #   fuzz/voice_seeds.sh OUT_DIR
@@ -13,6 +14,7 @@ seed() {  # NAME WAV: the WAV whole, and its samples raw
   { printf '\x00'; cat "$2"; } > "$out/$1.wav"
   { printf '\x01\x00'; tail -c +45 "$2"; } > "$out/$1.raw"
   { printf '\x01\x01'; tail -c +45 "$2"; } > "$out/$1.ptt"
+  { printf '\x01\x1e'; tail -c +45 "$2"; } > "$out/$1.cut"  # the system speaks from 0.7 s, for 1 s
 }
 head -c 32000 /dev/zero > "$tmp/zeros"
 { printf '\x01\x00'; cat "$tmp/zeros"; } > "$out/silence.raw"

@@ -600,9 +600,8 @@ struct VoiceRecognizer::Impl {
     if (hyp.empty()) return w;
     const auto phones = ps.decode("phones", audio, nullptr);
     for (const auto& s : segs) {
-      const int n = s.ef - s.sf + 1;
-      const double confidence = (s.ascr - phone_fit(phones, s.sf, s.ef)) / n;
-      if (s.word.empty() || s.word[0] == '<' || s.word[0] == '[' || s.word[0] == '(') continue;
+      if (s.word.empty() || s.word[0] == '<' || s.word[0] == '[' || s.word[0] == '(') continue;  // silence, fillers
+      const double confidence = (s.ascr - phone_fit(phones, s.sf, s.ef)) / (s.ef - s.sf + 1);
       w.confidence = confidence;  // the first word: the wake word
       w.words = hyp;
       w.heard = confidence >= (noisy ? settings.noisy_wake_threshold : settings.wake_threshold) &&
