@@ -247,6 +247,30 @@ TEST_F(VoiceTest, AnUtteranceTheSystemSpeaksOverIsAskedAgainWhenItWasAddressed) 
   }
 }
 
+// A question waits ("glass warnings off? say yes"): the answer needs no wake word, so any utterance
+// in its time holds the sentences from its start; one the system speaks over is asked again, and
+// the question waits on (it is cancelled when its time is up, never taken as a yes).
+TEST_F(VoiceTest, AnAnswerTheSystemSpeaksOverIsAskedAgain) {
+  const double question = speak("navigator off glass").size() / 16000.0;
+  const double answer_at = 1.0 + question + 1.5;  // stream(): 1 s, the command, 1.5 s, the answer
+  {
+    VoiceRecognizer rec{VoiceSettings{}};
+    const auto events = run(rec, stream({"navigator off glass", "yes"}),
+                            [answer_at](double t) { return t >= answer_at + 0.2 && t < answer_at + 1.2; });
+    EXPECT_TRUE(commands(events).empty()) << commands(events).front();
+    EXPECT_EQ(prompts(events), (std::vector<std::string>{"glass warnings off? say yes", "say again", "cancelled"}));
+  }
+  VoiceRecognizer rec{VoiceSettings{}};
+  std::vector<int16_t> audio = stream({"navigator off glass", "yes"});
+  bool held = false;
+  for (size_t i = 0; i < audio.size(); i += 1600) {
+    rec.feed(audio.data() + i, std::min<size_t>(1600, audio.size() - i), i / 16000.0);
+    const double t = (i + 1600) / 16000.0;
+    if (t > answer_at && t < answer_at + 0.3) held = held || rec.addressed();
+  }
+  EXPECT_TRUE(held) << "the answer is addressed to us from its start";
+}
+
 // Wake-word mode: while an utterance goes on, once the wake word is heard in it, addressed() says
 // so until the utterance is decoded (the feedback's sentences wait meanwhile). Talk never is, nor
 // talk with the wake word after other words.

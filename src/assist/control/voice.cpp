@@ -619,8 +619,17 @@ struct VoiceRecognizer::Impl {
   }
 
   // Wake-word mode, an utterance under way: once it is kWakeCheckS[i] long, is it addressed to us?
+  // While a question waits ("glass warnings off? say yes"), any utterance in its time is, from its
+  // start: the answer needs no wake word.
   void listen_for_wake(double t, std::vector<VoiceEvent>& out) {
-    if (addressed || wake_checks >= kWakeCheckS.size()) return;
+    if (addressed) return;
+    if (pending && seg.start_t() <= pending->deadline) {
+      addressed_by = WakeHeard{true, 0, ""};
+      addressed = true;
+      out.push_back(prompt(t + 0.01, seg.start_t(), "", "addressed"));
+      return;
+    }
+    if (wake_checks >= kWakeCheckS.size()) return;
     if (seg.audio().size() < static_cast<size_t>(kWakeCheckS[wake_checks] * kRate)) return;
     ++wake_checks;
     const WakeHeard w = wake_in(seg.audio(), seg.noise(), seg.snr_db(), seg.onset_frame());
@@ -639,8 +648,9 @@ struct VoiceRecognizer::Impl {
 
   // Wake-word mode: an utterance cut short at end_t by the system's own speech (its frames are not
   // listened to). Addressed to us (the wake word heard while it went on, or in what came before the
-  // cut): "say again", as a spoken-over press is; never a command, since what came before the cut
-  // may be half of one ("un|mute"). Talk: nothing.
+  // cut, or an answer to a question that waits): "say again", as a spoken-over press is; never a
+  // command, since what came before the cut may be half of one ("un|mute"). The question still
+  // waits for its answer until its time is up. Talk: nothing.
   void utterance_cut(const std::vector<int16_t>& audio, double start_t, double end_t, std::vector<VoiceEvent>& out,
                      double snr_db, const std::vector<int16_t>& noise) {
     timeout_check(end_t, start_t, out);
