@@ -350,8 +350,11 @@ AssistSummary AssistPipeline::run() {
     std::vector<const VoiceInput*> voices;
     for (const auto& in : inputs_)
       if (const auto* v = dynamic_cast<const VoiceInput*>(in.get())) voices.push_back(v);
-    feedback_->set_listening([voices](double) {
-      return std::any_of(voices.begin(), voices.end(), [](const VoiceInput* v) { return v->addressed(); });
+    // ... and then until the pipeline has taken its command from the queue and acknowledged it
+    // (the acknowledgement comes first, rather than cutting a sentence that had just begun)
+    feedback_->set_listening([this, voices](double) {
+      return std::any_of(voices.begin(), voices.end(), [](const VoiceInput* v) { return v->addressed(); }) ||
+             queue_.size() > 0 || applying_commands_;
     }, "wake word");
   }
   if (live_) {
@@ -453,6 +456,7 @@ AssistSummary AssistPipeline::run() {
 }
 
 void AssistPipeline::apply_commands(double t, AssistSummary& summary) {
+  applying_commands_ = true;  // the wake word's hold lasts until the commands taken are acknowledged
   std::vector<ControlCommand> due = queue_.drain();
   if (options_.extra_commands)
     for (auto& c : options_.extra_commands->drain()) due.push_back(std::move(c));
@@ -461,6 +465,7 @@ void AssistPipeline::apply_commands(double t, AssistSummary& summary) {
     due.push_back({c.t, c.command, "file", ""});
   }
   for (const ControlCommand& c : due) apply_control(c, t, summary);
+  applying_commands_ = false;
 }
 
 void AssistPipeline::apply_control(const ControlCommand& c, double t, AssistSummary& summary) {

@@ -8,6 +8,7 @@
 #include <random>
 #include <thread>
 
+#include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -484,8 +485,11 @@ TEST(Control, TheWakeWordHoldsBackSentencesUntilTheCommandIsHeard) {
   const AssistSummary s = run_assist(o, nullptr);
   const double said_end = kSaidAt + speech.size() / 16000.0;
   double heard_at = -1;  // the command's acknowledgement
-  int during = 0, after = 0, again = 0;
+  int during = 0, after = 0, again = 0, cut = 0;
   for (const Delivery& d : s.deliveries) {
+    // the hold lasts until the pipeline has the command: its acknowledgement does not cut a
+    // sentence that the end of the hold let begin
+    cut += d.what == "interrupted" && d.key == "walkable" && d.t > said_end;
     if (d.what != "started") continue;
     if (d.key == "ack" && d.text == "searching chair") heard_at = d.t;
     again += d.key == "ack" && d.text == "say again";
@@ -498,6 +502,9 @@ TEST(Control, TheWakeWordHoldsBackSentencesUntilTheCommandIsHeard) {
     after += d.t >= said_end + 0.4 && d.t < said_end + 1.5;
   }
   EXPECT_EQ(during, 0);
+  std::string all;
+  for (const Delivery& d : s.deliveries) all += fmt::format("\n  {:.2f} {} {} '{}'", d.t, d.what, d.key, d.text);
+  EXPECT_EQ(cut, 0) << "a sentence begun at the end of the hold, cut by the command's acknowledgement:" << all;
   EXPECT_EQ(again, 0) << "the command was not cut short";
   EXPECT_GT(heard_at, said_end) << "the command ran";
   EXPECT_LT(heard_at, said_end + 1.5);

@@ -174,6 +174,7 @@ class AssistPipeline {
   void watchdog_loop();
   std::atomic<double> busy_since_{-1};
   std::atomic<bool> done_{false}, slow_active_{false};
+  std::atomic<bool> applying_commands_{false};  // apply_commands at work (the feedback's worker asks)
   std::mutex watchdog_mu_;
   std::vector<FaultEvent> watchdog_said_;
   std::thread watchdog_;

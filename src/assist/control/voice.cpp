@@ -1010,7 +1010,7 @@ class StreamVoiceInput : public VoiceInput {
                        settings_.push_to_talk ? "push-to-talk" : "wake word '" + settings_.wake_word + "'");
   }
   void set_push_to_talk(bool pressed) override { rec_.set_push_to_talk(pressed); }
-  bool addressed() const override { return rec_.addressed(); }
+  bool addressed() const override { return rec_.addressed() || handing_over_; }
   void set_system_speaking(std::function<bool(double)> speaking) override {
     std::lock_guard<std::mutex> lock(mu_);
     speaking_ = std::move(speaking);
@@ -1102,12 +1102,17 @@ class StreamVoiceInput : public VoiceInput {
             }
             if (stopping_) break;
           }
+          // an utterance addressed to us stays so until its command or prompt is in the queue
+          handing_over_ = rec_.addressed();
           emit(rec_.feed(buf.data(), k, t_start + static_cast<double>(n_total) / kRate, speaking));
+          handing_over_ = false;
           n_total += k;
         }
         audio_end = t_start + static_cast<double>(n_total) / kRate;
         if (stopping_) break;
+        handing_over_ = rec_.addressed();
         emit(rec_.finish(audio_end));
+        handing_over_ = false;
         const std::string why = end_reason();
         if (!why.empty()) report_lost("ended: " + why);
       } catch (const std::exception& ex) {
@@ -1119,6 +1124,7 @@ class StreamVoiceInput : public VoiceInput {
     }
   }
   static constexpr double kReopenS = 2.0;
+  std::atomic<bool> handing_over_{false};  // the decision of an addressed utterance, on its way to the queue
 
   std::string what_;
   VoiceRecognizer rec_;

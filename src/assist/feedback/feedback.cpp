@@ -232,8 +232,12 @@ void Feedback::queue_sound(Sound sound, bool urgent, bool warning, double deadli
   item.deadline_t = deadline_t;
   item.duration_s = sound.pcm.duration_s();
   sounds_[item.id] = std::move(sound);
-  follow_listening(now);
+  // The track follows the listening first when it begins (what comes now waits), last when it ends
+  // (what comes now, the command's acknowledgement, goes before the sentences that waited)
+  const bool listening = listening_ && listening_(now);
+  if (listening) follow_listening(now);
   handle(track_.submit(item, now));
+  if (!listening) follow_listening(now);
 }
 
 namespace {
