@@ -959,11 +959,25 @@ struct VoiceRecognizer::Impl {
 
 VoiceRecognizer::VoiceRecognizer(const VoiceSettings& settings) : impl_(std::make_unique<Impl>(settings)) {}
 VoiceRecognizer::~VoiceRecognizer() = default;
+// A decode that fails (a t4t::Error from pocketsphinx) must not leave an utterance addressed: the
+// sentences would wait for good.
 std::vector<VoiceEvent> VoiceRecognizer::feed(const int16_t* samples, size_t n, double t0,
                                               const std::function<bool(double)>& ignore) {
-  return impl_->feed(samples, n, t0, ignore);
+  try {
+    return impl_->feed(samples, n, t0, ignore);
+  } catch (...) {
+    impl_->utterance_over();
+    throw;
+  }
 }
-std::vector<VoiceEvent> VoiceRecognizer::finish(double t) { return impl_->finish(t); }
+std::vector<VoiceEvent> VoiceRecognizer::finish(double t) {
+  try {
+    return impl_->finish(t);
+  } catch (...) {
+    impl_->utterance_over();
+    throw;
+  }
+}
 void VoiceRecognizer::set_push_to_talk(bool pressed) { impl_->ptt = pressed; }
 void VoiceRecognizer::set_talk_source(std::function<bool(double t)> held) { impl_->talk_source = std::move(held); }
 std::string VoiceRecognizer::dictionary() const { return impl_->dict; }
@@ -1103,16 +1117,16 @@ class StreamVoiceInput : public VoiceInput {
             if (stopping_) break;
           }
           // an utterance addressed to us stays so until its command or prompt is in the queue
-          handing_over_ = rec_.addressed();
+          HandOver hand_over(handing_over_, rec_.addressed());
           emit(rec_.feed(buf.data(), k, t_start + static_cast<double>(n_total) / kRate, speaking));
-          handing_over_ = false;
           n_total += k;
         }
         audio_end = t_start + static_cast<double>(n_total) / kRate;
         if (stopping_) break;
-        handing_over_ = rec_.addressed();
-        emit(rec_.finish(audio_end));
-        handing_over_ = false;
+        {
+          HandOver hand_over(handing_over_, rec_.addressed());
+          emit(rec_.finish(audio_end));
+        }
         const std::string why = end_reason();
         if (!why.empty()) report_lost("ended: " + why);
       } catch (const std::exception& ex) {
@@ -1125,6 +1139,14 @@ class StreamVoiceInput : public VoiceInput {
   }
   static constexpr double kReopenS = 2.0;
   std::atomic<bool> handing_over_{false};  // the decision of an addressed utterance, on its way to the queue
+  // handing_over_ set for a scope, and cleared on leaving it however it is left (a failed decode)
+  struct HandOver {
+    HandOver(std::atomic<bool>& flag, bool on) : flag_(flag) { flag_ = on; }
+    ~HandOver() { flag_ = false; }
+    HandOver(const HandOver&) = delete;
+    HandOver& operator=(const HandOver&) = delete;
+    std::atomic<bool>& flag_;
+  };
 
   std::string what_;
   VoiceRecognizer rec_;
