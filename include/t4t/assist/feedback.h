@@ -272,6 +272,7 @@ class Feedback {
                double captured_t, double now);
   void handle(const std::vector<TrackEvent>& events);
   void follow_listening(double now);  // the track held while listening_ says so
+  void hold_track(bool held, double now);  // the track held or let go, if it is not so already
   void record(Delivery d);
   void worker_loop();
 

@@ -536,7 +536,7 @@ struct VoiceRecognizer::Impl {
     const bool has_wake = !settings.push_to_talk && d.words.size() > 1;
     for (const auto& s : words) {
       const int n = s.ef - s.sf + 1;
-      d.path.push_back(VoiceWord{s.word, s.sf * 0.01, (s.ef + 1) * 0.01, (s.ascr - phone_score(s.sf, s.ef)) / n});
+      d.path.push_back(VoiceWord{s.word, s.sf * 0.01, (s.ef + 1) * 0.01, word_confidence(s, phones)});
       if (s.word.empty() || s.word[0] == '<' || s.word[0] == '[') {  // silence and fillers
         // ones the free phones fit far better: speech the command does not account for
         const VoiceWord& w = d.path.back();
@@ -576,6 +576,17 @@ struct VoiceRecognizer::Impl {
     }
     return s;
   }
+  // One word of a path: its acoustic log-likelihood per frame against the free phones over it.
+  static double word_confidence(const detail::SphinxDecoder::Seg& w, const std::vector<detail::SphinxDecoder::Seg>& phones) {
+    return (w.ascr - phone_fit(phones, w.sf, w.ef)) / (w.ef - w.sf + 1);
+  }
+  // The noise filter with the spectrum of the pause before the utterance held fixed (steady noise).
+  static detail::DenoiseSettings fixed_noise_filter() {
+    detail::DenoiseSettings fixed;
+    fixed.track_noise = false;
+    fixed.min_gain_db = -20;
+    return fixed;
+  }
 
   // Whether `raw` (an utterance under way, or cut short) begins with a confident wake word: the
   // search "wake" (the wake word, then any of the grammar's words), its confidence measured as
@@ -587,13 +598,7 @@ struct VoiceRecognizer::Impl {
     const bool noisy = snr_db < settings.noisy_below_snr_db;
     const bool filter = settings.denoise && noisy;
     detail::SphinxDecoder& ps = !filter && enrolled ? *enrolled : *decoder;
-    std::vector<int16_t> filtered;
-    if (filter) {
-      detail::DenoiseSettings fixed;
-      fixed.track_noise = false;
-      fixed.min_gain_db = -20;
-      filtered = detail::denoise(raw, noise, fixed);
-    }
+    const std::vector<int16_t> filtered = filter ? detail::denoise(raw, noise, fixed_noise_filter()) : std::vector<int16_t>{};
     const std::vector<int16_t>& audio = filter ? filtered : raw;
     std::string hyp;
     const auto segs = ps.decode("wake", audio, &hyp);
@@ -601,17 +606,16 @@ struct VoiceRecognizer::Impl {
     const auto phones = ps.decode("phones", audio, nullptr);
     for (const auto& s : segs) {
       if (s.word.empty() || s.word[0] == '<' || s.word[0] == '[' || s.word[0] == '(') continue;  // silence, fillers
-      const double confidence = (s.ascr - phone_fit(phones, s.sf, s.ef)) / (s.ef - s.sf + 1);
-      w.confidence = confidence;  // the first word: the wake word
+      w.confidence = word_confidence(s, phones);  // the first word: the wake word
       w.words = hyp;
-      w.heard = confidence >= (noisy ? settings.noisy_wake_threshold : settings.wake_threshold) &&
+      w.heard = w.confidence >= (noisy ? settings.noisy_wake_threshold : settings.wake_threshold) &&
                 s.sf <= onset + kWakeLateFrames;
       break;
     }
     if (debug) {
       std::string a;
       for (const auto& s : segs)
-        a += fmt::format(" {}[{}-{}:{:.1f}]", s.word, s.sf, s.ef, (s.ascr - phone_fit(phones, s.sf, s.ef)) / (s.ef - s.sf + 1));
+        a += fmt::format(" {}[{}-{}:{:.1f}]", s.word, s.sf, s.ef, word_confidence(s, phones));
       fmt::print(stderr, "voice debug: wake search over {} frames: '{}' {:.2f}{};{}\n", audio.size() / kFrame, hyp,
                  w.confidence, w.heard ? " (addressed)" : "", a);
     }
@@ -655,7 +659,6 @@ struct VoiceRecognizer::Impl {
                      double snr_db, const std::vector<int16_t>& noise) {
     timeout_check(end_t, start_t, out);
     const WakeHeard w = addressed ? addressed_by : wake_in(audio, noise, snr_db, seg.onset_frame());
-    utterance_over();
     if (!w.heard) return;
     VoiceEvent e = prompt(end_t, start_t, "say again", "interrupted");
     e.heard = w.words;
@@ -682,9 +685,8 @@ struct VoiceRecognizer::Impl {
       d.enrolled = enrolled != nullptr;
       return d;
     }
-    detail::DenoiseSettings fixed, tracked;
-    fixed.track_noise = false;
-    fixed.min_gain_db = -20;
+    const detail::DenoiseSettings fixed = fixed_noise_filter();
+    detail::DenoiseSettings tracked;
     tracked.track_noise = true;
     tracked.min_gain_db = -30;
     Decoded a = decode_audio(detail::denoise(raw, noise, fixed), *decoder);
@@ -902,14 +904,13 @@ struct VoiceRecognizer::Impl {
             ptt_audio.clear();
           }
         }
-      } else if (seg.frame(f, t, ignored)) {
-        if (seg.cut()) utterance_cut(seg.take(), seg.start_t(), seg.end_t(), out, seg.snr_db(), seg.noise());
-        else utterance(seg.take(), seg.start_t(), seg.end_t(), out, seg.snr_db(), seg.noise());
-        utterance_over();
-      } else if (seg.in_speech()) {
-        listen_for_wake(t, out);
       } else {
-        utterance_over();
+        if (seg.frame(f, t, ignored)) {
+          if (seg.cut()) utterance_cut(seg.take(), seg.start_t(), seg.end_t(), out, seg.snr_db(), seg.noise());
+          else utterance(seg.take(), seg.start_t(), seg.end_t(), out, seg.snr_db(), seg.noise());
+        }
+        if (seg.in_speech()) listen_for_wake(t, out);
+        else utterance_over();  // ended, cut or dropped: no longer addressed
       }
       if (!seg.in_speech() && !ptt_active) timeout_check(t, t, out);
     }

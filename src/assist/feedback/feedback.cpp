@@ -145,9 +145,11 @@ void Feedback::advance(double now) {
 }
 
 void Feedback::follow_listening(double now) {
-  if (!listening_) return;
-  const bool listening = listening_(now);
-  if (listening != track_.held()) handle(track_.hold(listening, now));
+  if (listening_) hold_track(listening_(now), now);
+}
+
+void Feedback::hold_track(bool held, double now) {
+  if (held != track_.held()) handle(track_.hold(held, now));
 }
 
 void Feedback::finish(double now, double max_wait_s) {
@@ -235,9 +237,9 @@ void Feedback::queue_sound(Sound sound, bool urgent, bool warning, double deadli
   // The track follows the listening first when it begins (what comes now waits), last when it ends
   // (what comes now, the command's acknowledgement, goes before the sentences that waited)
   const bool listening = listening_ && listening_(now);
-  if (listening) follow_listening(now);
+  if (listening) hold_track(true, now);
   handle(track_.submit(item, now));
-  if (!listening) follow_listening(now);
+  if (!listening) hold_track(false, now);
 }
 
 namespace {
